@@ -1,0 +1,127 @@
+//! The six evaluation indices of a run (spec §7), computed over the window after the
+//! start-up transient.
+
+use serde::{Deserialize, Serialize};
+
+use crate::solver::{Signal, TimeHistories};
+
+/// The paper's six evaluation indices, plus the mean eccentricity they are read against.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Indices {
+    /// RMS of the suspension deflection z_s − z_st (m).
+    pub suspension_deflection_rms_m: f64,
+    /// RMS of the tyre dynamic load F_t0 − F_z (N).
+    pub tire_dynamic_load_rms_n: f64,
+    /// RMS of the sprung-mass vertical acceleration (m/s²).
+    pub sprung_accel_rms_mps2: f64,
+    /// RMS of the eccentricity e, its mean included (m).
+    pub eccentricity_rms_m: f64,
+    /// Standard deviation of the longitudinal driving force F_x (N).
+    pub driving_force_std_n: f64,
+    /// Standard deviation of the motor load torque T_L (N·m).
+    pub load_torque_std_nm: f64,
+}
+
+impl Indices {
+    /// Index names and values in report order.
+    pub fn entries(&self) -> [(&'static str, f64); 6] {
+        [
+            ("suspension_deflection_rms_m", self.suspension_deflection_rms_m),
+            ("tire_dynamic_load_rms_n", self.tire_dynamic_load_rms_n),
+            ("sprung_accel_rms_mps2", self.sprung_accel_rms_mps2),
+            ("eccentricity_rms_m", self.eccentricity_rms_m),
+            ("driving_force_std_n", self.driving_force_std_n),
+            ("load_torque_std_nm", self.load_torque_std_nm),
+        ]
+    }
+
+    /// Indices of recorded histories, over samples at or after `window_start_s`.
+    pub fn from_histories(h: &TimeHistories, window_start_s: f64) -> Self {
+        let w = |s| h.after(s, window_start_s);
+        Self {
+            suspension_deflection_rms_m: rms(w(Signal::SuspensionDeflection)),
+            tire_dynamic_load_rms_n: rms(w(Signal::TireDynamicLoad)),
+            sprung_accel_rms_mps2: rms(w(Signal::SprungAccel)),
+            eccentricity_rms_m: rms(w(Signal::Eccentricity)),
+            driving_force_std_n: std_dev(w(Signal::DrivingForce)),
+            load_torque_std_nm: std_dev(w(Signal::LoadTorque)),
+        }
+    }
+}
+
+/// Running sums for the indices at the solver rate, so that they do not depend on the
+/// output rate. Means and variances use Welford's update for accuracy over long runs.
+#[derive(Debug, Clone, Default)]
+pub struct IndexAccumulator {
+    count: u64,
+    sum_sq: [f64; 4],
+    mean: [f64; 2],
+    m2: [f64; 2],
+}
+
+impl IndexAccumulator {
+    /// Adds one sample: deflection (m), tyre dynamic load (N), sprung accel (m/s²),
+    /// eccentricity (m), driving force (N), load torque (N·m).
+    pub fn push(&mut self, deflection_m: f64, tire_load_n: f64, accel_mps2: f64, ecc_m: f64, fx_n: f64, tl_nm: f64) {
+        self.count += 1;
+        for (acc, v) in self.sum_sq.iter_mut().zip([deflection_m, tire_load_n, accel_mps2, ecc_m]) {
+            *acc += v * v;
+        }
+        let n = self.count as f64;
+        for (k, v) in [fx_n, tl_nm].into_iter().enumerate() {
+            let d = v - self.mean[k];
+            self.mean[k] += d / n;
+            self.m2[k] += d * (v - self.mean[k]);
+        }
+    }
+
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    pub fn finish(&self) -> Indices {
+        let n = self.count.max(1) as f64;
+        Indices {
+            suspension_deflection_rms_m: (self.sum_sq[0] / n).sqrt(),
+            tire_dynamic_load_rms_n: (self.sum_sq[1] / n).sqrt(),
+            sprung_accel_rms_mps2: (self.sum_sq[2] / n).sqrt(),
+            eccentricity_rms_m: (self.sum_sq[3] / n).sqrt(),
+            driving_force_std_n: (self.m2[0] / n).sqrt(),
+            load_torque_std_nm: (self.m2[1] / n).sqrt(),
+        }
+    }
+}
+
+/// Root mean square (0 for an empty slice).
+pub fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() { 0.0 } else { (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt() }
+}
+
+/// Population standard deviation (0 for an empty slice).
+pub fn std_dev(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accumulator_matches_slice_statistics() {
+        let xs: Vec<f64> = (0..1000).map(|k| (k as f64 * 0.37).sin() + 3.0).collect();
+        let mut acc = IndexAccumulator::default();
+        for &x in &xs {
+            acc.push(x, x, x, x, x, x);
+        }
+        let ix = acc.finish();
+        assert!((ix.suspension_deflection_rms_m - rms(&xs)).abs() < 1e-12);
+        assert!((ix.driving_force_std_n - std_dev(&xs)).abs() < 1e-12);
+        // sin over many periods: std ≈ 1/√2, RMS ≈ √(9 + 1/2)
+        assert!((std_dev(&xs) - 0.5f64.sqrt()).abs() < 0.01);
+    }
+}

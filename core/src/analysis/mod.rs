@@ -1,0 +1,5 @@
+//! Post-processing of runs and of the linearised model.
+
+pub mod indices;
+pub mod linear_model;
+pub mod spectrum;

@@ -1,0 +1,22 @@
+//! # hddas-core
+//!
+//! The physics of a hub direct-drive electric wheel with air suspension (HDD-AS), free of any
+//! web or async code so that tests, benchmarks, the CLI and the server all run the same code.
+//!
+//! Layers, bottom up:
+//! - [`params`] and [`spec`]: the physical parameters and the run spec that describes a run;
+//! - [`model`]: one physical concept per file (air-gap field, UMP, motor drive, air spring,
+//!   tyre, quarter car, road);
+//! - [`solver`]: the coupled time integration that produces time histories;
+//! - [`analysis`]: indices, spectra, the linearised model's modes and frequency responses.
+//!
+//! The equations, with their sources, are written out in `docs/model.md`.
+
+pub mod analysis;
+pub mod model;
+pub mod params;
+pub mod solver;
+pub mod spec;
+
+pub use solver::{RunObserver, RunOutcome, RunResult, SimError, Signal, SignalChunk, simulate};
+pub use spec::{ModelVariant, Preset, RoadClass, RunSpec, SpecError};

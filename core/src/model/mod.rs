@@ -1,0 +1,16 @@
+//! Physical models, one concept per file.
+
+pub mod air_spring;
+pub mod armature_field;
+pub mod back_emf;
+pub mod commutation;
+pub mod maxwell_stress;
+pub mod motor_constants;
+pub mod permeance;
+pub mod pm_field;
+pub mod quarter_car;
+pub mod road;
+pub mod speed_controller;
+pub mod tire_model;
+pub mod ump_model;
+pub mod winding;

@@ -1,0 +1,10 @@
+//! Physical parameter sets. Every default is listed with its source in `docs/parameters.md`.
+
+mod motor_params;
+mod vehicle_params;
+
+pub use motor_params::{InverterModel, MotorParams};
+pub use vehicle_params::VehicleParams;
+
+/// Vacuum permeability μ0 (H/m).
+pub const MU0_H_PER_M: f64 = 4.0e-7 * std::f64::consts::PI;

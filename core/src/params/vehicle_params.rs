@@ -1,0 +1,86 @@
+use serde::{Deserialize, Serialize};
+
+/// Quarter car, air spring and tyre (spec Table 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Sprung mass m_s (kg).
+    pub sprung_mass_kg: f64,
+    /// Stator + axle mass m_st (kg).
+    pub stator_mass_kg: f64,
+    /// Rotor + rim + tyre mass m_r (kg).
+    pub rotor_mass_kg: f64,
+    /// Bearing stiffness between stator and rotor k_b (N/m).
+    pub bearing_stiffness_n_per_m: f64,
+    /// Tyre vertical stiffness k_t (N/m).
+    pub tire_stiffness_n_per_m: f64,
+    /// Tyre vertical damping c_t (N·s/m); the paper lists none, default 0.
+    pub tire_damping_ns_per_m: f64,
+    /// Air-spring effective area at design height A₀ (m²).
+    pub air_spring_area_m2: f64,
+    /// Air-spring volume at design height V₀ (m³).
+    pub air_spring_volume_m3: f64,
+    /// Active-volume conversion rate β = −dV/dx (m²).
+    pub air_spring_volume_rate_m2: f64,
+    /// Active-area conversion rate α = dA_e/dx (m).
+    pub air_spring_area_rate_m: f64,
+    /// Atmospheric pressure P_a (Pa).
+    pub atmospheric_pressure_pa: f64,
+    /// Polytropic exponent κ (-).
+    pub polytropic_exponent: f64,
+    /// Tyre rolling radius r (m).
+    pub rolling_radius_m: f64,
+    /// Rolling-resistance coefficient f (-).
+    pub rolling_resistance_coeff: f64,
+    /// Tyre–road friction coefficient μ (-).
+    pub friction_coeff: f64,
+    /// Brush tread stiffness per unit contact length k_x (N/m²).
+    pub tread_stiffness_n_per_m2: f64,
+    /// Half contact length a (m).
+    pub contact_half_length_m: f64,
+    /// Speed below which the slip denominator is held (m/s), a regularisation.
+    pub slip_min_speed_mps: f64,
+    /// Gravitational acceleration g (m/s²).
+    pub gravity_mps2: f64,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self {
+            sprung_mass_kg: 320.0,
+            stator_mass_kg: 25.0,
+            rotor_mass_kg: 35.0,
+            bearing_stiffness_n_per_m: 1.45e6,
+            tire_stiffness_n_per_m: 1.5e5,
+            tire_damping_ns_per_m: 0.0,
+            air_spring_area_m2: 0.010,
+            air_spring_volume_m3: 4.0e-3,
+            air_spring_volume_rate_m2: 0.010,
+            air_spring_area_rate_m: 0.0111,
+            atmospheric_pressure_pa: 101_325.0,
+            polytropic_exponent: 1.4,
+            rolling_radius_m: 0.27,
+            rolling_resistance_coeff: 0.015,
+            friction_coeff: 0.8,
+            tread_stiffness_n_per_m2: 1.2e7,
+            contact_half_length_m: 0.05,
+            slip_min_speed_mps: 0.5,
+            gravity_mps2: 9.8,
+        }
+    }
+}
+
+impl VehicleParams {
+    /// Design gauge pressure P₀ = m_s g / A₀ (Pa), so that the spring carries the body at x = 0.
+    pub fn air_spring_gauge_pressure_pa(&self) -> f64 {
+        self.sprung_mass_kg * self.gravity_mps2 / self.air_spring_area_m2
+    }
+    /// Static tyre load F_t0 = (m_s + m_st + m_r) g (N).
+    pub fn static_tire_load_n(&self) -> f64 {
+        (self.sprung_mass_kg + self.stator_mass_kg + self.rotor_mass_kg) * self.gravity_mps2
+    }
+    /// Longitudinal slip stiffness C_s = 2 k_x a² (N per unit slip).
+    pub fn slip_stiffness_n(&self) -> f64 {
+        2.0 * self.tread_stiffness_n_per_m2 * self.contact_half_length_m.powi(2)
+    }
+}

@@ -1,0 +1,129 @@
+//! The recorded signals of a run: one enum, so that CSV columns, websocket channels and
+//! recording entity paths all come from one list.
+
+use serde::Serialize;
+
+macro_rules! signals {
+    ($( $variant:ident => ($name:literal, $unit:literal, $path:literal, $about:literal) ),+ $(,)?) => {
+        /// A recorded time history.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+        pub enum Signal { $( $variant ),+ }
+
+        impl Signal {
+            /// Every signal, in column order.
+            pub const ALL: &'static [Signal] = &[ $( Signal::$variant ),+ ];
+            /// Column name, with the unit in it.
+            pub fn name(self) -> &'static str { match self { $( Signal::$variant => $name ),+ } }
+            /// SI unit, as text.
+            pub fn unit(self) -> &'static str { match self { $( Signal::$variant => $unit ),+ } }
+            /// Entity path in a recording (`/vehicle/sprung/accel`, …).
+            pub fn entity_path(self) -> &'static str { match self { $( Signal::$variant => $path ),+ } }
+            /// One line for a person.
+            pub fn description(self) -> &'static str { match self { $( Signal::$variant => $about ),+ } }
+        }
+    };
+}
+
+signals! {
+    Time => ("time_s", "s", "/time", "simulation time"),
+    Road => ("road_height_m", "m", "/road/height", "road elevation q under the tyre"),
+    SprungDisplacement => ("sprung_displacement_m", "m", "/vehicle/sprung/displacement", "body displacement z_s from static equilibrium"),
+    StatorDisplacement => ("stator_displacement_m", "m", "/vehicle/stator/displacement", "stator (axle) displacement z_st"),
+    RotorDisplacement => ("rotor_displacement_m", "m", "/vehicle/rotor/displacement", "rotor + wheel displacement z_r"),
+    SprungAccel => ("sprung_accel_mps2", "m/s²", "/vehicle/sprung/accel", "body vertical acceleration"),
+    SuspensionDeflection => ("suspension_deflection_m", "m", "/vehicle/suspension/deflection", "suspension deflection z_s − z_st"),
+    TireDynamicLoad => ("tire_dynamic_load_n", "N", "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
+    TireVerticalForce => ("tire_vertical_force_n", "N", "/tire/fz", "total tyre vertical force F_z"),
+    Eccentricity => ("eccentricity_m", "m", "/motor/eccentricity", "stator–rotor eccentricity e = e₀ + z_st − z_r"),
+    UmpFy => ("ump_fy_n", "N", "/ump/fy", "vertical UMP on the stator"),
+    UmpFx => ("ump_fx_n", "N", "/ump/fx", "horizontal UMP on the stator"),
+    DrivingForce => ("driving_force_n", "N", "/tire/fx", "longitudinal tyre force F_x"),
+    SlipRatio => ("slip_ratio", "1", "/tire/slip", "longitudinal slip ratio s"),
+    LoadTorque => ("load_torque_nm", "N·m", "/motor/torque/load", "motor load torque T_L = (F_x + f F_z) r"),
+    ElectromagneticTorque => ("em_torque_nm", "N·m", "/motor/torque/electromagnetic", "electromagnetic torque T_e"),
+    CurrentA => ("current_a_a", "A", "/motor/current/a", "phase a current"),
+    CurrentB => ("current_b_a", "A", "/motor/current/b", "phase b current"),
+    CurrentC => ("current_c_a", "A", "/motor/current/c", "phase c current"),
+    RotorSpeed => ("rotor_speed_rpm", "rpm", "/motor/speed", "rotor (wheel) speed"),
+    VoltageCommand => ("voltage_command_v", "V", "/motor/voltage_command", "speed-loop output u* = d·U_dc"),
+}
+
+impl Signal {
+    /// Column index of this signal in a chunk or in the full history.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    pub fn from_name(name: &str) -> Option<Signal> {
+        Self::ALL.iter().copied().find(|s| s.name() == name)
+    }
+}
+
+/// Number of recorded signals.
+pub const SIGNAL_COUNT: usize = Signal::ALL.len();
+
+/// A block of consecutive recorded samples, column-major (`columns[signal.index()][k]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalChunk {
+    /// Index of the first sample of this chunk in the whole run.
+    pub first_sample: usize,
+    /// One column per [`Signal`], all of the same length.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl SignalChunk {
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    pub fn column(&self, s: Signal) -> &[f64] {
+        &self.columns[s.index()]
+    }
+}
+
+/// The whole recorded history of a run, column-major.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimeHistories {
+    /// Sample rate (Hz).
+    pub sample_rate_hz: f64,
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl TimeHistories {
+    pub fn new(sample_rate_hz: f64, capacity: usize) -> Self {
+        Self { sample_rate_hz, columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(capacity)).collect() }
+    }
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    pub fn column(&self, s: Signal) -> &[f64] {
+        &self.columns[s.index()]
+    }
+    /// Samples at or after `t0_s`, for one signal.
+    pub fn after(&self, s: Signal, t0_s: f64) -> &[f64] {
+        let start = self.column(Signal::Time).partition_point(|&t| t < t0_s - 1e-12);
+        &self.column(s)[start..]
+    }
+    /// Writes the history as CSV with a header of signal names.
+    pub fn write_csv(&self, mut w: impl std::io::Write) -> std::io::Result<()> {
+        let header: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
+        writeln!(w, "{}", header.join(","))?;
+        let mut line = String::new();
+        for k in 0..self.len() {
+            line.clear();
+            for (j, col) in self.columns.iter().enumerate() {
+                if j > 0 {
+                    line.push(',');
+                }
+                use std::fmt::Write as _;
+                let _ = write!(line, "{}", col[k]);
+            }
+            writeln!(w, "{line}")?;
+        }
+        Ok(())
+    }
+}

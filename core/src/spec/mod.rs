@@ -1,0 +1,10 @@
+//! The run spec: one serde type that describes a run completely, shared by the CLI, the
+//! websocket protocol and share links.
+
+mod presets;
+mod run_spec;
+mod spec_error;
+
+pub use presets::Preset;
+pub use run_spec::{LongitudinalModel, ModelVariant, RoadClass, RoadGenerator, RunSpec};
+pub use spec_error::SpecError;

@@ -1,0 +1,91 @@
+use serde::{Deserialize, Serialize};
+
+use super::{RoadClass, RunSpec};
+use crate::model::air_spring::AirSpring;
+
+/// The paper's named cases, as complete run specs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// Defaults (ISO B, 500 rpm, 2300 N·s/m, e₀ = 0.1 mm).
+    Default,
+    /// Test bench (paper §3): m_s = 258.6 kg, spring re-tuned to 18 000 N/m, ISO A at 20 km/h.
+    Bench,
+    /// Fig. 15: 500 rpm, 2300 N·s/m, ISO B.
+    Fig15,
+    /// Fig. 11 grid corners, ISO B.
+    Fig11LowSpeedLowDamping,
+    Fig11LowSpeedHighDamping,
+    Fig11HighSpeedLowDamping,
+    Fig11HighSpeedHighDamping,
+}
+
+/// Bench spring stiffness the paper measured (N/m).
+pub const BENCH_SPRING_STIFFNESS_N_PER_M: f64 = 18_000.0;
+/// Bench equivalent sprung mass, 2534.5 N / 9.8 m/s² (kg).
+pub const BENCH_SPRUNG_MASS_KG: f64 = 258.6;
+/// Bench road speed (km/h).
+pub const BENCH_SPEED_KMH: f64 = 20.0;
+
+impl Preset {
+    pub const ALL: [Preset; 7] = [
+        Self::Default,
+        Self::Bench,
+        Self::Fig15,
+        Self::Fig11LowSpeedLowDamping,
+        Self::Fig11LowSpeedHighDamping,
+        Self::Fig11HighSpeedLowDamping,
+        Self::Fig11HighSpeedHighDamping,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Default => "default",
+            Self::Bench => "bench",
+            Self::Fig15 => "fig15",
+            Self::Fig11LowSpeedLowDamping => "fig11-low-speed-low-damping",
+            Self::Fig11LowSpeedHighDamping => "fig11-low-speed-high-damping",
+            Self::Fig11HighSpeedLowDamping => "fig11-high-speed-low-damping",
+            Self::Fig11HighSpeedHighDamping => "fig11-high-speed-high-damping",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Default => "defaults: ISO B, 500 rpm, c = 2300 N·s/m, e₀ = 0.1 mm",
+            Self::Bench => "test bench: m_s = 258.6 kg, k = 18 000 N/m, ISO A at 20 km/h",
+            Self::Fig15 => "Fig. 15: ISO B, 500 rpm, c = 2300 N·s/m",
+            Self::Fig11LowSpeedLowDamping => "Fig. 11 corner: ISO B, 100 rpm, c = 1200 N·s/m",
+            Self::Fig11LowSpeedHighDamping => "Fig. 11 corner: ISO B, 100 rpm, c = 3600 N·s/m",
+            Self::Fig11HighSpeedLowDamping => "Fig. 11 corner: ISO B, 700 rpm, c = 1200 N·s/m",
+            Self::Fig11HighSpeedHighDamping => "Fig. 11 corner: ISO B, 700 rpm, c = 3600 N·s/m",
+        }
+    }
+
+    pub fn spec(self) -> RunSpec {
+        let base = RunSpec::default();
+        let corner = |rpm: f64, c: f64| RunSpec { speed_rpm: rpm, damping_ns_per_m: c, road_class: RoadClass::B, ..RunSpec::default() };
+        match self {
+            Self::Default | Self::Fig15 => base,
+            Self::Fig11LowSpeedLowDamping => corner(100.0, 1200.0),
+            Self::Fig11LowSpeedHighDamping => corner(100.0, 3600.0),
+            Self::Fig11HighSpeedLowDamping => corner(700.0, 1200.0),
+            Self::Fig11HighSpeedHighDamping => corner(700.0, 3600.0),
+            Self::Bench => {
+                let mut spec = base;
+                spec.vehicle.sprung_mass_kg = BENCH_SPRUNG_MASS_KG;
+                // The paper re-solves one air-spring parameter so that the initial stiffness
+                // equals the bench coil spring; we keep V₀ and β and re-solve α (spec §4 (a)).
+                spec.vehicle.air_spring_area_rate_m =
+                    AirSpring::new(&spec.vehicle).area_rate_for_stiffness(BENCH_SPRING_STIFFNESS_N_PER_M);
+                spec.road_class = RoadClass::A;
+                spec.speed_rpm = spec.rpm_for_kmh(BENCH_SPEED_KMH);
+                spec
+            }
+        }
+    }
+}
