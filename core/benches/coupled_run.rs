@@ -1,1 +1,16 @@
-fn main() {}
+//! The speed target: a 10 s ISO-B run at 700 rpm, c = 2300 N·s/m, e₀ = 0.1 mm with the
+//! full coupled model (real-time UMP), on one core.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hddas_core::spec::{RoadClass, RunSpec};
+
+fn coupled_run(c: &mut Criterion) {
+    let spec = RunSpec { speed_rpm: 700.0, damping_ns_per_m: 2300.0, eccentricity_mm: 0.1, road_class: RoadClass::B, duration_s: 10.0, ..RunSpec::default() };
+    let mut group = c.benchmark_group("coupled");
+    group.sample_size(20);
+    group.bench_function("hdd-as 10 s ISO-B 700 rpm", |b| b.iter(|| hddas_core::simulate(&spec, &mut ()).expect("run")));
+    group.finish();
+}
+
+criterion_group!(benches, coupled_run);
+criterion_main!(benches);

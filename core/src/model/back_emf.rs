@@ -1,1 +1,62 @@
-//! (being written)
+//! Trapezoidal back-EMF of the PMBLDC motor (Pillay & Krishnan 1989, IEEE Trans. Ind. Appl. 25(2)).
+//!
+//! Phase x has EMF e_x = k_e f(θ_e − φ_x) ω with φ_a = 0, φ_b = 2π/3, φ_c = −2π/3 (rad el.), ω the
+//! mechanical speed (rad/s) and f the 2π-periodic trapezoid: +1 on [π/6, 5π/6), a linear ramp of
+//! 60° el. down to −1, −1 on [7π/6, 11π/6), and a ramp back up. The centre of phase a's positive
+//! flat top is at θ_e = π/2.
+
+use std::f64::consts::{FRAC_PI_3, FRAC_PI_6, PI, TAU};
+
+/// Phase displacement of phases a, b, c (rad el.).
+pub const PHASE_SHIFT_RAD: [f64; 3] = [0.0, 2.0 * PI / 3.0, -2.0 * PI / 3.0];
+
+/// The trapezoid f(θ) ∈ [−1, 1] for an electrical angle θ (rad).
+#[inline]
+pub fn trapezoid(theta_e_rad: f64) -> f64 {
+    // Shift into [π/6, 13π/6) so the four pieces are consecutive.
+    let t = (theta_e_rad - FRAC_PI_6).rem_euclid(TAU);
+    const FLAT: f64 = 4.0 * FRAC_PI_6; // 120° el.
+    const RAMP: f64 = FRAC_PI_3; // 60° el.
+    if t < FLAT {
+        1.0
+    } else if t < FLAT + RAMP {
+        1.0 - 2.0 * (t - FLAT) / RAMP
+    } else if t < 2.0 * FLAT + RAMP {
+        -1.0
+    } else {
+        -1.0 + 2.0 * (t - 2.0 * FLAT - RAMP) / RAMP
+    }
+}
+
+/// Per-phase EMF constants k_ex(θ_e) = k_e f(θ_e − φ_x) (V·s/rad): e_x = k_ex ω and the
+/// torque T_e = Σ k_ex i_x.
+#[inline]
+pub fn phase_emf_constants(emf_constant_v_s_per_rad: f64, theta_e_rad: f64) -> [f64; 3] {
+    PHASE_SHIFT_RAD.map(|phi| emf_constant_v_s_per_rad * trapezoid(theta_e_rad - phi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_shape() {
+        assert_eq!(trapezoid(PI / 2.0), 1.0);
+        assert_eq!(trapezoid(3.0 * PI / 2.0), -1.0);
+        assert!(trapezoid(PI).abs() < 1e-12, "zero crossing mid-ramp");
+        assert!(trapezoid(0.0).abs() < 1e-12);
+        // Continuity at the corners.
+        for corner in [FRAC_PI_6, 5.0 * FRAC_PI_6, 7.0 * FRAC_PI_6, 11.0 * FRAC_PI_6] {
+            assert!((trapezoid(corner - 1e-9) - trapezoid(corner + 1e-9)).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn three_phase_emfs_sum_to_zero() {
+        for k in 0..360 {
+            let th = k as f64 * PI / 180.0;
+            let s: f64 = phase_emf_constants(1.0, th).iter().sum();
+            assert!(s.abs() < 1e-12, "{k}: {s}");
+        }
+    }
+}

@@ -1,1 +1,68 @@
-//! (being written)
+//! Six-step (120° conduction) commutation.
+//!
+//! The sector S = ⌊((θ_e − π/6) mod 2π) / (π/3)⌋ selects which phase is switched to the
+//! positive rail (+1), which to the negative rail (−1), and which floats (0), so that each
+//! phase's positive current sits on its positive EMF flat top:
+//!
+//! | S | 0 | 1 | 2 | 3 | 4 | 5 |
+//! |---|---|---|---|---|---|---|
+//! | a b c | + − 0 | + 0 − | 0 + − | − + 0 | − 0 + | 0 − + |
+
+use std::f64::consts::{FRAC_PI_3, FRAC_PI_6, TAU};
+
+/// Switching states per sector, (S_a, S_b, S_c) ∈ {+1, 0, −1}.
+pub const SWITCHING_TABLE: [[i8; 3]; 6] =
+    [[1, -1, 0], [1, 0, -1], [0, 1, -1], [-1, 1, 0], [-1, 0, 1], [0, -1, 1]];
+
+/// Sector index 0..=5 of an electrical angle (rad).
+#[inline]
+pub fn sector(theta_e_rad: f64) -> usize {
+    let s = ((theta_e_rad - FRAC_PI_6).rem_euclid(TAU) / FRAC_PI_3) as usize;
+    s.min(5)
+}
+
+/// Electrical angle (rad) at which the sector after the one containing `theta_e_rad` begins,
+/// unwrapped so that it lies ahead of `theta_e_rad` by at most 60° el.
+#[inline]
+pub fn next_boundary_rad(theta_e_rad: f64) -> f64 {
+    let t = (theta_e_rad - FRAC_PI_6).rem_euclid(TAU);
+    let into_sector = t % FRAC_PI_3;
+    theta_e_rad + (FRAC_PI_3 - into_sector)
+}
+
+/// Phase driven high, phase driven low and the floating phase in a sector.
+#[inline]
+pub fn sector_phases(s: usize) -> (usize, usize, usize) {
+    let row = SWITCHING_TABLE[s];
+    let high = row.iter().position(|&v| v == 1).expect("one high phase");
+    let low = row.iter().position(|&v| v == -1).expect("one low phase");
+    (high, low, 3 - high - low)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::back_emf::phase_emf_constants;
+
+    #[test]
+    fn positive_current_sits_on_positive_flat_top() {
+        for s in 0..6 {
+            let mid = FRAC_PI_6 + (s as f64 + 0.5) * FRAC_PI_3;
+            assert_eq!(sector(mid), s);
+            let k = phase_emf_constants(1.0, mid);
+            let (hi, lo, _) = sector_phases(s);
+            assert_eq!(k[hi], 1.0, "sector {s}");
+            assert_eq!(k[lo], -1.0, "sector {s}");
+        }
+    }
+
+    #[test]
+    fn boundary_is_ahead_within_one_sector() {
+        for k in 0..1000 {
+            let th = -10.0 + k as f64 * 0.0371;
+            let b = next_boundary_rad(th);
+            assert!(b > th && b - th <= FRAC_PI_3 + 1e-12);
+            assert_ne!(sector(b + 1e-9), sector(th), "{th}");
+        }
+    }
+}

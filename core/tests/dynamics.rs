@@ -1,0 +1,147 @@
+//! Coupled-solver behaviour: equilibrium, convergence, determinism, speed control, energy,
+//! and the paper's Fig. 11 trends.
+
+use hddas_core::analysis::indices::Indices;
+use hddas_core::spec::{ModelVariant, RoadClass, RoadGenerator, RunSpec};
+use hddas_core::{SimError, Signal, simulate};
+
+fn run(spec: &RunSpec) -> hddas_core::RunResult {
+    simulate(spec, &mut ()).unwrap_or_else(|e| panic!("run failed: {e}"))
+}
+
+fn relative_change(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs())
+}
+
+#[test]
+fn flat_road_without_eccentricity_stays_at_equilibrium() {
+    for model in ModelVariant::ALL {
+        let spec = RunSpec { road_generator: RoadGenerator::Flat, eccentricity_mm: 0.0, duration_s: 3.0, model, ..RunSpec::default() };
+        let r = run(&spec);
+        for s in [Signal::SprungDisplacement, Signal::StatorDisplacement, Signal::RotorDisplacement] {
+            let worst = r.histories.column(s).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(worst < 1e-9, "{model:?} {s:?} moved {worst} m");
+        }
+    }
+}
+
+#[test]
+fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
+    for rpm in [100.0, 500.0] {
+        let coarse = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
+        let fine = RunSpec { time_step_s: coarse.time_step_s / 2.0, output_rate_hz: coarse.output_rate_hz, ..coarse.clone() };
+        let (a, b) = (run(&coarse).indices, run(&fine).indices);
+        for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
+            let d = relative_change(x, y);
+            assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
+        }
+    }
+}
+
+#[test]
+fn same_spec_gives_bit_identical_results() {
+    let spec = RunSpec { duration_s: 4.0, ..RunSpec::default() };
+    let (a, b) = (run(&spec), run(&spec));
+    assert_eq!(a.indices, b.indices);
+    assert_eq!(a.histories, b.histories);
+    let other = run(&RunSpec { seed: 2, ..spec });
+    assert_ne!(a.indices, other.indices, "a different seed must give a different road");
+}
+
+#[test]
+fn motor_holds_the_commanded_speed() {
+    for rpm in [100.0, 400.0, 700.0] {
+        let spec = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
+        let r = run(&spec);
+        let after = r.histories.after(Signal::RotorSpeed, spec.transient_s);
+        let worst = after.iter().fold(0.0f64, |m, v| m.max((v - rpm).abs() / rpm));
+        assert!(worst < 0.01, "{rpm} rpm: speed strays {:.3} %", worst * 100.0);
+        assert!((r.outcome.rotor_speed_mean_rpm - rpm).abs() / rpm < 1e-3);
+    }
+}
+
+#[test]
+fn drive_energy_balance_closes() {
+    for model in ModelVariant::ALL {
+        let spec = RunSpec { model, duration_s: 5.0, ..RunSpec::default() };
+        let o = run(&spec).outcome;
+        let accounted = o.copper_loss_j + o.magnetic_energy_change_j + o.electromagnetic_work_j;
+        let err = (o.dc_link_energy_j - accounted).abs() / o.dc_link_energy_j.abs();
+        assert!(o.dc_link_energy_j > 0.0);
+        assert!(err < 0.01, "{model:?}: DC {} J vs {} J ({:.4} %)", o.dc_link_energy_j, accounted, err * 100.0);
+    }
+}
+
+fn grid(rpm: f64, c: f64) -> Indices {
+    run(&RunSpec { speed_rpm: rpm, damping_ns_per_m: c, road_class: RoadClass::B, ..RunSpec::default() }).indices
+}
+
+#[test]
+fn fig11_vertical_indices_rise_with_speed() {
+    for c in [1200.0, 3600.0] {
+        let (slow, fast) = (grid(100.0, c), grid(700.0, c));
+        assert!(fast.suspension_deflection_rms_m > slow.suspension_deflection_rms_m, "c={c}");
+        assert!(fast.tire_dynamic_load_rms_n > slow.tire_dynamic_load_rms_n, "c={c}");
+        assert!(fast.sprung_accel_rms_mps2 > slow.sprung_accel_rms_mps2, "c={c}");
+    }
+}
+
+#[test]
+fn fig11_damping_lowers_deflection_and_raises_body_acceleration() {
+    for rpm in [100.0, 700.0] {
+        let (soft, hard) = (grid(rpm, 1200.0), grid(rpm, 3600.0));
+        assert!(hard.suspension_deflection_rms_m < soft.suspension_deflection_rms_m, "{rpm} rpm");
+        assert!(hard.sprung_accel_rms_mps2 > soft.sprung_accel_rms_mps2, "{rpm} rpm");
+    }
+}
+
+#[test]
+fn rotor_touching_the_stator_stops_the_run_with_a_clear_error() {
+    let spec = RunSpec { road_class: RoadClass::H, speed_rpm: 700.0, eccentricity_mm: 0.5, ..RunSpec::default() };
+    match simulate(&spec, &mut ()) {
+        Err(e @ SimError::RotorStatorContact { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("air gap") && text.contains("2.000 mm"), "{text}");
+        }
+        other => panic!("expected contact, got {:?}", other.map(|r| r.indices)),
+    }
+}
+
+#[test]
+fn traditional_models_feed_no_eccentricity_back() {
+    let base = RunSpec { duration_s: 4.0, ..RunSpec::default() };
+    let two = run(&RunSpec { model: ModelVariant::Traditional2Dof, ..base.clone() });
+    let e = two.histories.column(Signal::Eccentricity);
+    assert!(e.iter().all(|&v| v == base.eccentricity_m()), "2-DOF has rigid stator–rotor: e = e₀");
+    // With UMP fed back, the mean eccentricity grows to e₀ k_b / (k_b − k_ump) ≈ 1.64 e₀.
+    let hdd = run(&base);
+    let three = run(&RunSpec { model: ModelVariant::Traditional3Dof, ..base.clone() });
+    let ratio_hdd = hdd.outcome.eccentricity_mean_m / base.eccentricity_m();
+    let ratio_trad = three.outcome.eccentricity_mean_m / base.eccentricity_m();
+    assert!((ratio_hdd - 1.64).abs() < 0.1, "HDD-AS mean e / e₀ = {ratio_hdd}");
+    assert!(ratio_trad < ratio_hdd, "traditional 3-DOF mean e / e₀ = {ratio_trad}");
+}
+
+#[test]
+fn chunks_arrive_in_order_and_cancellation_stops_the_run() {
+    use std::ops::ControlFlow;
+    struct Collect(Vec<(usize, usize)>, usize);
+    impl hddas_core::RunObserver for Collect {
+        fn on_chunk(&mut self, c: &hddas_core::SignalChunk, _f: f64) -> ControlFlow<()> {
+            self.0.push((c.first_sample, c.len()));
+            if self.0.len() >= self.1 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+        }
+    }
+    let spec = RunSpec { duration_s: 2.0, ..RunSpec::default() };
+    let mut all = Collect(Vec::new(), usize::MAX);
+    let r = simulate(&spec, &mut all).unwrap();
+    let mut next = 0;
+    for &(first, len) in &all.0 {
+        assert_eq!(first, next);
+        next += len;
+    }
+    assert_eq!(next, r.histories.len());
+    assert_eq!(next, 2000);
+    let mut stop = Collect(Vec::new(), 2);
+    assert!(matches!(simulate(&spec, &mut stop), Err(SimError::Cancelled { .. })));
+}
