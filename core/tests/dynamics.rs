@@ -132,7 +132,7 @@ fn chunks_arrive_in_order_and_cancellation_stops_the_run() {
             if self.0.len() >= self.1 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
         }
     }
-    let spec = RunSpec { duration_s: 2.0, ..RunSpec::default() };
+    let spec = RunSpec { duration_s: 2.0, transient_s: 0.5, ..RunSpec::default() };
     let mut all = Collect(Vec::new(), usize::MAX);
     let r = simulate(&spec, &mut all).unwrap();
     let mut next = 0;

@@ -30,9 +30,25 @@ pub fn trapezoid(theta_e_rad: f64) -> f64 {
 
 /// Per-phase EMF constants k_ex(θ_e) = k_e f(θ_e − φ_x) (V·s/rad): e_x = k_ex ω and the
 /// torque T_e = Σ k_ex i_x.
+///
+/// The trapezoid is piecewise linear on 60° sectors that start at π/6, and the phases are two
+/// sectors apart, so all three come from one sector count (this sits in the solver's inner
+/// loop, where three modulo reductions per evaluation were measurable).
 #[inline]
 pub fn phase_emf_constants(emf_constant_v_s_per_rad: f64, theta_e_rad: f64) -> [f64; 3] {
-    PHASE_SHIFT_RAD.map(|phi| emf_constant_v_s_per_rad * trapezoid(theta_e_rad - phi))
+    let u = (theta_e_rad - FRAC_PI_6) / FRAC_PI_3;
+    let count = u.floor();
+    let frac = u - count;
+    let k = (count as i64).rem_euclid(6) as usize;
+    // f on the six sectors from π/6: flat +1, flat +1, ramp down, flat −1, flat −1, ramp up.
+    let piece = |sector: usize| match sector {
+        0 | 1 => 1.0,
+        2 => 1.0 - 2.0 * frac,
+        3 | 4 => -1.0,
+        _ => -1.0 + 2.0 * frac,
+    };
+    // Phase b lags a by 120° el. (two sectors), phase c leads it by two.
+    [piece(k), piece((k + 4) % 6), piece((k + 2) % 6)].map(|f| emf_constant_v_s_per_rad * f)
 }
 
 #[cfg(test)]
@@ -48,6 +64,17 @@ mod tests {
         // Continuity at the corners.
         for corner in [FRAC_PI_6, 5.0 * FRAC_PI_6, 7.0 * FRAC_PI_6, 11.0 * FRAC_PI_6] {
             assert!((trapezoid(corner - 1e-9) - trapezoid(corner + 1e-9)).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn fast_phase_constants_match_the_trapezoid() {
+        for k in -2000..2000 {
+            let th = k as f64 * 0.01237;
+            let fast = phase_emf_constants(0.313, th);
+            for (x, phi) in PHASE_SHIFT_RAD.iter().enumerate() {
+                assert!((fast[x] - 0.313 * trapezoid(th - phi)).abs() < 1e-12, "θ={th} phase {x}");
+            }
         }
     }
 

@@ -8,26 +8,31 @@
 //! |---|---|---|---|---|---|---|
 //! | a b c | + − 0 | + 0 − | 0 + − | − + 0 | − 0 + | 0 − + |
 
-use std::f64::consts::{FRAC_PI_3, FRAC_PI_6, TAU};
+use std::f64::consts::{FRAC_PI_3, FRAC_PI_6};
 
 /// Switching states per sector, (S_a, S_b, S_c) ∈ {+1, 0, −1}.
 pub const SWITCHING_TABLE: [[i8; 3]; 6] =
     [[1, -1, 0], [1, 0, -1], [0, 1, -1], [-1, 1, 0], [-1, 0, 1], [0, -1, 1]];
 
+/// Number of whole sectors between θ_e = π/6 and `theta_e_rad` (unwrapped, may be negative).
+/// Sector index and next boundary both derive from this one count, so that rounding can never
+/// put an angle in one sector and its "next" boundary behind it.
+#[inline]
+fn sector_count(theta_e_rad: f64) -> f64 {
+    ((theta_e_rad - FRAC_PI_6) / FRAC_PI_3).floor()
+}
+
 /// Sector index 0..=5 of an electrical angle (rad).
 #[inline]
 pub fn sector(theta_e_rad: f64) -> usize {
-    let s = ((theta_e_rad - FRAC_PI_6).rem_euclid(TAU) / FRAC_PI_3) as usize;
-    s.min(5)
+    (sector_count(theta_e_rad) as i64).rem_euclid(6) as usize
 }
 
 /// Electrical angle (rad) at which the sector after the one containing `theta_e_rad` begins,
 /// unwrapped so that it lies ahead of `theta_e_rad` by at most 60° el.
 #[inline]
 pub fn next_boundary_rad(theta_e_rad: f64) -> f64 {
-    let t = (theta_e_rad - FRAC_PI_6).rem_euclid(TAU);
-    let into_sector = t % FRAC_PI_3;
-    theta_e_rad + (FRAC_PI_3 - into_sector)
+    FRAC_PI_6 + (sector_count(theta_e_rad) + 1.0) * FRAC_PI_3
 }
 
 /// Phase driven high, phase driven low and the floating phase in a sector.

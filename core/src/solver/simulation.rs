@@ -384,8 +384,8 @@ impl Plant {
             let mut commutates = false;
             let omega_e = self.pole_pairs * y[OMEGA];
             if omega_e > 0.0 {
-                let theta = self.theta_e(y) + BOUNDARY_TOLERANCE_RAD;
-                let to_boundary = (next_boundary_rad(theta) - theta) / omega_e;
+                let theta = self.theta_e(y);
+                let to_boundary = (next_boundary_rad(theta + BOUNDARY_TOLERANCE_RAD) - theta) / omega_e;
                 if to_boundary < sub {
                     sub = to_boundary;
                     commutates = true;
@@ -434,17 +434,12 @@ impl Plant {
                 y[IA + new.high] = current;
                 y[IA + new.low] = -current;
             }
-            self.clamp_blocked_pair(y);
             mode = self.mode_for(y);
-        }
-    }
-
-    /// RK4 may carry a blocked pair current a hair below zero; the diodes do not allow it.
-    fn clamp_blocked_pair(&self, y: &mut State) {
-        let mode = self.mode_for(y);
-        if mode.freewheel_terminal_v.is_none() && y[IA + mode.high] < 0.0 {
-            y[IA + mode.high] = 0.0;
-            y[IA + mode.low] = 0.0;
+            if mode.freewheel_terminal_v.is_none() && y[IA + mode.high] < 0.0 {
+                // RK4 may carry a blocked pair a hair below zero; the diodes do not allow it.
+                y[IA + mode.high] = 0.0;
+                y[IA + mode.low] = 0.0;
+            }
         }
     }
 

@@ -61,6 +61,8 @@ pub enum RoadGenerator {
     FilteredNoise,
     /// Sum of cosines with random phases over the ISO band.
     Harmonic,
+    /// A perfectly flat road (q ≡ 0): isolates the motor's own excitation.
+    Flat,
 }
 
 /// Longitudinal dynamics of the vehicle (spec §5.3).
@@ -359,7 +361,7 @@ impl RunSpec {
         };
         fields.push(choice("model", "model variant", ModelVariant::ALL.iter().map(|m| m.name()).collect()));
         fields.push(choice("road_class", "ISO 8608 road class", vec!["A", "B", "C", "D", "E", "F", "G", "H"]));
-        fields.push(choice("road_generator", "road generator", vec!["filtered-noise", "harmonic"]));
+        fields.push(choice("road_generator", "road generator", vec!["filtered-noise", "harmonic", "flat"]));
         fields.push(choice("longitudinal", "longitudinal dynamics", vec!["prescribed-speed"]));
         fields.push(choice("motor.inverter", "inverter model", vec!["three-phase", "two-phase"]));
         serde_json::json!({ "defaults": defaults, "fields": fields })
