@@ -1,1 +1,358 @@
-//! (being written)
+//! Force and torque on the stator from the Maxwell stress tensor on a circle in the air gap.
+//!
+//! For a circle of radius r enclosing the stator (axial length L), with radial and tangential
+//! flux densities B_r, B_θ on it (Hague 1929; Binns, Lawrenson & Trowbridge 1992):
+//!
+//! ```text
+//! F_x = (L r/(2μ0)) ∮ [(B_r² − B_θ²) cos θ − 2 B_r B_θ sin θ] dθ
+//! F_y = (L r/(2μ0)) ∮ [(B_r² − B_θ²) sin θ + 2 B_r B_θ cos θ] dθ
+//! T   = (L r²/μ0)   ∮ B_r B_θ dθ          (torque on the stator, = −T_e)
+//! ```
+//!
+//! This file holds the brute-force reference: the eccentric field B = B_conc·λ is sampled on a
+//! uniform grid and the integrals are summed by the trapezoid rule, which is spectrally
+//! accurate for periodic integrands. The fast model in `ump_model` is checked against it.
+
+use std::f64::consts::PI;
+
+use crate::model::armature_field::phase_gap_fields;
+use crate::model::permeance::{linear_relative_permeance, relative_permeance};
+use crate::model::pm_field::pm_gap_field;
+use crate::model::ump_model::MagneticForces;
+use crate::model::winding::Winding;
+use crate::params::{MU0_H_PER_M, MotorParams};
+
+/// One spatial harmonic of a concentric air-gap field on a circle (flux densities in T):
+/// B_r = br_cos·cos kθ + br_sin·sin kθ,  B_θ = bt_cos·cos kθ + bt_sin·sin kθ.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FieldHarmonic {
+    /// Mechanical order k ≥ 1 (-).
+    pub order: u32,
+    /// Radial cosine coefficient (T).
+    pub br_cos_t: f64,
+    /// Radial sine coefficient (T).
+    pub br_sin_t: f64,
+    /// Tangential cosine coefficient (T).
+    pub bt_cos_t: f64,
+    /// Tangential sine coefficient (T).
+    pub bt_sin_t: f64,
+}
+
+/// A concentric air-gap field on one circle as a finite Fourier series in the stator angle θ,
+/// B(θ) = Σ_k [harmonic k]. Orders are unique and sorted. For a field per ampere (armature),
+/// the coefficients are in T/A.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GapField {
+    /// The harmonics, sorted by order, one per order.
+    pub harmonics: Vec<FieldHarmonic>,
+}
+
+impl GapField {
+    /// Builds a field from harmonics in any order; equal orders are added.
+    pub fn from_harmonics(mut harmonics: Vec<FieldHarmonic>) -> Self {
+        harmonics.sort_by_key(|h| h.order);
+        let mut merged: Vec<FieldHarmonic> = Vec::with_capacity(harmonics.len());
+        for h in harmonics {
+            match merged.last_mut() {
+                Some(last) if last.order == h.order => {
+                    last.br_cos_t += h.br_cos_t;
+                    last.br_sin_t += h.br_sin_t;
+                    last.bt_cos_t += h.bt_cos_t;
+                    last.bt_sin_t += h.bt_sin_t;
+                }
+                _ => merged.push(h),
+            }
+        }
+        Self { harmonics: merged }
+    }
+
+    /// Highest order present (0 if empty).
+    pub fn max_order(&self) -> u32 {
+        self.harmonics.last().map_or(0, |h| h.order)
+    }
+
+    /// Radial flux density B_r(θ) (T).
+    pub fn radial_t(&self, theta_rad: f64) -> f64 {
+        self.harmonics
+            .iter()
+            .map(|h| {
+                let (s, c) = (f64::from(h.order) * theta_rad).sin_cos();
+                h.br_cos_t * c + h.br_sin_t * s
+            })
+            .sum()
+    }
+
+    /// Tangential flux density B_θ(θ) (T).
+    pub fn tangential_t(&self, theta_rad: f64) -> f64 {
+        self.harmonics
+            .iter()
+            .map(|h| {
+                let (s, c) = (f64::from(h.order) * theta_rad).sin_cos();
+                h.bt_cos_t * c + h.bt_sin_t * s
+            })
+            .sum()
+    }
+
+    /// The same field turned by `angle_rad` counter-clockwise: B'(θ) = B(θ − angle).
+    pub fn rotated(&self, angle_rad: f64) -> Self {
+        let harmonics = self
+            .harmonics
+            .iter()
+            .map(|h| {
+                let (s, c) = (f64::from(h.order) * angle_rad).sin_cos();
+                FieldHarmonic {
+                    order: h.order,
+                    br_cos_t: h.br_cos_t * c - h.br_sin_t * s,
+                    br_sin_t: h.br_cos_t * s + h.br_sin_t * c,
+                    bt_cos_t: h.bt_cos_t * c - h.bt_sin_t * s,
+                    bt_sin_t: h.bt_cos_t * s + h.bt_sin_t * c,
+                }
+            })
+            .collect();
+        Self { harmonics }
+    }
+
+    /// Superposition self + a·other.
+    pub fn plus_scaled(&self, other: &Self, a: f64) -> Self {
+        let scaled = other.harmonics.iter().map(|h| FieldHarmonic {
+            order: h.order,
+            br_cos_t: a * h.br_cos_t,
+            br_sin_t: a * h.br_sin_t,
+            bt_cos_t: a * h.bt_cos_t,
+            bt_sin_t: a * h.bt_sin_t,
+        });
+        Self::from_harmonics(self.harmonics.iter().copied().chain(scaled).collect())
+    }
+
+    /// Circle means of the two symmetric bilinear forms behind the Maxwell stress,
+    /// (⟨B_r B_r' − B_θ B_θ'⟩, ⟨B_r B_θ' + B_θ B_r'⟩) (T²). For other = self they are the means of
+    /// S = B_r² − B_θ² and P = 2 B_r B_θ. Only equal orders contribute (orthogonality).
+    pub fn bilinear_means(&self, other: &Self) -> (f64, f64) {
+        let (mut s, mut p) = (0.0, 0.0);
+        let (mut i, mut j) = (0, 0);
+        while i < self.harmonics.len() && j < other.harmonics.len() {
+            let (a, b) = (&self.harmonics[i], &other.harmonics[j]);
+            match a.order.cmp(&b.order) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => {
+                    s += 0.5
+                        * (a.br_cos_t * b.br_cos_t + a.br_sin_t * b.br_sin_t
+                            - a.bt_cos_t * b.bt_cos_t
+                            - a.bt_sin_t * b.bt_sin_t);
+                    p += 0.5
+                        * (a.br_cos_t * b.bt_cos_t
+                            + a.br_sin_t * b.bt_sin_t
+                            + a.bt_cos_t * b.br_cos_t
+                            + a.bt_sin_t * b.br_sin_t);
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        (s, p)
+    }
+
+    /// Samples (B_r, B_θ) (T) at θ_i = 2π i/n, i = 0 … n−1, using one shared cosine table.
+    pub fn sample(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
+        let table: Vec<(f64, f64)> = (0..n)
+            .map(|i| (2.0 * PI * i as f64 / n as f64).sin_cos())
+            .collect();
+        let mut br = vec![0.0; n];
+        let mut bt = vec![0.0; n];
+        for h in &self.harmonics {
+            let k = h.order as usize % n;
+            let mut idx = 0usize;
+            for i in 0..n {
+                let (s, c) = table[idx];
+                br[i] += h.br_cos_t * c + h.br_sin_t * s;
+                bt[i] += h.bt_cos_t * c + h.bt_sin_t * s;
+                idx += k;
+                if idx >= n {
+                    idx -= n;
+                }
+            }
+        }
+        (br, bt)
+    }
+}
+
+/// Maxwell-stress force and torque on the stator from samples of the (eccentric) field at
+/// θ_i = 2π i/n on a circle of radius `radius_m`, stack length `length_m` (trapezoid rule).
+pub fn maxwell_stress_forces(
+    br_t: &[f64],
+    bt_t: &[f64],
+    radius_m: f64,
+    length_m: f64,
+) -> MagneticForces {
+    let n = br_t.len();
+    assert_eq!(n, bt_t.len(), "B_r and B_θ need the same grid");
+    let (mut ix, mut iy, mut it) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let (s, c) = (2.0 * PI * i as f64 / n as f64).sin_cos();
+        let (r, t) = (br_t[i], bt_t[i]);
+        let sr = r * r - t * t;
+        let pr = 2.0 * r * t;
+        ix += sr * c - pr * s;
+        iy += sr * s + pr * c;
+        it += r * t;
+    }
+    let dtheta = 2.0 * PI / n as f64;
+    let kf = length_m * radius_m / (2.0 * MU0_H_PER_M) * dtheta;
+    MagneticForces {
+        fx_n: kf * ix,
+        fy_n: kf * iy,
+        torque_on_stator_nm: length_m * radius_m * radius_m / MU0_H_PER_M * it * dtheta,
+    }
+}
+
+/// Which relative permeance multiplies the concentric field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PermeanceForm {
+    /// λ = 1/(1 − ε sin θ).
+    Exact,
+    /// λ = 1 + ε sin θ.
+    Linear,
+}
+
+/// Forces on the stator of a concentric field `field` (on radius `radius_m`) scaled by the
+/// relative permeance of eccentricity ε (stator displaced along +y), by quadrature on `n` points.
+pub fn eccentric_field_forces(
+    field: &GapField,
+    eps: f64,
+    form: PermeanceForm,
+    radius_m: f64,
+    length_m: f64,
+    n: usize,
+) -> MagneticForces {
+    let (mut br, mut bt) = field.sample(n);
+    for i in 0..n {
+        let th = 2.0 * PI * i as f64 / n as f64;
+        let lam = match form {
+            PermeanceForm::Exact => relative_permeance(eps, th),
+            PermeanceForm::Linear => linear_relative_permeance(eps, th),
+        };
+        br[i] *= lam;
+        bt[i] *= lam;
+    }
+    maxwell_stress_forces(&br, &bt, radius_m, length_m)
+}
+
+/// The motor's concentric mid-gap field parts, prepared once for repeated quadratures.
+#[derive(Debug, Clone)]
+pub struct MaxwellReference {
+    /// Magnet field with the rotor d-axis at θ = 0 (T).
+    pub pm: GapField,
+    /// Armature field of phases a, b, c per ampere (T/A).
+    pub phases: [GapField; 3],
+    /// Integration radius, mid-gap r = R_s + g/2 (m).
+    pub radius_m: f64,
+    /// Stack length L (m).
+    pub length_m: f64,
+    /// Effective gap δ_eff (m), to turn e into ε.
+    pub effective_gap_m: f64,
+}
+
+impl MaxwellReference {
+    /// Builds the magnet and armature fields of `motor` at mid-gap.
+    pub fn new(motor: &MotorParams) -> Self {
+        let r = motor.mid_gap_radius_m();
+        let winding = Winding::new(motor);
+        Self {
+            pm: pm_gap_field(motor, r),
+            phases: phase_gap_fields(motor, &winding, r),
+            radius_m: r,
+            length_m: motor.stack_length_m,
+            effective_gap_m: motor.effective_gap_m(),
+        }
+    }
+
+    /// Smallest grid that keeps 8 points per period of the highest order of B² (-).
+    pub fn recommended_points(&self) -> usize {
+        let k = self
+            .phases
+            .iter()
+            .map(GapField::max_order)
+            .chain([self.pm.max_order()])
+            .max()
+            .unwrap_or(1);
+        (16 * k as usize).next_power_of_two().max(2048)
+    }
+
+    /// Concentric field for rotor angle θ_m (rad) and phase currents (A).
+    pub fn concentric_field(&self, rotor_angle_rad: f64, currents_a: [f64; 3]) -> GapField {
+        let mut f = self.pm.rotated(rotor_angle_rad);
+        for (x, phase) in self.phases.iter().enumerate() {
+            if currents_a[x] != 0.0 {
+                f = f.plus_scaled(phase, currents_a[x]);
+            }
+        }
+        f
+    }
+
+    /// Force on the stator by quadrature on `n` points with the exact permeance.
+    /// Arguments as in `UmpModel::forces`.
+    pub fn forces(
+        &self,
+        eccentricity_m: f64,
+        rotor_angle_rad: f64,
+        currents_a: [f64; 3],
+        n: usize,
+    ) -> MagneticForces {
+        // ε = e/δ_eff, as in `permeance::effective_eccentricity`.
+        let eps = eccentricity_m / self.effective_gap_m;
+        let field = self.concentric_field(rotor_angle_rad, currents_a);
+        eccentric_field_forces(
+            &field,
+            eps,
+            PermeanceForm::Exact,
+            self.radius_m,
+            self.length_m,
+            n,
+        )
+    }
+}
+
+/// One-shot reference: forces of the default-built fields of `motor` by quadrature on `n` points.
+pub fn reference_forces(
+    motor: &MotorParams,
+    eccentricity_m: f64,
+    rotor_angle_rad: f64,
+    currents_a: [f64; 3],
+    n: usize,
+) -> MagneticForces {
+    MaxwellReference::new(motor).forces(eccentricity_m, rotor_angle_rad, currents_a, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_means_match_sampled_means() {
+        let f = GapField::from_harmonics(vec![
+            FieldHarmonic {
+                order: 4,
+                br_cos_t: 0.8,
+                br_sin_t: 0.1,
+                bt_cos_t: -0.05,
+                bt_sin_t: 0.2,
+            },
+            FieldHarmonic {
+                order: 12,
+                br_cos_t: 0.1,
+                br_sin_t: -0.02,
+                bt_cos_t: 0.03,
+                bt_sin_t: 0.04,
+            },
+        ]);
+        let (br, bt) = f.sample(256);
+        let ms: f64 = br.iter().zip(&bt).map(|(r, t)| r * r - t * t).sum::<f64>() / 256.0;
+        let mp: f64 = br.iter().zip(&bt).map(|(r, t)| 2.0 * r * t).sum::<f64>() / 256.0;
+        let (s, p) = f.bilinear_means(&f);
+        assert!((s - ms).abs() < 1e-14 && (p - mp).abs() < 1e-14);
+        let g = f.rotated(0.3);
+        assert!((g.radial_t(1.0) - f.radial_t(0.7)).abs() < 1e-14);
+        assert!((g.tangential_t(1.0) - f.tangential_t(0.7)).abs() < 1e-14);
+    }
+}
