@@ -1,0 +1,70 @@
+// Number formatting for people, and the exact number texts of a JSON message for tests and
+// for anyone comparing two runs digit by digit.
+
+/** Four significant digits, switching to exponent form outside 1e-3 ..< 1e5. */
+export function formatValue(v, digits = 4) {
+  if (v === null || v === undefined || Number.isNaN(v)) return '—';
+  if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  if (a >= 1e-3 && a < 1e5) return trimZeros(v.toPrecision(digits)).replace('-', '−');
+  const [m, e] = v.toExponential(digits - 1).split('e');
+  return `${trimZeros(m).replace('-', '−')}×10${superscript(Number(e))}`;
+}
+
+/** Tick label of a log axis: plain numbers near 1, powers of ten far from it. */
+export function formatLogTick(v) {
+  if (v === null || v === undefined) return null;
+  if (v >= 1e-3 && v < 1e4) return String(+v.toPrecision(6));
+  const e = Math.round(Math.log10(v));
+  const m = v / Math.pow(10, e);
+  return Math.abs(m - 1) < 1e-9 ? `10${superscript(e)}` : `${+m.toPrecision(3)}×10${superscript(e)}`;
+}
+
+const SUPERSCRIPT = { '-': '⁻', 0: '⁰', 1: '¹', 2: '²', 3: '³', 4: '⁴', 5: '⁵', 6: '⁶', 7: '⁷', 8: '⁸', 9: '⁹' };
+function superscript(n) {
+  return String(n).replace(/[-0-9]/g, (c) => SUPERSCRIPT[c]);
+}
+
+/** Relative change a → b in percent, signed, or null when a is zero. */
+export function relativeChangePercent(b, a) {
+  if (typeof a !== 'number' || typeof b !== 'number' || a === 0) return null;
+  return ((b - a) / Math.abs(a)) * 100;
+}
+
+export function formatPercent(p) {
+  if (p === null || !Number.isFinite(p)) return '—';
+  const sign = p > 0 ? '+' : p < 0 ? '−' : '±';
+  const a = Math.abs(p);
+  return `${sign}${a >= 10 ? a.toFixed(1) : a >= 0.01 ? a.toFixed(2) : a.toExponential(1)} %`;
+}
+
+function trimZeros(s) {
+  return s.includes('.') && !s.includes('e') ? s.replace(/\.?0+$/, '') : s;
+}
+
+/**
+ * The number texts of the members of a flat JSON object inside a message, exactly as the
+ * server wrote them (serde_json prints the shortest text that round-trips the f64).
+ * @param {string} text the whole JSON message
+ * @param {string} key the member that holds the object, e.g. "indices"
+ * @returns {Object<string,string>} member name → number text (or "null")
+ */
+export function rawNumberMembers(text, key) {
+  const out = {};
+  const start = text.indexOf(`"${key}":`);
+  if (start < 0) return out;
+  const open = text.indexOf('{', start);
+  const close = text.indexOf('}', open);
+  if (open < 0 || close < 0) return out;
+  const body = text.slice(open + 1, close);
+  const member = /"((?:[^"\\]|\\.)*)"\s*:\s*(-?(?:\d+)(?:\.\d+)?(?:[eE][+-]?\d+)?|null)/g;
+  for (const m of body.matchAll(member)) out[m[1]] = m[2];
+  return out;
+}
+
+/** Display scale for a unit: lengths in metres read better in millimetres. */
+export function displayUnit(unit) {
+  if (unit === 'm') return { factor: 1e3, unit: 'mm' };
+  return { factor: 1, unit: unit === '1' ? '–' : unit };
+}

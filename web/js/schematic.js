@@ -1,0 +1,302 @@
+// SVG schematic of the quarter car with the outer-rotor hub motor. The masses move with the
+// run's displacements, exaggerated by a stated factor and played back slowed down.
+//
+//   body m_s ── air spring ‖ damper c ── stator on the axle ── bearing k_b (+ magnetic pull)
+//   ── rotor + wheel ── tyre spring k_t ── road q
+
+const SVG_NS = 'http://www.w3.org/2000/svg';
+const W = 340;
+const H = 430;
+const CX = 150;
+const BODY_TOP = 24;
+const BODY_H = 58;
+const WHEEL_Y = 282;
+const RIM_R = 82;
+const ROTOR_OUT_R = 64;
+const MAGNET_IN_R = 54;
+const GAP_PX = 8;
+const STATOR_R = MAGNET_IN_R - GAP_PX;
+const BEAM_ABOVE_AXLE = 104;
+const ROAD_Y = 398;
+/** Largest drawn motion of any mass (px) after exaggeration. */
+const MOTION_BUDGET_PX = 22;
+/** Largest drawn stator offset as a fraction of the drawn air gap. */
+const ECC_BUDGET = 0.6;
+
+export class Schematic {
+  /**
+   * @param {HTMLElement} root
+   * @param {{rollingRadiusM:number, airGapM:number}} geometry from the schema defaults
+   */
+  constructor(root, geometry) {
+    this.root = root;
+    this.geometry = geometry;
+    this.pxPerM = RIM_R / geometry.rollingRadiusM;
+    this.run = null;
+    this.playing = true;
+    this.speed = 0.25;
+    this.tSim = 0;
+    this.angle = 0;
+    this.lastFrameMs = null;
+    this.motionGain = 1;
+    this.eccGain = 1;
+    this.buildSvg();
+    this.onScale = null;
+    this.onTime = null;
+    const loop = (ms) => {
+      this.frame(ms);
+      requestAnimationFrame(loop);
+    };
+    requestAnimationFrame(loop);
+  }
+
+  buildSvg() {
+    const magnets = [];
+    const slots = [];
+    for (let i = 0; i < 8; i++) {
+      const a0 = (i * Math.PI) / 4;
+      const a1 = a0 + Math.PI / 4 - 0.04;
+      magnets.push(`<path class="magnet ${i % 2 ? 'mag-s' : 'mag-n'}" d="${annulusSector(MAGNET_IN_R, ROTOR_OUT_R - 4, a0, a1)}"/>`);
+    }
+    for (let i = 0; i < 12; i++) {
+      const a = (i * Math.PI) / 6;
+      const x = Math.cos(a);
+      const y = Math.sin(a);
+      slots.push(`<line class="slot" x1="${(STATOR_R - 12) * x}" y1="${(STATOR_R - 12) * y}" x2="${(STATOR_R - 1) * x}" y2="${(STATOR_R - 1) * y}"/>`);
+    }
+    const balls = [];
+    for (let i = 0; i < 10; i++) {
+      const a = (i * Math.PI) / 5;
+      balls.push(`<circle class="ball" r="2.2" cx="${15 * Math.cos(a)}" cy="${15 * Math.sin(a)}"/>`);
+    }
+    this.root.innerHTML = `
+<svg viewBox="0 0 ${W} ${H}" role="img" aria-label="quarter-car schematic with hub motor" data-testid="schematic-svg">
+  <defs>
+    <pattern id="hatch" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)">
+      <line x1="0" y1="0" x2="0" y2="6" class="hatch-line"/>
+    </pattern>
+  </defs>
+  <path id="sch-road" class="road" d=""/>
+  <polyline id="sch-tyre-spring" class="spring" points=""/>
+  <g id="sch-rotor">
+    <circle class="rim" r="${RIM_R}"/>
+    <circle class="rim-inner" r="${RIM_R - 9}"/>
+    <g id="sch-rotor-spin">
+      <circle class="rotor-yoke" r="${ROTOR_OUT_R}"/>
+      ${magnets.join('')}
+      <line class="spoke" x1="0" y1="${-ROTOR_OUT_R}" x2="0" y2="${-(RIM_R - 9)}"/>
+      <line class="spoke" x1="0" y1="${ROTOR_OUT_R}" x2="0" y2="${RIM_R - 9}"/>
+      <line class="spoke" x1="${-ROTOR_OUT_R}" y1="0" x2="${-(RIM_R - 9)}" y2="0"/>
+      <line class="spoke" x1="${ROTOR_OUT_R}" y1="0" x2="${RIM_R - 9}" y2="0"/>
+    </g>
+    <circle class="gap" r="${MAGNET_IN_R}"/>
+    <circle id="sch-rotor-centre" class="centre-mark" r="2"/>
+  </g>
+  <g id="sch-stator">
+    <circle class="stator" r="${STATOR_R}"/>
+    ${slots.join('')}
+    <circle class="axle" r="9"/>
+    ${balls.join('')}
+    <line id="sch-strut" class="strut" x1="0" y1="0" x2="0" y2="${-BEAM_ABOVE_AXLE}"/>
+  </g>
+  <line id="sch-beam" class="beam" x1="${CX - 75}" x2="${CX + 85}" y1="0" y2="0"/>
+  <g id="sch-airspring"></g>
+  <g id="sch-damper">
+    <rect id="sch-damper-cyl" class="damper-cyl" x="${CX + 52}" width="18" y="0" height="46" rx="2"/>
+    <line id="sch-damper-rod" class="damper-rod" x1="${CX + 61}" x2="${CX + 61}" y1="0" y2="0"/>
+    <rect id="sch-damper-piston" class="damper-piston" x="${CX + 54}" width="14" y="0" height="4"/>
+  </g>
+  <rect id="sch-body" class="body" x="${CX - 95}" width="190" y="${BODY_TOP}" height="${BODY_H}" rx="4"/>
+  <text id="sch-body-label" class="mass-label" x="${CX}" y="${BODY_TOP + BODY_H / 2 + 4}" text-anchor="middle">body m_s</text>
+  <g class="labels">
+    <text id="lab-air" x="8" y="0">air spring</text>
+    <text id="lab-damper" x="${W - 8}" y="0" text-anchor="end">damper c</text>
+    <text id="lab-stator" x="${W - 8}" y="0" text-anchor="end">stator on axle</text>
+    <text id="lab-bearing" x="${W - 8}" y="0" text-anchor="end">bearing k_b + UMP</text>
+    <text id="lab-rotor" x="${W - 8}" y="0" text-anchor="end">rotor + wheel</text>
+    <text id="lab-tyre" x="8" y="${ROAD_Y - 10}">tyre k_t</text>
+    <text x="8" y="${H - 8}">road q</text>
+  </g>
+  <g id="sch-gauge" transform="translate(${W - 86}, ${BODY_TOP + 2})">
+    <text class="readout" id="sch-readout" x="0" y="0"></text>
+  </g>
+</svg>`;
+    const $ = (id) => this.root.querySelector('#' + id);
+    this.el = {
+      road: $('sch-road'),
+      tyre: $('sch-tyre-spring'),
+      rotor: $('sch-rotor'),
+      spin: $('sch-rotor-spin'),
+      stator: $('sch-stator'),
+      beam: $('sch-beam'),
+      air: $('sch-airspring'),
+      cyl: $('sch-damper-cyl'),
+      rod: $('sch-damper-rod'),
+      piston: $('sch-damper-piston'),
+      body: $('sch-body'),
+      bodyLabel: $('sch-body-label'),
+      readout: $('sch-readout'),
+      labAir: $('lab-air'),
+      labDamper: $('lab-damper'),
+      labStator: $('lab-stator'),
+      labBearing: $('lab-bearing'),
+      labRotor: $('lab-rotor'),
+    };
+    this.draw(0, 0, 0, 0, 0, () => 0);
+  }
+
+  /** Plays a run; exaggeration factors are chosen from its largest motions. */
+  setRun(run) {
+    this.run = run;
+    this.chooseGains();
+  }
+
+  /** Re-chooses the gains once the whole run is known. */
+  refreshGains() {
+    this.chooseGains();
+  }
+
+  chooseGains() {
+    const run = this.run;
+    if (!run || run.received === 0) return;
+    let zMax = 0;
+    for (const name of ['sprung_displacement_m', 'stator_displacement_m', 'rotor_displacement_m', 'road_height_m']) {
+      const c = run.column(name);
+      if (c) for (let i = 0; i < c.length; i++) zMax = Math.max(zMax, Math.abs(c[i]));
+    }
+    const e0 = (run.spec?.eccentricity_mm ?? 0) * 1e-3;
+    let eMax = Math.abs(e0);
+    const ec = run.column('eccentricity_m');
+    if (ec) for (let i = 0; i < ec.length; i++) eMax = Math.max(eMax, Math.abs(ec[i]));
+    this.motionGain = zMax > 0 ? niceDown(MOTION_BUDGET_PX / (zMax * this.pxPerM)) : 1;
+    const gap = run.spec?.motor?.air_gap_m ?? this.geometry.airGapM;
+    this.gapM = gap;
+    this.eccGain = eMax > 0 ? Math.max(1, niceDown((ECC_BUDGET * gap) / eMax)) : 1;
+    this.onScale?.(this.motionGain, this.eccGain);
+  }
+
+  setPlaying(p) {
+    this.playing = p;
+  }
+
+  setSpeed(s) {
+    this.speed = s;
+  }
+
+  frame(ms) {
+    const dtReal = this.lastFrameMs === null ? 0 : Math.min(0.1, (ms - this.lastFrameMs) / 1000);
+    this.lastFrameMs = ms;
+    const run = this.run;
+    if (!run || run.received < 2) return;
+    const rate = run.sampleRateHz;
+    const availS = (run.received - 1) / rate;
+    if (this.playing) {
+      this.tSim += dtReal * this.speed;
+      if (this.tSim > availS) this.tSim = run.result ? 0 : availS;
+    }
+    const k = Math.min(run.received - 1, Math.max(0, Math.round(this.tSim * rate)));
+    const col = (name) => run.column(name)?.[k] ?? 0;
+    const rpm = col('rotor_speed_rpm');
+    if (this.playing) this.angle = (this.angle + rpm * 6 * dtReal * this.speed) % 360;
+    const speedMps = ((Math.PI * (run.spec?.speed_rpm ?? rpm)) / 30) * this.geometry.rollingRadiusM;
+    const road = run.column('road_height_m');
+    const roadAt = (dxPx) => {
+      if (!road || !(speedMps > 0)) return 0;
+      const t = this.tSim + dxPx / this.pxPerM / speedMps;
+      const j = Math.round(t * rate);
+      return j >= 0 && j < road.length ? road[j] : road[Math.max(0, Math.min(road.length - 1, j))];
+    };
+    this.draw(col('sprung_displacement_m'), col('stator_displacement_m'), col('rotor_displacement_m'), col('eccentricity_m'), col('road_height_m'), roadAt);
+    this.onTime?.(this.tSim, availS, run.durationS);
+  }
+
+  /** Draws one instant; displacements in metres, upwards positive. */
+  draw(zs, zst, zr, e, q, roadAt) {
+    const g = this.motionGain * this.pxPerM;
+    const bodyY = BODY_TOP - g * zs;
+    const rotorY = WHEEL_Y - g * zr;
+    const gap = this.gapM ?? this.geometry.airGapM;
+    // Stator offset drawn against the drawn air gap: contact would be at e = g (before exaggeration).
+    const eOffsetPx = Math.max(-GAP_PX, Math.min(GAP_PX, (this.eccGain * e * GAP_PX) / gap));
+    const statorY = rotorY - eOffsetPx;
+    const beamY = statorY - BEAM_ABOVE_AXLE;
+    const contactY = ROAD_Y - g * q;
+    const el = this.el;
+    el.body.setAttribute('y', bodyY.toFixed(2));
+    el.bodyLabel.setAttribute('y', (bodyY + BODY_H / 2 + 4).toFixed(2));
+    el.rotor.setAttribute('transform', `translate(${CX} ${rotorY.toFixed(2)})`);
+    el.spin.setAttribute('transform', `rotate(${this.angle.toFixed(1)})`);
+    el.stator.setAttribute('transform', `translate(${CX} ${statorY.toFixed(2)})`);
+    el.beam.setAttribute('y1', beamY.toFixed(2));
+    el.beam.setAttribute('y2', beamY.toFixed(2));
+    const bodyBottom = bodyY + BODY_H;
+    el.air.innerHTML = bellows(CX - 48, bodyBottom, beamY);
+    el.cyl.setAttribute('y', (beamY - 46).toFixed(2));
+    const pistonY = Math.min(beamY - 8, Math.max(beamY - 44, bodyBottom + 20));
+    el.rod.setAttribute('y1', bodyBottom.toFixed(2));
+    el.rod.setAttribute('y2', pistonY.toFixed(2));
+    el.piston.setAttribute('y', (pistonY - 2).toFixed(2));
+    el.tyre.setAttribute('points', zigzag(CX, rotorY + RIM_R, contactY, 5, 12));
+    const pts = [];
+    for (let x = 0; x <= W; x += 6) pts.push(`${x},${(ROAD_Y - g * roadAt(x - CX)).toFixed(2)}`);
+    el.road.setAttribute('d', `M0,${H} L${pts.join(' L')} L${W},${H} Z`);
+    el.labAir.setAttribute('y', ((bodyBottom + beamY) / 2).toFixed(1));
+    el.labDamper.setAttribute('y', (beamY - 20).toFixed(1));
+    el.labStator.setAttribute('y', (statorY - 28).toFixed(1));
+    el.labBearing.setAttribute('y', (statorY + 4).toFixed(1));
+    el.labRotor.setAttribute('y', (rotorY + RIM_R - 14).toFixed(1));
+    const mm = (v) => (v * 1e3).toFixed(2).padStart(6);
+    el.readout.innerHTML = [
+      `z_s ${mm(zs)} mm`,
+      `z_st ${mm(zst)} mm`,
+      `z_r ${mm(zr)} mm`,
+      `q ${mm(q)} mm`,
+      `e ${(e * 1e3).toFixed(3)} mm`,
+      `e/g ${((100 * e) / gap).toFixed(1)} %`,
+    ]
+      .map((t, i) => `<tspan x="0" dy="${i === 0 ? 10 : 12}">${t}</tspan>`)
+      .join('');
+  }
+}
+
+function annulusSector(r0, r1, a0, a1) {
+  const p = (r, a) => `${(r * Math.cos(a)).toFixed(2)},${(r * Math.sin(a)).toFixed(2)}`;
+  return `M${p(r0, a0)} L${p(r1, a0)} A${r1},${r1} 0 0 1 ${p(r1, a1)} L${p(r0, a1)} A${r0},${r0} 0 0 0 ${p(r0, a0)} Z`;
+}
+
+function zigzag(x, y0, y1, coils, halfWidth) {
+  const pts = [`${x},${y0.toFixed(2)}`];
+  const lead = 4;
+  const a = y0 + lead;
+  const b = y1 - lead;
+  pts.push(`${x},${a.toFixed(2)}`);
+  const n = coils * 2;
+  for (let i = 1; i < n; i++) {
+    const y = a + ((b - a) * i) / n;
+    pts.push(`${x + (i % 2 ? -halfWidth : halfWidth)},${y.toFixed(2)}`);
+  }
+  pts.push(`${x},${b.toFixed(2)}`, `${x},${y1.toFixed(2)}`);
+  return pts.join(' ');
+}
+
+/** Rolling-lobe air spring between two heights, as three rubber lobes between plates. */
+function bellows(x, yTop, yBottom) {
+  const h = yBottom - yTop;
+  const plate = 5;
+  const inner = h - 2 * plate;
+  let s = `<rect class="spring-plate" x="${x - 26}" y="${yTop.toFixed(2)}" width="52" height="${plate}"/>`;
+  s += `<rect class="spring-plate" x="${x - 26}" y="${(yBottom - plate).toFixed(2)}" width="52" height="${plate}"/>`;
+  for (let i = 0; i < 3; i++) {
+    const cy = yTop + plate + (inner * (i + 0.5)) / 3;
+    s += `<ellipse class="lobe" cx="${x}" cy="${cy.toFixed(2)}" rx="24" ry="${Math.max(2, inner / 6).toFixed(2)}"/>`;
+  }
+  return s;
+}
+
+/** The 1-2-5 number at or below v. */
+function niceDown(v) {
+  if (!(v > 0) || !Number.isFinite(v)) return 1;
+  const p = Math.pow(10, Math.floor(Math.log10(v)));
+  const m = v / p;
+  return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
+}

@@ -1,0 +1,214 @@
+// Time-history panels: one uPlot per quantity, a shared cursor, zoom applied to all of them,
+// the current run (B) in colour and the pinned run (A) in grey dashes.
+
+import uPlot from '../vendor/uPlot.esm.js';
+import { displayUnit, formatValue } from './format.js';
+import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
+import { followGridWidth } from './panel-size.js';
+
+/** The panels, in page order: id, title and the signals drawn in each. */
+export const TIME_PANELS = [
+  { id: 'sprung_accel', title: 'Body (sprung mass) acceleration', signals: ['sprung_accel_mps2'] },
+  { id: 'suspension_deflection', title: 'Suspension deflection z_s − z_st', signals: ['suspension_deflection_m'] },
+  { id: 'tire_dynamic_load', title: 'Tyre dynamic load F_t0 − F_z', signals: ['tire_dynamic_load_n'] },
+  { id: 'eccentricity', title: 'Air-gap eccentricity e = e₀ + z_st − z_r', signals: ['eccentricity_m'] },
+  { id: 'ump', title: 'Vertical unbalanced magnetic pull on the stator', signals: ['ump_fy_n'] },
+  { id: 'driving_force', title: 'Longitudinal tyre (driving) force F_x', signals: ['driving_force_n'] },
+  { id: 'load_torque', title: 'Motor load torque T_L', signals: ['load_torque_nm'] },
+  { id: 'currents', title: 'Phase currents', signals: ['current_a_a', 'current_b_a', 'current_c_a'] },
+  { id: 'rotor_speed', title: 'Rotor (wheel) speed', signals: ['rotor_speed_rpm'] },
+];
+
+const TIME_SIGNAL = 'time_s';
+const PLOT_HEIGHT = 170;
+const SYNC_KEY = 'hddas-time';
+
+export class TimePanels {
+  /**
+   * @param {HTMLElement} grid container
+   * @param {{name:string, unit:string, description:string}[]} signals from the hello message
+   */
+  constructor(grid, signals) {
+    this.grid = grid;
+    this.meta = new Map(signals.map((s) => [s.name, s]));
+    this.panels = TIME_PANELS.map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) })).filter(
+      (p) => p.signals.length > 0,
+    );
+    this.streamingDurationS = null;
+    this.withPinned = false;
+    this.zoomSyncing = false;
+    this.items = [];
+    this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
+    this.build(false);
+  }
+
+  build(withPinned) {
+    this.withPinned = withPinned;
+    for (const it of this.items) it.plot.destroy();
+    this.grid.replaceChildren();
+    this.items = this.panels.map((p) => this.buildPanel(p));
+    this.resize();
+  }
+
+  buildPanel(panel) {
+    const el = document.createElement('div');
+    el.className = 'panel';
+    el.dataset.testid = `time-${panel.id}`;
+    el.id = `time-${panel.id}`;
+    this.grid.appendChild(el);
+    const unit = this.meta.get(panel.signals[0]).unit;
+    const disp = displayUnit(unit);
+    const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
+    const series = [{ label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) }];
+    panel.signals.forEach((name, i) => {
+      series.push({
+        label: shortLabel(name, panel.signals.length) + (this.withPinned ? ' (this run)' : ''),
+        stroke: SERIES_COLORS[i % SERIES_COLORS.length],
+        width: 1.25,
+        value: valueFmt,
+        points: { show: false },
+      });
+    });
+    if (this.withPinned) {
+      panel.signals.forEach((name) => {
+        series.push({
+          label: shortLabel(name, panel.signals.length) + ' (A)',
+          stroke: PINNED_COLOR,
+          dash: PINNED_DASH,
+          width: 1,
+          value: valueFmt,
+          points: { show: false },
+        });
+      });
+    }
+    const opts = {
+      title: panel.title,
+      width: Math.max(200, el.clientWidth || 400),
+      height: PLOT_HEIGHT,
+      pxAlign: false,
+      cursor: { sync: { key: SYNC_KEY }, drag: { x: true, y: false, setScale: true } },
+      scales: {
+        x: {
+          time: false,
+          range: (u, min, max) => (this.streamingDurationS ? [0, this.streamingDurationS] : [min, max]),
+        },
+      },
+      axes: [
+        { label: 'time (s)', labelSize: 16, size: 34 },
+        {
+          label: disp.unit,
+          labelSize: 16,
+          size: 58,
+          values: (u, splits) => splits.map((v) => formatTick(v * disp.factor)),
+        },
+      ],
+      legend: { live: true },
+      series,
+      hooks: {
+        setSelect: [(u) => this.propagateZoom(u)],
+      },
+    };
+    const empty = [[], ...series.slice(1).map(() => [])];
+    const plot = new uPlot(opts, empty, el);
+    return { panel, el, plot };
+  }
+
+  /** Drag-zoom on one panel zooms all of them to the same time window. */
+  propagateZoom(source) {
+    if (this.zoomSyncing || source.select.width <= 0) return;
+    const min = source.posToVal(source.select.left, 'x');
+    const max = source.posToVal(source.select.left + source.select.width, 'x');
+    this.zoomSyncing = true;
+    try {
+      for (const { plot } of this.items) if (plot !== source) plot.setScale('x', { min, max });
+    } finally {
+      this.zoomSyncing = false;
+    }
+  }
+
+  /**
+   * Redraws every panel from the filled part of the current run and the pinned run.
+   * @param {import('./run-buffer.js').RunBuffer|null} current
+   * @param {import('./run-buffer.js').RunBuffer|null} pinned
+   */
+  update(current, pinned) {
+    if (!current) return;
+    const streaming = current.result === null;
+    this.streamingDurationS = streaming ? current.durationS : null;
+    const x = current.column(TIME_SIGNAL) ?? syntheticTime(current);
+    const n = x.length;
+    for (const { panel, plot } of this.items) {
+      const data = [x];
+      for (const name of panel.signals) data.push(current.column(name) ?? new Float64Array(n));
+      if (this.withPinned) {
+        for (const name of panel.signals) data.push(pinned ? alignPinned(pinned, name, n, current.sampleRateHz) : nulls(n));
+      }
+      plot.setData(data);
+    }
+  }
+
+  /** Data lengths per panel and series, for tests. */
+  describe() {
+    return this.items.map(({ panel, plot }) => ({
+      id: panel.id,
+      kind: 'time',
+      series: plot.series.map((s) => s.label),
+      lengths: plot.data.map((d) => d.length),
+      finite: plot.data.slice(1).map((d) => countFinite(d)),
+    }));
+  }
+
+  plots() {
+    return this.items.map((it) => it.plot);
+  }
+}
+
+function shortLabel(name, count) {
+  if (count > 1) {
+    const m = /^current_([a-z])_a$/.exec(name);
+    if (m) return `i_${m[1]}`;
+  }
+  return name;
+}
+
+function formatTick(v) {
+  return String(+v.toPrecision(10)).replace('-', '−');
+}
+
+function syntheticTime(run) {
+  const t = new Float64Array(run.received);
+  for (let k = 0; k < t.length; k++) t[k] = k / run.sampleRateHz;
+  return t;
+}
+
+function nulls(n) {
+  return new Array(n).fill(null);
+}
+
+function countFinite(d) {
+  let c = 0;
+  for (let i = 0; i < d.length; i++) if (d[i] != null && Number.isFinite(d[i])) c++;
+  return c;
+}
+
+/** The pinned run's samples on the current run's time grid (same rate: a view; else interpolated). */
+export function alignPinned(pinned, name, n, rateHz) {
+  const col = pinned.column(name);
+  if (!col) return nulls(n);
+  if (pinned.sampleRateHz === rateHz) {
+    if (col.length >= n) return col.subarray(0, n);
+    const out = new Array(n).fill(null);
+    for (let k = 0; k < col.length; k++) out[k] = col[k];
+    return out;
+  }
+  const out = new Array(n).fill(null);
+  const ratio = pinned.sampleRateHz / rateHz;
+  for (let k = 0; k < n; k++) {
+    const pos = k * ratio;
+    const i = Math.floor(pos);
+    if (i + 1 >= col.length) break;
+    const f = pos - i;
+    out[k] = col[i] * (1 - f) + col[i + 1] * f;
+  }
+  return out;
+}
