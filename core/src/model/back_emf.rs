@@ -79,11 +79,14 @@ mod tests {
     }
 
     #[test]
-    fn three_phase_emfs_sum_to_zero() {
-        for k in 0..360 {
-            let th = k as f64 * PI / 180.0;
-            let s: f64 = phase_emf_constants(1.0, th).iter().sum();
-            assert!(s.abs() < 1e-12, "{k}: {s}");
+    fn at_most_one_phase_is_on_a_ramp() {
+        // The trapezoids are not balanced: while one phase ramps the others sit at +1 and −1,
+        // so Σe ≠ 0 and the star point takes up Σe/3 (see the circuit in the solver).
+        for k in 0..3600 {
+            let th = k as f64 * PI / 1800.0 + 1e-6;
+            let f = phase_emf_constants(1.0, th);
+            let flat = f.iter().filter(|v| v.abs() == 1.0).count();
+            assert!(flat >= 2, "θ = {th}: {f:?}");
         }
     }
 }

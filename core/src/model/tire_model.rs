@@ -125,7 +125,7 @@ mod tests {
         let t = tire();
         let v = 10.0;
         let w = v / t.rolling_radius_m;
-        assert_eq!(t.slip_ratio(w, v), 0.0);
+        assert!(t.slip_ratio(w, v).abs() < 1e-15);
         assert!((t.slip_ratio(1.1 * w, v) - (0.1 / 1.1)).abs() < 1e-12); // driving: / ωr
         assert!((t.slip_ratio(0.9 * w, v) + 0.1).abs() < 1e-12); // braking: / v
     }

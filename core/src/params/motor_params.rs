@@ -90,7 +90,7 @@ impl Default for MotorParams {
             inertia_kg_m2: 0.6,
             friction_n_m_s_per_rad: 0.01,
             speed_kp_v_s_per_rad: 4.0,
-            speed_ki_v_per_rad: 40.0,
+            speed_ki_v_per_rad: 400.0,
             commutation_offset_deg: 90.0,
             inverter: InverterModel::ThreePhase,
         }

@@ -271,7 +271,7 @@ impl Plant {
         let road_rate = self.road.slope(x_m) * self.vehicle_speed_mps;
         let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
 
-        let eccentricity_m = self.e0_m + y[ZST] - y[ZR];
+        let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);
         let ump_eccentricity = if self.ump_feedback { eccentricity_m } else { self.e0_m };
         let currents = [y[IA], y[IA + 1], y[IA + 2]];
         let ump = self.ump.forces(ump_eccentricity, y[THETA], currents);
