@@ -10,6 +10,8 @@ if [[ ! -f node_modules/uplot/dist/uPlot.esm.js ]]; then
 fi
 bash scripts/build-web.sh
 for f in web/js/*.js; do node --check "$f"; done
+# The page's pure modules (frame decoding, share links, drag throttle) have unit tests.
+node --test web/tests/
 
 # Tracked files that changed, and files in static/ that are not tracked at all.
 changed="$(git status --porcelain --untracked-files=all -- static/)"

@@ -4,7 +4,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { modeMarkersPlugin } from './mode-markers.js';
+import { modeMarkersPlugin, LABEL_STRIP_PX } from './mode-markers.js';
 
 export const SPECTRUM_PANELS = [
   { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
@@ -17,7 +17,7 @@ export const SPECTRUM_PANELS = [
   { signal: 'current_a_a', title: 'Phase-a current' },
 ];
 
-const PLOT_HEIGHT = 190;
+const PLOT_HEIGHT = 215;
 
 /** Positive-frequency part of a result's spectra, zero amplitudes as gaps (log axes). */
 export function prepareSpectra(spectra) {
@@ -74,11 +74,20 @@ export class SpectrumPanels {
       width: Math.max(200, el.clientWidth || 300),
       height: PLOT_HEIGHT,
       pxAlign: false,
+      padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
       cursor: { drag: { x: true, y: false, setScale: true } },
       scales: { x: { time: false, distr: 3, log: 10 }, y: { distr: 3, log: 10 } },
       axes: [
         { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map(logTick(1)) },
-        { label: `amplitude (${disp.unit})`, labelSize: 16, size: 62, values: (u, splits) => splits.map(logTick(disp.factor)) },
+        {
+          label: `amplitude (${disp.unit})`,
+          labelSize: 16,
+          size: 62,
+          values: (u, splits) => splits.map(logTick(disp.factor)),
+          // Spectra span many decades: grid lines at decades only keep the plot readable.
+          grid: { filter: decadesOnly, stroke: 'rgba(0,0,0,0.09)', width: 1 },
+          ticks: { filter: decadesOnly },
+        },
       ],
       legend: { live: true },
       series,
@@ -126,6 +135,10 @@ export class SpectrumPanels {
   plots() {
     return this.items.map((it) => it.plot);
   }
+}
+
+function decadesOnly(u, splits) {
+  return splits.map((v) => (v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 ? v : null));
 }
 
 function logTick(factor) {

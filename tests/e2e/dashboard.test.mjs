@@ -142,3 +142,35 @@ test('a pinned run A is overlaid on run B in the plots and the table', async () 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the time panels share their cursor, and a drag-zoom on one zooms all of them', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await waitForRuns(page, 1);
+  const over = page.locator('#time-sprung_accel .u-over');
+  const bb = await over.boundingBox();
+  const y = bb.y + bb.height / 2;
+
+  await page.mouse.move(bb.x + bb.width * 0.25, y);
+  const cursorTimes = await page.evaluate(() =>
+    window.__hddas.plots().time.map((u) => (u.cursor.idx == null ? null : u.data[0][u.cursor.idx])),
+  );
+  assert.ok(cursorTimes[0] !== null, 'the hovered panel has a cursor');
+  assert.ok(cursorTimes.every((t) => t === cursorTimes[0]), `one time under the cursor everywhere: ${cursorTimes}`);
+
+  await page.mouse.down();
+  await page.mouse.move(bb.x + bb.width * 0.5, y, { steps: 5 });
+  await page.mouse.up();
+  const ranges = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
+  const [min0, max0] = ranges[0];
+  const spec = await page.evaluate(() => window.__hddas.lastSpec());
+  assert.ok(min0 > 0.1 * spec.duration_s && max0 < 0.9 * spec.duration_s, `zoomed to ${min0}..${max0} s`);
+  for (const [min, max] of ranges) {
+    assert.ok(Math.abs(min - min0) < 1e-9 && Math.abs(max - max0) < 1e-9, `all panels at ${min0}..${max0}: ${min}..${max}`);
+  }
+
+  await page.mouse.dblclick(bb.x + bb.width * 0.5, y);
+  const reset = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
+  for (const [min, max] of reset) assert.ok(min <= 1e-9 && max > 0.99 * spec.duration_s, `reset to ${min}..${max}`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -282,7 +282,7 @@ function showMessages() {
       const def = app.schema.defaultOf(e.field);
       lines.push({
         field: e.field,
-        text: `The link sets ${e.field} = “${e.value}”, which cannot be used — ${describe(e)}.` +
+        text: `The link sets ${e.field} = “${e.value}”, which cannot be used: ${e.message} (allowed: ${e.allowed}).` +
           (def !== undefined ? ` Running with the default ${def}${app.schema.field(e.field)?.unit ? ' ' + app.schema.field(e.field).unit : ''} instead.` : ''),
       });
     }
@@ -326,7 +326,7 @@ function sendRun(committed = true) {
   if (hook.runLog.size > 200) hook.runLog.delete(hook.runLog.keys().next().value);
   app.conn.send({ type: 'run', id, spec });
   setProgress(0, 'queued');
-  app.spectra.setStale(true);
+  setStale(true);
 }
 
 function onMessage(msg, text) {
@@ -356,7 +356,7 @@ function onMessage(msg, text) {
       app.serverError = msg;
       app.pendingId = null;
       setProgress(null, 'error');
-      app.spectra.setStale(false);
+      setStale(false);
       showMessages();
       break;
     default:
@@ -393,7 +393,7 @@ function onResult(msg, text) {
   app.table.render(app.lastDone, app.previousDone, app.pinned ? pinnedEntry() : null);
   app.spectra.setModes(run.modes, app.pinned?.modes);
   app.spectra.update(run.spectra, app.pinned?.spectra ?? null);
-  app.spectra.setStale(false);
+  setStale(false);
   renderModes(run.modes);
   app.schematic.refreshGains();
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
@@ -437,6 +437,12 @@ function renderModes(modes) {
       return tr;
     }),
   );
+}
+
+/** Dims what still shows the previous run (spectra, indices) while a new one computes. */
+function setStale(stale) {
+  app.spectra.setStale(stale);
+  $('indices').classList.toggle('stale', stale);
 }
 
 function setProgress(fraction, text) {

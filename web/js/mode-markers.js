@@ -2,6 +2,9 @@
 
 import { modeColor, PINNED_COLOR } from './palette.js';
 
+/** Height of the label strip above the plotting area (CSS px); plots add it as top padding. */
+export const LABEL_STRIP_PX = 26;
+
 /**
  * @param {() => {modes: object[], pinnedModes: object[]}} source the modes to draw, read on every redraw
  */
@@ -18,6 +21,7 @@ export function modeMarkersPlugin(source) {
           ctx.beginPath();
           ctx.rect(left, top, width, height);
           ctx.clip();
+          const labels = [];
           const draw = (mode, color, dash, labelRow) => {
             const f = modeFrequency(mode);
             if (!(f > 0) || f < u.scales.x.min || f > u.scales.x.max) return;
@@ -29,23 +33,23 @@ export function modeMarkersPlugin(source) {
             ctx.moveTo(x, top);
             ctx.lineTo(x, top + height);
             ctx.stroke();
-            if (labelRow !== null) {
-              ctx.setLineDash([]);
-              ctx.font = `${11 * px}px system-ui, sans-serif`;
-              ctx.textBaseline = 'top';
-              const label = `${mode.name} ${f.toFixed(f < 10 ? 2 : 1)} Hz`;
-              const w = ctx.measureText(label).width;
-              const tx = x + 3 * px + w > left + width ? x - 3 * px - w : x + 3 * px;
-              const ty = top + (3 + 13 * labelRow) * px;
-              // A light box keeps the label legible over the curve.
-              ctx.fillStyle = 'rgba(255,255,255,0.85)';
-              ctx.fillRect(tx - 2 * px, ty - 1 * px, w + 4 * px, 13 * px);
-              ctx.fillStyle = color;
-              ctx.fillText(label, tx, ty);
-            }
+            if (labelRow !== null) labels.push({ x, color, row: labelRow, text: `${mode.name} ${f.toFixed(f < 10 ? 2 : 1)} Hz` });
           };
           (pinnedModes ?? []).forEach((m) => draw(m, PINNED_COLOR, [2, 3], null));
-          (modes ?? []).forEach((m, i) => draw(m, modeColor(m.name), [6, 3], i % 3));
+          (modes ?? []).forEach((m, i) => draw(m, modeColor(m.name), [6, 3], i % 2));
+          ctx.restore();
+          // Labels sit in the strip above the plotting area (the plot's top padding), in two
+          // staggered rows so that neighbouring modes do not collide; they never cover data.
+          ctx.save();
+          ctx.setLineDash([]);
+          ctx.font = `${11 * px}px system-ui, sans-serif`;
+          ctx.textBaseline = 'top';
+          for (const l of labels) {
+            const w = ctx.measureText(l.text).width;
+            const tx = Math.min(Math.max(left, l.x - w / 2), left + width - w);
+            ctx.fillStyle = l.color;
+            ctx.fillText(l.text, tx, top - LABEL_STRIP_PX * px + (1 + 12 * l.row) * px);
+          }
           ctx.restore();
         },
       ],

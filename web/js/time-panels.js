@@ -60,9 +60,10 @@ export class TimePanels {
     const disp = displayUnit(unit);
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
     const series = [{ label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) }];
+    const single = panel.signals.length === 1;
     panel.signals.forEach((name, i) => {
       series.push({
-        label: shortLabel(name, panel.signals.length) + (this.withPinned ? ' (this run)' : ''),
+        label: single && this.withPinned ? 'this run' : shortLabel(name, panel.signals.length),
         stroke: SERIES_COLORS[i % SERIES_COLORS.length],
         width: 1.25,
         value: valueFmt,
@@ -72,7 +73,7 @@ export class TimePanels {
     if (this.withPinned) {
       panel.signals.forEach((name) => {
         series.push({
-          label: shortLabel(name, panel.signals.length) + ' (A)',
+          label: single ? 'A (pinned)' : `${shortLabel(name, panel.signals.length)} (A)`,
           stroke: PINNED_COLOR,
           dash: PINNED_DASH,
           width: 1,
