@@ -15,9 +15,12 @@ import { Schematic } from './schematic.js';
 import { Throttle } from './throttle.js';
 import { rawNumberMembers, formatValue } from './format.js';
 import { modeClass } from './palette.js';
+import { RerunButtons } from './rerun-buttons.js';
 
 /** Shortest gap between two runs sent while a slider is dragged (ms). */
 const DRAG_INTERVAL_MS = 120;
+/** Shortest gap between two redraws of the time panels while a run streams in (ms). */
+const REDRAW_INTERVAL_MS = 25;
 
 const $ = (id) => document.getElementById(id);
 
@@ -33,11 +36,14 @@ const app = {
   lastDone: null,
   previousDone: null,
   pinned: null,
+  /** @type {RerunButtons|null} */
+  rerun: null,
   urlErrors: [],
   inputError: null,
   serverError: null,
   gestureOpen: false,
   dirty: false,
+  lastRedrawMs: -Infinity,
   timePanels: null,
   spectra: null,
   table: null,
@@ -108,6 +114,7 @@ function onHello(msg) {
   app.signals = msg.signals ?? [];
   app.presets = msg.presets ?? [];
   buildPage();
+  app.rerun = new RerunButtons(msg.rerun, $);
   loadFromLocation();
   hook.ready = true;
   sendRun();
@@ -245,6 +252,7 @@ function refreshSettingsView() {
   $('share-url').value = shareUrl();
   $('csv-link').href = `api/run.csv${q ? '?' + q : ''}`;
   $('json-link').href = `api/run${q ? '?' + q : ''}`;
+  app.rerun?.update(q, app.pinned ? app.pinned.query ?? '' : null);
   const preset = app.presets.find((p) => app.schema.query(app.schema.parseQuery(p.query ?? '').values) === q);
   $('preset').value = preset ? preset.name : '';
   $('preset-description').textContent = preset ? preset.description : '';
@@ -367,6 +375,8 @@ function onMessage(msg, text) {
 function onChunk(chunk) {
   if (chunk.id !== app.pendingId || app.current?.id !== chunk.id) return;
   logRun(chunk.id, 'firstChunkAt');
+  const entry = hook.runLog.get(chunk.id);
+  if (entry) entry.lastChunkAt = performance.now();
   app.current.append(chunk);
   if (app.current.result === null) setProgress(app.current.fraction, null);
   app.dirty = true;
@@ -423,6 +433,9 @@ function runInfo(run) {
 }
 
 function renderModes(modes) {
+  const key = JSON.stringify(modes ?? []);
+  if (key === app.modesKey) return;
+  app.modesKey = key;
   const body = $('modes').querySelector('tbody');
   body.replaceChildren(
     ...(modes ?? []).map((m) => {
@@ -474,6 +487,7 @@ function pin() {
   app.spectra.update(app.current?.spectra ?? done.spectra, app.pinned.spectra);
   app.table.render(app.lastDone, app.previousDone, pinnedEntry());
   $('unpin').disabled = false;
+  refreshSettingsView();
   $('pinned-info').textContent = `A: ${done.query ? done.query.replaceAll('&', ', ') : 'defaults'}. Change the settings to compare; A is grey and dashed.`;
   app.dirty = true;
 }
@@ -486,14 +500,19 @@ function unpin() {
   if (app.lastDone) app.spectra.update(app.lastDone.run.spectra, null);
   app.table.render(app.lastDone, app.previousDone, null);
   $('unpin').disabled = true;
+  refreshSettingsView();
   $('pinned-info').textContent = 'No run pinned.';
   app.dirty = true;
 }
 
 // ---------------------------------------------------------------- drawing
 
-function redrawLoop() {
-  if (app.dirty && app.current) {
+function redrawLoop(nowMs) {
+  // Streaming redraws are capped (REDRAW_INTERVAL_MS): drawing nine growing plots on every
+  // display frame would take CPU from the simulation that produces the data on small machines.
+  const due = app.current?.result !== null || nowMs - app.lastRedrawMs >= REDRAW_INTERVAL_MS;
+  if (app.dirty && app.current && due) {
+    app.lastRedrawMs = nowMs;
     app.dirty = false;
     const t0 = performance.now();
     app.timePanels.update(app.current, app.pinned);

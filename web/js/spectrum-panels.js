@@ -4,7 +4,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { modeMarkersPlugin, LABEL_STRIP_PX } from './mode-markers.js';
+import { modeMarkersPlugin, modeFrequency, LABEL_STRIP_PX } from './mode-markers.js';
 
 export const SPECTRUM_PANELS = [
   { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
@@ -48,6 +48,7 @@ export class SpectrumPanels {
 
   build(withPinned) {
     this.withPinned = withPinned;
+    this.markersKey = null;
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
@@ -98,8 +99,12 @@ export class SpectrumPanels {
   }
 
   setModes(modes, pinnedModes) {
+    const key = JSON.stringify([markerKey(modes), markerKey(pinnedModes)]);
     this.modes = modes ?? [];
     this.pinnedModes = pinnedModes ?? [];
+    // Runs sent while dragging usually keep the natural frequencies: skip redrawing then.
+    if (key === this.markersKey) return;
+    this.markersKey = key;
     for (const { plot } of this.items) plot.redraw(false, false);
   }
 
@@ -135,6 +140,10 @@ export class SpectrumPanels {
   plots() {
     return this.items.map((it) => it.plot);
   }
+}
+
+function markerKey(modes) {
+  return (modes ?? []).map((m) => [m.name, modeFrequency(m)]);
 }
 
 function decadesOnly(u, splits) {
