@@ -14,6 +14,7 @@
 
 pub mod analysis;
 pub mod model;
+mod numeric;
 pub mod params;
 pub mod solver;
 pub mod spec;

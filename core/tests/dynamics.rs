@@ -113,13 +113,20 @@ fn traditional_models_feed_no_eccentricity_back() {
     let two = run(&RunSpec { model: ModelVariant::Traditional2Dof, ..base.clone() });
     let e = two.histories.column(Signal::Eccentricity);
     assert!(e.iter().all(|&v| v == base.eccentricity_m()), "2-DOF has rigid stator–rotor: e = e₀");
-    // With UMP fed back, the mean eccentricity grows to e₀ k_b / (k_b − k_ump) ≈ 1.64 e₀.
+    // Without feedback the UMP at e₀ just pre-loads the bearing: ē = e₀ (1 + κ) with
+    // κ = k_ump,eff/k_b. With feedback the negative stiffness divides instead: ē = e₀/(1 − κ).
+    // The armature field raises k_ump,eff above its no-load value, so κ is read off the
+    // traditional run and the HDD-AS run must match the prediction.
     let hdd = run(&base);
     let three = run(&RunSpec { model: ModelVariant::Traditional3Dof, ..base.clone() });
     let ratio_hdd = hdd.outcome.eccentricity_mean_m / base.eccentricity_m();
     let ratio_trad = three.outcome.eccentricity_mean_m / base.eccentricity_m();
-    assert!((ratio_hdd - 1.64).abs() < 0.1, "HDD-AS mean e / e₀ = {ratio_hdd}");
-    assert!(ratio_trad < ratio_hdd, "traditional 3-DOF mean e / e₀ = {ratio_trad}");
+    let kappa = ratio_trad - 1.0;
+    let no_load_kappa = hddas_core::model::ump_model::UmpModel::new(&base.motor).stiffness_n_per_m()
+        / base.vehicle.bearing_stiffness_n_per_m;
+    assert!(kappa > no_load_kappa && kappa < 1.3 * no_load_kappa, "κ = {kappa}, no-load {no_load_kappa}");
+    let predicted = 1.0 / (1.0 - kappa);
+    assert!((ratio_hdd - predicted).abs() < 0.05 * predicted, "HDD-AS ē/e₀ = {ratio_hdd}, predicted {predicted}");
 }
 
 #[test]

@@ -37,7 +37,7 @@ pub fn trapezoid(theta_e_rad: f64) -> f64 {
 #[inline]
 pub fn phase_emf_constants(emf_constant_v_s_per_rad: f64, theta_e_rad: f64) -> [f64; 3] {
     let u = (theta_e_rad - FRAC_PI_6) / FRAC_PI_3;
-    let count = u.floor();
+    let count = crate::numeric::floor_fast(u);
     let frac = u - count;
     let k = (count as i64).rem_euclid(6) as usize;
     // f on the six sectors from π/6: flat +1, flat +1, ramp down, flat −1, flat −1, ramp up.

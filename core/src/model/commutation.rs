@@ -19,7 +19,7 @@ pub const SWITCHING_TABLE: [[i8; 3]; 6] =
 /// put an angle in one sector and its "next" boundary behind it.
 #[inline]
 fn sector_count(theta_e_rad: f64) -> f64 {
-    ((theta_e_rad - FRAC_PI_6) / FRAC_PI_3).floor()
+    crate::numeric::floor_fast((theta_e_rad - FRAC_PI_6) / FRAC_PI_3)
 }
 
 /// Sector index 0..=5 of an electrical angle (rad).

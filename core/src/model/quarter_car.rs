@@ -42,6 +42,8 @@ pub struct QuarterCar {
     /// k_b (N/m).
     pub bearing_stiffness_n_per_m: f64,
     pub air_spring: AirSpring,
+    /// Reciprocal masses 1/m_s, 1/m_st, 1/m_r, 1/(m_st + m_r) (1/kg), for the inner loop.
+    inv_mass: [f64; 4],
 }
 
 /// Vertical positions (m) and velocities (m/s) of the three masses.
@@ -65,6 +67,12 @@ impl QuarterCar {
             damping_ns_per_m,
             bearing_stiffness_n_per_m: v.bearing_stiffness_n_per_m,
             air_spring: AirSpring::new(v),
+            inv_mass: [
+                1.0 / v.sprung_mass_kg,
+                1.0 / v.stator_mass_kg,
+                1.0 / v.rotor_mass_kg,
+                1.0 / (v.stator_mass_kg + v.rotor_mass_kg),
+            ],
         }
     }
 
@@ -73,16 +81,16 @@ impl QuarterCar {
     #[inline]
     pub fn accelerations(&self, s: &VerticalState, ump_on_stator_n: f64, tire_dynamic_force_n: f64) -> [f64; 3] {
         let suspension = self.air_spring.dynamic_force_n(s.z_st - s.z_s) - self.damping_ns_per_m * (s.v_s - s.v_st);
-        let a_s = suspension / self.sprung_mass_kg;
+        let a_s = suspension * self.inv_mass[0];
         match self.topology {
             Topology::ThreeMass => {
                 let bearing = self.bearing_stiffness_n_per_m * (s.z_r - s.z_st);
-                let a_st = (-suspension + bearing + ump_on_stator_n) / self.stator_mass_kg;
-                let a_r = (-bearing - ump_on_stator_n + tire_dynamic_force_n) / self.rotor_mass_kg;
+                let a_st = (-suspension + bearing + ump_on_stator_n) * self.inv_mass[1];
+                let a_r = (-bearing - ump_on_stator_n + tire_dynamic_force_n) * self.inv_mass[2];
                 [a_s, a_st, a_r]
             }
             Topology::TwoMass => {
-                let a_u = (-suspension + ump_on_stator_n + tire_dynamic_force_n) / (self.stator_mass_kg + self.rotor_mass_kg);
+                let a_u = (-suspension + ump_on_stator_n + tire_dynamic_force_n) * self.inv_mass[3];
                 [a_s, a_u, a_u]
             }
         }

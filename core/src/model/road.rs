@@ -202,7 +202,7 @@ impl RoadProfile {
         let n = q.len();
         let s = x_m / self.spacing_m;
         if self.periodic {
-            let cell = s.floor();
+            let cell = crate::numeric::floor_fast(s);
             let t = s - cell;
             let k = (cell as i64).rem_euclid(n as i64) as usize;
             let at = |j: usize| q[j % n];
@@ -216,8 +216,9 @@ impl RoadProfile {
         if s >= last as f64 {
             return ([q[last]; 4], 0.0);
         }
-        let cell = s.floor();
-        let k = cell as usize;
+        // s > 0 here, so truncation is the floor.
+        let k = s as usize;
+        let cell = k as f64;
         let t = s - cell;
         // Linear extrapolation 2q₀ − q₁ (and its mirror at the end) gives one-sided tangents.
         let p0 = if k == 0 { 2.0 * q[0] - q[1] } else { q[k - 1] };

@@ -175,7 +175,7 @@ impl UmpModel {
         let nodes = TABLE_NODES as f64;
         let turns = phi_rad * (1.0 / (2.0 * PI));
         // Wrap with floor rather than fmod (rem_euclid), which is several times slower.
-        let u = (turns - turns.floor()) * nodes;
+        let u = (turns - crate::numeric::floor_fast(turns)) * nodes;
         let j = (u as usize).min(TABLE_NODES - 1);
         let t = u - j as f64;
         // Catmull–Rom weights of nodes j − 1 … j + 2 (node j sits at table index j + 1).
@@ -238,4 +238,26 @@ mod tests {
         fn check<T: Send + Sync>() {}
         check::<UmpModel>();
     }
+}
+
+/// Process-wide cache of prepared models, keyed by the motor parameters: building the
+/// cross-term table takes a few milliseconds, a noticeable share of a 10 s run, and runs with
+/// the same motor (every slider move on the dashboard) can share it.
+pub fn shared_ump_model(motor: &MotorParams) -> std::sync::Arc<UmpModel> {
+    use std::sync::{Arc, Mutex};
+    const CAPACITY: usize = 8;
+    static CACHE: Mutex<Vec<(MotorParams, Arc<UmpModel>)>> = Mutex::new(Vec::new());
+    if let Ok(cache) = CACHE.lock() {
+        if let Some((_, model)) = cache.iter().find(|(m, _)| m == motor) {
+            return Arc::clone(model);
+        }
+    }
+    let model = Arc::new(UmpModel::new(motor));
+    if let Ok(mut cache) = CACHE.lock() {
+        if cache.len() == CAPACITY {
+            cache.remove(0);
+        }
+        cache.push((motor.clone(), Arc::clone(&model)));
+    }
+    model
 }

@@ -12,7 +12,7 @@ use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
 use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
 use crate::model::tire_model::TireModel;
-use crate::model::ump_model::{MagneticForces, UmpModel};
+use crate::model::ump_model::{MagneticForces, UmpModel, shared_ump_model};
 use crate::params::InverterModel;
 use crate::spec::ModelVariant;
 use crate::analysis::indices::Indices;
@@ -165,7 +165,7 @@ struct Plant {
     spec: RunSpec,
     car: QuarterCar,
     tire: TireModel,
-    ump: UmpModel,
+    ump: std::sync::Arc<UmpModel>,
     road: RoadProfile,
     controller: SpeedController,
     /// UMP uses the instantaneous eccentricity (HDD-AS) or the static one (traditional).
@@ -178,7 +178,9 @@ struct Plant {
     resistance_ohm: f64,
     inductance_h: f64,
     dc_link_v: f64,
-    inertia: f64,
+    /// 1/J and 1/L₁: the inner loop multiplies instead of dividing.
+    inv_inertia: f64,
+    inv_inductance: f64,
     friction: f64,
     vehicle_speed_mps: f64,
     omega_ref_rad_s: f64,
@@ -198,7 +200,7 @@ impl Plant {
             spec: spec.clone(),
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
             tire: TireModel::new(&spec.vehicle),
-            ump: UmpModel::new(m),
+            ump: shared_ump_model(m),
             road: RoadProfile::generate(spec.road_class, spec.road_generator, spec.road_cutoff_cycles_per_m, spec.seed, road_length_m),
             controller: SpeedController {
                 kp_v_s_per_rad: m.speed_kp_v_s_per_rad,
@@ -214,7 +216,8 @@ impl Plant {
             resistance_ohm: m.phase_resistance_ohm,
             inductance_h: m.inductance_h,
             dc_link_v: m.dc_link_voltage_v,
-            inertia: m.inertia_kg_m2,
+            inv_inertia: 1.0 / m.inertia_kg_m2,
+            inv_inductance: 1.0 / m.inductance_h,
             friction: m.friction_n_m_s_per_rad,
             vehicle_speed_mps: v,
             omega_ref_rad_s: v / spec.vehicle.rolling_radius_m,
@@ -268,7 +271,12 @@ impl Plant {
         let mut dy = [0.0; N];
         let x_m = self.vehicle_speed_mps * t_s;
         let road_m = self.road.height_m(x_m);
-        let road_rate = self.road.slope(x_m) * self.vehicle_speed_mps;
+        // The road's slope only matters through a tyre damper.
+        let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 {
+            0.0
+        } else {
+            self.road.slope(x_m) * self.vehicle_speed_mps
+        };
         let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
 
         let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);
@@ -298,7 +306,7 @@ impl Plant {
         let u_cmd = self.controller.output_v(speed_error, y[INTEGRAL]);
         dy[INTEGRAL] = self.controller.integral_rate(speed_error, y[INTEGRAL]);
 
-        let (r, l) = (self.resistance_ohm, self.inductance_h);
+        let r = self.resistance_ohm;
         let dc_power = match mode.freewheel_terminal_v {
             Some(u_f) => {
                 // All three phases connected: u_xG = R i_x + L₁ di_x/dt + e_x + u_N, Σ i = 0.
@@ -308,7 +316,7 @@ impl Plant {
                 u[mode.floating] = u_f;
                 let u_n = (u[0] + u[1] + u[2] - emf[0] - emf[1] - emf[2]) / 3.0;
                 for x in 0..3 {
-                    dy[IA + x] = (u[x] - r * currents[x] - emf[x] - u_n) / l;
+                    dy[IA + x] = (u[x] - r * currents[x] - emf[x] - u_n) * self.inv_inductance;
                 }
                 u[0] * currents[0] + u[1] * currents[1] + u[2] * currents[2]
             }
@@ -317,14 +325,14 @@ impl Plant {
                 let i = currents[mode.high];
                 let drive = u_cmd - 2.0 * r * i - (emf[mode.high] - emf[mode.low]);
                 // The diodes block a reversal: at zero current the pair stays off.
-                let di = if i <= 0.0 && drive < 0.0 { 0.0 } else { drive / (2.0 * l) };
+                let di = if i <= 0.0 && drive < 0.0 { 0.0 } else { 0.5 * drive * self.inv_inductance };
                 dy[IA + mode.high] = di;
                 dy[IA + mode.low] = -di;
                 u_cmd * i
             }
         };
 
-        dy[OMEGA] = (em_torque - load_torque - self.friction * omega) / self.inertia;
+        dy[OMEGA] = (em_torque - load_torque - self.friction * omega) * self.inv_inertia;
         dy[THETA] = omega;
         dy[E_DC] = dc_power;
         dy[E_CU] = r * (currents[0] * currents[0] + currents[1] * currents[1] + currents[2] * currents[2]);

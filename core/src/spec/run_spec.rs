@@ -123,7 +123,7 @@ impl Default for RunSpec {
             seed: 1,
             duration_s: 10.0,
             transient_s: 2.0,
-            time_step_s: 1.0e-4,
+            time_step_s: 2.0e-4,
             output_rate_hz: 1000.0,
             longitudinal: LongitudinalModel::PrescribedSpeed,
             vehicle: VehicleParams::default(),
@@ -147,7 +147,7 @@ const TOP_RANGES: &[NumericRange] = &[
     ("road_cutoff_cycles_per_m", 0.001, 0.1, "cycles/m", "lower cut-off of the road spectrum"),
     ("duration_s", 0.5, 120.0, "s", "simulated time"),
     ("transient_s", 0.0, 30.0, "s", "start-up transient excluded from the indices"),
-    ("time_step_s", 1.0e-6, 2.0e-4, "s", "RK4 step"),
+    ("time_step_s", 1.0e-6, 5.0e-4, "s", "RK4 step"),
     ("output_rate_hz", 10.0, 20_000.0, "Hz", "rate of the recorded time histories"),
 ];
 
