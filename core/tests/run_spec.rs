@@ -1,0 +1,126 @@
+//! The run spec: defaults, validation messages, share-link round trips, presets.
+
+use hddas_core::model::air_spring::AirSpring;
+use hddas_core::spec::{ModelVariant, Preset, RoadClass, RunSpec};
+
+#[test]
+fn defaults_validate_and_expose_the_dashboard_fields() {
+    let spec = RunSpec::default();
+    spec.validate().unwrap();
+    let v = serde_json::to_value(&spec).unwrap();
+    for field in ["speed_rpm", "damping_ns_per_m", "eccentricity_mm", "road_class", "seed", "duration_s", "model"] {
+        assert!(v.get(field).is_some(), "{field}");
+    }
+    assert_eq!(v["model"], "hdd-as");
+    assert_eq!(v["road_class"], "B");
+}
+
+#[test]
+fn dashboard_ranges_cover_the_papers_studies() {
+    for (rpm, c) in [(100.0, 1200.0), (700.0, 3600.0)] {
+        RunSpec { speed_rpm: rpm, damping_ns_per_m: c, ..RunSpec::default() }.validate().unwrap();
+    }
+    for e in [0.0, 0.5] {
+        RunSpec { eccentricity_mm: e, ..RunSpec::default() }.validate().unwrap();
+    }
+    for class in RoadClass::ALL {
+        RunSpec { road_class: class, ..RunSpec::default() }.validate().unwrap();
+    }
+}
+
+#[test]
+fn out_of_range_values_name_the_field_and_the_range() {
+    let err = RunSpec { damping_ns_per_m: 99_999.0, ..RunSpec::default() }.validate().unwrap_err();
+    assert_eq!(err.field, "damping_ns_per_m");
+    assert!(err.allowed.contains("200") && err.allowed.contains("10000") && err.allowed.contains("N·s/m"), "{err:?}");
+    let err = RunSpec { speed_rpm: f64::NAN, ..RunSpec::default() }.validate().unwrap_err();
+    assert_eq!(err.field, "speed_rpm");
+    assert!(err.message.contains("NaN"), "{err:?}");
+    // The eccentricity bound follows the air gap.
+    let mut spec = RunSpec { eccentricity_mm: 0.3, ..RunSpec::default() };
+    spec.motor.air_gap_m = 0.001;
+    let err = spec.validate().unwrap_err();
+    assert_eq!(err.field, "eccentricity_mm");
+    assert!(err.allowed.contains("0.25"), "{err:?}");
+}
+
+#[test]
+fn json_errors_name_the_field() {
+    let err = RunSpec::from_json_str(r#"{"damping_ns_per_m": "abc"}"#).unwrap_err();
+    assert_eq!(err.field, "damping_ns_per_m", "{err:?}");
+    let err = RunSpec::from_json_str(r#"{"vehicle": {"sprung_mass_kg": true}}"#).unwrap_err();
+    assert_eq!(err.field, "vehicle.sprung_mass_kg", "{err:?}");
+    let err = RunSpec::from_json_str(r#"{"dampin": 3}"#).unwrap_err();
+    assert!(err.message.contains("dampin"), "{err:?}");
+    let err = RunSpec::from_json_str(r#"{"model": "hdd"}"#).unwrap_err();
+    assert_eq!(err.field, "model");
+    assert!(err.message.contains("hdd-as"), "the allowed variants are listed: {err:?}");
+    let big = format!(r#"{{"seed": 1, "pad": "{}"}}"#, "x".repeat(70_000));
+    assert_eq!(RunSpec::from_json_str(&big).unwrap_err().field, "(request)");
+}
+
+#[test]
+fn pairs_round_trip_through_share_links() {
+    let mut spec = RunSpec { speed_rpm: 612.5, damping_ns_per_m: 3100.0, seed: 42, model: ModelVariant::Traditional3Dof, road_class: RoadClass::C, ..RunSpec::default() };
+    spec.vehicle.sprung_mass_kg = 258.6;
+    spec.eccentricity_mm = 0.1 + 0.2; // not exactly representable: the text must still round-trip
+    let pairs = spec.to_pairs_diff();
+    let names: Vec<&str> = pairs.iter().map(|(k, _)| k.as_str()).collect();
+    assert!(names.contains(&"vehicle.sprung_mass_kg") && names.contains(&"seed"));
+    assert!(!names.contains(&"duration_s"), "defaults are left out: {names:?}");
+    let back = RunSpec::from_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap();
+    assert_eq!(back, spec);
+    assert!(RunSpec::default().to_pairs_diff().is_empty());
+}
+
+#[test]
+fn bad_pairs_name_the_field() {
+    let err = RunSpec::from_pairs([("damping_ns_per_m", "abc")]).unwrap_err();
+    assert_eq!(err.field, "damping_ns_per_m");
+    assert!(err.message.contains("abc"));
+    let err = RunSpec::from_pairs([("seed", "-3")]).unwrap_err();
+    assert_eq!(err.field, "seed");
+    let err = RunSpec::from_pairs([("nonsense", "1")]).unwrap_err();
+    assert_eq!(err.field, "nonsense");
+    let err = RunSpec::from_pairs([("vehicle", "1")]).unwrap_err();
+    assert_eq!(err.field, "vehicle", "a whole group cannot be set from one value");
+    let err = RunSpec::from_pairs([("output_rate_hz", "777")]).unwrap_err();
+    assert_eq!(err.field, "output_rate_hz");
+}
+
+#[test]
+fn bench_preset_matches_the_papers_test_bench() {
+    let spec = Preset::Bench.spec();
+    spec.validate().unwrap();
+    assert_eq!(spec.vehicle.sprung_mass_kg, 258.6);
+    assert_eq!(spec.road_class, RoadClass::A);
+    assert!((spec.vehicle_speed_mps() * 3.6 - 20.0).abs() < 1e-9);
+    let spring = AirSpring::new(&spec.vehicle);
+    assert!((spring.stiffness_n_per_m() - 18_000.0).abs() < 1e-6, "{}", spring.stiffness_n_per_m());
+    // The gauge pressure carries the bench load 2534.5 N (the paper's measured initial force).
+    assert!((spring.force_n(0.0) - 2534.5).abs() < 1.0);
+    // And the adjusted α is what the closed form gives.
+    assert!((spec.vehicle.air_spring_area_rate_m - 0.0220).abs() < 2e-4, "{}", spec.vehicle.air_spring_area_rate_m);
+    let h = 1e-6;
+    let fd = (spring.force_n(h) - spring.force_n(-h)) / (2.0 * h);
+    assert!((fd - 18_000.0).abs() < 1e-3 * 18_000.0, "finite difference {fd}");
+}
+
+#[test]
+fn every_preset_is_valid_and_named() {
+    for p in Preset::ALL {
+        p.spec().validate().unwrap();
+        assert_eq!(Preset::from_name(p.name()), Some(p));
+    }
+}
+
+#[test]
+fn schema_lists_every_dashboard_field_with_its_range() {
+    let schema = RunSpec::schema();
+    let fields = schema["fields"].as_array().unwrap();
+    let find = |n: &str| fields.iter().find(|f| f["name"] == n).unwrap_or_else(|| panic!("{n}"));
+    assert_eq!(find("damping_ns_per_m")["min"], 200.0);
+    assert_eq!(find("speed_rpm")["unit"], "rpm");
+    assert_eq!(find("model")["options"].as_array().unwrap().len(), 3);
+    assert_eq!(schema["defaults"]["speed_rpm"], 500.0);
+}
