@@ -152,3 +152,27 @@ fn chunks_arrive_in_order_and_cancellation_stops_the_run() {
     let mut stop = Collect(Vec::new(), 2);
     assert!(matches!(simulate(&spec, &mut stop), Err(SimError::Cancelled { .. })));
 }
+
+#[test]
+fn road_transmissibility_of_a_run_matches_the_linear_model_where_the_road_dominates() {
+    use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
+    use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+    use hddas_core::model::ump_model::UmpModel;
+    let spec = RunSpec { duration_s: 60.0, eccentricity_mm: 0.0, ..RunSpec::default() };
+    let r = run(&spec);
+    let est = run_transmissibility(&r, Excitation::Road, Signal::SuspensionDeflection, Estimator::H1, 8.0);
+    let lin = LinearModel::new(&spec, UmpModel::new(&spec.motor).stiffness_n_per_m());
+    // Around the body and wheel-hop modes the road is the only strong input: H1 must agree with
+    // the linearised model's FRF within 15 % where the coherence is high.
+    let mut checked = 0;
+    for (k, &f) in est.frequency_hz.iter().enumerate() {
+        if !(0.5..=12.0).contains(&f) || est.coherence[k] < 0.95 {
+            continue;
+        }
+        let h = lin.frequency_response(FrfInput::Road, FrfOutput::SuspensionDeflection, &[f])[0].norm();
+        let ratio = est.magnitude[k] / h;
+        assert!((ratio - 1.0).abs() < 0.15, "f = {f:.3} Hz: run {:.4} vs linear {h:.4}", est.magnitude[k]);
+        checked += 1;
+    }
+    assert!(checked > 20, "only {checked} bins had coherence ≥ 0.95");
+}

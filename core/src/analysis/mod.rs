@@ -3,3 +3,4 @@
 pub mod indices;
 pub mod linear_model;
 pub mod spectrum;
+pub mod transmissibility;
