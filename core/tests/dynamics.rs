@@ -176,3 +176,20 @@ fn road_transmissibility_of_a_run_matches_the_linear_model_where_the_road_domina
     }
     assert!(checked > 20, "only {checked} bins had coherence ≥ 0.95");
 }
+
+#[test]
+fn studies_give_the_same_indices_as_single_runs() {
+    use hddas_core::analysis::studies::{compare_models, speed_damping_sweep};
+    let base = RunSpec { duration_s: 4.0, ..RunSpec::default() };
+    let grid = speed_damping_sweep(&base, &[200.0, 600.0], &[1200.0, 3600.0]);
+    assert_eq!(grid.len(), 4);
+    for p in &grid {
+        let single = run(&RunSpec { speed_rpm: p.speed_rpm, damping_ns_per_m: p.damping_ns_per_m, ..base.clone() }).indices;
+        assert_eq!(p.indices.as_ref().unwrap(), &single, "{} rpm {} N·s/m", p.speed_rpm, p.damping_ns_per_m);
+    }
+    let cmp = compare_models(&base).unwrap();
+    // Paper Fig. 14: the vertical indices barely differ between the models.
+    for (name, r3, _) in &cmp.ratios[..3] {
+        assert!((r3 - 1.0).abs() < 0.1, "{name}: traditional-3dof / hdd-as = {r3}");
+    }
+}

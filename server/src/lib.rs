@@ -1,1 +1,32 @@
-//! (being written)
+//! # hddas_server
+//!
+//! The `hddas` command line and the dashboard server over [`hddas_core`].
+//!
+//! - [`cli`]: `hddas serve | simulate | modes`;
+//! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
+//! - [`ws`]: the websocket session that streams a run chunk by chunk;
+//! - [`run_slots`]: the server-wide limit on concurrent runs and the blocking-thread bridge;
+//! - [`report`], [`spectra`], [`modes`], [`share_query`]: the payloads shared by the CLI, the
+//!   HTTP endpoints and the websocket.
+//!
+//! The wire protocol is written out in `docs/protocol.md`.
+
+pub mod api;
+pub mod api_error;
+pub mod app;
+pub mod cli;
+pub mod modes;
+pub mod report;
+pub mod run_slots;
+pub mod share_query;
+pub mod spec_query;
+pub mod spectra;
+pub mod state;
+pub mod static_files;
+pub mod ws;
+
+pub use app::{router, serve, serve_with_shutdown};
+pub use state::AppState;
+
+/// Version of the dashboard protocol this server speaks (`docs/protocol.md`).
+pub const PROTOCOL_VERSION: u32 = 1;

@@ -3,4 +3,5 @@
 pub mod indices;
 pub mod linear_model;
 pub mod spectrum;
+pub mod studies;
 pub mod transmissibility;

@@ -1,0 +1,79 @@
+//! The paper's parameter studies: the speed × damping grid (Figs. 11–12) and the comparison of
+//! the traditional models with HDD-AS (Figs. 13–14). Each point is an ordinary run; points
+//! run in parallel on the available cores, and the result does not depend on how many.
+
+use serde::Serialize;
+
+use super::indices::Indices;
+use crate::solver::{SimError, simulate};
+use crate::spec::{ModelVariant, RunSpec};
+
+/// One grid point of a speed × damping study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    pub speed_rpm: f64,
+    pub damping_ns_per_m: f64,
+    /// The run's indices, or why it stopped (e.g. rotor–stator contact).
+    pub indices: Result<Indices, SimError>,
+}
+
+/// Runs `base` at every (speed, damping) pair, speeds outer, dampings inner.
+pub fn speed_damping_sweep(base: &RunSpec, speeds_rpm: &[f64], dampings_ns_per_m: &[f64]) -> Vec<SweepPoint> {
+    let specs: Vec<RunSpec> = speeds_rpm
+        .iter()
+        .flat_map(|&n| dampings_ns_per_m.iter().map(move |&c| (n, c)))
+        .map(|(n, c)| RunSpec { speed_rpm: n, damping_ns_per_m: c, ..base.clone() })
+        .collect();
+    let results = run_all(&specs);
+    specs
+        .iter()
+        .zip(results)
+        .map(|(s, r)| SweepPoint { speed_rpm: s.speed_rpm, damping_ns_per_m: s.damping_ns_per_m, indices: r })
+        .collect()
+}
+
+/// Index ratios traditional / HDD-AS under the same inputs (the paper's Fig. 14).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelComparison {
+    pub hdd_as: Indices,
+    pub traditional_3dof: Indices,
+    pub traditional_2dof: Indices,
+    /// (index name, traditional-3dof / hdd-as, traditional-2dof / hdd-as).
+    pub ratios: Vec<(String, f64, f64)>,
+}
+
+/// Runs the three model variants on `base` and forms the ratios.
+pub fn compare_models(base: &RunSpec) -> Result<ModelComparison, SimError> {
+    let specs: Vec<RunSpec> = ModelVariant::ALL.iter().map(|&model| RunSpec { model, ..base.clone() }).collect();
+    let mut out = run_all(&specs).into_iter();
+    let (hdd, three, two) = (out.next().unwrap()?, out.next().unwrap()?, out.next().unwrap()?);
+    let ratios = hdd
+        .entries()
+        .iter()
+        .zip(three.entries())
+        .zip(two.entries())
+        .map(|(((name, h), (_, t3)), (_, t2))| (name.to_string(), t3 / h, t2 / h))
+        .collect();
+    Ok(ModelComparison { hdd_as: hdd, traditional_3dof: three, traditional_2dof: two, ratios })
+}
+
+/// Runs every spec, spread over the available cores; results in input order.
+pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(specs.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut slots: Vec<Option<Result<Indices, SimError>>> = vec![None; specs.len()];
+    let done = std::sync::Mutex::new(&mut slots);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(spec) = specs.get(k) else { break };
+                    let result = simulate(spec, &mut ()).map(|r| r.indices);
+                    done.lock().expect("no worker panics while holding the lock")[k] = Some(result);
+                }
+            });
+        }
+    });
+    slots.into_iter().map(|r| r.expect("every spec ran")).collect()
+}

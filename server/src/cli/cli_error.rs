@@ -1,0 +1,60 @@
+//! Errors of the command line, each with its exit code.
+
+use std::fmt;
+use std::process::ExitCode;
+
+use hddas_core::{SimError, SpecError};
+
+/// Why a command failed.
+#[derive(Debug)]
+pub enum CliError {
+    /// The run spec was refused.
+    Spec(SpecError),
+    /// The run did not finish.
+    Sim(SimError),
+    /// Bad usage that clap cannot see (unknown preset, missing static dir, `--set` without `=`).
+    Usage(String),
+    /// A file or socket could not be used.
+    Io(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> ExitCode {
+        match self {
+            Self::Spec(_) | Self::Usage(_) => ExitCode::from(2),
+            Self::Sim(_) | Self::Io(_) => ExitCode::from(1),
+        }
+    }
+}
+
+impl From<SpecError> for CliError {
+    fn from(err: SpecError) -> Self {
+        Self::Spec(err)
+    }
+}
+
+impl From<SimError> for CliError {
+    fn from(err: SimError) -> Self {
+        match err {
+            SimError::Spec(spec) => Self::Spec(spec),
+            other => Self::Sim(other),
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Spec(e) => {
+                writeln!(f, "error: invalid run spec: {}", e.message)?;
+                writeln!(f, "  field:   {}", e.field)?;
+                if !e.value.is_empty() {
+                    writeln!(f, "  value:   {}", e.value)?;
+                }
+                write!(f, "  allowed: {}", e.allowed)
+            }
+            Self::Sim(e) => write!(f, "error: the run failed: {e}"),
+            Self::Usage(m) | Self::Io(m) => write!(f, "error: {m}"),
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`.
+
+mod cli_error;
+mod modes_cmd;
+mod progress;
+mod serve_cmd;
+mod simulate_cmd;
+mod spec_args;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use cli_error::CliError;
+pub use modes_cmd::ModesArgs;
+pub use serve_cmd::{ServeArgs, default_static_dir};
+pub use simulate_cmd::SimulateArgs;
+pub use spec_args::SpecArgs;
+
+/// HDD-AS Lab: a hub direct-drive electric wheel with air suspension, simulated.
+///
+/// Without a subcommand, starts the dashboard server (`hddas serve`).
+#[derive(Debug, Parser)]
+#[command(name = "hddas", version, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Options of `serve`, for the no-subcommand form.
+    #[command(flatten)]
+    pub serve: ServeArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Serve the dashboard (static page, JSON endpoints and the run websocket).
+    Serve(ServeArgs),
+    /// Run one spec and print its indices, modes and diagnostics.
+    Simulate(SimulateArgs),
+    /// Print the natural frequencies, damping ratios and mode shapes of the linearised model.
+    Modes(ModesArgs),
+}
+
+/// Parses the arguments, runs the command, and turns its error into a message and an exit
+/// code (2 for a refused spec or bad usage, 1 for a run that failed).
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        None => serve_cmd::run(&cli.serve),
+        Some(Command::Serve(args)) => serve_cmd::run(&args),
+        Some(Command::Simulate(args)) => simulate_cmd::run(&args),
+        Some(Command::Modes(args)) => modes_cmd::run(&args),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("{err}");
+            err.exit_code()
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! `hddas modes`: natural frequencies of the linearised model.
+
+use clap::Args;
+use serde_json::json;
+
+use super::{CliError, SpecArgs};
+use crate::modes::linear_modes;
+use crate::share_query::share_query;
+
+#[derive(Debug, Clone, Args)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    pub spec: SpecArgs,
+    /// Print `{spec, query, modes}` as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &ModesArgs) -> Result<(), CliError> {
+    let spec = args.spec.build()?;
+    let modes = linear_modes(&spec);
+    if args.json {
+        let report = json!({ "spec": spec, "query": share_query(&spec), "modes": modes });
+        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        return Ok(());
+    }
+    println!("{:<16} {:>12} {:>12} {:>8}  shape", "mode", "f_n (Hz)", "f_d (Hz)", "ζ");
+    for m in &modes {
+        let shape: Vec<String> = m.dofs.iter().zip(&m.shape).map(|(d, v)| format!("{d} {v:+.3}")).collect();
+        println!(
+            "{:<16} {:>12.4} {:>12.4} {:>8.4}  {}",
+            m.name,
+            m.natural_frequency_hz,
+            m.damped_frequency_hz,
+            m.damping_ratio,
+            shape.join(", ")
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,79 @@
+//! `hddas serve`: the dashboard server.
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
+
+use clap::Args;
+use tokio::net::TcpListener;
+
+use super::CliError;
+use crate::state::AppState;
+use crate::static_files::check_static_dir;
+
+#[derive(Debug, Clone, Args)]
+pub struct ServeArgs {
+    /// Address to listen on. The default is reachable from this machine only; `0.0.0.0`
+    /// opens the dashboard to the local network.
+    #[arg(long, default_value_t = IpAddr::V4(Ipv4Addr::LOCALHOST))]
+    pub host: IpAddr,
+    /// TCP port (0 picks a free one).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// Directory of the built front end [default: the workspace's static/].
+    #[arg(long, value_name = "DIR")]
+    pub static_dir: Option<PathBuf>,
+    /// Address of a running Rerun viewer (e.g. 127.0.0.1:9876) that the page's "Send to
+    /// Rerun" button streams runs to (needs the `rerun` feature).
+    #[arg(long, value_name = "ADDR")]
+    pub rerun_viewer: Option<String>,
+}
+
+/// The workspace's `static/`, located at build time so that the binary finds it from any
+/// working directory.
+pub fn default_static_dir() -> PathBuf {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../static"));
+    dir.canonicalize().unwrap_or(dir)
+}
+
+pub fn run(args: &ServeArgs) -> Result<(), CliError> {
+    let static_dir = args.static_dir.clone().unwrap_or_else(default_static_dir);
+    check_static_dir(&static_dir).map_err(CliError::Usage)?;
+    if args.rerun_viewer.is_some() && !cfg!(feature = "rerun") {
+        return Err(CliError::Usage(
+            "this hddas was built without the `rerun` feature, so --rerun-viewer is not available; \
+             rebuild with `cargo build -p hddas --features rerun`"
+                .to_string(),
+        ));
+    }
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Io(format!("cannot start the runtime: {e}")))?;
+    runtime.block_on(async {
+        let wanted = SocketAddr::new(args.host, args.port);
+        let listener =
+            TcpListener::bind(wanted).await.map_err(|e| CliError::Io(format!("cannot listen on {wanted}: {e}")))?;
+        let addr = listener.local_addr().map_err(|e| CliError::Io(e.to_string()))?;
+        if !args.host.is_loopback() {
+            eprintln!(
+                "warning: listening on {} — anyone on your network can open the dashboard and start runs",
+                args.host
+            );
+        }
+        let shown = if addr.ip().is_unspecified() { SocketAddr::new(Ipv4Addr::LOCALHOST.into(), addr.port()) } else { addr };
+        println!("HDD-AS Lab dashboard: http://{shown}/");
+        println!("serving {} (Ctrl-C to stop)", static_dir.display());
+        let mut state = AppState::with_default_slots(static_dir);
+        if let Some(viewer) = &args.rerun_viewer {
+            println!("\"Send to Rerun\" streams runs to {}", crate::recording_api::viewer_display(viewer));
+            state = state.with_rerun_viewer(viewer.as_str());
+        }
+        let shutdown = async {
+            let _ = tokio::signal::ctrl_c().await;
+            eprintln!("shutting down once open connections close (Ctrl-C again to stop now)");
+            // Listening for Ctrl-C replaced its default action; restore a way out.
+            tokio::spawn(async {
+                let _ = tokio::signal::ctrl_c().await;
+                std::process::exit(130);
+            });
+        };
+        crate::serve_with_shutdown(listener, state, shutdown).await.map_err(|e| CliError::Io(e.to_string()))
+    })
+}

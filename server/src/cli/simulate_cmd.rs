@@ -1,0 +1,127 @@
+//! `hddas simulate`: one run, summarised.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use hddas_core::{RunResult, simulate};
+use serde_json::json;
+
+use super::progress::Progress;
+use super::{CliError, SpecArgs};
+use crate::report::RunReport;
+
+#[derive(Debug, Clone, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub spec: SpecArgs,
+    /// Print `{spec, query, indices, natural_frequencies, outcome, wall_time_s}` as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the time histories as CSV (`-` for stdout).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Also write a Rerun recording (`.rrd`) of the run (needs the `rerun` feature).
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
+    /// Also stream the recording to a running Rerun viewer [default address:
+    /// 127.0.0.1:9876] (needs the `rerun` feature).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "")]
+    pub rerun_connect: Option<String>,
+}
+
+pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let spec = args.spec.build()?;
+    // Refuse before the run, not after it.
+    if !cfg!(feature = "rerun") && (args.rrd.is_some() || args.rerun_connect.is_some()) {
+        return Err(CliError::Usage(RERUN_MISSING.to_string()));
+    }
+    let mut progress = Progress::new(spec.duration_s);
+    let outcome = simulate(&spec, &mut progress);
+    progress.finish();
+    let result = outcome?;
+    if let Some(path) = &args.csv {
+        write_csv(&result, path)?;
+    }
+    #[cfg(feature = "rerun")]
+    record(&result, args)?;
+    let report = RunReport::new(&result);
+    if args.json {
+        let value = json!({
+            "spec": report.spec,
+            "query": report.query,
+            "indices": report.indices,
+            "natural_frequencies": report.modes,
+            "outcome": report.outcome,
+            "wall_time_s": report.wall_time_s,
+            "samples": result.histories.len(),
+        });
+        println!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
+    } else {
+        print_summary(&report);
+    }
+    Ok(())
+}
+
+/// Why `--rrd` / `--rerun-connect` are refused by a binary built without the feature.
+const RERUN_MISSING: &str = "this hddas was built without the `rerun` feature, so --rrd and --rerun-connect \
+     are not available; rebuild with `cargo build -p hddas --features rerun`";
+
+#[cfg(feature = "rerun")]
+fn record(result: &RunResult, args: &SimulateArgs) -> Result<(), CliError> {
+    use crate::recording::{self, RunToRecord};
+    let runs = [RunToRecord::new(result)];
+    if let Some(path) = &args.rrd {
+        let started = std::time::Instant::now();
+        recording::save_rrd(&runs, path).map_err(|e| CliError::Io(format!("cannot write {}: {e}", path.display())))?;
+        let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+        eprintln!("recording written to {} ({bytes} bytes) in {:.3} s", path.display(), started.elapsed().as_secs_f64());
+    }
+    if let Some(address) = &args.rerun_connect {
+        let started = std::time::Instant::now();
+        recording::send_to_viewer(&runs, address).map_err(|e| CliError::Io(e.to_string()))?;
+        eprintln!("recording sent to {} in {:.3} s", recording::viewer_url(address), started.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+fn write_csv(result: &RunResult, path: &PathBuf) -> Result<(), CliError> {
+    let failed = |e: std::io::Error| CliError::Io(format!("cannot write {}: {e}", path.display()));
+    if path.as_os_str() == "-" {
+        return result.histories.write_csv(std::io::stdout().lock()).map_err(failed);
+    }
+    let file = std::fs::File::create(path).map_err(failed)?;
+    result.histories.write_csv(std::io::BufWriter::new(file)).map_err(failed)
+}
+
+fn print_summary(r: &RunReport) {
+    let s = &r.spec;
+    println!(
+        "HDD-AS Lab run: {} model, {} rpm ({:.1} km/h), c = {} N·s/m, e₀ = {} mm, ISO {} road, seed {}, {} s",
+        s.model.name(),
+        s.speed_rpm,
+        s.vehicle_speed_mps() * 3.6,
+        s.damping_ns_per_m,
+        s.eccentricity_mm,
+        s.road_class.letter(),
+        s.seed,
+        s.duration_s
+    );
+    println!("share query: {}", if r.query.is_empty() { "(defaults)" } else { &r.query });
+    println!("indices over [{} s, {} s]:", s.transient_s, s.duration_s);
+    for (name, value) in r.indices.entries() {
+        println!("  {name:<30} {value}");
+    }
+    println!("natural frequencies of the linearised model:");
+    for m in &r.modes {
+        println!("  {:<16} {:>9.4} Hz   ζ = {:.4}", m.name, m.natural_frequency_hz, m.damping_ratio);
+    }
+    let o = &r.outcome;
+    println!(
+        "eccentricity: mean {:.6} mm, max |e| {:.6} mm; mean rotor speed {:.3} rpm; tyre lift-off: {}",
+        o.eccentricity_mean_m * 1e3,
+        o.eccentricity_max_abs_m * 1e3,
+        o.rotor_speed_mean_rpm,
+        if o.tire_lift_off { "yes" } else { "no" }
+    );
+    println!("{} steps in {:.3} s wall time", o.steps, r.wall_time_s);
+}

@@ -1,0 +1,35 @@
+//! The JSON report of a finished run (HTTP `/api/run` and `hddas simulate --json`).
+
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::Mode;
+use hddas_core::{RunOutcome, RunResult, RunSpec};
+use serde::Serialize;
+
+use crate::share_query::share_query;
+
+/// What `/api/run` answers: the spec it ran, its share query, the six indices, the modes
+/// of the linearised model, the diagnostics and the wall time of the integration.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    pub spec: RunSpec,
+    /// Share-link query string (fields differing from the defaults).
+    pub query: String,
+    pub indices: Indices,
+    pub modes: Vec<Mode>,
+    pub outcome: RunOutcome,
+    /// Wall time of the integration (s).
+    pub wall_time_s: f64,
+}
+
+impl RunReport {
+    pub fn new(result: &RunResult) -> Self {
+        Self {
+            query: share_query(&result.spec),
+            spec: result.spec.clone(),
+            indices: result.indices,
+            modes: result.modes.clone(),
+            outcome: result.outcome.clone(),
+            wall_time_s: result.wall_time_s,
+        }
+    }
+}

@@ -1,0 +1,45 @@
+//! The one state every handler shares.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::run_slots::RunSlots;
+use crate::ws::messages::hello_message;
+
+/// Shared by all handlers and sessions; cheap to clone.
+#[derive(Clone)]
+pub struct AppState {
+    /// Directory of the static front end (`index.html` and its assets).
+    pub static_dir: PathBuf,
+    /// Server-wide limit on runs computing at the same time.
+    pub run_slots: RunSlots,
+    /// The `hello` message, identical for every connection, serialised once.
+    pub hello_json: Arc<str>,
+    /// Address of the Rerun viewer that `POST /api/rerun/send` streams to (`--rerun-viewer`).
+    pub rerun_viewer: Option<Arc<str>>,
+}
+
+impl AppState {
+    /// State serving `static_dir` with at most `max_concurrent_runs` runs at a time.
+    pub fn new(static_dir: impl Into<PathBuf>, max_concurrent_runs: usize) -> Self {
+        Self {
+            static_dir: static_dir.into(),
+            run_slots: RunSlots::new(max_concurrent_runs),
+            hello_json: crate::recording_api::hello_with_rerun(&hello_message(), None).into(),
+            rerun_viewer: None,
+        }
+    }
+
+    /// Enables `POST /api/rerun/send` to the viewer at `address` and says so in `hello`.
+    pub fn with_rerun_viewer(mut self, address: impl Into<Arc<str>>) -> Self {
+        let address = address.into();
+        self.hello_json = crate::recording_api::hello_with_rerun(&hello_message(), Some(&address)).into();
+        self.rerun_viewer = Some(address);
+        self
+    }
+
+    /// [`AppState::new`] with one run slot per available core.
+    pub fn with_default_slots(static_dir: impl Into<PathBuf>) -> Self {
+        Self::new(static_dir, RunSlots::default_size())
+    }
+}

@@ -1,0 +1,236 @@
+//! The JSON messages of the websocket protocol (`docs/protocol.md`), both directions.
+
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::Mode;
+use hddas_core::{Preset, RunOutcome, RunSpec, Signal, SimError, SpecError};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::MAX_CLIENT_MESSAGE_BYTES;
+use crate::PROTOCOL_VERSION;
+use crate::api_error::sim_error_json;
+use crate::share_query::share_query;
+use crate::spectra::Spectra;
+
+/// A message from the page.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum ClientMessage {
+    /// Start a run; cancels the one in flight on this socket. A missing or null `spec`
+    /// means the default spec; missing fields take their defaults.
+    Run {
+        id: u32,
+        #[serde(default)]
+        spec: Option<Value>,
+    },
+    /// Cancel run `id` if it is the one in flight.
+    Cancel { id: u32 },
+}
+
+/// A client message that could not be understood.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProtocolError {
+    /// The message's `id`, when it had a readable one.
+    pub id: Option<u32>,
+    pub message: String,
+}
+
+impl ClientMessage {
+    /// Parses one text message, refusing oversized, malformed and unknown messages.
+    pub fn parse(text: &str) -> Result<Self, ProtocolError> {
+        if text.len() > MAX_CLIENT_MESSAGE_BYTES {
+            return Err(ProtocolError {
+                id: None,
+                message: format!("message of {} bytes exceeds the limit of {MAX_CLIENT_MESSAGE_BYTES} bytes", text.len()),
+            });
+        }
+        let value: Value = serde_json::from_str(text)
+            .map_err(|e| ProtocolError { id: None, message: format!("malformed JSON: {e}") })?;
+        let id = value.get("id").and_then(Value::as_u64).and_then(|v| u32::try_from(v).ok());
+        serde_json::from_value(value).map_err(|e| ProtocolError { id, message: format!("not a protocol message: {e}") })
+    }
+}
+
+impl ProtocolError {
+    pub fn binary_not_expected() -> Self {
+        Self { id: None, message: "binary messages are not part of the client protocol".into() }
+    }
+}
+
+/// One entry of `hello.signals`.
+#[derive(Debug, Serialize)]
+pub struct SignalInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+/// One entry of `hello.presets`.
+#[derive(Debug, Serialize)]
+pub struct PresetInfo {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub query: String,
+}
+
+/// A message to the page.
+#[derive(Debug, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum ServerMessage<'a> {
+    Hello {
+        protocol: u32,
+        /// Server name and version.
+        server: &'static str,
+        signals: Vec<SignalInfo>,
+        schema: Value,
+        presets: Vec<PresetInfo>,
+    },
+    Accepted {
+        id: u32,
+        spec: &'a RunSpec,
+        query: String,
+        sample_rate_hz: f64,
+        total_samples: usize,
+        /// Signals per chunk (= `hello.signals.len()`).
+        n_signals: usize,
+        modes: &'a [Mode],
+    },
+    Progress {
+        id: u32,
+        fraction: f64,
+        sim_time_s: f64,
+    },
+    Result {
+        id: u32,
+        indices: &'a Indices,
+        outcome: &'a RunOutcome,
+        wall_time_s: f64,
+        modes: &'a [Mode],
+        spectra: &'a Spectra,
+    },
+    /// `kind` and `message` always; spec errors add `field`, `value`, `allowed`; run
+    /// errors add their diagnostics (`time_s`, …).
+    Error {
+        id: Option<u32>,
+        #[serde(flatten)]
+        detail: Value,
+    },
+    Cancelled {
+        id: u32,
+    },
+}
+
+impl ServerMessage<'_> {
+    /// The message as JSON text.
+    pub fn to_json(&self) -> String {
+        // Every payload is plain data with string keys; serialising cannot fail.
+        serde_json::to_string(self).unwrap_or_else(|e| {
+            json!({ "type": "error", "id": null, "kind": "internal", "message": e.to_string() }).to_string()
+        })
+    }
+
+    pub fn spec_error(id: u32, err: &SpecError) -> Self {
+        Self::Error {
+            id: Some(id),
+            detail: json!({ "kind": "spec", "field": err.field, "value": err.value, "allowed": err.allowed, "message": err.message }),
+        }
+    }
+
+    pub fn sim_error(id: u32, err: &SimError) -> Self {
+        match err {
+            SimError::Spec(spec) => Self::spec_error(id, spec),
+            other => Self::Error { id: Some(id), detail: sim_error_json(other) },
+        }
+    }
+
+    pub fn protocol_error(err: &ProtocolError) -> Self {
+        Self::Error { id: err.id, detail: json!({ "kind": "protocol", "message": err.message }) }
+    }
+
+    pub fn internal_error(id: u32, message: &str) -> Self {
+        Self::Error { id: Some(id), detail: json!({ "kind": "internal", "message": message }) }
+    }
+
+    pub fn accepted(id: u32, spec: &RunSpec, total_samples: usize, modes: &[Mode]) -> String {
+        ServerMessage::Accepted {
+            id,
+            spec,
+            query: share_query(spec),
+            // The rate the histories really have (the output rate rounded to whole steps).
+            sample_rate_hz: 1.0 / (spec.time_step_s * spec.steps_per_output() as f64),
+            total_samples,
+            n_signals: Signal::ALL.len(),
+            modes,
+        }
+        .to_json()
+    }
+}
+
+/// The `hello` message sent on connect.
+pub fn hello_message() -> String {
+    ServerMessage::Hello {
+        protocol: PROTOCOL_VERSION,
+        server: concat!("hddas ", env!("CARGO_PKG_VERSION")),
+        signals: Signal::ALL
+            .iter()
+            .map(|s| SignalInfo { name: s.name(), unit: s.unit(), description: s.description() })
+            .collect(),
+        schema: RunSpec::schema(),
+        presets: Preset::ALL
+            .into_iter()
+            .map(|p| PresetInfo { name: p.name(), description: p.description(), query: share_query(&p.spec()) })
+            .collect(),
+    }
+    .to_json()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_and_cancel_parse() {
+        let run = ClientMessage::parse(r#"{"type":"run","id":3,"spec":{"seed":7}}"#).unwrap();
+        assert_eq!(run, ClientMessage::Run { id: 3, spec: Some(json!({"seed": 7})) });
+        assert_eq!(ClientMessage::parse(r#"{"type":"run","id":4}"#).unwrap(), ClientMessage::Run { id: 4, spec: None });
+        assert_eq!(ClientMessage::parse(r#"{"type":"cancel","id":3}"#).unwrap(), ClientMessage::Cancel { id: 3 });
+    }
+
+    #[test]
+    fn bad_messages_are_protocol_errors_keeping_the_id() {
+        assert_eq!(ClientMessage::parse("{not json").unwrap_err().id, None);
+        let unknown = ClientMessage::parse(r#"{"type":"explode","id":9}"#).unwrap_err();
+        assert_eq!(unknown.id, Some(9));
+        assert!(unknown.message.contains("explode"), "{}", unknown.message);
+        assert!(ClientMessage::parse(r#"{"type":"run","id":-1}"#).is_err());
+        let huge = format!(r#"{{"type":"run","id":1,"spec":{{"pad":"{}"}}}}"#, "x".repeat(MAX_CLIENT_MESSAGE_BYTES));
+        assert!(ClientMessage::parse(&huge).unwrap_err().message.contains("exceeds"));
+    }
+
+    #[test]
+    fn error_messages_are_flat() {
+        let err = SpecError::out_of_range("damping_ns_per_m", 99999.0, 200.0, 10000.0, "N·s/m");
+        let v: Value = serde_json::from_str(&ServerMessage::spec_error(5, &err).to_json()).unwrap();
+        assert_eq!(v["type"], "error");
+        assert_eq!(v["id"], 5);
+        assert_eq!(v["kind"], "spec");
+        assert_eq!(v["field"], "damping_ns_per_m");
+        assert_eq!(v["allowed"], "200 ..= 10000 N·s/m");
+        let contact = SimError::RotorStatorContact { time_s: 1.5, eccentricity_mm: 0.8, air_gap_mm: 0.8 };
+        let v: Value = serde_json::from_str(&ServerMessage::sim_error(6, &contact).to_json()).unwrap();
+        assert_eq!(v["kind"], "rotor-stator-contact");
+        assert_eq!(v["time_s"], 1.5);
+        assert!(v["message"].as_str().unwrap().contains("rotor touches the stator"));
+    }
+
+    #[test]
+    fn hello_lists_every_signal_and_preset() {
+        let v: Value = serde_json::from_str(&hello_message()).unwrap();
+        assert_eq!(v["type"], "hello");
+        assert_eq!(v["protocol"], 1);
+        assert_eq!(v["signals"].as_array().unwrap().len(), Signal::ALL.len());
+        assert_eq!(v["signals"][0]["name"], Signal::ALL[0].name());
+        assert_eq!(v["presets"].as_array().unwrap().len(), Preset::ALL.len());
+        assert!(v["schema"]["fields"].is_array());
+    }
+}

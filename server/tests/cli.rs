@@ -1,0 +1,90 @@
+//! The `hddas` binary: spec options, reports, exit codes.
+
+use std::process::{Command, Output};
+
+use hddas_core::{Preset, RunSpec, simulate};
+use hddas_server::modes::linear_modes;
+use serde_json::Value;
+
+fn hddas(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("hddas runs")
+}
+
+fn stdout_json(out: &Output) -> Value {
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn simulate_json_report_matches_a_direct_run() {
+    let out = hddas(&["simulate", "--duration-s", "1.5", "--set", "transient_s=0.5", "--seed", "2", "--model", "traditional-3dof", "--json"]);
+    let report = stdout_json(&out);
+    let spec = RunSpec::from_pairs([("duration_s", "1.5"), ("transient_s", "0.5"), ("seed", "2"), ("model", "traditional-3dof")]).unwrap();
+    let direct = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
+    for (name, value) in direct.indices.entries() {
+        assert_eq!(report["indices"][name].as_f64().unwrap().to_bits(), value.to_bits(), "{name}");
+    }
+    assert_eq!(report["natural_frequencies"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
+    assert!(report["wall_time_s"].as_f64().unwrap() >= 0.0);
+}
+
+#[test]
+fn spec_file_then_preset_then_flags() {
+    let path = std::env::temp_dir().join(format!("hddas-cli-spec-{}.json", std::process::id()));
+    std::fs::write(&path, r#"{"eccentricity_mm": 0.2, "speed_rpm": 300}"#).unwrap();
+    let out = hddas(&["modes", "--json", "--spec", path.to_str().unwrap(), "--preset", "fig11-high-speed-low-damping", "--damping-ns-per-m", "1700"]);
+    let report = stdout_json(&out);
+    // File: e₀; preset overrides the speed and damping; the flag overrides the damping again.
+    assert_eq!(report["spec"]["eccentricity_mm"], 0.2);
+    assert_eq!(report["spec"]["speed_rpm"], 700.0);
+    assert_eq!(report["spec"]["damping_ns_per_m"], 1700.0);
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn modes_json_is_the_linear_model_of_the_preset() {
+    let report = stdout_json(&hddas(&["modes", "--preset", "bench", "--json"]));
+    let expected = serde_json::to_value(linear_modes(&Preset::Bench.spec())).unwrap();
+    assert_eq!(report["modes"], expected);
+    assert_eq!(report["spec"], serde_json::to_value(Preset::Bench.spec()).unwrap());
+}
+
+#[test]
+fn refused_input_exits_2_naming_the_field() {
+    for (args, field, allowed) in [
+        (&["simulate", "--damping-ns-per-m", "99999"][..], "damping_ns_per_m", "200 ..= 10000"),
+        (&["simulate", "--speed-rpm", "abc"][..], "speed_rpm", "a number"),
+        (&["modes", "--set", "vehicle.sprung_mass_kg=1e9"][..], "vehicle.sprung_mass_kg", "50 ..= 2000"),
+    ] {
+        let out = hddas(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&format!("field:   {field}")), "{args:?}: {err}");
+        assert!(err.contains(allowed), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let out = hddas(&["simulate", "--preset", "nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("fig15"));
+}
+
+#[test]
+fn csv_file_has_a_row_per_sample() {
+    let path = std::env::temp_dir().join(format!("hddas-cli-{}.csv", std::process::id()));
+    let out = hddas(&["simulate", "--duration-s", "1", "--set", "transient_s=0.25", "--csv", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("time_s,road_height_m,"));
+    assert_eq!(text.lines().count(), 1 + 1000, "header + 1 s at 1 kHz");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("sprung_accel_rms_mps2"));
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn serve_refuses_a_missing_static_dir() {
+    let out = hddas(&["serve", "--port", "0", "--static-dir", "/nonexistent/hddas-static"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--static-dir"));
+}

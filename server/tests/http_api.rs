@@ -1,0 +1,125 @@
+//! The HTTP endpoints and static files over a real loopback socket.
+
+mod common;
+
+use common::*;
+use hddas_core::{Preset, RunSpec, Signal, simulate};
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn schema_endpoint_serves_the_run_spec_schema() {
+    let addr = start_server().await;
+    let res = http_get(addr, "/api/schema", &[]).await;
+    assert_eq!(res.status, 200);
+    assert_eq!(res.header("content-type"), Some("application/json"));
+    assert_eq!(res.json(), RunSpec::schema());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
+    let addr = start_server().await;
+    let list = http_get(addr, "/api/presets", &[]).await.json();
+    let list = list.as_array().unwrap();
+    assert_eq!(list.len(), Preset::ALL.len());
+    for (entry, preset) in list.iter().zip(Preset::ALL) {
+        assert_eq!(entry["name"], preset.name());
+        let query = entry["query"].as_str().unwrap();
+        let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+        assert_eq!(RunSpec::from_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
+        // Same text parsed the same way (serde_json's float parsing is not the point here).
+        let expected: serde_json::Value = serde_json::from_str(&serde_json::to_string(&preset.spec()).unwrap()).unwrap();
+        assert_eq!(entry["spec"], expected, "{}", preset.name());
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_query_values_are_400_naming_the_field() {
+    let addr = start_server().await;
+    for (query, field) in [
+        ("damping_ns_per_m=abc", "damping_ns_per_m"),
+        ("damping_ns_per_m=99999", "damping_ns_per_m"),
+        ("vehicle.sprung_mass_kg=-3", "vehicle.sprung_mass_kg"),
+        ("no_such_field=1", "no_such_field"),
+        ("seed=1.5", "seed"),
+    ] {
+        for route in ["/api/run", "/api/run.csv"] {
+            let res = http_get(addr, &format!("{route}?{query}"), &[]).await;
+            assert_eq!(res.status, 400, "{route}?{query}");
+            let body = res.json();
+            assert_eq!(body["error"]["field"], field, "{route}?{query}: {body}");
+            assert!(!body["error"]["message"].as_str().unwrap().is_empty());
+            assert!(body["error"]["allowed"].is_string());
+        }
+    }
+    let res = http_get(addr, "/api/run?damping_ns_per_m=abc", &[]).await;
+    assert_eq!(res.json()["error"]["value"], "abc");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
+    let addr = start_server().await;
+    let query = "duration_s=1.5&transient_s=0.5&seed=5&speed_rpm=700";
+    let res = http_get(addr, &format!("/api/run?{query}"), &[]).await;
+    assert_eq!(res.status, 200, "{}", res.text());
+    let raw = res.text();
+    let report = res.json();
+    let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+    let spec = RunSpec::from_pairs(pairs).unwrap();
+    let direct = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
+    for (name, value) in direct.indices.entries() {
+        assert_eq!(raw_number(&raw, name).to_bits(), value.to_bits(), "{name}");
+    }
+    assert_eq!(report["modes"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
+    let echoed: Vec<(&str, &str)> = report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();
+    assert_eq!(RunSpec::from_pairs(echoed).unwrap(), spec);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn csv_endpoint_has_the_signal_header_and_one_row_per_sample() {
+    let addr = start_server().await;
+    let res = http_get(addr, "/api/run.csv?duration_s=1&transient_s=0.25&output_rate_hz=500", &[]).await;
+    assert_eq!(res.status, 200);
+    assert_eq!(res.header("content-type"), Some("text/csv; charset=utf-8"));
+    let text = res.text();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let names: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
+    assert_eq!(header, names);
+    let rows: Vec<&str> = lines.collect();
+    // 1 s at 500 Hz: samples at t = 0, 2 ms, …, 998 ms.
+    assert_eq!(rows.len(), 500);
+    let times: Vec<f64> = rows.iter().map(|r| r.split(',').next().unwrap().parse().unwrap()).collect();
+    assert_eq!(times[0], 0.0);
+    assert!((times[1] - 0.002).abs() < 1e-12 && (times[499] - 0.998).abs() < 1e-9, "{} {}", times[1], times[499]);
+    assert!(rows.iter().all(|r| r.split(',').count() == names.len()));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn static_files_have_types_cache_headers_and_gzip() {
+    let addr = start_server().await;
+    let index = http_get(addr, "/", &[]).await;
+    assert_eq!(index.status, 200);
+    assert!(index.header("content-type").unwrap().starts_with("text/html"));
+    assert_eq!(index.header("cache-control"), Some("no-cache"));
+    assert!(index.text().contains("HDD-AS Lab"));
+
+    // A share link is the page itself; the page reads the query.
+    let shared = http_get(addr, "/?damping_ns_per_m=3600&speed_rpm=700", &[]).await;
+    assert_eq!((shared.status, shared.text()), (200, index.text()));
+
+    let js = http_get(addr, "/app.js", &[]).await;
+    assert_eq!(js.status, 200);
+    assert!(js.header("content-type").unwrap().contains("javascript"), "{:?}", js.header("content-type"));
+    assert_eq!(js.header("cache-control"), Some("public, max-age=300"));
+    assert!(js.header("content-encoding").is_none());
+
+    let gz = http_get(addr, "/app.js", &[("Accept-Encoding", "gzip")]).await;
+    assert_eq!(gz.header("content-encoding"), Some("gzip"));
+    assert_eq!(&gz.body[..2], &[0x1f, 0x8b], "gzip magic");
+    assert!(gz.body.len() < js.body.len() / 4, "a repetitive script compresses well");
+
+    let missing = http_get(addr, "/nope.js", &[]).await;
+    assert_eq!(missing.status, 404);
+    assert_eq!(http_get(addr, "/api/schema", &[]).await.header("cache-control"), Some("no-store"));
+}

@@ -1,0 +1,258 @@
+//! The websocket protocol over a real loopback socket.
+
+mod common;
+
+use common::*;
+use futures_util::SinkExt;
+use hddas_core::{RunSpec, Signal, simulate};
+use serde_json::{Value, json};
+use tokio_tungstenite::tungstenite::Message;
+
+/// A short run: 1.5 s simulated, indices over the last second.
+fn short_spec(seed: u64) -> Value {
+    json!({ "duration_s": 1.5, "transient_s": 0.5, "seed": seed, "damping_ns_per_m": 3000 })
+}
+
+/// Long enough that it is certainly still computing when the test acts on it.
+fn long_spec() -> Value {
+    json!({ "duration_s": 60 })
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
+    let addr = start_server().await;
+    let (mut ws, hello) = connect(addr).await;
+    assert_eq!(hello["protocol"], 1);
+    assert_eq!(hello["signals"].as_array().unwrap().len(), Signal::ALL.len());
+
+    send_json(&mut ws, &json!({ "type": "run", "id": 1, "spec": short_spec(3) })).await;
+    let (run, others) = collect_run(&mut ws, 1).await;
+    assert!(others.is_empty(), "frames of no run: {others:?}");
+
+    let spec = RunSpec::from_json_value(short_spec(3)).unwrap();
+    let direct = simulate(&spec, &mut ()).unwrap();
+
+    let accepted = run.accepted.expect("accepted");
+    assert_eq!(accepted["spec"], serde_json::to_value(&spec).unwrap());
+    let query = accepted["query"].as_str().unwrap();
+    let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+    let mut names: Vec<&str> = pairs.iter().map(|(k, _)| *k).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["damping_ns_per_m", "duration_s", "seed", "transient_s"], "{query}");
+    assert_eq!(RunSpec::from_pairs(pairs).unwrap(), spec, "the share query reproduces the spec");
+    let total = accepted["total_samples"].as_u64().unwrap() as usize;
+    assert_eq!(total, direct.histories.len());
+    assert_eq!(accepted["sample_rate_hz"].as_f64().unwrap(), direct.histories.sample_rate_hz);
+
+    // Chunks are contiguous, cover the run exactly, and carry the direct run's samples bit for bit.
+    let mut next = 0u32;
+    for c in &run.chunks {
+        assert_eq!(c.first_sample, next, "chunks out of order or with a gap");
+        assert_eq!(c.columns.len(), Signal::ALL.len());
+        next += c.n_samples;
+    }
+    assert_eq!(next as usize, total);
+    assert!(run.chunks.len() > 1, "a 1.5 s run streams in several chunks");
+    for s in Signal::ALL {
+        let streamed: Vec<u64> = run.chunks.iter().flat_map(|c| c.columns[s.index()].iter().map(|v| v.to_bits())).collect();
+        let direct_bits: Vec<u64> = direct.histories.column(*s).iter().map(|v| v.to_bits()).collect();
+        assert_eq!(streamed, direct_bits, "streamed {} differs from the direct run", s.name());
+    }
+
+    // Progress is throttled and monotone.
+    assert!(run.progress.len() <= 20, "{} progress messages", run.progress.len());
+    let fractions: Vec<f64> = run.progress.iter().map(|p| p["fraction"].as_f64().unwrap()).collect();
+    assert!(fractions.windows(2).all(|w| w[0] < w[1]), "{fractions:?}");
+    assert!(fractions.iter().all(|&f| f > 0.0 && f < 1.0));
+
+    let last = run.last.unwrap();
+    assert_eq!(last["type"], "result", "{last}");
+    for (name, value) in direct.indices.entries() {
+        let sent = raw_number(&run.last_raw, name);
+        assert_eq!(sent.to_bits(), value.to_bits(), "{name}: sent {sent:e}, direct {value:e}");
+    }
+    assert_eq!(last["modes"].as_array().unwrap().len(), direct.modes.len());
+    let spectra = &last["spectra"];
+    let bins = spectra["frequency_hz"].as_array().unwrap().len();
+    assert!(bins > 10 && bins <= hddas_server::spectra::MAX_SPECTRUM_BINS, "{bins} bins");
+    for s in hddas_server::spectra::SPECTRUM_SIGNALS {
+        assert_eq!(spectra["signals"][s.name()].as_array().map(Vec::len), Some(bins), "{}", s.name());
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn second_run_cancels_the_first() {
+    // One run slot: run 2 can only compute once run 1 has really stopped and freed it.
+    let addr = start_server_with_slots(1).await;
+    let (mut ws, _) = connect(addr).await;
+    send_json(&mut ws, &json!({ "type": "run", "id": 1, "spec": long_spec() })).await;
+    let accepted = next_text(&mut ws).await;
+    assert_eq!((accepted["type"].as_str(), accepted["id"].as_u64()), (Some("accepted"), Some(1)));
+
+    send_json(&mut ws, &json!({ "type": "run", "id": 2, "spec": short_spec(4) })).await;
+    let mut seen: Vec<(u64, String)> = Vec::new();
+    loop {
+        let (id, kind) = match next_frame(&mut ws).await {
+            Frame::Chunk(c) => (c.id as u64, "chunk".to_string()),
+            Frame::Text(v, _) => (v["id"].as_u64().unwrap(), v["type"].as_str().unwrap().to_string()),
+        };
+        let done = id == 2 && kind != "chunk" && kind != "progress" && kind != "accepted";
+        seen.push((id, kind));
+        if done {
+            break;
+        }
+    }
+    let cancelled_at = seen.iter().position(|(id, k)| *id == 1 && k == "cancelled").expect("run 1 was not cancelled");
+    assert!(seen[cancelled_at + 1..].iter().all(|(id, _)| *id == 2), "run 1 kept sending after its cancel: {seen:?}");
+    assert!(!seen.iter().any(|(id, k)| *id == 1 && k == "result"));
+    assert_eq!(seen.last().unwrap(), &(2, "result".to_string()), "{seen:?}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancel_message_stops_the_run_and_frees_its_slot() {
+    let addr = start_server_with_slots(1).await;
+    let (mut ws, _) = connect(addr).await;
+    send_json(&mut ws, &json!({ "type": "run", "id": 7, "spec": long_spec() })).await;
+    assert_eq!(next_text(&mut ws).await["type"], "accepted");
+    send_json(&mut ws, &json!({ "type": "cancel", "id": 7 })).await;
+    let (run, _) = collect_run(&mut ws, 7).await;
+    assert_eq!(run.last.unwrap()["type"], "cancelled");
+    // A cancel for a run that is not in flight is ignored.
+    send_json(&mut ws, &json!({ "type": "cancel", "id": 99 })).await;
+    send_json(&mut ws, &json!({ "type": "run", "id": 8, "spec": short_spec(1) })).await;
+    let (run, others) = collect_run(&mut ws, 8).await;
+    assert_eq!(run.last.unwrap()["type"], "result");
+    assert!(others.is_empty(), "{others:?}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn invalid_specs_get_errors_naming_the_field() {
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let cases = [
+        (json!({ "damping_ns_per_m": 99999 }), "damping_ns_per_m"),
+        (json!({ "speed_rpm": "fast" }), "speed_rpm"),
+        (json!({ "vehicle": { "sprung_mass_kg": -1.0 } }), "vehicle.sprung_mass_kg"),
+    ];
+    for (k, (spec, field)) in cases.into_iter().enumerate() {
+        let id = 10 + k as u32;
+        send_json(&mut ws, &json!({ "type": "run", "id": id, "spec": spec })).await;
+        let err = next_text(&mut ws).await;
+        assert_eq!(err["type"], "error", "{err}");
+        assert_eq!(err["id"], id);
+        assert_eq!(err["kind"], "spec");
+        assert_eq!(err["field"], field, "{err}");
+        assert!(!err["message"].as_str().unwrap().is_empty());
+        assert!(!err["allowed"].as_str().unwrap().is_empty());
+    }
+    let err = {
+        send_json(&mut ws, &json!({ "type": "run", "id": 20, "spec": { "damping_ns_per_m": 99999 } })).await;
+        next_text(&mut ws).await
+    };
+    assert_eq!(err["value"], "99999");
+    assert_eq!(err["allowed"], "200 ..= 10000 N·s/m");
+
+    send_json(&mut ws, &json!({ "type": "run", "id": 21, "spec": short_spec(2) })).await;
+    let (run, _) = collect_run(&mut ws, 21).await;
+    assert_eq!(run.last.unwrap()["type"], "result");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn malformed_messages_get_protocol_errors_and_the_server_keeps_serving() {
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+
+    send_text(&mut ws, "{not json").await;
+    let err = next_text(&mut ws).await;
+    assert_eq!((err["type"].as_str(), err["kind"].as_str()), (Some("error"), Some("protocol")), "{err}");
+    assert!(err["id"].is_null());
+
+    send_text(&mut ws, r#"{"type":"explode","id":4}"#).await;
+    let err = next_text(&mut ws).await;
+    assert_eq!((err["kind"].as_str(), err["id"].as_u64()), (Some("protocol"), Some(4)), "{err}");
+
+    send_text(&mut ws, r#"{"type":"run","id":"five"}"#).await;
+    assert_eq!(next_text(&mut ws).await["kind"], "protocol");
+
+    ws.send(Message::binary(vec![1u8, 2, 3])).await.unwrap();
+    assert_eq!(next_text(&mut ws).await["kind"], "protocol");
+
+    let oversized = format!(r#"{{"type":"run","id":5,"spec":{{"note":"{}"}}}}"#, "x".repeat(70 * 1024));
+    send_text(&mut ws, &oversized).await;
+    let err = next_text(&mut ws).await;
+    assert_eq!(err["kind"], "protocol");
+    assert!(err["message"].as_str().unwrap().contains("exceeds"), "{err}");
+
+    // Same socket still works …
+    send_json(&mut ws, &json!({ "type": "run", "id": 6, "spec": short_spec(6) })).await;
+    let (run, _) = collect_run(&mut ws, 6).await;
+    assert_eq!(run.last.as_ref().unwrap()["type"], "result");
+    // … and so does a new one.
+    let (mut fresh, _) = connect(addr).await;
+    send_json(&mut fresh, &json!({ "type": "run", "id": 1, "spec": short_spec(6) })).await;
+    let (run2, _) = collect_run(&mut fresh, 1).await;
+    assert_eq!(without_id_and_wall_time(run2.last.unwrap()), without_id_and_wall_time(run.last.unwrap()));
+}
+
+/// A result with the two fields that legitimately differ between identical runs removed.
+fn without_id_and_wall_time(mut v: Value) -> Value {
+    let map = v.as_object_mut().unwrap();
+    map.remove("id");
+    map.remove("wall_time_s");
+    v
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn closing_a_socket_mid_run_cancels_it_without_disturbing_others() {
+    let addr = start_server_with_slots(1).await;
+    let (mut a, _) = connect(addr).await;
+    send_json(&mut a, &json!({ "type": "run", "id": 1, "spec": long_spec() })).await;
+    assert_eq!(next_text(&mut a).await["type"], "accepted");
+    assert!(matches!(next_frame(&mut a).await, Frame::Chunk(_)));
+    drop(a);
+
+    let (mut b, _) = connect(addr).await;
+    send_json(&mut b, &json!({ "type": "run", "id": 1, "spec": short_spec(9) })).await;
+    let (run, _) = collect_run(&mut b, 1).await;
+    assert_eq!(run.last.unwrap()["type"], "result");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_spec_from_the_page_arrives_bit_exact() {
+    // The bench preset has a re-solved air-spring rate whose shortest decimal form needs
+    // correctly rounded parsing to come back as the same f64.
+    let spec = hddas_core::Preset::Bench.spec();
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let text = format!(r#"{{"type":"run","id":3,"spec":{}}}"#, serde_json::to_string(&spec).unwrap());
+    send_text(&mut ws, &text).await;
+    let accepted = next_text(&mut ws).await;
+    assert_eq!(accepted["type"], "accepted", "{accepted}");
+    let query = accepted["query"].as_str().unwrap();
+    let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+    assert_eq!(RunSpec::from_pairs(pairs).unwrap(), spec, "{query}");
+    send_json(&mut ws, &json!({ "type": "cancel", "id": 3 })).await;
+    let (run, _) = collect_run(&mut ws, 3).await;
+    assert_eq!(run.last.unwrap()["type"], "cancelled");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn many_sessions_queue_for_the_run_slots_and_all_finish() {
+    let addr = start_server_with_slots(2).await;
+    let mut sockets = Vec::new();
+    for k in 0..6u32 {
+        let (mut ws, _) = connect(addr).await;
+        send_json(&mut ws, &json!({ "type": "run", "id": k, "spec": short_spec(k as u64) })).await;
+        sockets.push(ws);
+    }
+    // A rude client in the middle of it all: garbage, then gone without a close frame.
+    let (mut rude, _) = connect(addr).await;
+    send_text(&mut rude, "\u{0}\u{1}garbage").await;
+    drop(rude);
+    for (k, ws) in sockets.iter_mut().enumerate() {
+        let (run, _) = collect_run(ws, k as u32).await;
+        assert_eq!(run.last.unwrap()["type"], "result", "session {k}");
+        let total = run.accepted.unwrap()["total_samples"].as_u64().unwrap();
+        assert_eq!(run.chunks.iter().map(|c| c.n_samples as u64).sum::<u64>(), total);
+    }
+}
