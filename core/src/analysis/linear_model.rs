@@ -1,20 +1,537 @@
-//! (being written) Linearised model: modes and frequency responses.
+//! Linearised quarter-car models about static equilibrium: matrices, modes and frequency responses.
+//!
+//! Displacements are measured from static equilibrium, so gravity and preloads drop out and the
+//! motion obeys
+//!
+//! ```text
+//! M ẍ + C ẋ + K x = b_q q + b_q̇ q̇ + b_u u
+//! ```
+//!
+//! with q the road height (m) and u the UMP force (N). For the three-mass models
+//! x = (z_s, z_st, z_r):
+//!
+//! ```text
+//!     ⎡m_s          ⎤       ⎡ c  −c     ⎤       ⎡ k   −k                 ⎤
+//! M = ⎢    m_st     ⎥   C = ⎢−c   c     ⎥   K = ⎢−k   k + k_b'   −k_b'    ⎥
+//!     ⎣         m_r ⎦       ⎣         c_t⎦       ⎣    −k_b'       k_b' + k_t⎦
+//!
+//! b_q = (0, 0, k_t),  b_q̇ = (0, 0, c_t),  b_u = (0, +1, −1)
+//! ```
+//!
+//! where k is the air spring's linear stiffness k₁ + k₂ and k_b' = k_b − k_ump for the HDD-AS
+//! model: the UMP grows with the eccentricity e = z_st − z_r at a rate k_ump and pushes the
+//! stator further away from the rotor, i.e. it acts as a negative bearing stiffness. The
+//! traditional 3-DOF model keeps k_b' = k_b and treats the UMP as an outside force. The
+//! traditional 2-DOF model merges stator and rotor into one unsprung mass m_u = m_st + m_r on the
+//! tyre, x = (z_s, z_u), b_u = (0, 1).
+//!
+//! Modes: undamped frequencies and shapes solve the generalised symmetric problem
+//! K φ = ω² M φ (through M^-1/2 K M^-1/2); damped frequencies and damping ratios come from the
+//! eigenvalues λ of the first-order system ẏ = A y, A = [[0, I], [−M⁻¹K, −M⁻¹C]], λ = −ζω_n ± iω_d.
 
-use serde::Serialize;
+use nalgebra::{DMatrix, DVector, Schur, SymmetricEigen};
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use crate::model::air_spring::AirSpring;
+use crate::spec::{ModelVariant, RunSpec};
 
 /// One mode of the linearised model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
     /// Readable name: "body", "wheel hop" or "rotor–stator".
     pub name: String,
-    /// Undamped natural frequency (Hz).
+    /// Undamped natural frequency (Hz), √(ω²)/2π of K φ = ω² M φ. Negative (−√|ω²|/2π) when
+    /// ω² < 0, i.e. when the stiffness is not positive definite (k_ump ≥ k_b) and the mode
+    /// diverges statically.
     pub natural_frequency_hz: f64,
-    /// Damped natural frequency (Hz).
+    /// Damped natural frequency ω_d/2π = |Im λ|/2π (Hz); 0 for an overdamped or divergent mode.
     pub damped_frequency_hz: f64,
-    /// Modal damping ratio ζ (-).
+    /// Modal damping ratio ζ = −Re λ / |λ| (-). For an overdamped mode (two real roots λ₁, λ₂)
+    /// it is −(λ₁ + λ₂) / (2√(λ₁λ₂)) ≥ 1; 0 for a mode without restoring force (ω_n = 0).
     pub damping_ratio: f64,
     /// Undamped mode shape over the degrees of freedom, largest entry scaled to 1.
     pub shape: Vec<f64>,
     /// Names of the degrees of freedom, in the order of `shape`.
     pub dofs: Vec<String>,
+    /// Modulus of the damped eigenvalue |λ|/2π = ω_n/2π of the damped system (Hz). It differs
+    /// from `natural_frequency_hz` because the damper also couples the masses.
+    pub damped_natural_frequency_hz: f64,
+    /// Whether the mode decays (every eigenvalue of it has Re λ ≤ 0 and ω² ≥ 0).
+    pub stable: bool,
+}
+
+/// Input of a frequency response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrfInput {
+    /// Road height q (responses per m of q).
+    Road,
+    /// UMP force pair: +1 N on the stator, −1 N on the rotor (2-DOF: +1 N on the unsprung mass).
+    Ump,
+}
+
+/// Output of a frequency response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrfOutput {
+    /// Suspension deflection z_s − z_st (2-DOF: z_s − z_u) (m).
+    SuspensionDeflection,
+    /// Tyre dynamic load k_t (z_r − q) + c_t (ż_r − q̇) (N); z_u in place of z_r for the 2-DOF model.
+    TireDynamicLoad,
+    /// Sprung-mass acceleration z̈_s (m/s²).
+    SprungAccel,
+    /// Eccentricity change z_st − z_r (m); identically 0 for the 2-DOF model, which has no bearing.
+    Eccentricity,
+}
+
+/// The linearised quarter car of one run spec. Matrices are in SI units, ordered as `dof_names`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearModel {
+    /// Model variant the matrices describe.
+    pub variant: ModelVariant,
+    /// Names of the degrees of freedom (absolute vertical displacements, m).
+    pub dof_names: Vec<&'static str>,
+    /// Mass matrix M (kg).
+    pub mass_kg: DMatrix<f64>,
+    /// Damping matrix C (N·s/m).
+    pub damping_ns_per_m: DMatrix<f64>,
+    /// Stiffness matrix K (N/m).
+    pub stiffness_n_per_m: DMatrix<f64>,
+    /// Generalised force per metre of road height, b_q (N/m).
+    pub road_stiffness_input_n_per_m: DVector<f64>,
+    /// Generalised force per unit road velocity, b_q̇ (N·s/m).
+    pub road_damping_input_ns_per_m: DVector<f64>,
+    /// Generalised force per newton of UMP, b_u (-).
+    pub ump_input: DVector<f64>,
+    /// Air-spring linear stiffness k = k₁ + k₂ (N/m).
+    pub air_spring_stiffness_n_per_m: f64,
+    /// Suspension damping c (N·s/m).
+    pub suspension_damping_ns_per_m: f64,
+    /// Net bearing stiffness between stator and rotor, k_b − k_ump for HDD-AS, k_b for the
+    /// traditional 3-DOF model, 0 (no bearing) for the 2-DOF model (N/m).
+    pub net_bearing_stiffness_n_per_m: f64,
+    /// Tyre stiffness k_t (N/m).
+    pub tire_stiffness_n_per_m: f64,
+    /// Tyre damping c_t (N·s/m).
+    pub tire_damping_ns_per_m: f64,
+    /// Sprung mass m_s (kg).
+    pub sprung_mass_kg: f64,
+}
+
+/// Cap on the QR sweeps of the eigen-solvers; a 6×6 system converges in a few dozen.
+const MAX_ITERATIONS: usize = 10_000;
+
+/// Index of the body in every variant.
+const BODY: usize = 0;
+/// Index of the stator (the unsprung mass for the 2-DOF model).
+const STATOR: usize = 1;
+
+impl LinearModel {
+    /// Builds M, C, K and the input vectors for `spec.model`. `ump_stiffness_n_per_m` is the
+    /// UMP gradient dF_ump/de (N/m); only the HDD-AS model uses it (k_b' = k_b − k_ump).
+    pub fn new(spec: &RunSpec, ump_stiffness_n_per_m: f64) -> Self {
+        let v = &spec.vehicle;
+        let k = AirSpring::new(v).stiffness_n_per_m();
+        let c = spec.damping_ns_per_m;
+        let (kt, ct) = (v.tire_stiffness_n_per_m, v.tire_damping_ns_per_m);
+        let (ms, mst, mr) = (v.sprung_mass_kg, v.stator_mass_kg, v.rotor_mass_kg);
+        let base = |variant, dof_names, kb: f64, mass_kg, damping, stiffness, road_k, road_c, ump| LinearModel {
+            variant,
+            dof_names,
+            mass_kg,
+            damping_ns_per_m: damping,
+            stiffness_n_per_m: stiffness,
+            road_stiffness_input_n_per_m: road_k,
+            road_damping_input_ns_per_m: road_c,
+            ump_input: ump,
+            air_spring_stiffness_n_per_m: k,
+            suspension_damping_ns_per_m: c,
+            net_bearing_stiffness_n_per_m: kb,
+            tire_stiffness_n_per_m: kt,
+            tire_damping_ns_per_m: ct,
+            sprung_mass_kg: ms,
+        };
+        match spec.model {
+            ModelVariant::Traditional2Dof => base(
+                spec.model,
+                vec!["sprung", "unsprung"],
+                0.0,
+                DMatrix::from_diagonal(&DVector::from_vec(vec![ms, mst + mr])),
+                DMatrix::from_row_slice(2, 2, &[c, -c, -c, c + ct]),
+                DMatrix::from_row_slice(2, 2, &[k, -k, -k, k + kt]),
+                DVector::from_vec(vec![0.0, kt]),
+                DVector::from_vec(vec![0.0, ct]),
+                DVector::from_vec(vec![0.0, 1.0]),
+            ),
+            ModelVariant::HddAs | ModelVariant::Traditional3Dof => {
+                let kb = match spec.model {
+                    ModelVariant::HddAs => v.bearing_stiffness_n_per_m - ump_stiffness_n_per_m,
+                    _ => v.bearing_stiffness_n_per_m,
+                };
+                base(
+                    spec.model,
+                    vec!["sprung", "stator", "rotor"],
+                    kb,
+                    DMatrix::from_diagonal(&DVector::from_vec(vec![ms, mst, mr])),
+                    DMatrix::from_row_slice(3, 3, &[c, -c, 0.0, -c, c, 0.0, 0.0, 0.0, ct]),
+                    DMatrix::from_row_slice(3, 3, &[k, -k, 0.0, -k, k + kb, -kb, 0.0, -kb, kb + kt]),
+                    DVector::from_vec(vec![0.0, 0.0, kt]),
+                    DVector::from_vec(vec![0.0, 0.0, ct]),
+                    DVector::from_vec(vec![0.0, 1.0, -1.0]),
+                )
+            }
+        }
+    }
+
+    /// Names of the degrees of freedom, in matrix order.
+    pub fn dof_names(&self) -> &[&'static str] {
+        &self.dof_names
+    }
+
+    /// Nominal damping ratio of the body on the air spring alone, ζ₀ = c / (2√(k m_s)) (-).
+    pub fn nominal_damping_ratio(&self) -> f64 {
+        self.suspension_damping_ns_per_m / (2.0 * (self.air_spring_stiffness_n_per_m * self.sprung_mass_kg).sqrt())
+    }
+
+    /// Index of the mass that touches the road (the rotor, or the unsprung mass for 2-DOF).
+    fn contact_index(&self) -> usize {
+        self.dof_names.len() - 1
+    }
+
+    /// Undamped modes (ω² in rad²/s², M-orthonormal shapes), ascending in ω².
+    ///
+    /// Solves K φ = ω² M φ as the symmetric problem (M^-1/2 K M^-1/2) v = ω² v, φ = M^-1/2 v, which
+    /// keeps the shapes exactly M-orthogonal. `None` if the iteration does not converge.
+    pub fn undamped_modes(&self) -> Option<Vec<(f64, DVector<f64>)>> {
+        let inv_sqrt_m = DMatrix::from_diagonal(&self.mass_kg.diagonal().map(|m| 1.0 / m.sqrt()));
+        let reduced = &inv_sqrt_m * &self.stiffness_n_per_m * &inv_sqrt_m;
+        let symmetric = (&reduced + reduced.transpose()) * 0.5;
+        let eigen = SymmetricEigen::try_new(symmetric, f64::EPSILON, MAX_ITERATIONS)?;
+        let mut modes: Vec<(f64, DVector<f64>)> = (0..eigen.eigenvalues.len())
+            .map(|j| (eigen.eigenvalues[j], &inv_sqrt_m * eigen.eigenvectors.column(j)))
+            .collect();
+        modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Some(modes)
+    }
+
+    /// The 2n eigenvalues of the state matrix, from its real Schur form; `None` if the
+    /// iteration does not converge.
+    pub fn state_eigenvalues(&self) -> Option<DVector<Complex64>> {
+        Schur::try_new(self.state_matrix(), f64::EPSILON, MAX_ITERATIONS).map(|schur| schur.complex_eigenvalues())
+    }
+
+    /// First-order system matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] for the state y = (x, ẋ).
+    pub fn state_matrix(&self) -> DMatrix<f64> {
+        let n = self.dof_names.len();
+        let inv_m = DMatrix::from_diagonal(&self.mass_kg.diagonal().map(|m| 1.0 / m));
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n)).copy_from(&(-&inv_m * &self.stiffness_n_per_m));
+        a.view_mut((n, n), (n, n)).copy_from(&(-&inv_m * &self.damping_ns_per_m));
+        a
+    }
+
+    /// Whether every mass is positive and every matrix entry finite. The iterative eigen-solvers
+    /// need this: on NaN or infinite entries they do not converge.
+    pub fn is_well_posed(&self) -> bool {
+        self.mass_kg.diagonal().iter().all(|m| m.is_finite() && *m > 0.0)
+            && self.stiffness_n_per_m.iter().chain(self.damping_ns_per_m.iter()).all(|x| x.is_finite())
+    }
+
+    /// Modes of an ill-posed model: the default names, every number NaN, `stable = false`.
+    fn undefined_modes(&self) -> Vec<Mode> {
+        let n = self.dof_names.len();
+        let names: &[&str] = if n == 3 { &["body", "wheel hop", "rotor–stator"] } else { &["body", "wheel hop"] };
+        names
+            .iter()
+            .map(|name| Mode {
+                name: name.to_string(),
+                natural_frequency_hz: f64::NAN,
+                damped_frequency_hz: f64::NAN,
+                damping_ratio: f64::NAN,
+                shape: vec![f64::NAN; n],
+                dofs: self.dof_names.iter().map(|s| s.to_string()).collect(),
+                damped_natural_frequency_hz: f64::NAN,
+                stable: false,
+            })
+            .collect()
+    }
+
+    /// Whether every eigenvalue of the state matrix has Re λ ≤ 0 (up to rounding); false for a
+    /// model that is not [`well posed`](Self::is_well_posed).
+    pub fn is_stable(&self) -> bool {
+        let Some(eig) = self.is_well_posed().then(|| self.state_eigenvalues()).flatten() else {
+            return false;
+        };
+        let scale = eig.iter().map(|l| l.norm()).fold(1.0, f64::max);
+        eig.iter().all(|l| l.re <= 1e-9 * scale)
+    }
+
+    /// Modes sorted by undamped frequency and named "body", "wheel hop", "rotor–stator". A model
+    /// that is not [`well posed`](Self::is_well_posed) gets NaN modes.
+    ///
+    /// Each undamped shape is matched to the damped eigenvalue (a conjugate pair, or two real
+    /// roots when overdamped) whose displacement eigenvector resembles it most in the mass-weighted
+    /// modal assurance criterion |φᵀMψ|² / (φᵀMφ · ψᴴMψ), so the pairing survives any damping.
+    pub fn modes(&self) -> Vec<Mode> {
+        let solved = self.is_well_posed().then(|| self.undamped_modes().zip(self.damped_units())).flatten();
+        let Some((undamped, singles)) = solved else {
+            return self.undefined_modes();
+        };
+        let units = self.assign_units(&undamped, singles);
+        let names = self.mode_names(&undamped);
+        let dofs: Vec<String> = self.dof_names.iter().map(|s| s.to_string()).collect();
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let scale = units.iter().flat_map(|u| &u.roots).map(|l| l.norm()).fold(1.0, f64::max);
+        // Rounding of the eigenvalues of A is of order ε‖A‖; anything larger is a real growth rate.
+        let tol = 1e-9 * scale;
+        undamped
+            .iter()
+            .zip(&units)
+            .zip(names)
+            .map(|(((omega_sq, shape), unit), name)| {
+                let roots = &unit.roots;
+                let (omega_n, omega_d, zeta) = match roots.as_slice() {
+                    [l] => (l.norm(), l.im.abs(), -l.re / l.norm()),
+                    [a, b] => {
+                        // Two real roots of one overdamped (or divergent) mode: λ₁λ₂ = ω_n², λ₁+λ₂ = −2ζω_n.
+                        let omega_n = (a.re * b.re).abs().sqrt();
+                        let zeta = if omega_n > 1e-6 * scale { -(a.re + b.re) / (2.0 * omega_n) } else { 0.0 };
+                        (omega_n, 0.0, zeta)
+                    }
+                    _ => unreachable!("a unit holds one complex root or two real roots"),
+                };
+                // An undamped system's roots sit on the imaginary axis up to rounding.
+                let zeta = if zeta.abs() < 1e-10 { 0.0 } else { zeta };
+                let decays = roots.iter().all(|l| l.re <= tol);
+                let largest = shape.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+                let scaled: Vec<f64> = shape.iter().map(|x| if largest != 0.0 { x / largest } else { *x }).collect();
+                Mode {
+                    name: name.to_string(),
+                    natural_frequency_hz: omega_sq.signum() * omega_sq.abs().sqrt() / two_pi,
+                    damped_frequency_hz: omega_d / two_pi,
+                    damping_ratio: zeta,
+                    shape: scaled,
+                    dofs: dofs.clone(),
+                    damped_natural_frequency_hz: omega_n / two_pi,
+                    stable: decays && *omega_sq >= 0.0,
+                }
+            })
+            .collect()
+    }
+
+    /// The eigenvalues of A as single-root candidates with their displacement eigenvectors: each
+    /// conjugate pair once (Im λ > 0) and every real root; `assign_units` pairs the real ones.
+    fn damped_units(&self) -> Option<Vec<DampedUnit>> {
+        let eig = self.state_eigenvalues()?;
+        let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max).max(1e-300);
+        // A pair closer to the real axis than this is a double real root split by rounding.
+        let tol = 1e-6 * scale;
+        let mut complex = Vec::new();
+        let mut real = Vec::new();
+        for l in eig.iter() {
+            if l.im > tol {
+                complex.push(*l);
+            } else if l.im.abs() <= tol {
+                real.push(Complex64::new(l.re, 0.0));
+            }
+        }
+        Some(
+            complex
+                .into_iter()
+                .chain(real)
+                .map(|l| DampedUnit { roots: vec![l], vectors: vec![self.displacement_eigenvector(l)] })
+                .collect(),
+        )
+    }
+
+    /// Null vector ψ of the quadratic pencil (λ²M + λC + K) ψ = 0: the displacement part of the
+    /// state-space eigenvector of λ.
+    fn displacement_eigenvector(&self, lambda: Complex64) -> DVector<Complex64> {
+        let to_c = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
+        let pencil = to_c(&self.mass_kg) * (lambda * lambda) + to_c(&self.damping_ns_per_m) * lambda + to_c(&self.stiffness_n_per_m);
+        let svd = pencil.svd(false, true);
+        let v_t = svd.v_t.expect("requested V^H");
+        let smallest = (0..svd.singular_values.len())
+            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+            .expect("non-empty pencil");
+        v_t.row(smallest).transpose().map(|z| z.conj())
+    }
+
+    /// Mass-weighted modal assurance criterion between a real shape φ and a complex vector ψ.
+    fn mac(&self, phi: &DVector<f64>, psi: &DVector<Complex64>) -> f64 {
+        let m = self.mass_kg.diagonal();
+        let cross: Complex64 = (0..phi.len()).map(|i| psi[i] * (m[i] * phi[i])).sum();
+        let phi_norm: f64 = (0..phi.len()).map(|i| m[i] * phi[i] * phi[i]).sum();
+        let psi_norm: f64 = (0..phi.len()).map(|i| m[i] * psi[i].norm_sqr()).sum();
+        if phi_norm > 0.0 && psi_norm > 0.0 { cross.norm_sqr() / (phi_norm * psi_norm) } else { 0.0 }
+    }
+
+    /// Pairs the real roots into overdamped modes and gives each undamped mode one unit, choosing
+    /// the pairing and assignment with the largest summed MAC. Returns the units in the order of
+    /// `undamped`.
+    fn assign_units(&self, undamped: &[(f64, DVector<f64>)], singles: Vec<DampedUnit>) -> Vec<DampedUnit> {
+        let (complex, real): (Vec<DampedUnit>, Vec<DampedUnit>) = singles.into_iter().partition(|u| u.roots[0].im != 0.0);
+        let n = undamped.len();
+        let mut best: Option<(f64, Vec<DampedUnit>)> = None;
+        for pairing in perfect_matchings(real.len()) {
+            let mut candidates: Vec<DampedUnit> = complex.clone();
+            for (a, b) in pairing {
+                candidates.push(DampedUnit {
+                    roots: vec![real[a].roots[0], real[b].roots[0]],
+                    vectors: vec![real[a].vectors[0].clone(), real[b].vectors[0].clone()],
+                });
+            }
+            if candidates.len() != n {
+                continue;
+            }
+            let score = |mode: usize, unit: &DampedUnit| {
+                unit.vectors.iter().map(|psi| self.mac(&undamped[mode].1, psi)).sum::<f64>() / unit.vectors.len() as f64
+            };
+            for perm in permutations(n) {
+                let total: f64 = perm.iter().enumerate().map(|(mode, &u)| score(mode, &candidates[u])).sum();
+                if best.as_ref().is_none_or(|(b, _)| total > *b) {
+                    best = Some((total, perm.iter().map(|&u| candidates[u].clone()).collect()));
+                }
+            }
+        }
+        // 2n finite eigenvalues always form n units; only non-finite parameters get here.
+        best.map(|(_, units)| units).unwrap_or_else(|| {
+            let nan = Complex64::new(f64::NAN, f64::NAN);
+            vec![DampedUnit { roots: vec![nan], vectors: vec![DVector::from_element(n, nan)] }; n]
+        })
+    }
+
+    /// Names each undamped mode by the mass that dominates its shape: the body mode has the
+    /// largest share of kinetic energy in m_s; of the others, the one whose stator and rotor move
+    /// most against each other is the rotor–stator mode and the other is wheel hop.
+    fn mode_names(&self, undamped: &[(f64, DVector<f64>)]) -> Vec<&'static str> {
+        let m = self.mass_kg.diagonal();
+        let body_share = |phi: &DVector<f64>| {
+            let total: f64 = (0..phi.len()).map(|i| m[i] * phi[i] * phi[i]).sum();
+            m[BODY] * phi[BODY] * phi[BODY] / total
+        };
+        let body = (0..undamped.len())
+            .max_by(|&a, &b| body_share(&undamped[a].1).total_cmp(&body_share(&undamped[b].1)))
+            .expect("at least two modes");
+        let mut names = vec!["wheel hop"; undamped.len()];
+        names[body] = "body";
+        if undamped.len() == 3 {
+            let rotor = self.contact_index();
+            // In-phase motion gives +½, opposite motion −½.
+            let phase = |phi: &DVector<f64>| {
+                let (a, b) = (phi[STATOR], phi[rotor]);
+                let sum = a * a + b * b;
+                if sum > 0.0 { a * b / sum } else { 0.0 }
+            };
+            let rotor_stator = (0..3)
+                .filter(|&j| j != body)
+                .min_by(|&a, &b| phase(&undamped[a].1).total_cmp(&phase(&undamped[b].1)))
+                .expect("two non-body modes");
+            names[rotor_stator] = "rotor–stator";
+        }
+        names
+    }
+
+    /// Complex frequency response H(f) from `input` to `output` at each frequency (Hz), from
+    /// (K − ω²M + iωC) X = B(ω) with B = b_q + iω b_q̇ (road) or b_u (UMP). Units: the output's
+    /// unit per m of road height or per N of UMP. A frequency at which the dynamic stiffness is
+    /// singular (an undamped resonance hit exactly) gives NaN.
+    pub fn frequency_response(&self, input: FrfInput, output: FrfOutput, frequency_hz: &[f64]) -> Vec<Complex64> {
+        let n = self.dof_names.len();
+        let i = Complex64::i();
+        let contact = self.contact_index();
+        frequency_hz
+            .iter()
+            .map(|&f| {
+                let w = 2.0 * std::f64::consts::PI * f;
+                let z = DMatrix::from_fn(n, n, |r, c| {
+                    Complex64::new(self.stiffness_n_per_m[(r, c)] - w * w * self.mass_kg[(r, c)], w * self.damping_ns_per_m[(r, c)])
+                });
+                let (force, road) = match input {
+                    FrfInput::Road => (
+                        DVector::from_fn(n, |r, _| {
+                            self.road_stiffness_input_n_per_m[r] + i * w * self.road_damping_input_ns_per_m[r]
+                        }),
+                        Complex64::new(1.0, 0.0),
+                    ),
+                    FrfInput::Ump => (self.ump_input.map(|x| Complex64::new(x, 0.0)), Complex64::new(0.0, 0.0)),
+                };
+                let Some(x) = z.lu().solve(&force) else {
+                    return Complex64::new(f64::NAN, f64::NAN);
+                };
+                match output {
+                    FrfOutput::SuspensionDeflection => x[BODY] - x[STATOR],
+                    FrfOutput::TireDynamicLoad => {
+                        (self.tire_stiffness_n_per_m + i * w * self.tire_damping_ns_per_m) * (x[contact] - road)
+                    }
+                    FrfOutput::SprungAccel => -w * w * x[BODY],
+                    FrfOutput::Eccentricity if n == 3 => x[STATOR] - x[contact],
+                    FrfOutput::Eccentricity => Complex64::new(0.0, 0.0),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Candidate modal unit: one complex root (Im > 0) or two real roots, with displacement vectors.
+#[derive(Debug, Clone)]
+struct DampedUnit {
+    roots: Vec<Complex64>,
+    vectors: Vec<DVector<Complex64>>,
+}
+
+/// All ways to split 0..count (count even) into unordered pairs.
+fn perfect_matchings(count: usize) -> Vec<Vec<(usize, usize)>> {
+    fn rec(rest: &[usize]) -> Vec<Vec<(usize, usize)>> {
+        let Some((&first, tail)) = rest.split_first() else {
+            return vec![Vec::new()];
+        };
+        let mut out = Vec::new();
+        for (j, &partner) in tail.iter().enumerate() {
+            let others: Vec<usize> = tail.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, &x)| x).collect();
+            for mut m in rec(&others) {
+                m.push((first, partner));
+                out.push(m);
+            }
+        }
+        out
+    }
+    if count % 2 == 1 {
+        return Vec::new();
+    }
+    rec(&(0..count).collect::<Vec<_>>())
+}
+
+/// All orderings of 0..n.
+fn permutations(n: usize) -> Vec<Vec<usize>> {
+    if n == 0 {
+        return vec![Vec::new()];
+    }
+    let mut out = Vec::new();
+    for p in permutations(n - 1) {
+        for pos in 0..=p.len() {
+            let mut q = p.clone();
+            q.insert(pos, n - 1);
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// `count` frequencies (Hz) spaced evenly in log f from `f_min` to `f_max`, both included.
+/// Empty unless 0 < f_min ≤ f_max and both are finite; a single point gives `[f_min]`.
+pub fn log_frequencies_hz(f_min: f64, f_max: f64, count: usize) -> Vec<f64> {
+    if !(f_min > 0.0 && f_max >= f_min && f_max.is_finite()) || count == 0 {
+        return Vec::new();
+    }
+    if count == 1 {
+        return vec![f_min];
+    }
+    let (a, b) = (f_min.ln(), f_max.ln());
+    (0..count).map(|j| (a + (b - a) * j as f64 / (count - 1) as f64).exp()).collect()
+}
+
+/// Level 20·log₁₀|H| (dB) of a magnitude |H| (any unit; the dB value is relative to 1 of it).
+pub fn decibels(magnitude: f64) -> f64 {
+    20.0 * magnitude.log10()
 }
