@@ -71,6 +71,9 @@ fn pairs_round_trip_through_share_links() {
     let back = RunSpec::from_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap();
     assert_eq!(back, spec);
     assert!(RunSpec::default().to_pairs_diff().is_empty());
+    // Whole numbers are written the way a browser writes them, and fields keep their order.
+    let short = RunSpec { damping_ns_per_m: 3600.0, speed_rpm: 700.0, ..RunSpec::default() }.to_pairs_diff();
+    assert_eq!(short, vec![("speed_rpm".into(), "700".into()), ("damping_ns_per_m".into(), "3600".into())]);
 }
 
 #[test]

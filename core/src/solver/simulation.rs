@@ -456,7 +456,7 @@ impl Plant {
         let h = spec.time_step_s;
         let steps = spec.total_steps();
         let per_output = spec.steps_per_output();
-        let samples = steps.div_ceil(per_output);
+        let samples = spec.total_samples();
         let chunk_len = options.chunk_samples.max(1);
         let mut histories = TimeHistories::new(1.0 / (h * per_output as f64), samples);
         let mut chunk = SignalChunk { first_sample: 0, columns: vec![Vec::with_capacity(chunk_len); SIGNAL_COUNT] };

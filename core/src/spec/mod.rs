@@ -6,5 +6,5 @@ mod run_spec;
 mod spec_error;
 
 pub use presets::Preset;
-pub use run_spec::{LongitudinalModel, ModelVariant, RoadClass, RoadGenerator, RunSpec};
+pub use run_spec::{LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadGenerator, RunSpec};
 pub use spec_error::SpecError;

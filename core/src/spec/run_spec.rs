@@ -226,6 +226,11 @@ impl RunSpec {
         (1.0 / (self.output_rate_hz * self.time_step_s)).round().max(1.0) as usize
     }
 
+    /// Number of recorded samples of the run (one every `steps_per_output` steps from t = 0).
+    pub fn total_samples(&self) -> usize {
+        self.total_steps().div_ceil(self.steps_per_output())
+    }
+
     /// Number of solver steps of the run.
     pub fn total_steps(&self) -> usize {
         (self.duration_s / self.time_step_s).round() as usize
@@ -268,8 +273,8 @@ impl RunSpec {
         Self::from_json_value(root)
     }
 
-    /// The fields that differ from the defaults, as dotted `name=value` pairs in schema order:
-    /// the canonical content of a share link.
+    /// The fields that differ from the defaults, as dotted `name=value` pairs in declaration
+    /// order: the canonical content of a share link.
     pub fn to_pairs_diff(&self) -> Vec<(String, String)> {
         let mine = serde_json::to_value(self).expect("spec serialises");
         let base = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
@@ -428,6 +433,9 @@ fn diff_pairs(prefix: &str, mine: &Value, base: &Value, out: &mut Vec<(String, S
         _ if mine != base => {
             let text = match mine {
                 Value::String(s) => s.clone(),
+                // Rust's float Display is the shortest text that parses back to the same bits,
+                // and writes 3600.0 as "3600", as a browser's String(x) does.
+                Value::Number(n) if n.is_f64() => format!("{}", n.as_f64().unwrap_or(f64::NAN)),
                 other => other.to_string(),
             };
             out.push((prefix.to_string(), text));

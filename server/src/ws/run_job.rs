@@ -50,7 +50,7 @@ pub struct RunJob {
 /// Recorded samples the solver hands out for `spec`: one at the start of every
 /// `steps_per_output`-th step, t = 0 included and t = duration_s excluded.
 pub fn expected_total_samples(spec: &RunSpec) -> usize {
-    spec.total_steps().div_ceil(spec.steps_per_output())
+    spec.total_samples()
 }
 
 /// Samples per chunk frame for `spec` (see [`CHUNK_SPAN_S`]).
