@@ -531,7 +531,5 @@ pub fn log_frequencies_hz(f_min: f64, f_max: f64, count: usize) -> Vec<f64> {
     (0..count).map(|j| (a + (b - a) * j as f64 / (count - 1) as f64).exp()).collect()
 }
 
-/// Level 20·log₁₀|H| (dB) of a magnitude |H| (any unit; the dB value is relative to 1 of it).
-pub fn decibels(magnitude: f64) -> f64 {
-    20.0 * magnitude.log10()
-}
+/// Level 20·log₁₀|H| (dB) of a magnitude |H|; the same as [`super::spectrum::to_db`].
+pub use super::spectrum::to_db as decibels;
