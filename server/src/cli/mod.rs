@@ -1,4 +1,4 @@
-//! The `hddas` command line: `serve` (the default), `simulate`, `modes`.
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`.
 
 mod cli_error;
 mod modes_cmd;
@@ -6,6 +6,7 @@ mod progress;
 mod serve_cmd;
 mod simulate_cmd;
 mod spec_args;
+mod study_cmd;
 
 use std::process::ExitCode;
 
@@ -16,6 +17,7 @@ pub use modes_cmd::ModesArgs;
 pub use serve_cmd::{ServeArgs, default_static_dir};
 pub use simulate_cmd::SimulateArgs;
 pub use spec_args::SpecArgs;
+pub use study_cmd::{CompareArgs, SweepArgs};
 
 /// HDD-AS Lab: a hub direct-drive electric wheel with air suspension, simulated.
 ///
@@ -38,6 +40,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Print the natural frequencies, damping ratios and mode shapes of the linearised model.
     Modes(ModesArgs),
+    /// Run a speed × damping grid and print the six indices of each point (paper Figs. 11–12).
+    Sweep(SweepArgs),
+    /// Run the three model variants on one spec and print traditional / HDD-AS index ratios (Fig. 14).
+    Compare(CompareArgs),
 }
 
 /// Parses the arguments, runs the command, and turns its error into a message and an exit
@@ -49,6 +55,8 @@ pub fn main() -> ExitCode {
         Some(Command::Serve(args)) => serve_cmd::run(&args),
         Some(Command::Simulate(args)) => simulate_cmd::run(&args),
         Some(Command::Modes(args)) => modes_cmd::run(&args),
+        Some(Command::Sweep(args)) => study_cmd::run_sweep(&args),
+        Some(Command::Compare(args)) => study_cmd::run_compare(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,46 @@
+//! `hddas sweep` and `hddas compare` against the library.
+
+use std::process::Command;
+
+use hddas_core::RunSpec;
+use hddas_core::analysis::studies::compare_models;
+
+fn hddas(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn sweep_json_reports_every_grid_point_with_the_librarys_indices() {
+    let (code, out, err) = hddas(&["sweep", "--speeds-rpm", "100,700", "--dampings-ns-per-m", "1200,3600", "--duration-s", "3", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 4);
+    let first = &points[0];
+    assert_eq!((first["speed_rpm"].as_f64(), first["damping_ns_per_m"].as_f64()), (Some(100.0), Some(1200.0)));
+    let spec = RunSpec { speed_rpm: 100.0, damping_ns_per_m: 1200.0, duration_s: 3.0, ..RunSpec::default() };
+    let direct = hddas_core::simulate(&spec, &mut ()).unwrap().indices;
+    let reported = first["indices"]["Ok"]["suspension_deflection_rms_m"].as_f64().unwrap();
+    assert_eq!(reported, direct.suspension_deflection_rms_m);
+}
+
+#[test]
+fn sweep_refuses_a_grid_point_out_of_range_naming_the_field() {
+    let (code, _, err) = hddas(&["sweep", "--speeds-rpm", "100,5000"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("speed_rpm") && err.contains("50 ..= 1000"), "{err}");
+}
+
+#[test]
+fn compare_prints_the_traditional_over_hdd_as_ratios() {
+    let (code, out, err) = hddas(&["compare", "--duration-s", "3", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let spec = RunSpec { duration_s: 3.0, ..RunSpec::default() };
+    let direct = compare_models(&spec).unwrap();
+    let ratios = v["comparison"]["ratios"].as_array().unwrap();
+    assert_eq!(ratios.len(), 6);
+    assert_eq!(ratios[3][0], "eccentricity_rms_m");
+    assert_eq!(ratios[3][1].as_f64().unwrap(), direct.ratios[3].1);
+}
