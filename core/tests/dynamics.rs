@@ -193,3 +193,24 @@ fn studies_give_the_same_indices_as_single_runs() {
         assert!((r3 - 1.0).abs() < 0.1, "{name}: traditional-3dof / hdd-as = {r3}");
     }
 }
+
+#[test]
+fn with_a_longitudinal_dof_the_tyre_carries_the_drag() {
+    use hddas_core::spec::LongitudinalModel;
+    let spec = RunSpec { longitudinal: LongitudinalModel::VehicleDof, ..RunSpec::default() };
+    let r = run(&spec);
+    let v = r.histories.after(Signal::VehicleSpeed, spec.transient_s);
+    let fx = r.histories.after(Signal::DrivingForce, spec.transient_s);
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let v_mean = mean(v);
+    assert!((v_mean - spec.vehicle_speed_mps()).abs() < 0.01 * spec.vehicle_speed_mps(), "v = {v_mean}");
+    // Steady state: F_x balances the quarter's aerodynamic drag ½ρC_dA v²/4.
+    let drag = spec.vehicle.quarter_drag_n(v_mean);
+    assert!((mean(fx) - drag).abs() < 0.05 * drag, "mean F_x {} vs drag {drag}", mean(fx));
+    let prescribed = run(&RunSpec { longitudinal: LongitudinalModel::PrescribedSpeed, ..spec.clone() });
+    let fx0 = prescribed.histories.after(Signal::DrivingForce, spec.transient_s);
+    assert!(mean(fx0).abs() < 0.1 * drag, "with v held, the mean driving force is ≈ 0: {}", mean(fx0));
+    let o = r.outcome;
+    let accounted = o.copper_loss_j + o.magnetic_energy_change_j + o.electromagnetic_work_j;
+    assert!((o.dc_link_energy_j - accounted).abs() < 0.01 * o.dc_link_energy_j);
+}

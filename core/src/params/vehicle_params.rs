@@ -42,6 +42,11 @@ pub struct VehicleParams {
     pub slip_min_speed_mps: f64,
     /// Gravitational acceleration g (m/s²).
     pub gravity_mps2: f64,
+    /// Drag area C_d·A of the whole vehicle (m²); a quarter of the drag acts on the quarter car.
+    /// Used only with the longitudinal degree of freedom.
+    pub drag_area_m2: f64,
+    /// Air density ρ (kg/m³).
+    pub air_density_kg_per_m3: f64,
 }
 
 impl Default for VehicleParams {
@@ -66,6 +71,8 @@ impl Default for VehicleParams {
             contact_half_length_m: 0.05,
             slip_min_speed_mps: 0.5,
             gravity_mps2: 9.8,
+            drag_area_m2: 0.7,
+            air_density_kg_per_m3: 1.2,
         }
     }
 }
@@ -79,6 +86,16 @@ impl VehicleParams {
     pub fn static_tire_load_n(&self) -> f64 {
         (self.sprung_mass_kg + self.stator_mass_kg + self.rotor_mass_kg) * self.gravity_mps2
     }
+    /// Aerodynamic drag on the quarter vehicle ¼ · ½ ρ C_dA v² (N) at speed v (m/s).
+    pub fn quarter_drag_n(&self, speed_mps: f64) -> f64 {
+        0.125 * self.air_density_kg_per_m3 * self.drag_area_m2 * speed_mps * speed_mps.abs()
+    }
+
+    /// Mass the quarter car's tyre accelerates along the road, m_s + m_st + m_r (kg).
+    pub fn quarter_mass_kg(&self) -> f64 {
+        self.sprung_mass_kg + self.stator_mass_kg + self.rotor_mass_kg
+    }
+
     /// Longitudinal slip stiffness C_s = 2 k_x a² (N per unit slip).
     pub fn slip_stiffness_n(&self) -> f64 {
         2.0 * self.tread_stiffness_n_per_m2 * self.contact_half_length_m.powi(2)

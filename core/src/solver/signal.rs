@@ -46,6 +46,7 @@ signals! {
     CurrentC => ("current_c_a", "A", "/motor/current/c", "phase c current"),
     RotorSpeed => ("rotor_speed_rpm", "rpm", "/motor/speed", "rotor (wheel) speed"),
     VoltageCommand => ("voltage_command_v", "V", "/motor/voltage_command", "speed-loop output u* = d·U_dc"),
+    VehicleSpeed => ("vehicle_speed_mps", "m/s", "/vehicle/speed", "vehicle (road) speed v"),
 }
 
 impl Signal {

@@ -13,8 +13,8 @@ use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
 use crate::model::tire_model::TireModel;
 use crate::model::ump_model::{MagneticForces, UmpModel, shared_ump_model};
-use crate::params::InverterModel;
-use crate::spec::ModelVariant;
+use crate::params::{InverterModel, VehicleParams};
+use crate::spec::{LongitudinalModel, ModelVariant};
 use crate::analysis::indices::Indices;
 use crate::analysis::linear_model::Mode;
 use crate::spec::{RunSpec, SpecError};
@@ -128,7 +128,10 @@ const INTEGRAL: usize = 11;
 const E_DC: usize = 12;
 const E_CU: usize = 13;
 const E_EM: usize = 14;
-const N: usize = 15;
+/// Vehicle speed (m/s) and distance travelled (m): states only with the longitudinal DOF.
+const VEH_V: usize = 15;
+const VEH_X: usize = 16;
+const N: usize = 17;
 type State = [f64; N];
 
 /// Electrical angle past a sector boundary at which the next sector is taken to have begun
@@ -184,6 +187,10 @@ struct Plant {
     friction: f64,
     vehicle_speed_mps: f64,
     omega_ref_rad_s: f64,
+    /// Vehicle speed is a state (true) or held at the reference (false).
+    vehicle_dof: bool,
+    vehicle: VehicleParams,
+    inv_quarter_mass: f64,
     three_phase_inverter: bool,
 }
 
@@ -195,7 +202,8 @@ impl Plant {
         };
         let v = spec.vehicle_speed_mps();
         let m = &spec.motor;
-        let road_length_m = v * spec.duration_s + 10.0;
+        // With a longitudinal DOF the vehicle can run a little faster than V_ref; leave room.
+        let road_length_m = 1.1 * v * spec.duration_s + 10.0;
         Self {
             spec: spec.clone(),
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
@@ -221,6 +229,9 @@ impl Plant {
             friction: m.friction_n_m_s_per_rad,
             vehicle_speed_mps: v,
             omega_ref_rad_s: v / spec.vehicle.rolling_radius_m,
+            vehicle_dof: spec.longitudinal == LongitudinalModel::VehicleDof,
+            vehicle: spec.vehicle.clone(),
+            inv_quarter_mass: 1.0 / spec.vehicle.quarter_mass_kg(),
             three_phase_inverter: m.inverter == InverterModel::ThreePhase,
         }
     }
@@ -255,7 +266,9 @@ impl Plant {
             y[k] = q0;
         }
         y[OMEGA] = self.omega_ref_rad_s;
-        let steady_torque = self.tire.load_torque_nm(0.0, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
+        y[VEH_V] = self.vehicle_speed_mps;
+        let drag = if self.vehicle_dof { self.vehicle.quarter_drag_n(self.vehicle_speed_mps) } else { 0.0 };
+        let steady_torque = self.tire.load_torque_nm(drag, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
         let current = steady_torque / (2.0 * self.emf_constant);
         let mode = self.mode_for(&y);
         y[IA + mode.high] = current;
@@ -269,13 +282,14 @@ impl Plant {
     #[inline]
     fn derivatives(&self, t_s: f64, y: &State, mode: &DriveMode) -> (State, Aux) {
         let mut dy = [0.0; N];
-        let x_m = self.vehicle_speed_mps * t_s;
+        let (speed, x_m) =
+            if self.vehicle_dof { (y[VEH_V], y[VEH_X]) } else { (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s) };
         let road_m = self.road.height_m(x_m);
         // The road's slope only matters through a tyre damper.
         let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 {
             0.0
         } else {
-            self.road.slope(x_m) * self.vehicle_speed_mps
+            self.road.slope(x_m) * speed
         };
         let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
 
@@ -294,7 +308,7 @@ impl Plant {
         dy[VR] = accel[2];
 
         let omega = y[OMEGA];
-        let slip = self.tire.slip_ratio(omega, self.vehicle_speed_mps);
+        let slip = self.tire.slip_ratio(omega, speed);
         let fx = self.tire.longitudinal_force_n(slip, fz);
         let load_torque = self.tire.load_torque_nm(fx, fz);
 
@@ -337,6 +351,10 @@ impl Plant {
         dy[E_DC] = dc_power;
         dy[E_CU] = r * (currents[0] * currents[0] + currents[1] * currents[1] + currents[2] * currents[2]);
         dy[E_EM] = em_torque * omega;
+        if self.vehicle_dof {
+            dy[VEH_V] = (fx - self.vehicle.quarter_drag_n(speed)) * self.inv_quarter_mass;
+            dy[VEH_X] = speed;
+        }
 
         let aux = Aux {
             road_m,
@@ -561,6 +579,7 @@ impl Plant {
         put(Signal::CurrentC, y[IA + 2]);
         put(Signal::RotorSpeed, y[OMEGA] * 30.0 / std::f64::consts::PI);
         put(Signal::VoltageCommand, aux.voltage_command_v);
+        put(Signal::VehicleSpeed, y[VEH_V]);
         s
     }
 

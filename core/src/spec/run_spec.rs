@@ -71,6 +71,9 @@ pub enum RoadGenerator {
 pub enum LongitudinalModel {
     /// Vehicle speed held at the reference (bench drum); mean slip ≈ 0.
     PrescribedSpeed,
+    /// The quarter vehicle has its own longitudinal degree of freedom,
+    /// (m_s + m_st + m_r) v̇ = F_x − ½ ρ C_dA v²/4, so the tyre carries the drag and F_x has a mean.
+    VehicleDof,
 }
 
 /// One run, completely described. Every field has a unit in its name and a default; see
@@ -172,6 +175,8 @@ const PARAM_RANGES: &[NumericRange] = &[
     ("vehicle.contact_half_length_m", 0.005, 0.3, "m", "half contact length"),
     ("vehicle.slip_min_speed_mps", 0.01, 5.0, "m/s", "slip regularisation speed"),
     ("vehicle.gravity_mps2", 9.0, 10.5, "m/s²", "gravity"),
+    ("vehicle.drag_area_m2", 0.0, 5.0, "m²", "drag area C_d·A of the whole vehicle"),
+    ("vehicle.air_density_kg_per_m3", 0.5, 1.5, "kg/m³", "air density"),
     ("motor.dc_link_voltage_v", 5.0, 1000.0, "V", "DC-link voltage"),
     ("motor.stator_outer_radius_m", 0.02, 1.0, "m", "stator outer radius"),
     ("motor.air_gap_m", 2.0e-4, 0.02, "m", "air gap"),
@@ -367,7 +372,7 @@ impl RunSpec {
         fields.push(choice("model", "model variant", ModelVariant::ALL.iter().map(|m| m.name()).collect()));
         fields.push(choice("road_class", "ISO 8608 road class", vec!["A", "B", "C", "D", "E", "F", "G", "H"]));
         fields.push(choice("road_generator", "road generator", vec!["filtered-noise", "harmonic", "flat"]));
-        fields.push(choice("longitudinal", "longitudinal dynamics", vec!["prescribed-speed"]));
+        fields.push(choice("longitudinal", "longitudinal dynamics", vec!["prescribed-speed", "vehicle-dof"]));
         fields.push(choice("motor.inverter", "inverter model", vec!["three-phase", "two-phase"]));
         serde_json::json!({ "defaults": defaults, "fields": fields })
     }
