@@ -17,6 +17,10 @@ pub mod app;
 pub mod cli;
 pub mod modes;
 pub mod report;
+/// Rerun recordings of runs (only with the `rerun` feature).
+#[cfg(feature = "rerun")]
+pub mod recording;
+pub mod recording_api;
 pub mod run_slots;
 pub mod share_query;
 pub mod spec_query;
