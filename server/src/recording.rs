@@ -44,7 +44,7 @@ pub const VIEWER_CONNECT_TIMEOUT: Duration = Duration::from_secs(3);
 /// How long delivering a recording to a connected viewer may take before it is reported as failed.
 pub const VIEWER_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// Colours of run A and run B in an A/B recording (sRGB), the same hues as the dashboard.
+/// Colours of run A and run B in an A/B recording (sRGB).
 const RUN_COLOURS: [[u8; 3]; 2] = [[31, 119, 180], [255, 127, 14]];
 
 /// One run to put into a recording.
@@ -227,8 +227,17 @@ fn builder(runs: &[RunToRecord<'_>], unique_id: bool) -> Result<RecordingStreamB
 }
 
 fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), RecordingError> {
+    // The builder's name reaches neither file nor viewer in 0.36.3 (no properties chunk is
+    // written), so the name and the share links go in as explicit properties.
+    rec.send_recording_name(recording_name(runs)).map_err(sdk)?;
     for (k, run) in runs.iter().enumerate() {
-        log_run(rec, prefix(k, runs.len()), RUN_COLOURS[k], run).map_err(sdk)?;
+        let key = if runs.len() == 1 { "share_link".to_string() } else { format!("share_link_{}", ["a", "b"][k]) };
+        rec.send_property(key, &rerun::TextDocument::new(format!("/?{}", run.query()))).map_err(sdk)?;
+    }
+    for (k, run) in runs.iter().enumerate() {
+        // One run: the viewer picks a colour per series. A pair: one colour per run.
+        let colour = (runs.len() > 1).then(|| RUN_COLOURS[k]);
+        log_run(rec, prefix(k, runs.len()), colour, run).map_err(sdk)?;
     }
     Ok(())
 }
@@ -254,20 +263,20 @@ pub fn mode_segment(name: &str) -> String {
 fn log_run(
     rec: &RecordingStream,
     prefix: &str,
-    colour: [u8; 3],
+    colour: Option<[u8; 3]>,
     run: &RunToRecord<'_>,
 ) -> Result<(), Box<dyn std::error::Error>> {
+    let colour = colour.map(|[r, g, b]| rerun::Color::from_rgb(r, g, b));
     let result = run.result;
     let h = &result.histories;
     let time = rerun::TimeColumn::new_duration_secs(TIMELINE, h.column(Signal::Time).iter().copied());
     for &signal in Signal::ALL.iter().filter(|&&s| s != Signal::Time) {
         let path = format!("{prefix}{}", signal.entity_path());
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names([series_name(signal, run.label)])
-                .with_colors([rerun::Color::from_rgb(colour[0], colour[1], colour[2])]),
-        )?;
+        let mut style = rerun::SeriesLines::new().with_names([series_name(signal, run.label)]);
+        if let Some(c) = colour {
+            style = style.with_colors([c]);
+        }
+        rec.log_static(path.as_str(), &style)?;
         // One bulk column per signal: a log call per sample would cost a row header each.
         rec.send_columns(
             path.as_str(),
@@ -284,13 +293,13 @@ fn log_run(
         }
         let bin_hz = (spectrum.frequency_hz[1] - spectrum.frequency_hz[0]) as f32;
         let n = spectrum.values.len();
-        rec.log_static(
-            format!("{prefix}{}", spectrum_path(signal)),
-            &rerun::BarChart::new(spectrum.values)
-                .with_abscissa(spectrum.frequency_hz)
-                .with_widths(std::iter::repeat_n(bin_hz, n))
-                .with_color(rerun::Color::from_rgb(colour[0], colour[1], colour[2])),
-        )?;
+        let mut chart = rerun::BarChart::new(spectrum.values)
+            .with_abscissa(spectrum.frequency_hz)
+            .with_widths(std::iter::repeat_n(bin_hz, n));
+        if let Some(c) = colour {
+            chart = chart.with_color(c);
+        }
+        rec.log_static(format!("{prefix}{}", spectrum_path(signal)), &chart)?;
     }
 
     for (name, value) in result.indices.entries() {
@@ -360,7 +369,10 @@ fn blueprint(n_runs: usize) -> Blueprint {
         series("Body acceleration (m/s²)", &["/vehicle/sprung/accel"]),
         series("Suspension deflection (m)", &["/vehicle/suspension/deflection"]),
         series("Tyre dynamic load (N)", &["/tire/dynamic_load"]),
-        series("Road and displacements (m)", &["/road/height", "/vehicle/*/displacement"]),
+        series(
+            "Road and displacements (m)",
+            &["/road/height", "/vehicle/sprung/displacement", "/vehicle/stator/displacement", "/vehicle/rotor/displacement"],
+        ),
     ])
     .with_name("Vertical dynamics");
     let motor = Vertical::new([
@@ -370,6 +382,7 @@ fn blueprint(n_runs: usize) -> Blueprint {
         series("Torques (N·m)", &["/motor/torque/**"]),
         series("Tyre longitudinal force (N)", &["/tire/fx"]),
         series("Rotor speed (rpm)", &["/motor/speed"]),
+        series("Vehicle speed (m/s)", &["/vehicle/speed"]),
     ])
     .with_name("Motor and UMP");
     let spectrum = |signal: Signal| -> ContainerLike {
@@ -394,7 +407,8 @@ fn blueprint(n_runs: usize) -> Blueprint {
     let texts = Tabs::new((0..n_runs).map(|k| -> ContainerLike {
         let p = prefix(k, n_runs);
         let title = if n_runs == 1 { "Run".to_string() } else { format!("Run {}", &p[1..].to_uppercase()) };
-        TextDocumentView::new(title).with_contents([format!("{p}/run/summary"), format!("{p}/run/link")]).into()
+        // One document per view: the viewer shows a single text document in a view.
+        TextDocumentView::new(title).with_contents([format!("{p}/run/summary")]).into()
     }))
     .with_name("Run");
     let right = Vertical::new([spectra.into(), texts.into()]).with_row_shares([2.0, 1.0]);

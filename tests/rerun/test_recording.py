@@ -44,6 +44,7 @@ SIGNAL_PATHS = {
     "current_c_a": "/motor/current/c",
     "rotor_speed_rpm": "/motor/speed",
     "voltage_command_v": "/motor/voltage_command",
+    "vehicle_speed_mps": "/vehicle/speed",
 }
 
 SPEC_ARGS = ["--duration-s", "3", "--damping-ns-per-m", "3600", "--seed", "7"]
@@ -115,6 +116,10 @@ class RecordingOfARun(unittest.TestCase):
         self.assertIn("s7", self.recordings[0].recording_id)
         self.assertIn("c3600", self.recordings[0].recording_id)
         self.assertEqual(len(self.blueprints), 1)
+
+    def test_every_recorded_signal_is_known_here(self):
+        unknown = set(self.csv) - set(SIGNAL_PATHS) - {"time_s"}
+        self.assertEqual(unknown, set(), "new signals: add their entity paths to SIGNAL_PATHS")
 
     def test_every_signal_has_one_row_per_sample(self):
         samples = self.report["samples"]
