@@ -408,14 +408,14 @@ fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecErro
     let raw = raw.trim();
     match current {
         Value::Number(n) if n.is_u64() => raw.parse::<u64>().map(Value::from).map_err(|_| {
-            SpecError::invalid(name, raw, "a whole number ≥ 0", format!("`{raw}` is not a whole number"))
+            SpecError::invalid(name, raw, allowed_text(name, "a whole number"), format!("`{raw}` is not a whole number"))
         }),
         Value::Number(_) => {
             let v: f64 = raw.parse().map_err(|_| {
-                SpecError::invalid(name, raw, "a number", format!("`{raw}` is not a number"))
+                SpecError::invalid(name, raw, allowed_text(name, "a number"), format!("`{raw}` is not a number"))
             })?;
             serde_json::Number::from_f64(v).map(Value::Number).ok_or_else(|| {
-                SpecError::invalid(name, raw, "a finite number", format!("`{raw}` is not a finite number"))
+                SpecError::invalid(name, raw, allowed_text(name, "a finite number"), format!("`{raw}` is not a finite number"))
             })
         }
         Value::Bool(_) => match raw {
@@ -425,6 +425,18 @@ fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecErro
         },
         _ => Ok(Value::String(raw.to_string())),
     }
+}
+
+/// "a number in 200 ..= 10000 N·s/m": the kind of value and, where the field has one, its range.
+fn allowed_text(name: &str, kind: &str) -> String {
+    if let Some(&(_, min, max, unit, _)) = TOP_RANGES.iter().chain(PARAM_RANGES).find(|r| r.0 == name) {
+        let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+        return format!("{kind} in {min} ..= {max}{unit}");
+    }
+    if let Some(&(_, min, max, _)) = INTEGER_RANGES.iter().find(|r| r.0 == name) {
+        return format!("{kind} in {min} ..= {max}");
+    }
+    kind.to_string()
 }
 
 fn diff_pairs(prefix: &str, mine: &Value, base: &Value, out: &mut Vec<(String, String)>) {
