@@ -16,11 +16,19 @@ import { Throttle } from './throttle.js';
 import { rawNumberMembers, formatValue } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
+import { setText, setProp, setAttr } from './dom-write.js';
 
 /** Shortest gap between two runs sent while a slider is dragged (ms). */
 const DRAG_INTERVAL_MS = 120;
-/** Shortest gap between two redraws of the time panels while a run streams in (ms). */
-const REDRAW_INTERVAL_MS = 25;
+/**
+ * Shortest gap between two redraws of the time panels while a run streams in (ms). The gap
+ * also grows with what a redraw costs (STREAM_REDRAW_DUTY): chunks and the result are handled
+ * on the thread that draws, and redrawing nine growing plots on every display frame kept it
+ * so busy that a run the server computes in 40 ms was plotted in full only ~450 ms later.
+ */
+const STREAM_REDRAW_INTERVAL_MS = 60;
+/** Largest share of the main thread that streaming redraws may take (their script part). */
+const STREAM_REDRAW_DUTY = 0.15;
 
 const $ = (id) => document.getElementById(id);
 
@@ -39,11 +47,17 @@ const app = {
   /** @type {RerunButtons|null} */
   rerun: null,
   urlErrors: [],
+  /** What the message box shows, as text: it is rebuilt only when this changes. */
+  messagesKey: null,
   inputError: null,
   serverError: null,
   gestureOpen: false,
   dirty: false,
   lastRedrawMs: -Infinity,
+  /** Script time of the last time-panel redraw (ms), smoothed; sets the streaming redraw gap. */
+  redrawCostMs: 0,
+  /** Id of the run whose samples the time panels last showed: a new run's first chunk is drawn at once. */
+  drawnRunId: null,
   timePanels: null,
   spectra: null,
   table: null,
@@ -138,9 +152,7 @@ function buildPage() {
       `Drawing: wheel to scale; vertical motions ×${formatValue(motion)}; ` +
       `stator offset ×${formatValue(ecc)} against the drawn air gap (the stator would touch the magnets at e = g).`;
   };
-  app.schematic.onTime = (t, avail, total) => {
-    $('anim-time').textContent = `t = ${t.toFixed(2)} s / ${total.toFixed(1)} s`;
-  };
+  app.schematic.onTime = (t, avail, total) => setText($('anim-time'), `t = ${t.toFixed(2)} s / ${total.toFixed(1)} s`);
   app.throttle = new Throttle(DRAG_INTERVAL_MS, () => {
     commitUrl(false);
     sendRun(false);
@@ -249,18 +261,21 @@ function shareUrl() {
 
 function refreshSettingsView() {
   const q = app.schema.query(app.values);
-  $('share-url').value = shareUrl();
-  $('csv-link').href = `api/run.csv${q ? '?' + q : ''}`;
-  $('json-link').href = `api/run${q ? '?' + q : ''}`;
+  setProp($('share-url'), 'value', shareUrl());
+  setAttr($('csv-link'), 'href', `api/run.csv${q ? '?' + q : ''}`);
+  setAttr($('json-link'), 'href', `api/run${q ? '?' + q : ''}`);
   app.rerun?.update(q, app.pinned ? app.pinned.query ?? '' : null);
   const preset = app.presets.find((p) => app.schema.query(app.schema.parseQuery(p.query ?? '').values) === q);
-  $('preset').value = preset ? preset.name : '';
-  $('preset-description').textContent = preset ? preset.description : '';
+  setProp($('preset'), 'value', preset ? preset.name : '');
+  setText($('preset-description'), preset ? preset.description : '');
   const shown = new Set(['damping_ns_per_m', 'speed_rpm', 'eccentricity_mm', 'road_class', 'seed', 'duration_s', 'model']);
   const extra = [...app.values].filter(([k]) => !shown.has(k));
-  $('extra-fields').textContent = extra.length
-    ? 'Also set by the link: ' + extra.map(([k, v]) => `${k} = ${v}${app.schema.field(k)?.unit ? ' ' + app.schema.field(k).unit : ''}`).join(', ')
-    : '';
+  setText(
+    $('extra-fields'),
+    extra.length
+      ? 'Also set by the link: ' + extra.map(([k, v]) => `${k} = ${v}${app.schema.field(k)?.unit ? ' ' + app.schema.field(k).unit : ''}`).join(', ')
+      : '',
+  );
 }
 
 async function copyLink() {
@@ -303,6 +318,10 @@ function showMessages() {
       text: e.kind === 'spec' ? `The server refused the run — ${describe(e)}.` : `The run failed (${e.kind}): ${e.message}`,
     });
   }
+  // Called on every input event of a drag: rebuild the box only when its lines change.
+  const key = JSON.stringify(lines);
+  if (key === app.messagesKey) return;
+  app.messagesKey = key;
   el.hidden = lines.length === 0;
   el.replaceChildren(
     ...lines.map((l) => {
@@ -460,14 +479,13 @@ function setStale(stale) {
 
 function setProgress(fraction, text) {
   const bar = $('progress-bar');
-  if (fraction === null) {
-    bar.style.width = '0%';
-    bar.dataset.state = 'error';
-  } else {
-    bar.style.width = `${(100 * Math.max(0, Math.min(1, fraction))).toFixed(1)}%`;
-    bar.dataset.state = fraction >= 1 ? 'done' : 'running';
-  }
-  if (text !== null) $('progress-text').textContent = text;
+  // Every chunk and progress message lands here: write only what changes, so that each one
+  // does not invalidate the page's style and layout.
+  const width = fraction === null ? '0%' : `${(100 * Math.max(0, Math.min(1, fraction))).toFixed(1)}%`;
+  const state = fraction === null ? 'error' : fraction >= 1 ? 'done' : 'running';
+  if (bar.style.width !== width) bar.style.width = width;
+  if (bar.dataset.state !== state) bar.dataset.state = state;
+  if (text !== null) setText($('progress-text'), text);
 }
 
 // ---------------------------------------------------------------- compare
@@ -508,25 +526,38 @@ function unpin() {
 // ---------------------------------------------------------------- drawing
 
 function redrawLoop(nowMs) {
-  // Streaming redraws are capped (REDRAW_INTERVAL_MS): drawing nine growing plots on every
-  // display frame would take CPU from the simulation that produces the data on small machines.
-  const due = app.current?.result !== null || nowMs - app.lastRedrawMs >= REDRAW_INTERVAL_MS;
-  if (app.dirty && app.current && due) {
+  const run = app.current;
+  if (app.dirty && run && redrawDue(run, nowMs)) {
     app.lastRedrawMs = nowMs;
     app.dirty = false;
+    if (run.received > 0) app.drawnRunId = run.id;
     const t0 = performance.now();
-    app.timePanels.update(app.current, app.pinned);
+    app.timePanels.update(run, app.pinned);
     // uPlot draws in a microtask queued by setData; this one runs after those.
     queueMicrotask(() => {
       const dt = performance.now() - t0;
+      app.redrawCostMs = app.redrawCostMs > 0 ? 0.7 * app.redrawCostMs + 0.3 * dt : dt;
       hook.stats.redraws += 1;
       hook.stats.redrawMsTotal += dt;
       hook.stats.redrawMsMax = Math.max(hook.stats.redrawMsMax, dt);
     });
-    if (app.current.received > 0) logRun(app.current.id, 'firstPlottedAt');
-    if (app.current.result) logRun(app.current.id, 'fullPlottedAt');
+    if (run.received > 0) logRun(run.id, 'firstPlottedAt');
+    if (run.result) logRun(run.id, 'fullPlottedAt');
   }
   requestAnimationFrame(redrawLoop);
+}
+
+/**
+ * A finished run, and the first data of a new one, are drawn on the next frame; while a run
+ * streams in, redraws are spaced so that they leave the thread free for the socket. While a
+ * slider is dragged the runs follow each other quickly and each one's result is drawn, so
+ * their first chunks wait for the spacing too rather than blanking the last full plot.
+ */
+function redrawDue(run, nowMs) {
+  if (run.result !== null) return true;
+  if (run.id !== app.drawnRunId && !app.gestureOpen) return true;
+  const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, app.redrawCostMs / STREAM_REDRAW_DUTY);
+  return nowMs - app.lastRedrawMs >= gap;
 }
 
 start();

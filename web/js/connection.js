@@ -1,5 +1,7 @@
 // The websocket to the server: JSON text messages both ways, binary chunk frames from the
-// server, and reconnection with back-off when the socket drops.
+// server, and reconnection with back-off when the socket drops. The socket lives in a worker
+// (socket-worker.js) where the browser allows one, so that frames are read while the page
+// draws; the handlers see the same messages in the same order either way.
 
 import { decodeChunkFrame } from './chunk-frame.js';
 
@@ -14,52 +16,108 @@ export class Connection {
     this.handlers = handlers;
     this.ws = null;
     this.retryMs = 500;
-    this.open();
+    this.worker = null;
+    this.status = 'connecting';
+    try {
+      this.worker = new Worker(new URL('./socket-worker.js', import.meta.url), { type: 'module' });
+    } catch (e) {
+      console.warn('socket worker unavailable, reading the socket on the page', e);
+    }
+    if (this.worker) {
+      this.worker.onmessage = (ev) => this.takeBatch(ev.data.items);
+      // A worker script that fails to load leaves the page on its own socket.
+      this.worker.onerror = (ev) => {
+        ev.preventDefault?.();
+        if (this.status === 'open' || !this.worker) return;
+        console.warn('socket worker failed, reading the socket on the page', ev.message ?? '');
+        this.worker.terminate();
+        this.worker = null;
+        this.open();
+      };
+      this.worker.postMessage({ type: 'open', url: new URL(url, location.href).href });
+    } else {
+      this.open();
+    }
   }
 
+  /** One batch from the worker: every item in order, then a request for the next batch. */
+  takeBatch(items) {
+    for (const item of items) {
+      // An exception in one handler must not lose the messages after it; it still surfaces
+      // as an uncaught error, as it would from a socket event handler.
+      try {
+        if (item.kind === 'status') this.setStatus(item.status);
+        else if (item.kind === 'text') this.takeText(item.text);
+        else if (item.kind === 'chunk') this.handlers.onChunk(item.chunk);
+        else if (item.kind === 'bad-chunk') console.error('bad chunk frame', item.message);
+      } catch (e) {
+        setTimeout(() => {
+          throw e;
+        });
+      }
+    }
+    this.worker.postMessage({ type: 'ack' });
+  }
+
+  setStatus(status) {
+    this.status = status;
+    this.handlers.onStatus?.(status);
+  }
+
+  takeText(text) {
+    let msg;
+    try {
+      msg = JSON.parse(text);
+    } catch (e) {
+      console.error('bad message from server', e);
+      return;
+    }
+    if (msg.type === 'hello') this.handlers.onHello(msg);
+    else this.handlers.onMessage(msg, text);
+  }
+
+  /** The socket on the page's own thread, where workers are not available. */
   open() {
-    this.handlers.onStatus?.('connecting');
+    this.setStatus('connecting');
     const ws = new WebSocket(this.url);
     ws.binaryType = 'arraybuffer';
     this.ws = ws;
     ws.onopen = () => {
       this.retryMs = 500;
-      this.handlers.onStatus?.('open');
+      this.setStatus('open');
     };
     ws.onmessage = (ev) => {
       if (typeof ev.data === 'string') {
-        let msg;
-        try {
-          msg = JSON.parse(ev.data);
-        } catch (e) {
-          console.error('bad message from server', e);
-          return;
-        }
-        if (msg.type === 'hello') this.handlers.onHello(msg);
-        else this.handlers.onMessage(msg, ev.data);
+        this.takeText(ev.data);
       } else {
+        let chunk;
         try {
-          this.handlers.onChunk(decodeChunkFrame(ev.data));
+          chunk = decodeChunkFrame(ev.data);
         } catch (e) {
           console.error('bad chunk frame', e);
+          return;
         }
+        this.handlers.onChunk(chunk);
       }
     };
     ws.onclose = () => {
       if (this.ws !== ws) return;
-      this.handlers.onStatus?.('closed');
+      this.setStatus('closed');
       setTimeout(() => this.open(), this.retryMs);
       this.retryMs = Math.min(this.retryMs * 2, 8000);
     };
   }
 
   get ready() {
+    if (this.worker) return this.status === 'open';
     return this.ws?.readyState === WebSocket.OPEN;
   }
 
   send(msg) {
     if (!this.ready) return false;
-    this.ws.send(JSON.stringify(msg));
+    const text = JSON.stringify(msg);
+    if (this.worker) this.worker.postMessage({ type: 'send', text });
+    else this.ws.send(text);
     return true;
   }
 }

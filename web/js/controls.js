@@ -2,6 +2,8 @@
 // continuous parameters, selectors for the discrete ones. Every change is reported as
 // either part of a gesture in progress ("drag") or a committed value ("commit").
 
+import { setText, setProp } from './dom-write.js';
+
 const SLIDERS = ['damping_ns_per_m', 'speed_rpm', 'eccentricity_mm'];
 const SLIDER_LABELS = {
   damping_ns_per_m: 'Damping c',
@@ -146,11 +148,10 @@ export class Controls {
     if (derived) {
       const rpm = this.schema.valueOf(values, 'speed_rpm');
       const r = this.schema.valueOf(values, 'vehicle.rolling_radius_m');
-      derived.textContent = typeof r === 'number' ? `v = ${vehicleSpeedKmh(rpm, r).toFixed(1)} km/h` : '';
-      derived.title = `v = π·n·r/30 with r = ${r} m`;
+      setText(derived, typeof r === 'number' ? `v = ${vehicleSpeedKmh(rpm, r).toFixed(1)} km/h` : '');
+      setProp(derived, 'title', `v = π·n·r/30 with r = ${r} m`);
     }
-    const damp = this.root.querySelector('#derived-damping_ns_per_m');
-    if (damp) damp.textContent = '';
+    setText(this.root.querySelector('#derived-damping_ns_per_m'), '');
   }
 
   /** Reflects a value dragged on a slider in its box without re-rendering the rest. */

@@ -22,6 +22,11 @@ const ROAD_Y = 398;
 const MOTION_BUDGET_PX = 22;
 /** Largest drawn stator offset as a fraction of the drawn air gap. */
 const ECC_BUDGET = 0.6;
+/** Centre line of the air spring and thickness of its plates (px). */
+const AIR_X = CX - 48;
+const PLATE_PX = 5;
+/** The readout beside the body, one line per quantity; # is the value. */
+const READOUT_LINES = ['z_s # mm', 'z_st # mm', 'z_r # mm', 'q # mm', 'e # mm', 'e/g # %'];
 
 export class Schematic {
   /**
@@ -100,7 +105,13 @@ export class Schematic {
     <line id="sch-strut" class="strut" x1="0" y1="0" x2="0" y2="${-BEAM_ABOVE_AXLE}"/>
   </g>
   <line id="sch-beam" class="beam" x1="${CX - 75}" x2="${CX + 85}" y1="0" y2="0"/>
-  <g id="sch-airspring"></g>
+  <g id="sch-airspring">
+    <rect class="spring-plate" x="${AIR_X - 26}" width="52" height="${PLATE_PX}" y="0"/>
+    <rect class="spring-plate" x="${AIR_X - 26}" width="52" height="${PLATE_PX}" y="0"/>
+    <ellipse class="lobe" cx="${AIR_X}" rx="24" cy="0" ry="2"/>
+    <ellipse class="lobe" cx="${AIR_X}" rx="24" cy="0" ry="2"/>
+    <ellipse class="lobe" cx="${AIR_X}" rx="24" cy="0" ry="2"/>
+  </g>
   <g id="sch-damper">
     <rect id="sch-damper-cyl" class="damper-cyl" x="${CX + 52}" width="18" y="0" height="46" rx="2"/>
     <line id="sch-damper-rod" class="damper-rod" x1="${CX + 61}" x2="${CX + 61}" y1="0" y2="0"/>
@@ -118,7 +129,7 @@ export class Schematic {
     <text x="8" y="${H - 8}">road q</text>
   </g>
   <g id="sch-gauge" transform="translate(${W - 86}, ${BODY_TOP + 2})">
-    <text class="readout" id="sch-readout" x="0" y="0"></text>
+    <text class="readout" id="sch-readout" x="0" y="0">${READOUT_LINES.map((_, i) => `<tspan x="0" dy="${i === 0 ? 10 : 12}"></tspan>`).join('')}</text>
   </g>
 </svg>`;
     const $ = (id) => this.root.querySelector('#' + id);
@@ -129,20 +140,36 @@ export class Schematic {
       spin: $('sch-rotor-spin'),
       stator: $('sch-stator'),
       beam: $('sch-beam'),
-      air: $('sch-airspring'),
+      airPlates: [...$('sch-airspring').querySelectorAll('rect')],
+      airLobes: [...$('sch-airspring').querySelectorAll('ellipse')],
       cyl: $('sch-damper-cyl'),
       rod: $('sch-damper-rod'),
       piston: $('sch-damper-piston'),
       body: $('sch-body'),
       bodyLabel: $('sch-body-label'),
-      readout: $('sch-readout'),
+      readoutLines: [...$('sch-readout').querySelectorAll('tspan')],
       labAir: $('lab-air'),
       labDamper: $('lab-damper'),
       labStator: $('lab-stator'),
       labBearing: $('lab-bearing'),
       labRotor: $('lab-rotor'),
     };
+    // Last value written per element and attribute: the animation writes only what changed,
+    // so a paused or slowly moving drawing costs no style, layout or paint work.
+    this.written = new Map();
+    this.drawnKey = null;
     this.draw(0, 0, 0, 0, 0, () => 0);
+  }
+
+  /** Sets an attribute (or the text, for name null) unless it already has that value. */
+  put(el, name, value) {
+    let w = this.written.get(el);
+    if (!w) this.written.set(el, (w = {}));
+    const key = name ?? '#text';
+    if (w[key] === value) return;
+    w[key] = value;
+    if (name === null) el.textContent = value;
+    else el.setAttribute(name, value);
   }
 
   /** Plays a run; exaggeration factors are chosen from its largest motions. */
@@ -198,6 +225,12 @@ export class Schematic {
     const col = (name) => run.column(name)?.[k] ?? 0;
     const rpm = col('rotor_speed_rpm');
     if (this.playing) this.angle = (this.angle + rpm * 6 * dtReal * this.speed) % 360;
+    this.onTime?.(this.tSim, availS, run.durationS);
+    // The drawing depends on the sample shown, the wheel angle, the gains and (for the road
+    // ahead of the wheel) how much of the run has arrived.
+    const key = `${run.id} ${run.received} ${k} ${this.angle.toFixed(1)} ${this.motionGain} ${this.eccGain} ${this.gapM}`;
+    if (key === this.drawnKey) return;
+    this.drawnKey = key;
     const speedMps = ((Math.PI * (run.spec?.speed_rpm ?? rpm)) / 30) * this.geometry.rollingRadiusM;
     const road = run.column('road_height_m');
     const roadAt = (dxPx) => {
@@ -207,7 +240,6 @@ export class Schematic {
       return j >= 0 && j < road.length ? road[j] : road[Math.max(0, Math.min(road.length - 1, j))];
     };
     this.draw(col('sprung_displacement_m'), col('stator_displacement_m'), col('rotor_displacement_m'), col('eccentricity_m'), col('road_height_m'), roadAt);
-    this.onTime?.(this.tSim, availS, run.durationS);
   }
 
   /** Draws one instant; displacements in metres, upwards positive. */
@@ -222,40 +254,44 @@ export class Schematic {
     const beamY = statorY - BEAM_ABOVE_AXLE;
     const contactY = ROAD_Y - g * q;
     const el = this.el;
-    el.body.setAttribute('y', bodyY.toFixed(2));
-    el.bodyLabel.setAttribute('y', (bodyY + BODY_H / 2 + 4).toFixed(2));
-    el.rotor.setAttribute('transform', `translate(${CX} ${rotorY.toFixed(2)})`);
-    el.spin.setAttribute('transform', `rotate(${this.angle.toFixed(1)})`);
-    el.stator.setAttribute('transform', `translate(${CX} ${statorY.toFixed(2)})`);
-    el.beam.setAttribute('y1', beamY.toFixed(2));
-    el.beam.setAttribute('y2', beamY.toFixed(2));
+    this.put(el.body, 'y', bodyY.toFixed(2));
+    this.put(el.bodyLabel, 'y', (bodyY + BODY_H / 2 + 4).toFixed(2));
+    this.put(el.rotor, 'transform', `translate(${CX} ${rotorY.toFixed(2)})`);
+    this.put(el.spin, 'transform', `rotate(${this.angle.toFixed(1)})`);
+    this.put(el.stator, 'transform', `translate(${CX} ${statorY.toFixed(2)})`);
+    this.put(el.beam, 'y1', beamY.toFixed(2));
+    this.put(el.beam, 'y2', beamY.toFixed(2));
     const bodyBottom = bodyY + BODY_H;
-    el.air.innerHTML = bellows(CX - 48, bodyBottom, beamY);
-    el.cyl.setAttribute('y', (beamY - 46).toFixed(2));
+    this.placeBellows(bodyBottom, beamY);
+    this.put(el.cyl, 'y', (beamY - 46).toFixed(2));
     const pistonY = Math.min(beamY - 8, Math.max(beamY - 44, bodyBottom + 20));
-    el.rod.setAttribute('y1', bodyBottom.toFixed(2));
-    el.rod.setAttribute('y2', pistonY.toFixed(2));
-    el.piston.setAttribute('y', (pistonY - 2).toFixed(2));
-    el.tyre.setAttribute('points', zigzag(CX, rotorY + RIM_R, contactY, 5, 12));
+    this.put(el.rod, 'y1', bodyBottom.toFixed(2));
+    this.put(el.rod, 'y2', pistonY.toFixed(2));
+    this.put(el.piston, 'y', (pistonY - 2).toFixed(2));
+    this.put(el.tyre, 'points', zigzag(CX, rotorY + RIM_R, contactY, 5, 12));
     const pts = [];
     for (let x = 0; x <= W; x += 6) pts.push(`${x},${(ROAD_Y - g * roadAt(x - CX)).toFixed(2)}`);
-    el.road.setAttribute('d', `M0,${H} L${pts.join(' L')} L${W},${H} Z`);
-    el.labAir.setAttribute('y', ((bodyBottom + beamY) / 2).toFixed(1));
-    el.labDamper.setAttribute('y', (beamY - 20).toFixed(1));
-    el.labStator.setAttribute('y', (statorY - 28).toFixed(1));
-    el.labBearing.setAttribute('y', (statorY + 4).toFixed(1));
-    el.labRotor.setAttribute('y', (rotorY + RIM_R - 14).toFixed(1));
+    this.put(el.road, 'd', `M0,${H} L${pts.join(' L')} L${W},${H} Z`);
+    this.put(el.labAir, 'y', ((bodyBottom + beamY) / 2).toFixed(1));
+    this.put(el.labDamper, 'y', (beamY - 20).toFixed(1));
+    this.put(el.labStator, 'y', (statorY - 28).toFixed(1));
+    this.put(el.labBearing, 'y', (statorY + 4).toFixed(1));
+    this.put(el.labRotor, 'y', (rotorY + RIM_R - 14).toFixed(1));
     const mm = (v) => (v * 1e3).toFixed(2).padStart(6);
-    el.readout.innerHTML = [
-      `z_s ${mm(zs)} mm`,
-      `z_st ${mm(zst)} mm`,
-      `z_r ${mm(zr)} mm`,
-      `q ${mm(q)} mm`,
-      `e ${(e * 1e3).toFixed(3)} mm`,
-      `e/g ${((100 * e) / gap).toFixed(1)} %`,
-    ]
-      .map((t, i) => `<tspan x="0" dy="${i === 0 ? 10 : 12}">${t}</tspan>`)
-      .join('');
+    const lines = [mm(zs), mm(zst), mm(zr), mm(q), (e * 1e3).toFixed(3), ((100 * e) / gap).toFixed(1)];
+    lines.forEach((v, i) => this.put(el.readoutLines[i], null, READOUT_LINES[i].replace('#', v)));
+  }
+
+  /** Rolling-lobe air spring between two heights: three rubber lobes between two plates. */
+  placeBellows(yTop, yBottom) {
+    const inner = yBottom - yTop - 2 * PLATE_PX;
+    const [top, bottom] = this.el.airPlates;
+    this.put(top, 'y', yTop.toFixed(2));
+    this.put(bottom, 'y', (yBottom - PLATE_PX).toFixed(2));
+    this.el.airLobes.forEach((lobe, i) => {
+      this.put(lobe, 'cy', (yTop + PLATE_PX + (inner * (i + 0.5)) / 3).toFixed(2));
+      this.put(lobe, 'ry', Math.max(2, inner / 6).toFixed(2));
+    });
   }
 }
 
@@ -277,20 +313,6 @@ function zigzag(x, y0, y1, coils, halfWidth) {
   }
   pts.push(`${x},${b.toFixed(2)}`, `${x},${y1.toFixed(2)}`);
   return pts.join(' ');
-}
-
-/** Rolling-lobe air spring between two heights, as three rubber lobes between plates. */
-function bellows(x, yTop, yBottom) {
-  const h = yBottom - yTop;
-  const plate = 5;
-  const inner = h - 2 * plate;
-  let s = `<rect class="spring-plate" x="${x - 26}" y="${yTop.toFixed(2)}" width="52" height="${plate}"/>`;
-  s += `<rect class="spring-plate" x="${x - 26}" y="${(yBottom - plate).toFixed(2)}" width="52" height="${plate}"/>`;
-  for (let i = 0; i < 3; i++) {
-    const cy = yTop + plate + (inner * (i + 0.5)) / 3;
-    s += `<ellipse class="lobe" cx="${x}" cy="${cy.toFixed(2)}" rx="24" ry="${Math.max(2, inner / 6).toFixed(2)}"/>`;
-  }
-  return s;
 }
 
 /** The 1-2-5 number at or below v. */

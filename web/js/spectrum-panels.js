@@ -65,7 +65,8 @@ export class SpectrumPanels {
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
     const series = [
       { label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) },
-      { label: this.withPinned ? 'this run' : 'amplitude', stroke: SERIES_COLORS[0], width: 1.25, value: valueFmt, points: { show: false } },
+      // 1 px: rasterised as a hairline at a device pixel ratio of 1 (see time-panels.js).
+      { label: this.withPinned ? 'this run' : 'amplitude', stroke: SERIES_COLORS[0], width: 1, value: valueFmt, points: { show: false } },
     ];
     if (this.withPinned) {
       series.push({ label: 'A', stroke: PINNED_COLOR, dash: PINNED_DASH, width: 1, value: valueFmt, points: { show: false } });

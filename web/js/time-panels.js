@@ -65,9 +65,14 @@ export class TimePanels {
       series.push({
         label: single && this.withPinned ? 'this run' : shortLabel(name, panel.signals.length),
         stroke: SERIES_COLORS[i % SERIES_COLORS.length],
-        width: 1.25,
+        // 1 px: at a device pixel ratio of 1 the browser strokes it as a hairline, far cheaper
+        // to rasterise than a wider line through thousands of points.
+        width: 1,
         value: valueFmt,
         points: { show: false },
+        // Whole-pixel x positions let uPlot merge the samples that fall in one pixel column
+        // into their min and max (it decimates only then): a 10 s run is ~20 samples a pixel.
+        pxAlign: 1,
       });
     });
     if (this.withPinned) {
@@ -79,6 +84,7 @@ export class TimePanels {
           width: 1,
           value: valueFmt,
           points: { show: false },
+          pxAlign: 1,
         });
       });
     }
