@@ -481,9 +481,9 @@ function setProgress(fraction, text) {
   const bar = $('progress-bar');
   // Every chunk and progress message lands here: write only what changes, so that each one
   // does not invalidate the page's style and layout.
-  const width = fraction === null ? '0%' : `${(100 * Math.max(0, Math.min(1, fraction))).toFixed(1)}%`;
+  const scale = fraction === null ? 'scaleX(0)' : `scaleX(${Math.max(0, Math.min(1, fraction)).toFixed(3)})`;
   const state = fraction === null ? 'error' : fraction >= 1 ? 'done' : 'running';
-  if (bar.style.width !== width) bar.style.width = width;
+  if (bar.style.transform !== scale) bar.style.transform = scale;
   if (bar.dataset.state !== state) bar.dataset.state = state;
   if (text !== null) setText($('progress-text'), text);
 }
