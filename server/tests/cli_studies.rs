@@ -44,3 +44,17 @@ fn compare_prints_the_traditional_over_hdd_as_ratios() {
     assert_eq!(ratios[3][0], "eccentricity_rms_m");
     assert_eq!(ratios[3][1].as_f64().unwrap(), direct.ratios[3].1);
 }
+
+#[test]
+fn road_transmissibility_from_a_run_agrees_with_the_linear_model_at_wheel_hop() {
+    let (code, out, err) = hddas(&["transmissibility", "--duration-s", "30", "--frequencies-hz", "8", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        let (run, lin, coh) = (row["run_db"].as_f64().unwrap(), row["linear_db"].as_f64().unwrap(), row["coherence"].as_f64().unwrap());
+        assert!(coh > 0.95, "{row}");
+        assert!((run - lin).abs() < 1.0, "{row}");
+    }
+}

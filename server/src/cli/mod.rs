@@ -1,4 +1,4 @@
-//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`.
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`.
 
 mod cli_error;
 mod modes_cmd;
@@ -7,6 +7,7 @@ mod serve_cmd;
 mod simulate_cmd;
 mod spec_args;
 mod study_cmd;
+mod transmissibility_cmd;
 
 use std::process::ExitCode;
 
@@ -18,6 +19,7 @@ pub use serve_cmd::{ServeArgs, default_static_dir};
 pub use simulate_cmd::SimulateArgs;
 pub use spec_args::SpecArgs;
 pub use study_cmd::{CompareArgs, SweepArgs};
+pub use transmissibility_cmd::TransmissibilityArgs;
 
 /// HDD-AS Lab: a hub direct-drive electric wheel with air suspension, simulated.
 ///
@@ -44,6 +46,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Run the three model variants on one spec and print traditional / HDD-AS index ratios (Fig. 14).
     Compare(CompareArgs),
+    /// Transmissibility of the responses to road or UMP, from a run and from the linear model (Figs. 15–16).
+    Transmissibility(TransmissibilityArgs),
 }
 
 /// Parses the arguments, runs the command, and turns its error into a message and an exit
@@ -57,6 +61,7 @@ pub fn main() -> ExitCode {
         Some(Command::Modes(args)) => modes_cmd::run(&args),
         Some(Command::Sweep(args)) => study_cmd::run_sweep(&args),
         Some(Command::Compare(args)) => study_cmd::run_compare(&args),
+        Some(Command::Transmissibility(args)) => transmissibility_cmd::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
