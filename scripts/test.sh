@@ -5,8 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# This also builds target/debug/hddas (with the rerun feature) for the server's CLI tests; the
+# browser and Rerun tests below use that same binary. A separate `cargo build -p hddas` would
+# resolve features without the dev-dependencies and rebuild much of the Rerun SDK for nothing.
 cargo test --workspace --features hddas/rerun
 bash scripts/check-web.sh
-cargo build -p hddas --features rerun
 node --test tests/e2e/
 python3 -m unittest discover -s tests/rerun -p 'test_*.py' -v
