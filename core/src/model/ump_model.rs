@@ -209,6 +209,28 @@ fn cross_terms(pm: &GapField, phases: &[GapField; 3]) -> [f64; 6] {
     g
 }
 
+/// Process-wide cache of prepared models, keyed by the motor parameters: building the
+/// cross-term table takes a few milliseconds, a noticeable share of a 10 s run, and runs with
+/// the same motor (every slider move on the dashboard) can share it.
+pub fn shared_ump_model(motor: &MotorParams) -> std::sync::Arc<UmpModel> {
+    use std::sync::{Arc, Mutex};
+    const CAPACITY: usize = 8;
+    static CACHE: Mutex<Vec<(MotorParams, Arc<UmpModel>)>> = Mutex::new(Vec::new());
+    if let Ok(cache) = CACHE.lock()
+        && let Some((_, model)) = cache.iter().find(|(m, _)| m == motor)
+    {
+        return Arc::clone(model);
+    }
+    let model = Arc::new(UmpModel::new(motor));
+    if let Ok(mut cache) = CACHE.lock() {
+        if cache.len() == CAPACITY {
+            cache.remove(0);
+        }
+        cache.push((motor.clone(), Arc::clone(&model)));
+    }
+    model
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,26 +260,4 @@ mod tests {
         fn check<T: Send + Sync>() {}
         check::<UmpModel>();
     }
-}
-
-/// Process-wide cache of prepared models, keyed by the motor parameters: building the
-/// cross-term table takes a few milliseconds, a noticeable share of a 10 s run, and runs with
-/// the same motor (every slider move on the dashboard) can share it.
-pub fn shared_ump_model(motor: &MotorParams) -> std::sync::Arc<UmpModel> {
-    use std::sync::{Arc, Mutex};
-    const CAPACITY: usize = 8;
-    static CACHE: Mutex<Vec<(MotorParams, Arc<UmpModel>)>> = Mutex::new(Vec::new());
-    if let Ok(cache) = CACHE.lock() {
-        if let Some((_, model)) = cache.iter().find(|(m, _)| m == motor) {
-            return Arc::clone(model);
-        }
-    }
-    let model = Arc::new(UmpModel::new(motor));
-    if let Ok(mut cache) = CACHE.lock() {
-        if cache.len() == CAPACITY {
-            cache.remove(0);
-        }
-        cache.push((motor.clone(), Arc::clone(&model)));
-    }
-    model
 }

@@ -1,0 +1,274 @@
+//! The plant: the state layout, the inverter mode and the right-hand side dy/dt of the coupled
+//! motor–field–quarter-car–tyre–road system, with every constant resolved once from the spec.
+
+use crate::model::back_emf::phase_emf_constants;
+use crate::model::commutation::sector_phases;
+use crate::model::commutation::sector;
+use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
+use crate::model::road::RoadProfile;
+use crate::model::speed_controller::SpeedController;
+use crate::model::tire_model::TireModel;
+use crate::model::ump_model::{MagneticForces, UmpModel, shared_ump_model};
+use crate::params::{InverterModel, VehicleParams};
+use crate::spec::{LongitudinalModel, ModelVariant, RunSpec};
+
+// State vector layout.
+pub(super) const ZS: usize = 0;
+pub(super) const VS: usize = 1;
+pub(super) const ZST: usize = 2;
+pub(super) const VST: usize = 3;
+pub(super) const ZR: usize = 4;
+pub(super) const VR: usize = 5;
+/// Phase currents i_a, i_b, i_c occupy IA, IA + 1, IA + 2.
+pub(super) const IA: usize = 6;
+pub(super) const OMEGA: usize = 9;
+pub(super) const THETA: usize = 10;
+pub(super) const INTEGRAL: usize = 11;
+pub(super) const E_DC: usize = 12;
+pub(super) const E_CU: usize = 13;
+pub(super) const E_EM: usize = 14;
+/// Vehicle speed (m/s) and distance travelled (m): states only with the longitudinal DOF.
+pub(super) const VEH_V: usize = 15;
+pub(super) const VEH_X: usize = 16;
+pub(super) const N: usize = 17;
+pub(super) type State = [f64; N];
+
+/// Electrical angle past a sector boundary at which the next sector is taken to have begun
+/// (rad el.); it absorbs the rounding of the step that lands on the boundary.
+pub(super) const BOUNDARY_TOLERANCE_RAD: f64 = 1e-9;
+
+/// Which phases the inverter connects during a (sub)step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct DriveMode {
+    pub(super) high: usize,
+    pub(super) low: usize,
+    pub(super) floating: usize,
+    /// Terminal voltage (V) of the floating phase while its diode conducts, if it does.
+    pub(super) freewheel_terminal_v: Option<f64>,
+}
+
+/// Algebraic quantities that come with a derivative evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Aux {
+    pub(super) road_m: f64,
+    pub(super) accel_mps2: [f64; 3],
+    pub(super) tire_vertical_force_n: f64,
+    pub(super) eccentricity_m: f64,
+    pub(super) ump: MagneticForces,
+    pub(super) slip: f64,
+    pub(super) driving_force_n: f64,
+    pub(super) load_torque_nm: f64,
+    pub(super) em_torque_nm: f64,
+    pub(super) voltage_command_v: f64,
+}
+
+/// Everything a run needs, resolved once from the spec.
+pub(super) struct Plant {
+    pub(super) spec: RunSpec,
+    pub(super) car: QuarterCar,
+    pub(super) tire: TireModel,
+    pub(super) ump: std::sync::Arc<UmpModel>,
+    pub(super) road: RoadProfile,
+    pub(super) controller: SpeedController,
+    /// UMP uses the instantaneous eccentricity (HDD-AS) or the static one (traditional).
+    pub(super) ump_feedback: bool,
+    pub(super) e0_m: f64,
+    pub(super) air_gap_m: f64,
+    pub(super) pole_pairs: f64,
+    pub(super) theta_offset_rad: f64,
+    pub(super) emf_constant: f64,
+    pub(super) resistance_ohm: f64,
+    pub(super) inductance_h: f64,
+    pub(super) dc_link_v: f64,
+    /// 1/J and 1/L₁: the inner loop multiplies instead of dividing.
+    pub(super) inv_inertia: f64,
+    pub(super) inv_inductance: f64,
+    pub(super) friction: f64,
+    pub(super) vehicle_speed_mps: f64,
+    pub(super) omega_ref_rad_s: f64,
+    /// Vehicle speed is a state (true) or held at the reference (false).
+    pub(super) vehicle_dof: bool,
+    pub(super) vehicle: VehicleParams,
+    pub(super) inv_quarter_mass: f64,
+    pub(super) three_phase_inverter: bool,
+}
+
+impl Plant {
+    pub(super) fn new(spec: &RunSpec) -> Self {
+        let topology = match spec.model {
+            ModelVariant::Traditional2Dof => Topology::TwoMass,
+            _ => Topology::ThreeMass,
+        };
+        let v = spec.vehicle_speed_mps();
+        let m = &spec.motor;
+        // With a longitudinal DOF the vehicle can run a little faster than V_ref; leave room.
+        let road_length_m = 1.1 * v * spec.duration_s + 10.0;
+        Self {
+            spec: spec.clone(),
+            car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
+            tire: TireModel::new(&spec.vehicle),
+            ump: shared_ump_model(m),
+            road: RoadProfile::generate(spec.road_class, spec.road_generator, spec.road_cutoff_cycles_per_m, spec.seed, road_length_m),
+            controller: SpeedController {
+                kp_v_s_per_rad: m.speed_kp_v_s_per_rad,
+                ki_v_per_rad: m.speed_ki_v_per_rad,
+                max_output_v: m.dc_link_voltage_v,
+            },
+            ump_feedback: spec.model == ModelVariant::HddAs,
+            e0_m: spec.eccentricity_m(),
+            air_gap_m: m.air_gap_m,
+            pole_pairs: m.pole_pairs as f64,
+            theta_offset_rad: m.commutation_offset_deg.to_radians(),
+            emf_constant: m.emf_constant_v_s_per_rad,
+            resistance_ohm: m.phase_resistance_ohm,
+            inductance_h: m.inductance_h,
+            dc_link_v: m.dc_link_voltage_v,
+            inv_inertia: 1.0 / m.inertia_kg_m2,
+            inv_inductance: 1.0 / m.inductance_h,
+            friction: m.friction_n_m_s_per_rad,
+            vehicle_speed_mps: v,
+            omega_ref_rad_s: v / spec.vehicle.rolling_radius_m,
+            vehicle_dof: spec.longitudinal == LongitudinalModel::VehicleDof,
+            vehicle: spec.vehicle.clone(),
+            inv_quarter_mass: 1.0 / spec.vehicle.quarter_mass_kg(),
+            three_phase_inverter: m.inverter == InverterModel::ThreePhase,
+        }
+    }
+
+    #[inline]
+    pub(super) fn theta_e(&self, y: &State) -> f64 {
+        self.pole_pairs * y[THETA] + self.theta_offset_rad
+    }
+
+    /// The inverter state for the sector the rotor is in; a floating phase that still carries
+    /// current free-wheels through the diode its current direction opens.
+    pub(super) fn mode_for(&self, y: &State) -> DriveMode {
+        let (high, low, floating) = sector_phases(sector(self.theta_e(y) + BOUNDARY_TOLERANCE_RAD));
+        let i_f = y[IA + floating];
+        let freewheel_terminal_v = if !self.three_phase_inverter || i_f == 0.0 {
+            None
+        } else if i_f > 0.0 {
+            Some(0.0)
+        } else {
+            Some(self.dc_link_v)
+        };
+        DriveMode { high, low, floating, freewheel_terminal_v }
+    }
+
+    /// Start in the steady state of a flat road: masses at rest on the road height under the
+    /// tyre, wheel at the reference speed, the conducting pair carrying the current that
+    /// balances rolling resistance and friction, the integrator holding the voltage for it.
+    pub(super) fn initial_state(&self) -> State {
+        let mut y = [0.0; N];
+        let q0 = self.road.height_m(0.0);
+        for k in [ZS, ZST, ZR] {
+            y[k] = q0;
+        }
+        y[OMEGA] = self.omega_ref_rad_s;
+        y[VEH_V] = self.vehicle_speed_mps;
+        let drag = if self.vehicle_dof { self.vehicle.quarter_drag_n(self.vehicle_speed_mps) } else { 0.0 };
+        let steady_torque = self.tire.load_torque_nm(drag, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
+        let current = steady_torque / (2.0 * self.emf_constant);
+        let mode = self.mode_for(&y);
+        y[IA + mode.high] = current;
+        y[IA + mode.low] = -current;
+        let voltage = 2.0 * self.resistance_ohm * current + 2.0 * self.emf_constant * self.omega_ref_rad_s;
+        y[INTEGRAL] = self.controller.integral_for_output(voltage.min(self.dc_link_v));
+        y
+    }
+
+    /// Right-hand side dy/dt at time `t_s` under a fixed inverter mode.
+    // Inlined into the four RK4 stages: as a call it returns ~300 bytes of state and
+    // algebraic values through memory, which measurably slowed the inner loop.
+    #[inline(always)]
+    pub(super) fn derivatives(&self, t_s: f64, y: &State, mode: &DriveMode) -> (State, Aux) {
+        let mut dy = [0.0; N];
+        let (speed, x_m) =
+            if self.vehicle_dof { (y[VEH_V], y[VEH_X]) } else { (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s) };
+        let road_m = self.road.height_m(x_m);
+        // The road's slope only matters through a tyre damper.
+        let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 {
+            0.0
+        } else {
+            self.road.slope(x_m) * speed
+        };
+        let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
+
+        let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);
+        let ump_eccentricity = if self.ump_feedback { eccentricity_m } else { self.e0_m };
+        let currents = [y[IA], y[IA + 1], y[IA + 2]];
+        let ump = self.ump.forces(ump_eccentricity, y[THETA], currents);
+
+        let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
+        let accel = self.car.accelerations(&vertical, ump.fy_n, fz - self.tire.static_load_n);
+        dy[ZS] = y[VS];
+        dy[VS] = accel[0];
+        dy[ZST] = y[VST];
+        dy[VST] = accel[1];
+        dy[ZR] = y[VR];
+        dy[VR] = accel[2];
+
+        let omega = y[OMEGA];
+        let slip = self.tire.slip_ratio(omega, speed);
+        let fx = self.tire.longitudinal_force_n(slip, fz);
+        let load_torque = self.tire.load_torque_nm(fx, fz);
+
+        let k = phase_emf_constants(self.emf_constant, self.theta_e(y));
+        let emf = k.map(|kx| kx * omega);
+        let em_torque = k[0] * currents[0] + k[1] * currents[1] + k[2] * currents[2];
+
+        let speed_error = self.omega_ref_rad_s - omega;
+        let u_cmd = self.controller.output_v(speed_error, y[INTEGRAL]);
+        dy[INTEGRAL] = self.controller.integral_rate(speed_error, y[INTEGRAL]);
+
+        let r = self.resistance_ohm;
+        let dc_power = match mode.freewheel_terminal_v {
+            Some(u_f) => {
+                // All three phases connected: u_xG = R i_x + L₁ di_x/dt + e_x + u_N, Σ i = 0.
+                let mut u = [0.0; 3];
+                u[mode.high] = u_cmd;
+                u[mode.low] = 0.0;
+                u[mode.floating] = u_f;
+                let u_n = (u[0] + u[1] + u[2] - emf[0] - emf[1] - emf[2]) / 3.0;
+                for x in 0..3 {
+                    dy[IA + x] = (u[x] - r * currents[x] - emf[x] - u_n) * self.inv_inductance;
+                }
+                u[0] * currents[0] + u[1] * currents[1] + u[2] * currents[2]
+            }
+            None => {
+                // Conducting pair in series: u* = 2R i + 2L₁ di/dt + (e_high − e_low).
+                let i = currents[mode.high];
+                let drive = u_cmd - 2.0 * r * i - (emf[mode.high] - emf[mode.low]);
+                // The diodes block a reversal: at zero current the pair stays off.
+                let di = if i <= 0.0 && drive < 0.0 { 0.0 } else { 0.5 * drive * self.inv_inductance };
+                dy[IA + mode.high] = di;
+                dy[IA + mode.low] = -di;
+                u_cmd * i
+            }
+        };
+
+        dy[OMEGA] = (em_torque - load_torque - self.friction * omega) * self.inv_inertia;
+        dy[THETA] = omega;
+        dy[E_DC] = dc_power;
+        dy[E_CU] = r * (currents[0] * currents[0] + currents[1] * currents[1] + currents[2] * currents[2]);
+        dy[E_EM] = em_torque * omega;
+        if self.vehicle_dof {
+            dy[VEH_V] = (fx - self.vehicle.quarter_drag_n(speed)) * self.inv_quarter_mass;
+            dy[VEH_X] = speed;
+        }
+
+        let aux = Aux {
+            road_m,
+            accel_mps2: accel,
+            tire_vertical_force_n: fz,
+            eccentricity_m,
+            ump,
+            slip,
+            driving_force_n: fx,
+            load_torque_nm: load_torque,
+            em_torque_nm: em_torque,
+            voltage_command_v: u_cmd,
+        };
+        (dy, aux)
+    }
+}
