@@ -31,6 +31,8 @@ pub struct AirSpring {
     pub volume_rate_m2: f64,
     /// κ (-).
     pub polytropic_exponent: f64,
+    /// Binomial-series coefficients of (1 − u)^(−κ), see [`volume_ratio_power`].
+    series: [f64; SERIES_TERMS],
 }
 
 impl AirSpring {
@@ -43,6 +45,7 @@ impl AirSpring {
             volume_m3: v.air_spring_volume_m3,
             volume_rate_m2: v.air_spring_volume_rate_m2,
             polytropic_exponent: v.polytropic_exponent,
+            series: series_coefficients(v.polytropic_exponent),
         }
     }
 
@@ -58,8 +61,8 @@ impl AirSpring {
 
     /// Gauge pressure P(x) − P_a (Pa).
     pub fn gauge_pressure_at(&self, x_m: f64) -> f64 {
-        let volume = self.volume_m3 - self.volume_rate_m2 * x_m;
-        let absolute = (self.gauge_pressure_pa + self.atmospheric_pa) * (self.volume_m3 / volume).powf(self.polytropic_exponent);
+        let u = self.volume_rate_m2 * x_m / self.volume_m3;
+        let absolute = (self.gauge_pressure_pa + self.atmospheric_pa) * volume_ratio_power(u, self.polytropic_exponent, &self.series);
         absolute - self.atmospheric_pa
     }
 
@@ -91,8 +94,58 @@ impl AirSpring {
     }
 }
 
+/// Largest |u| = |βx/V₀| for which [`volume_ratio_power`] uses its series (≈ 12 mm of stroke
+/// for the defaults).
+const SERIES_LIMIT: f64 = 0.03;
+/// Terms of the series (degree 10); the first neglected one is below 10⁻¹⁶ relative for
+/// |u| ≤ 0.03, κ ≤ 1.67.
+const SERIES_TERMS: usize = 11;
+
+/// cₙ of (1 − u)^(−κ) = Σ cₙ uⁿ: c₀ = 1, cₙ = cₙ₋₁ (κ + n − 1)/n.
+fn series_coefficients(kappa: f64) -> [f64; SERIES_TERMS] {
+    let mut coeffs = [0.0; SERIES_TERMS];
+    let mut c = 1.0;
+    for (n, slot) in coeffs.iter_mut().enumerate() {
+        *slot = c;
+        c *= (kappa + n as f64) / (n as f64 + 1.0);
+    }
+    coeffs
+}
+
+/// (V₀/V)^κ = (1 − u)^(−κ) with u = βx/V₀ (-), `series` from [`series_coefficients`].
+///
+/// Ride motions keep |u| below a few per cent, where the binomial series converges to rounding
+/// level in a few terms and costs a handful of multiply-adds; `powf` was a fifth of the
+/// solver's time. Larger strokes take `powf`.
+#[inline]
+fn volume_ratio_power(u: f64, kappa: f64, series: &[f64; SERIES_TERMS]) -> f64 {
+    if u.abs() > SERIES_LIMIT {
+        return (1.0 - u).powf(-kappa);
+    }
+    // Estrin's scheme: the pairs are independent, so the evaluation is a few multiply-add
+    // latencies deep instead of the ten of Horner's rule.
+    let c = series;
+    let (u2, u4) = (u * u, u * u * u * u);
+    let q0 = (c[0] + c[1] * u) + (c[2] + c[3] * u) * u2;
+    let q1 = (c[4] + c[5] * u) + (c[6] + c[7] * u) * u2;
+    let q2 = (c[8] + c[9] * u) + c[10] * u2;
+    (q0 + q1 * u4) + q2 * (u4 * u4)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn series_matches_powf() {
+        for kappa in [1.0, 1.3, 1.4, 1.67] {
+            for k in -1000..=1000 {
+                let u = k as f64 * 1e-4; // −0.1 … 0.1, both branches
+                let exact = (1.0 - u).powf(-kappa);
+                let fast = super::volume_ratio_power(u, kappa, &super::series_coefficients(kappa));
+                assert!((fast - exact).abs() <= 2e-15 * exact, "κ={kappa} u={u}: {fast} vs {exact}");
+            }
+        }
+    }
+
     use super::*;
 
     #[test]
