@@ -113,9 +113,10 @@ async fn cancel_message_stops_the_run_and_frees_its_slot() {
     let addr = start_server_with_slots(1).await;
     let (mut ws, _) = connect(addr).await;
     send_json(&mut ws, &json!({ "type": "run", "id": 7, "spec": long_spec() })).await;
-    assert_eq!(next_text(&mut ws).await["type"], "accepted");
+    let accepted = next_text(&mut ws).await;
+    assert_eq!(accepted["type"], "accepted");
     send_json(&mut ws, &json!({ "type": "cancel", "id": 7 })).await;
-    let (run, _) = collect_run(&mut ws, 7).await;
+    let (run, _) = collect_run_after_accepted(&mut ws, 7, accepted).await;
     assert_eq!(run.last.unwrap()["type"], "cancelled");
     // A cancel for a run that is not in flight is ignored.
     send_json(&mut ws, &json!({ "type": "cancel", "id": 99 })).await;
@@ -231,9 +232,12 @@ async fn a_full_spec_from_the_page_arrives_bit_exact() {
     let query = accepted["query"].as_str().unwrap();
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
     assert_eq!(RunSpec::from_pairs(pairs).unwrap(), spec, "{query}");
+    // Stop the run; on a fast machine it may already be over, so either end is fine here
+    // (cancellation itself has its own tests).
     send_json(&mut ws, &json!({ "type": "cancel", "id": 3 })).await;
-    let (run, _) = collect_run(&mut ws, 3).await;
-    assert_eq!(run.last.unwrap()["type"], "cancelled");
+    let (run, _) = collect_run_after_accepted(&mut ws, 3, accepted.clone()).await;
+    let end = run.last.unwrap();
+    assert!(end["type"] == "cancelled" || end["type"] == "result", "{end}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -134,7 +134,15 @@ pub struct RunFrames {
 /// Reads frames until run `id` ends (`result`, `error` or `cancelled`); frames of other
 /// runs are returned separately in arrival order.
 pub async fn collect_run(ws: &mut Ws, id: u32) -> (RunFrames, Vec<Frame>) {
-    let mut run = RunFrames::default();
+    collect_run_from(ws, id, RunFrames::default()).await
+}
+
+/// [`collect_run`] for a run whose `accepted` message the caller has already read.
+pub async fn collect_run_after_accepted(ws: &mut Ws, id: u32, accepted: Value) -> (RunFrames, Vec<Frame>) {
+    collect_run_from(ws, id, RunFrames { accepted: Some(accepted), ..RunFrames::default() }).await
+}
+
+async fn collect_run_from(ws: &mut Ws, id: u32, mut run: RunFrames) -> (RunFrames, Vec<Frame>) {
     let mut others = Vec::new();
     loop {
         match next_frame(ws).await {
