@@ -6,7 +6,7 @@
 //! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
 //! - [`run_slots`]: the server-wide limit on concurrent runs and the blocking-thread bridge;
-//! - [`report`], [`spectra`], [`modes`], [`share_query`]: the payloads shared by the CLI, the
+//! - [`report`], [`spectra`], [`transmissibility`], [`modes`], [`share_query`]: the payloads shared by the CLI, the
 //!   HTTP endpoints and the websocket.
 //!
 //! The wire protocol is written out in `docs/protocol.md`.
@@ -27,6 +27,7 @@ pub mod spec_query;
 pub mod spectra;
 pub mod state;
 pub mod static_files;
+pub mod transmissibility;
 pub mod ws;
 
 pub use app::{router, serve, serve_with_shutdown};

@@ -68,6 +68,14 @@ test('the page loads, every plot has data and the indices table is filled', asyn
     assert.ok(p.lengths[0] > 10, `${p.id}: spectrum has ${p.lengths[0]} bins`);
     assert.ok(p.finite[0] > p.lengths[0] / 2, `${p.id}: most amplitudes plotted (${p.finite[0]})`);
   }
+  // Road and UMP transmissibility of the linearised model: 200 frequencies, four outputs, all
+  // finite for the HDD-AS model (its eccentricity responds to both inputs).
+  const trans = plots.filter((p) => p.kind === 'transmissibility');
+  assert.deepEqual(trans.map((p) => p.id).sort(), ['transmissibility-road', 'transmissibility-ump']);
+  for (const p of trans) {
+    assert.deepEqual(p.lengths, [200, 200, 200, 200, 200], `${p.id}: lengths ${p.lengths}`);
+    assert.deepEqual(p.finite, [200, 200, 200, 200], `${p.id}: finite ${p.finite}`);
+  }
   // The total matches the run's duration at its output rate.
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
   assert.ok(Math.abs(total - spec.duration_s * spec.output_rate_hz) <= 1, `${total} samples for ${spec.duration_s} s`);

@@ -10,6 +10,7 @@ import { RunBuffer } from './run-buffer.js';
 import { Controls } from './controls.js';
 import { TimePanels } from './time-panels.js';
 import { SpectrumPanels, prepareSpectra } from './spectrum-panels.js';
+import { TransmissibilityPanels, prepareTransmissibility } from './transmissibility-panels.js';
 import { IndexTable } from './index-table.js';
 import { Schematic } from './schematic.js';
 import { Throttle } from './throttle.js';
@@ -60,6 +61,7 @@ const app = {
   drawnRunId: null,
   timePanels: null,
   spectra: null,
+  transmissibility: null,
   table: null,
   schematic: null,
   controls: null,
@@ -83,8 +85,16 @@ const hook = {
   },
   runLog: new Map(),
   stats: { redraws: 0, redrawMsTotal: 0, redrawMsMax: 0 },
-  describePlots: () => [...(app.timePanels?.describe() ?? []), ...(app.spectra?.describe() ?? [])],
-  plots: () => ({ time: app.timePanels?.plots() ?? [], spectra: app.spectra?.plots() ?? [] }),
+  describePlots: () => [
+    ...(app.timePanels?.describe() ?? []),
+    ...(app.spectra?.describe() ?? []),
+    ...(app.transmissibility?.describe() ?? []),
+  ],
+  plots: () => ({
+    time: app.timePanels?.plots() ?? [],
+    spectra: app.spectra?.plots() ?? [],
+    transmissibility: app.transmissibility?.plots() ?? [],
+  }),
   query: () => app.schema?.query(app.values) ?? '',
   lastResult: () => app.lastDone?.run.result ?? null,
   lastRawIndices: () => app.lastDone?.raw ?? null,
@@ -142,6 +152,7 @@ function buildPage() {
   });
   app.timePanels = new TimePanels($('time-panels'), app.signals);
   app.spectra = new SpectrumPanels($('spectrum-panels'), app.signals);
+  app.transmissibility = new TransmissibilityPanels($('transmissibility-panels'));
   app.table = new IndexTable($('indices'));
   app.schematic = new Schematic($('schematic'), {
     rollingRadiusM: schema.defaultOf('vehicle.rolling_radius_m') ?? 0.27,
@@ -365,6 +376,7 @@ function onMessage(msg, text) {
       app.current = run;
       app.schematic.setRun(run);
       app.spectra.setModes(run.modes, app.pinned?.modes);
+      app.transmissibility.setModes(run.modes, app.pinned?.modes);
       renderModes(run.modes);
       setProgress(0, 'running');
       app.dirty = true;
@@ -409,6 +421,7 @@ function onResult(msg, text) {
   run.doneAtMs = performance.now();
   run.rawIndices = rawNumberMembers(text, 'indices');
   run.spectra = prepareSpectra(msg.spectra);
+  run.transmissibility = prepareTransmissibility(msg.transmissibility);
   if (msg.modes) run.modes = msg.modes;
   // "Change" is against the last committed run before this one: while a slider is dragged
   // every intermediate run compares with where the drag started.
@@ -422,6 +435,8 @@ function onResult(msg, text) {
   app.table.render(app.lastDone, app.previousDone, app.pinned ? pinnedEntry() : null);
   app.spectra.setModes(run.modes, app.pinned?.modes);
   app.spectra.update(run.spectra, app.pinned?.spectra ?? null);
+  app.transmissibility.setModes(run.modes, app.pinned?.modes);
+  app.transmissibility.update(run.transmissibility, app.pinned?.transmissibility ?? null);
   setStale(false);
   renderModes(run.modes);
   app.schematic.refreshGains();
@@ -474,6 +489,7 @@ function renderModes(modes) {
 /** Dims what still shows the previous run (spectra, indices) while a new one computes. */
 function setStale(stale) {
   app.spectra.setStale(stale);
+  app.transmissibility.setStale(stale);
   $('indices').classList.toggle('stale', stale);
 }
 
@@ -503,6 +519,9 @@ function pin() {
   app.spectra.build(true);
   app.spectra.setModes(app.current?.modes, app.pinned.modes);
   app.spectra.update(app.current?.spectra ?? done.spectra, app.pinned.spectra);
+  app.transmissibility.build(true);
+  app.transmissibility.setModes(app.current?.modes, app.pinned.modes);
+  app.transmissibility.update(app.current?.transmissibility ?? done.transmissibility, app.pinned.transmissibility);
   app.table.render(app.lastDone, app.previousDone, pinnedEntry());
   $('unpin').disabled = false;
   refreshSettingsView();
@@ -516,6 +535,9 @@ function unpin() {
   app.spectra.build(false);
   app.spectra.setModes(app.current?.modes, null);
   if (app.lastDone) app.spectra.update(app.lastDone.run.spectra, null);
+  app.transmissibility.build(false);
+  app.transmissibility.setModes(app.current?.modes, null);
+  if (app.lastDone) app.transmissibility.update(app.lastDone.run.transmissibility, null);
   app.table.render(app.lastDone, app.previousDone, null);
   $('unpin').disabled = true;
   refreshSettingsView();

@@ -11,6 +11,7 @@ use crate::PROTOCOL_VERSION;
 use crate::api_error::sim_error_json;
 use crate::share_query::share_query;
 use crate::spectra::Spectra;
+use crate::transmissibility::Transmissibility;
 
 /// A message from the page.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -107,6 +108,8 @@ pub enum ServerMessage<'a> {
         wall_time_s: f64,
         modes: &'a [Mode],
         spectra: &'a Spectra,
+        /// Frequency responses of the linearised model of the same spec.
+        transmissibility: &'a Transmissibility,
     },
     /// `kind` and `message` always; spec errors add `field`, `value`, `allowed`; run
     /// errors add their diagnostics (`time_s`, …).

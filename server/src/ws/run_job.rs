@@ -12,6 +12,7 @@ use super::messages::ServerMessage;
 use crate::modes::linear_modes;
 use crate::run_slots::{CancelFlag, RunSlots};
 use crate::spectra::run_spectra;
+use crate::transmissibility::linear_transmissibility;
 
 /// Progress messages are sent each time another this much of the run is done, so a run
 /// sends at most 1 / PROGRESS_STEP of them.
@@ -93,6 +94,7 @@ fn stream_run(job: RunJob) -> Option<String> {
     match simulate_with(&spec, options, &mut observer) {
         Ok(result) => {
             let spectra = run_spectra(&result.histories, spec.transient_s);
+            let transmissibility = linear_transmissibility(&spec);
             Some(
                 ServerMessage::Result {
                     id,
@@ -101,6 +103,7 @@ fn stream_run(job: RunJob) -> Option<String> {
                     wall_time_s: result.wall_time_s,
                     modes: &result.modes,
                     spectra: &spectra,
+                    transmissibility: &transmissibility,
                 }
                 .to_json(),
             )
