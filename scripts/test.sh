@@ -8,6 +8,7 @@ cd "$(dirname "$0")/.."
 # This also builds target/debug/hddas (with the rerun feature) for the server's CLI tests; the
 # browser and Rerun tests below use that same binary. A separate `cargo build -p hddas` would
 # resolve features without the dev-dependencies and rebuild much of the Rerun SDK for nothing.
+cargo fmt --all --check
 cargo test --workspace --features hddas/rerun
 bash scripts/check-web.sh
 node --test tests/e2e/

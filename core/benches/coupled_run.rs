@@ -5,10 +5,18 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hddas_core::spec::{RoadClass, RunSpec};
 
 fn coupled_run(c: &mut Criterion) {
-    let spec = RunSpec { speed_rpm: 700.0, damping_ns_per_m: 2300.0, eccentricity_mm: 0.1, road_class: RoadClass::B, duration_s: 10.0, ..RunSpec::default() };
+    let spec = RunSpec {
+        speed_rpm: 700.0,
+        damping_ns_per_m: 2300.0,
+        eccentricity_mm: 0.1,
+        road_class: RoadClass::B,
+        duration_s: 10.0,
+        ..RunSpec::default()
+    };
     let mut group = c.benchmark_group("coupled");
     group.sample_size(20);
-    group.bench_function("hdd-as 10 s ISO-B 700 rpm", |b| b.iter(|| hddas_core::simulate(&spec, &mut ()).expect("run")));
+    group
+        .bench_function("hdd-as 10 s ISO-B 700 rpm", |b| b.iter(|| hddas_core::simulate(&spec, &mut ()).expect("run")));
     group.finish();
 }
 

@@ -19,5 +19,5 @@ pub mod params;
 pub mod solver;
 pub mod spec;
 
-pub use solver::{RunObserver, RunOutcome, RunResult, SimError, Signal, SignalChunk, simulate};
+pub use solver::{RunObserver, RunOutcome, RunResult, Signal, SignalChunk, SimError, simulate};
 pub use spec::{ModelVariant, Preset, RoadClass, RunSpec, SpecError};

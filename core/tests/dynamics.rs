@@ -3,7 +3,7 @@
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::{ModelVariant, RoadClass, RoadGenerator, RunSpec};
-use hddas_core::{SimError, Signal, simulate};
+use hddas_core::{Signal, SimError, simulate};
 
 fn run(spec: &RunSpec) -> hddas_core::RunResult {
     simulate(spec, &mut ()).unwrap_or_else(|e| panic!("run failed: {e}"))
@@ -16,7 +16,13 @@ fn relative_change(a: f64, b: f64) -> f64 {
 #[test]
 fn flat_road_without_eccentricity_stays_at_equilibrium() {
     for model in ModelVariant::ALL {
-        let spec = RunSpec { road_generator: RoadGenerator::Flat, eccentricity_mm: 0.0, duration_s: 3.0, model, ..RunSpec::default() };
+        let spec = RunSpec {
+            road_generator: RoadGenerator::Flat,
+            eccentricity_mm: 0.0,
+            duration_s: 3.0,
+            model,
+            ..RunSpec::default()
+        };
         let r = run(&spec);
         for s in [Signal::SprungDisplacement, Signal::StatorDisplacement, Signal::RotorDisplacement] {
             let worst = r.histories.column(s).iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -29,7 +35,8 @@ fn flat_road_without_eccentricity_stays_at_equilibrium() {
 fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
     for rpm in [100.0, 500.0] {
         let coarse = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
-        let fine = RunSpec { time_step_s: coarse.time_step_s / 2.0, output_rate_hz: coarse.output_rate_hz, ..coarse.clone() };
+        let fine =
+            RunSpec { time_step_s: coarse.time_step_s / 2.0, output_rate_hz: coarse.output_rate_hz, ..coarse.clone() };
         let (a, b) = (run(&coarse).indices, run(&fine).indices);
         for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
             let d = relative_change(x, y);
@@ -184,7 +191,8 @@ fn studies_give_the_same_indices_as_single_runs() {
     let grid = speed_damping_sweep(&base, &[200.0, 600.0], &[1200.0, 3600.0]);
     assert_eq!(grid.len(), 4);
     for p in &grid {
-        let single = run(&RunSpec { speed_rpm: p.speed_rpm, damping_ns_per_m: p.damping_ns_per_m, ..base.clone() }).indices;
+        let single =
+            run(&RunSpec { speed_rpm: p.speed_rpm, damping_ns_per_m: p.damping_ns_per_m, ..base.clone() }).indices;
         assert_eq!(p.indices.as_ref().unwrap(), &single, "{} rpm {} N·s/m", p.speed_rpm, p.damping_ns_per_m);
     }
     let cmp = compare_models(&base).unwrap();

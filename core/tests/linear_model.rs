@@ -48,7 +48,11 @@ fn hand_matrices(s: &RunSpec, k_ump: f64) -> Matrices {
         _ => {
             let kb = v.bearing_stiffness_n_per_m - if s.model == ModelVariant::HddAs { k_ump } else { 0.0 };
             (
-                vec![vec![v.sprung_mass_kg, 0.0, 0.0], vec![0.0, v.stator_mass_kg, 0.0], vec![0.0, 0.0, v.rotor_mass_kg]],
+                vec![
+                    vec![v.sprung_mass_kg, 0.0, 0.0],
+                    vec![0.0, v.stator_mass_kg, 0.0],
+                    vec![0.0, 0.0, v.rotor_mass_kg],
+                ],
                 vec![vec![c, -c, 0.0], vec![-c, c, 0.0], vec![0.0, 0.0, ct]],
                 vec![vec![k, -k, 0.0], vec![-k, k + kb, -kb], vec![0.0, -kb, kb + kt]],
                 vec![0.0, 0.0, kt],
@@ -148,7 +152,8 @@ fn traditional_2dof_has_two_modes_at_1_13_and_8_43_hz() {
     assert_close("wheel hop", modes[1].natural_frequency_hz, 8.43, 0.02);
     // Closed form for two masses: ω² roots of m_s m_u ω⁴ − (k m_u + (k + k_t) m_s) ω² + k k_t = 0.
     let v = VehicleParams::default();
-    let (k, kt, ms, mu) = (air_spring_k(&v), v.tire_stiffness_n_per_m, v.sprung_mass_kg, v.stator_mass_kg + v.rotor_mass_kg);
+    let (k, kt, ms, mu) =
+        (air_spring_k(&v), v.tire_stiffness_n_per_m, v.sprung_mass_kg, v.stator_mass_kg + v.rotor_mass_kg);
     let (a, b, c) = (ms * mu, -(k * mu + (k + kt) * ms), k * kt);
     let disc = (b * b - 4.0 * a * c).sqrt();
     let hz = |w2: f64| w2.sqrt() / (2.0 * std::f64::consts::PI);
@@ -280,15 +285,24 @@ fn ump_input_static_limit_compresses_only_the_bearing() {
             // inertia makes the air spring deflect by d = ω² m_s x_s / (k + iωc).
             let w = 2.0 * std::f64::consts::PI * f[j];
             let k = air_spring_k(&VehicleParams::default());
-            let want = Complex64::new(w * w * VehicleParams::default().sprung_mass_kg / k_net, 0.0) / Complex64::new(k, w * 2300.0);
-            assert!((d[j] - want).norm() <= 0.01 * want.norm() + 1e-15 / k_net, "{model:?} deflection per N at {} Hz: {} vs {want}", f[j], d[j]);
+            let want = Complex64::new(w * w * VehicleParams::default().sprung_mass_kg / k_net, 0.0)
+                / Complex64::new(k, w * 2300.0);
+            assert!(
+                (d[j] - want).norm() <= 0.01 * want.norm() + 1e-15 / k_net,
+                "{model:?} deflection per N at {} Hz: {} vs {want}",
+                f[j],
+                d[j]
+            );
         }
     }
     // 2-DOF: the force acts on the unsprung mass alone and there is no bearing.
     let lm = LinearModel::new(&spec(ModelVariant::Traditional2Dof, 2300.0), K_UMP);
     let load = lm.frequency_response(FrfInput::Ump, FrfOutput::TireDynamicLoad, &[0.0])[0];
     assert_close("2-DOF static tyre load per N", load.re, 1.0, 1e-9);
-    assert_eq!(lm.frequency_response(FrfInput::Ump, FrfOutput::Eccentricity, &[0.0, 10.0, 40.0]), vec![Complex64::new(0.0, 0.0); 3]);
+    assert_eq!(
+        lm.frequency_response(FrfInput::Ump, FrfOutput::Eccentricity, &[0.0, 10.0, 40.0]),
+        vec![Complex64::new(0.0, 0.0); 3]
+    );
 }
 
 #[test]
@@ -302,7 +316,11 @@ fn eccentricity_per_ump_peaks_at_the_rotor_stator_mode() {
     // Amplification near 1/(2ζ) over the static value for a lightly damped mode.
     let static_e = 1.0 / (VehicleParams::default().bearing_stiffness_n_per_m - K_UMP);
     let gain = h[peak].norm() / static_e;
-    assert!(gain > 0.6 / (2.0 * rs.damping_ratio) && gain < 1.5 / (2.0 * rs.damping_ratio), "gain {gain}, ζ {}", rs.damping_ratio);
+    assert!(
+        gain > 0.6 / (2.0 * rs.damping_ratio) && gain < 1.5 / (2.0 * rs.damping_ratio),
+        "gain {gain}, ζ {}",
+        rs.damping_ratio
+    );
     // Far above the mode the mass line takes over: |e/F| → (1/m_st + 1/m_r)/ω².
     let v = VehicleParams::default();
     let w = 2.0 * std::f64::consts::PI * 2000.0;
@@ -312,7 +330,8 @@ fn eccentricity_per_ump_peaks_at_the_rotor_stator_mode() {
 
 #[test]
 fn frequency_response_agrees_with_a_direct_complex_solve() {
-    let outputs = [FrfOutput::SuspensionDeflection, FrfOutput::TireDynamicLoad, FrfOutput::SprungAccel, FrfOutput::Eccentricity];
+    let outputs =
+        [FrfOutput::SuspensionDeflection, FrfOutput::TireDynamicLoad, FrfOutput::SprungAccel, FrfOutput::Eccentricity];
     for model in ModelVariant::ALL {
         let mut s = spec(model, 1800.0);
         s.vehicle.tire_damping_ns_per_m = 150.0;
@@ -326,7 +345,8 @@ fn frequency_response_agrees_with_a_direct_complex_solve() {
                 for (j, &f) in freqs.iter().enumerate() {
                     let w = 2.0 * std::f64::consts::PI * f;
                     let iw = Complex64::new(0.0, w);
-                    let z = (0..n).map(|r| (0..n).map(|q| k[r][q] - w * w * m[r][q] + iw * c[r][q]).collect()).collect();
+                    let z =
+                        (0..n).map(|r| (0..n).map(|q| k[r][q] - w * w * m[r][q] + iw * c[r][q]).collect()).collect();
                     let (rhs, road): (Vec<Complex64>, f64) = match input {
                         FrfInput::Road => ((0..n).map(|r| bq[r] + iw * bqd[r]).collect(), 1.0),
                         FrfInput::Ump => (bu.iter().map(|&x| Complex64::new(x, 0.0)).collect(), 0.0),
@@ -335,14 +355,19 @@ fn frequency_response_agrees_with_a_direct_complex_solve() {
                     let want = match output {
                         FrfOutput::SuspensionDeflection => x[0] - x[1],
                         FrfOutput::TireDynamicLoad => {
-                            (s.vehicle.tire_stiffness_n_per_m + iw * s.vehicle.tire_damping_ns_per_m) * (x[n - 1] - road)
+                            (s.vehicle.tire_stiffness_n_per_m + iw * s.vehicle.tire_damping_ns_per_m)
+                                * (x[n - 1] - road)
                         }
                         FrfOutput::SprungAccel => -w * w * x[0],
                         FrfOutput::Eccentricity if n == 3 => x[1] - x[2],
                         FrfOutput::Eccentricity => Complex64::new(0.0, 0.0),
                     };
                     let err = (got[j] - want).norm();
-                    assert!(err <= 1e-9 * want.norm() + 1e-300, "{model:?} {input:?}→{output:?} at {f} Hz: {} vs {want}", got[j]);
+                    assert!(
+                        err <= 1e-9 * want.norm() + 1e-300,
+                        "{model:?} {input:?}→{output:?} at {f} Hz: {} vs {want}",
+                        got[j]
+                    );
                 }
             }
         }

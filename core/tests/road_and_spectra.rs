@@ -129,10 +129,7 @@ fn harmonic_rms_matches_the_iso_table() {
         let q_short = grid_samples(&short, 250_000);
         let got_short_mm = rms(&q_short) * 1e3;
         eprintln!("harmonic {class:?} 2.5 km rms {got_short_mm:.4} mm");
-        assert!(
-            (got_short_mm - want_mm).abs() / want_mm < 0.10,
-            "{class:?} 2.5 km: {got_short_mm} mm"
-        );
+        assert!((got_short_mm - want_mm).abs() / want_mm < 0.10, "{class:?} 2.5 km: {got_short_mm} mm");
     }
 }
 
@@ -144,13 +141,9 @@ fn filtered_noise_band_rms_matches_the_iso_table() {
         // With n₀₀ far below the band the in-band part is the ISO line: the table value.
         // With n₀₀ = 0.011 the filter has already halved the PSD at the band edge, and the
         // in-band variance is G₀n₀²/n₀₀ (atan(2.83/0.011) − π/4), 0.886² of the table's.
-        for (cutoff, expected_mm) in [
-            (0.001, want_mm),
-            (
-                0.011,
-                filtered_noise_band_variance_m2(class, 0.011, ISO_LO, ISO_HI).sqrt() * 1e3,
-            ),
-        ] {
+        for (cutoff, expected_mm) in
+            [(0.001, want_mm), (0.011, filtered_noise_band_variance_m2(class, 0.011, ISO_LO, ISO_HI).sqrt() * 1e3)]
+        {
             let (mut band, mut raw) = (0.0, 0.0);
             let seeds = [21u64, 22, 23, 24];
             for seed in seeds {
@@ -166,18 +159,12 @@ fn filtered_noise_band_rms_matches_the_iso_table() {
                 "filtered noise {class:?} n00={cutoff}: band {band_mm:.3} mm (expect {expected_mm:.3}), \
                  raw {raw_mm:.3} mm (stationary {stationary_mm:.3})"
             );
-            assert!(
-                (band_mm - expected_mm).abs() / expected_mm < 0.05,
-                "band rms {band_mm} mm"
-            );
+            assert!((band_mm - expected_mm).abs() / expected_mm < 0.05, "band rms {band_mm} mm");
             // Energy below the band and above 2.83 cycles/m makes the raw RMS larger.
             assert!(raw_mm > 1.1 * band_mm, "raw {raw_mm} vs band {band_mm}");
             if cutoff == 0.011 {
                 // 84 km at a 14.5 m correlation length: enough for the raw variance too.
-                assert!(
-                    (raw_mm - stationary_mm).abs() / stationary_mm < 0.05,
-                    "raw rms {raw_mm} mm"
-                );
+                assert!((raw_mm - stationary_mm).abs() / stationary_mm < 0.05, "raw rms {raw_mm} mm");
             }
         }
         // The closed-form shortfall at the default cut-off is what the doc states.
@@ -223,10 +210,7 @@ fn same_seed_is_bit_identical_and_seeds_differ() {
 #[test]
 fn profile_does_not_depend_on_requested_length() {
     // Filtered noise: for any length. Harmonic: for every length up to 2621.41 m.
-    for (generator, long) in [
-        (RoadGenerator::FilteredNoise, 30_000.0),
-        (RoadGenerator::Harmonic, 2_621.0),
-    ] {
+    for (generator, long) in [(RoadGenerator::FilteredNoise, 30_000.0), (RoadGenerator::Harmonic, 2_621.0)] {
         let short = RoadProfile::generate(RoadClass::C, generator, 0.011, 5, 50.0);
         let mid = RoadProfile::generate(RoadClass::C, generator, 0.011, 5, 2_500.0);
         let long = RoadProfile::generate(RoadClass::C, generator, 0.011, 5, long);
@@ -282,19 +266,13 @@ fn height_is_continuous_and_slope_is_its_derivative() {
             let jump = (road.height_m(node + eps) - road.height_m(node - eps)).abs();
             assert!(jump < 1e-6 * q_rms, "{generator:?} height jump {jump} at {node}");
             let sjump = (road.slope(node + eps) - road.slope(node - eps)).abs();
-            assert!(
-                sjump < 1e-5 * s_rms,
-                "{generator:?} slope jump {sjump} at {node} (rms {s_rms})"
-            );
+            assert!(sjump < 1e-5 * s_rms, "{generator:?} slope jump {sjump} at {node} (rms {s_rms})");
             // Central difference of the height inside a cell.
             let x = node + 0.31 * dx;
             let h = 1e-6 * dx;
             let fd = (road.height_m(x + h) - road.height_m(x - h)) / (2.0 * h);
             let s = road.slope(x);
-            assert!(
-                (fd - s).abs() < 1e-5 * s_rms,
-                "{generator:?} slope {s} vs fd {fd} at {x}"
-            );
+            assert!((fd - s).abs() < 1e-5 * s_rms, "{generator:?} slope {s} vs fd {fd} at {x}");
         }
     }
 }
@@ -320,9 +298,7 @@ fn amplitude_spectrum_shows_the_sine_amplitude() {
     let n = 8000;
     // 12.5 Hz sits on a bin (Δf = 0.125 Hz); add an offset that the mean removal must hide.
     let (a, f) = (0.7, 12.5);
-    let x: Vec<f64> = (0..n)
-        .map(|k| 3.0 + a * (2.0 * PI * f * k as f64 / fs + 0.4).sin())
-        .collect();
+    let x: Vec<f64> = (0..n).map(|k| 3.0 + a * (2.0 * PI * f * k as f64 / fs + 0.4).sin()).collect();
     let s = amplitude_spectrum(&x, fs);
     let (i, &peak) = s.values.iter().enumerate().max_by(|p, q| p.1.total_cmp(q.1)).unwrap();
     assert!((s.frequency_hz[i] - f).abs() < 1e-9, "peak at {} Hz", s.frequency_hz[i]);
@@ -379,13 +355,9 @@ fn h1_recovers_fir_and_first_order_filters() {
 
     // FIR: y_k = 0.5 u_k + 0.3 u_{k−1} + 0.2 u_{k−2}.
     let b = [0.5, 0.3, 0.2];
-    let y_fir: Vec<f64> = (0..u.len())
-        .map(|k| (0..3).filter(|&m| k >= m).map(|m| b[m] * u[k - m]).sum())
-        .collect();
+    let y_fir: Vec<f64> = (0..u.len()).map(|k| (0..3).filter(|&m| k >= m).map(|m| b[m] * u[k - m]).sum()).collect();
     let fir = |f: f64| -> Complex64 {
-        (0..3)
-            .map(|m| b[m] * Complex64::from_polar(1.0, -2.0 * PI * f * m as f64 / fs))
-            .sum()
+        (0..3).map(|m| b[m] * Complex64::from_polar(1.0, -2.0 * PI * f * m as f64 / fs)).sum()
     };
     // First order: y_k = a y_{k−1} + (1 − a) u_k, H = (1 − a) / (1 − a e^(−iω/f_s)).
     let a = 0.9;
@@ -398,10 +370,7 @@ fn h1_recovers_fir_and_first_order_filters() {
         Complex64::new(1.0 - a, 0.0) / (Complex64::new(1.0, 0.0) - a * Complex64::from_polar(1.0, -2.0 * PI * f / fs))
     };
 
-    for (name, y, h) in [
-        ("fir", &y_fir, &fir as &dyn Fn(f64) -> Complex64),
-        ("first-order", &y_iir, &iir),
-    ] {
+    for (name, y, h) in [("fir", &y_fir, &fir as &dyn Fn(f64) -> Complex64), ("first-order", &y_iir, &iir)] {
         let est = transfer_h1(&u, y, fs, seg);
         let mut worst_mag: f64 = 0.0;
         let mut worst_phase: f64 = 0.0;

@@ -61,7 +61,14 @@ fn json_errors_name_the_field() {
 
 #[test]
 fn pairs_round_trip_through_share_links() {
-    let mut spec = RunSpec { speed_rpm: 612.5, damping_ns_per_m: 3100.0, seed: 42, model: ModelVariant::Traditional3Dof, road_class: RoadClass::C, ..RunSpec::default() };
+    let mut spec = RunSpec {
+        speed_rpm: 612.5,
+        damping_ns_per_m: 3100.0,
+        seed: 42,
+        model: ModelVariant::Traditional3Dof,
+        road_class: RoadClass::C,
+        ..RunSpec::default()
+    };
     spec.vehicle.sprung_mass_kg = 258.6;
     spec.eccentricity_mm = 0.1 + 0.2; // not exactly representable: the text must still round-trip
     let pairs = spec.to_pairs_diff();

@@ -64,7 +64,12 @@ async fn main() {
         v.sort();
         ms(v[v.len() / 2])
     };
-    println!("median over {runs}: accepted {:.2} ms, first chunk {:.2} ms, result {:.2} ms", median(0), median(1), median(2));
+    println!(
+        "median over {runs}: accepted {:.2} ms, first chunk {:.2} ms, result {:.2} ms",
+        median(0),
+        median(1),
+        median(2)
+    );
 }
 
 fn ms(d: Duration) -> f64 {

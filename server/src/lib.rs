@@ -16,11 +16,11 @@ pub mod api_error;
 pub mod app;
 pub mod cli;
 pub mod modes;
-pub mod report;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]
 pub mod recording;
 pub mod recording_api;
+pub mod report;
 pub mod run_slots;
 pub mod share_query;
 pub mod spec_query;

@@ -120,10 +120,7 @@ pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), Rec
                 return Err(viewer_error(format!("disconnected ({reason:?})")));
             }
             GrpcSinkConnectionState::Connecting { .. } if started.elapsed() > VIEWER_CONNECT_TIMEOUT => {
-                return Err(viewer_error(format!(
-                    "no answer within {} s",
-                    VIEWER_CONNECT_TIMEOUT.as_secs_f64()
-                )));
+                return Err(viewer_error(format!("no answer within {} s", VIEWER_CONNECT_TIMEOUT.as_secs_f64())));
             }
             GrpcSinkConnectionState::Connecting { .. } => std::thread::sleep(Duration::from_millis(20)),
         }
@@ -175,14 +172,7 @@ pub fn recording_name(runs: &[RunToRecord<'_>]) -> String {
 pub fn recording_slug(runs: &[RunToRecord<'_>]) -> String {
     let one = |r: &RunToRecord<'_>| {
         let s = &r.result.spec;
-        format!(
-            "{}_{}rpm_c{}_e{}mm_s{}",
-            s.model.name(),
-            s.speed_rpm,
-            s.damping_ns_per_m,
-            s.eccentricity_mm,
-            s.seed
-        )
+        format!("{}_{}rpm_c{}_e{}mm_s{}", s.model.name(), s.speed_rpm, s.damping_ns_per_m, s.eccentricity_mm, s.seed)
     };
     let text = format!("hddas_{}", runs.iter().map(one).collect::<Vec<_>>().join("_vs_"));
     text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') { c } else { '_' }).collect()
@@ -314,7 +304,10 @@ fn log_run(
 
     let query = run.query();
     let link = format!("/?{query}");
-    rec.log_static(format!("{prefix}/run/spec"), &rerun::TextDocument::new(serde_json::to_string_pretty(&result.spec)?))?;
+    rec.log_static(
+        format!("{prefix}/run/spec"),
+        &rerun::TextDocument::new(serde_json::to_string_pretty(&result.spec)?),
+    )?;
     rec.log_static(format!("{prefix}/run/link"), &rerun::TextDocument::new(link.clone()))?;
     rec.log_static(format!("{prefix}/run/summary"), &rerun::TextDocument::from_markdown(summary_markdown(run, &link)))?;
     Ok(())
@@ -349,7 +342,8 @@ fn summary_markdown(run: &RunToRecord<'_>, link: &str) -> String {
     }
     let o = &r.outcome;
     let _ = writeln!(md, "\n## Outcome\n");
-    let _ = writeln!(md, "- mean eccentricity: {} m, largest |e|: {} m", o.eccentricity_mean_m, o.eccentricity_max_abs_m);
+    let _ =
+        writeln!(md, "- mean eccentricity: {} m, largest |e|: {} m", o.eccentricity_mean_m, o.eccentricity_max_abs_m);
     let _ = writeln!(md, "- mean rotor speed: {} rpm", o.rotor_speed_mean_rpm);
     let _ = writeln!(md, "- tyre lift-off: {}", o.tire_lift_off);
     let _ = writeln!(md, "- solver steps: {}, wall time: {:.3} s", o.steps, r.wall_time_s);
@@ -371,7 +365,12 @@ fn blueprint(n_runs: usize) -> Blueprint {
         series("Tyre dynamic load (N)", &["/tire/dynamic_load"]),
         series(
             "Road and displacements (m)",
-            &["/road/height", "/vehicle/sprung/displacement", "/vehicle/stator/displacement", "/vehicle/rotor/displacement"],
+            &[
+                "/road/height",
+                "/vehicle/sprung/displacement",
+                "/vehicle/stator/displacement",
+                "/vehicle/rotor/displacement",
+            ],
         ),
     ])
     .with_name("Vertical dynamics");

@@ -180,10 +180,9 @@ mod handlers {
         State(state): State<AppState>,
         Query(pairs): Query<Vec<(String, String)>>,
     ) -> Result<Response, RerunApiError> {
-        let (bytes, filename) = run_and_record(&state, &pairs, |runs| {
-            Ok((recording::rrd_bytes(runs)?, recording::rrd_filename(runs)))
-        })
-        .await?;
+        let (bytes, filename) =
+            run_and_record(&state, &pairs, |runs| Ok((recording::rrd_bytes(runs)?, recording::rrd_filename(runs))))
+                .await?;
         Ok((
             [
                 (header::CONTENT_TYPE, "application/octet-stream".to_string()),
@@ -223,7 +222,8 @@ mod tests {
 
     #[test]
     fn hello_gets_a_trailing_rerun_entry() {
-        let v: serde_json::Value = serde_json::from_str(&hello_with_rerun(r#"{"type":"hello","protocol":1}"#, None)).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&hello_with_rerun(r#"{"type":"hello","protocol":1}"#, None)).unwrap();
         assert_eq!(v["type"], "hello");
         assert_eq!(v["rerun"]["send"], false);
         assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));

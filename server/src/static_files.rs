@@ -35,7 +35,11 @@ pub type CachePolicy = fn(&Response<ServeFileSystemResponseBody>) -> Option<Head
 /// with `Cache-Control` from [`cache_control_for`].
 pub fn static_files(dir: &Path) -> SetResponseHeader<ServeDir, CachePolicy> {
     let files = ServeDir::new(dir).append_index_html_on_directories(true);
-    SetResponseHeader::if_not_present(files, header::CACHE_CONTROL, cache_control_for::<ServeFileSystemResponseBody> as CachePolicy)
+    SetResponseHeader::if_not_present(
+        files,
+        header::CACHE_CONTROL,
+        cache_control_for::<ServeFileSystemResponseBody> as CachePolicy,
+    )
 }
 
 /// Checks that `dir` looks like a built front end, with a message that says what to do.

@@ -49,7 +49,8 @@ pub fn linear_transmissibility(spec: &RunSpec) -> Transmissibility {
         TRANSMISSIBILITY_OUTPUTS
             .iter()
             .map(|&(output, signal)| {
-                let db = model.frequency_response(input, output, &frequency_hz).iter().map(|h| to_db(h.norm())).collect();
+                let db =
+                    model.frequency_response(input, output, &frequency_hz).iter().map(|h| to_db(h.norm())).collect();
                 (signal.name().to_string(), db)
             })
             .collect()

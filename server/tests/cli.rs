@@ -17,9 +17,26 @@ fn stdout_json(out: &Output) -> Value {
 
 #[test]
 fn simulate_json_report_matches_a_direct_run() {
-    let out = hddas(&["simulate", "--duration-s", "1.5", "--set", "transient_s=0.5", "--seed", "2", "--model", "traditional-3dof", "--json"]);
+    let out = hddas(&[
+        "simulate",
+        "--duration-s",
+        "1.5",
+        "--set",
+        "transient_s=0.5",
+        "--seed",
+        "2",
+        "--model",
+        "traditional-3dof",
+        "--json",
+    ]);
     let report = stdout_json(&out);
-    let spec = RunSpec::from_pairs([("duration_s", "1.5"), ("transient_s", "0.5"), ("seed", "2"), ("model", "traditional-3dof")]).unwrap();
+    let spec = RunSpec::from_pairs([
+        ("duration_s", "1.5"),
+        ("transient_s", "0.5"),
+        ("seed", "2"),
+        ("model", "traditional-3dof"),
+    ])
+    .unwrap();
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
     for (name, value) in direct.indices.entries() {
@@ -34,7 +51,16 @@ fn simulate_json_report_matches_a_direct_run() {
 fn spec_file_then_preset_then_flags() {
     let path = std::env::temp_dir().join(format!("hddas-cli-spec-{}.json", std::process::id()));
     std::fs::write(&path, r#"{"eccentricity_mm": 0.2, "speed_rpm": 300}"#).unwrap();
-    let out = hddas(&["modes", "--json", "--spec", path.to_str().unwrap(), "--preset", "fig11-high-speed-low-damping", "--damping-ns-per-m", "1700"]);
+    let out = hddas(&[
+        "modes",
+        "--json",
+        "--spec",
+        path.to_str().unwrap(),
+        "--preset",
+        "fig11-high-speed-low-damping",
+        "--damping-ns-per-m",
+        "1700",
+    ]);
     let report = stdout_json(&out);
     // File: e₀; preset overrides the speed and damping; the flag overrides the damping again.
     assert_eq!(report["spec"]["eccentricity_mm"], 0.2);

@@ -7,12 +7,17 @@ use hddas_core::analysis::studies::compare_models;
 
 fn hddas(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
 fn sweep_json_reports_every_grid_point_with_the_librarys_indices() {
-    let (code, out, err) = hddas(&["sweep", "--speeds-rpm", "100,700", "--dampings-ns-per-m", "1200,3600", "--duration-s", "3", "--json"]);
+    let (code, out, err) =
+        hddas(&["sweep", "--speeds-rpm", "100,700", "--dampings-ns-per-m", "1200,3600", "--duration-s", "3", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let points = v["points"].as_array().unwrap();
@@ -53,7 +58,8 @@ fn road_transmissibility_from_a_run_agrees_with_the_linear_model_at_wheel_hop() 
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
     for row in rows {
-        let (run, lin, coh) = (row["run_db"].as_f64().unwrap(), row["linear_db"].as_f64().unwrap(), row["coherence"].as_f64().unwrap());
+        let (run, lin, coh) =
+            (row["run_db"].as_f64().unwrap(), row["linear_db"].as_f64().unwrap(), row["coherence"].as_f64().unwrap());
         assert!(coh > 0.95, "{row}");
         assert!((run - lin).abs() < 1.0, "{row}");
     }

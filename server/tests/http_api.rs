@@ -26,7 +26,8 @@ async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
         let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
         assert_eq!(RunSpec::from_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
         // Same text parsed the same way (serde_json's float parsing is not the point here).
-        let expected: serde_json::Value = serde_json::from_str(&serde_json::to_string(&preset.spec()).unwrap()).unwrap();
+        let expected: serde_json::Value =
+            serde_json::from_str(&serde_json::to_string(&preset.spec()).unwrap()).unwrap();
         assert_eq!(entry["spec"], expected, "{}", preset.name());
     }
 }
@@ -71,7 +72,8 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
     }
     assert_eq!(report["modes"].as_array().unwrap().len(), direct.modes.len());
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
-    let echoed: Vec<(&str, &str)> = report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();
+    let echoed: Vec<(&str, &str)> =
+        report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();
     assert_eq!(RunSpec::from_pairs(echoed).unwrap(), spec);
 }
 

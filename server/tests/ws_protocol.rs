@@ -54,7 +54,8 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     assert_eq!(next as usize, total);
     assert!(run.chunks.len() > 1, "a 1.5 s run streams in several chunks");
     for s in Signal::ALL {
-        let streamed: Vec<u64> = run.chunks.iter().flat_map(|c| c.columns[s.index()].iter().map(|v| v.to_bits())).collect();
+        let streamed: Vec<u64> =
+            run.chunks.iter().flat_map(|c| c.columns[s.index()].iter().map(|v| v.to_bits())).collect();
         let direct_bits: Vec<u64> = direct.histories.column(*s).iter().map(|v| v.to_bits()).collect();
         assert_eq!(streamed, direct_bits, "streamed {} differs from the direct run", s.name());
     }

@@ -51,7 +51,8 @@ async fn result_carries_the_linear_model_frequency_response_in_db() {
         ("ump", FrfInput::Ump, "tire_dynamic_load_n", FrfOutput::TireDynamicLoad),
     ];
     for (key, input, name, output) in cases {
-        let expected: Vec<f64> = model.frequency_response(input, output, &freqs).iter().map(|h| to_db(h.norm())).collect();
+        let expected: Vec<f64> =
+            model.frequency_response(input, output, &freqs).iter().map(|h| to_db(h.norm())).collect();
         let sent = curve(&t[key][name]);
         let worst = sent.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(worst <= 1e-9, "{key} → {name}: worst difference {worst} dB");

@@ -348,7 +348,9 @@ impl LinearModel {
     /// state-space eigenvector of λ.
     fn displacement_eigenvector(&self, lambda: Complex64) -> DVector<Complex64> {
         let to_c = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
-        let pencil = to_c(&self.mass_kg) * (lambda * lambda) + to_c(&self.damping_ns_per_m) * lambda + to_c(&self.stiffness_n_per_m);
+        let pencil = to_c(&self.mass_kg) * (lambda * lambda)
+            + to_c(&self.damping_ns_per_m) * lambda
+            + to_c(&self.stiffness_n_per_m);
         let svd = pencil.svd(false, true);
         let v_t = svd.v_t.expect("requested V^H");
         let smallest = (0..svd.singular_values.len())
@@ -370,7 +372,8 @@ impl LinearModel {
     /// the pairing and assignment with the largest summed MAC. Returns the units in the order of
     /// `undamped`.
     fn assign_units(&self, undamped: &[(f64, DVector<f64>)], singles: Vec<DampedUnit>) -> Vec<DampedUnit> {
-        let (complex, real): (Vec<DampedUnit>, Vec<DampedUnit>) = singles.into_iter().partition(|u| u.roots[0].im != 0.0);
+        let (complex, real): (Vec<DampedUnit>, Vec<DampedUnit>) =
+            singles.into_iter().partition(|u| u.roots[0].im != 0.0);
         let n = undamped.len();
         let mut best: Option<(f64, Vec<DampedUnit>)> = None;
         for pairing in perfect_matchings(real.len()) {
@@ -445,7 +448,10 @@ impl LinearModel {
             .map(|&f| {
                 let w = 2.0 * std::f64::consts::PI * f;
                 let z = DMatrix::from_fn(n, n, |r, c| {
-                    Complex64::new(self.stiffness_n_per_m[(r, c)] - w * w * self.mass_kg[(r, c)], w * self.damping_ns_per_m[(r, c)])
+                    Complex64::new(
+                        self.stiffness_n_per_m[(r, c)] - w * w * self.mass_kg[(r, c)],
+                        w * self.damping_ns_per_m[(r, c)],
+                    )
                 });
                 let (force, road) = match input {
                     FrfInput::Road => (

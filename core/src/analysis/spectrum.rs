@@ -27,10 +27,7 @@ pub struct Spectrum {
 pub fn amplitude_spectrum(x: &[f64], sample_rate_hz: f64) -> Spectrum {
     let n = x.len();
     if n < 2 {
-        return Spectrum {
-            frequency_hz: Vec::new(),
-            values: Vec::new(),
-        };
+        return Spectrum { frequency_hz: Vec::new(), values: Vec::new() };
     }
     let window = hann(n);
     let gain: f64 = window.iter().sum();
@@ -38,17 +35,9 @@ pub fn amplitude_spectrum(x: &[f64], sample_rate_hz: f64) -> Spectrum {
     let fft = forward_plan(n);
     let mut input: Vec<f64> = x.iter().zip(&window).map(|(v, w)| (v - mean) * w).collect();
     let mut output = fft.make_output_vec();
-    fft.process(&mut input, &mut output)
-        .expect("buffers have the planned sizes");
-    let values = output
-        .iter()
-        .enumerate()
-        .map(|(k, c)| one_sided_factor(k, n) * c.norm() / gain)
-        .collect();
-    Spectrum {
-        frequency_hz: frequencies(n, sample_rate_hz),
-        values,
-    }
+    fft.process(&mut input, &mut output).expect("buffers have the planned sizes");
+    let values = output.iter().enumerate().map(|(k, c)| one_sided_factor(k, n) * c.norm() / gain).collect();
+    Spectrum { frequency_hz: frequencies(n, sample_rate_hz), values }
 }
 
 /// Welch power spectral density (unit²/Hz): segments of `segment_len` samples with 50 % overlap,
@@ -58,16 +47,10 @@ pub fn amplitude_spectrum(x: &[f64], sample_rate_hz: f64) -> Spectrum {
 /// `segment_len` is clipped to the record length; fewer than two samples give an empty spectrum.
 pub fn welch_psd(x: &[f64], sample_rate_hz: f64, segment_len: usize) -> Spectrum {
     match Welch::new(x.len(), sample_rate_hz, segment_len) {
-        None => Spectrum {
-            frequency_hz: Vec::new(),
-            values: Vec::new(),
-        },
+        None => Spectrum { frequency_hz: Vec::new(), values: Vec::new() },
         Some(mut welch) => {
             let values = welch.auto(x);
-            Spectrum {
-                frequency_hz: welch.frequencies(),
-                values,
-            }
+            Spectrum { frequency_hz: welch.frequencies(), values }
         }
     }
 }
@@ -125,19 +108,10 @@ pub fn transfer_h1(u: &[f64], y: &[f64], sample_rate_hz: f64, segment_len: usize
         let h = if uu > 0.0 { uy / uu } else { Complex64::new(0.0, 0.0) };
         magnitude.push(h.norm());
         phase_rad.push(h.arg());
-        let g = if uu > 0.0 && yy > 0.0 {
-            (uy.norm_sqr() / (uu * yy)).min(1.0)
-        } else {
-            0.0
-        };
+        let g = if uu > 0.0 && yy > 0.0 { (uy.norm_sqr() / (uu * yy)).min(1.0) } else { 0.0 };
         coherence.push(g);
     }
-    TransferEstimate {
-        frequency_hz: welch.frequencies(),
-        magnitude,
-        phase_rad,
-        coherence,
-    }
+    TransferEstimate { frequency_hz: welch.frequencies(), magnitude, phase_rad, coherence }
 }
 
 /// Level in decibels, 20 log₁₀ |H| (dB); −∞ for a zero magnitude.
@@ -156,9 +130,7 @@ fn forward_plan(n: usize) -> Arc<dyn RealToComplex<f64>> {
 
 /// Periodic Hann window of length n: w_j = ½ − ½ cos(2π j / n).
 fn hann(n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / n as f64).cos())
-        .collect()
+    (0..n).map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / n as f64).cos()).collect()
 }
 
 /// Bins k = 0 ..= n/2 at k f_s / n (Hz).
@@ -169,11 +141,7 @@ fn frequencies(n: usize, sample_rate_hz: f64) -> Vec<f64> {
 /// Folding of the negative frequencies onto the one-sided spectrum: 2 except at DC and, for
 /// even n, at Nyquist, which have no mirror bin.
 fn one_sided_factor(k: usize, n: usize) -> f64 {
-    if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
-        1.0
-    } else {
-        2.0
-    }
+    if k == 0 || (n.is_multiple_of(2) && k == n / 2) { 1.0 } else { 2.0 }
 }
 
 /// Segmenting, windowing and FFT shared by the Welch estimators.
@@ -200,23 +168,12 @@ impl Welch {
         let segments = (len - seg) / hop + 1;
         let window = hann(seg);
         let energy: f64 = window.iter().map(|w| w * w).sum();
-        let scale = (0..=seg / 2)
-            .map(|k| one_sided_factor(k, seg) / (sample_rate_hz * energy * segments as f64))
-            .collect();
+        let scale =
+            (0..=seg / 2).map(|k| one_sided_factor(k, seg) / (sample_rate_hz * energy * segments as f64)).collect();
         let fft = forward_plan(seg);
         let input = fft.make_input_vec();
         let scratch = fft.make_scratch_vec();
-        Some(Self {
-            len,
-            seg,
-            hop,
-            sample_rate_hz,
-            window,
-            scale,
-            fft,
-            input,
-            scratch,
-        })
+        Some(Self { len, seg, hop, sample_rate_hz, window, scale, fft, input, scratch })
     }
 
     fn frequencies(&self) -> Vec<f64> {
@@ -234,9 +191,7 @@ impl Welch {
         for ((slot, v), w) in self.input.iter_mut().zip(segment).zip(&self.window) {
             *slot = (v - mean) * w;
         }
-        self.fft
-            .process_with_scratch(&mut self.input, out, &mut self.scratch)
-            .expect("buffers have the planned sizes");
+        self.fft.process_with_scratch(&mut self.input, out, &mut self.scratch).expect("buffers have the planned sizes");
     }
 
     fn auto(&mut self, x: &[f64]) -> Vec<f64> {

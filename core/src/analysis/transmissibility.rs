@@ -66,7 +66,12 @@ pub fn run_transmissibility(
             let magnitude: Vec<f64> =
                 su.values.iter().zip(&sy.values).map(|(a, b)| if *a > 0.0 { (b / a).sqrt() } else { 0.0 }).collect();
             let n = magnitude.len();
-            TransferEstimate { frequency_hz: su.frequency_hz, magnitude, phase_rad: vec![0.0; n], coherence: vec![f64::NAN; n] }
+            TransferEstimate {
+                frequency_hz: su.frequency_hz,
+                magnitude,
+                phase_rad: vec![0.0; n],
+                coherence: vec![f64::NAN; n],
+            }
         }
     }
 }

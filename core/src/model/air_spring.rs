@@ -62,7 +62,8 @@ impl AirSpring {
     /// Gauge pressure P(x) − P_a (Pa).
     pub fn gauge_pressure_at(&self, x_m: f64) -> f64 {
         let u = self.volume_rate_m2 * x_m / self.volume_m3;
-        let absolute = (self.gauge_pressure_pa + self.atmospheric_pa) * volume_ratio_power(u, self.polytropic_exponent, &self.series);
+        let absolute = (self.gauge_pressure_pa + self.atmospheric_pa)
+            * volume_ratio_power(u, self.polytropic_exponent, &self.series);
         absolute - self.atmospheric_pa
     }
 

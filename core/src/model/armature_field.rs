@@ -22,17 +22,11 @@ use crate::model::winding::{PHASES, Winding};
 use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Amplitudes (B̂_rk, B̂_θk) (T/A) of the mechanical order-k field of one coil at radius `r_m`.
-pub fn coil_harmonic_t_per_a(
-    motor: &MotorParams,
-    winding: &Winding,
-    order: u32,
-    r_m: f64,
-) -> (f64, f64) {
+pub fn coil_harmonic_t_per_a(motor: &MotorParams, winding: &Winding, order: u32, r_m: f64) -> (f64, f64) {
     let k = f64::from(order);
     let rs = motor.stator_outer_radius_m;
     let rr = motor.rotor_yoke_radius_m();
-    let front = 2.0 * MU0_H_PER_M * winding.turns_per_coil
-        / (std::f64::consts::PI * winding.parallel_branches * r_m)
+    let front = 2.0 * MU0_H_PER_M * winding.turns_per_coil / (std::f64::consts::PI * winding.parallel_branches * r_m)
         * winding.slot_opening_factor(order)
         * winding.pitch_factor(order);
     // Divide through by (R_r/R_s)^(2k) so that high orders do not overflow.
@@ -85,11 +79,7 @@ mod tests {
 
     #[test]
     fn thin_gap_limit_is_mmf_over_gap() {
-        let motor = MotorParams {
-            air_gap_m: 1e-5,
-            magnet_thickness_m: 1e-5,
-            ..MotorParams::default()
-        };
+        let motor = MotorParams { air_gap_m: 1e-5, magnet_thickness_m: 1e-5, ..MotorParams::default() };
         let w = Winding::new(&motor);
         let delta = motor.rotor_yoke_radius_m() - motor.stator_outer_radius_m;
         for order in [4, 12, 20] {
@@ -98,10 +88,7 @@ mod tests {
                 * w.pitch_factor(order)
                 * w.slot_opening_factor(order);
             let expect = MU0_H_PER_M * mmf / delta;
-            assert!(
-                (br / expect - 1.0).abs() < 1e-3,
-                "order {order}: {br} vs {expect}"
-            );
+            assert!((br / expect - 1.0).abs() < 1e-3, "order {order}: {br} vs {expect}");
         }
     }
 

@@ -11,8 +11,7 @@
 use std::f64::consts::{FRAC_PI_3, FRAC_PI_6};
 
 /// Switching states per sector, (S_a, S_b, S_c) ∈ {+1, 0, −1}.
-pub const SWITCHING_TABLE: [[i8; 3]; 6] =
-    [[1, -1, 0], [1, 0, -1], [0, 1, -1], [-1, 1, 0], [-1, 0, 1], [0, -1, 1]];
+pub const SWITCHING_TABLE: [[i8; 3]; 6] = [[1, -1, 0], [1, 0, -1], [0, 1, -1], [-1, 1, 0], [-1, 0, 1], [0, -1, 1]];
 
 /// Number of whole sectors between θ_e = π/6 and `theta_e_rad` (unwrapped, may be negative).
 /// Sector index and next boundary both derive from this one count, so that rounding can never

@@ -155,9 +155,7 @@ impl GapField {
 
     /// Samples (B_r, B_θ) (T) at θ_i = 2π i/n, i = 0 … n−1, using one shared cosine table.
     pub fn sample(&self, n: usize) -> (Vec<f64>, Vec<f64>) {
-        let table: Vec<(f64, f64)> = (0..n)
-            .map(|i| (2.0 * PI * i as f64 / n as f64).sin_cos())
-            .collect();
+        let table: Vec<(f64, f64)> = (0..n).map(|i| (2.0 * PI * i as f64 / n as f64).sin_cos()).collect();
         let mut br = vec![0.0; n];
         let mut bt = vec![0.0; n];
         for h in &self.harmonics {
@@ -179,12 +177,7 @@ impl GapField {
 
 /// Maxwell-stress force and torque on the stator from samples of the (eccentric) field at
 /// θ_i = 2π i/n on a circle of radius `radius_m`, stack length `length_m` (trapezoid rule).
-pub fn maxwell_stress_forces(
-    br_t: &[f64],
-    bt_t: &[f64],
-    radius_m: f64,
-    length_m: f64,
-) -> MagneticForces {
+pub fn maxwell_stress_forces(br_t: &[f64], bt_t: &[f64], radius_m: f64, length_m: f64) -> MagneticForces {
     let n = br_t.len();
     assert_eq!(n, bt_t.len(), "B_r and B_θ need the same grid");
     let (mut ix, mut iy, mut it) = (0.0, 0.0, 0.0);
@@ -269,13 +262,7 @@ impl MaxwellReference {
 
     /// Smallest grid that keeps 8 points per period of the highest order of B² (-).
     pub fn recommended_points(&self) -> usize {
-        let k = self
-            .phases
-            .iter()
-            .map(GapField::max_order)
-            .chain([self.pm.max_order()])
-            .max()
-            .unwrap_or(1);
+        let k = self.phases.iter().map(GapField::max_order).chain([self.pm.max_order()]).max().unwrap_or(1);
         (16 * k as usize).next_power_of_two().max(2048)
     }
 
@@ -292,24 +279,11 @@ impl MaxwellReference {
 
     /// Force on the stator by quadrature on `n` points with the exact permeance.
     /// Arguments as in `UmpModel::forces`.
-    pub fn forces(
-        &self,
-        eccentricity_m: f64,
-        rotor_angle_rad: f64,
-        currents_a: [f64; 3],
-        n: usize,
-    ) -> MagneticForces {
+    pub fn forces(&self, eccentricity_m: f64, rotor_angle_rad: f64, currents_a: [f64; 3], n: usize) -> MagneticForces {
         // ε = e/δ_eff, as in `permeance::effective_eccentricity`.
         let eps = eccentricity_m / self.effective_gap_m;
         let field = self.concentric_field(rotor_angle_rad, currents_a);
-        eccentric_field_forces(
-            &field,
-            eps,
-            PermeanceForm::Exact,
-            self.radius_m,
-            self.length_m,
-            n,
-        )
+        eccentric_field_forces(&field, eps, PermeanceForm::Exact, self.radius_m, self.length_m, n)
     }
 }
 
@@ -331,20 +305,8 @@ mod tests {
     #[test]
     fn bilinear_means_match_sampled_means() {
         let f = GapField::from_harmonics(vec![
-            FieldHarmonic {
-                order: 4,
-                br_cos_t: 0.8,
-                br_sin_t: 0.1,
-                bt_cos_t: -0.05,
-                bt_sin_t: 0.2,
-            },
-            FieldHarmonic {
-                order: 12,
-                br_cos_t: 0.1,
-                br_sin_t: -0.02,
-                bt_cos_t: 0.03,
-                bt_sin_t: 0.04,
-            },
+            FieldHarmonic { order: 4, br_cos_t: 0.8, br_sin_t: 0.1, bt_cos_t: -0.05, bt_sin_t: 0.2 },
+            FieldHarmonic { order: 12, br_cos_t: 0.1, br_sin_t: -0.02, bt_cos_t: 0.03, bt_sin_t: 0.04 },
         ]);
         let (br, bt) = f.sample(256);
         let ms: f64 = br.iter().zip(&bt).map(|(r, t)| r * r - t * t).sum::<f64>() / 256.0;

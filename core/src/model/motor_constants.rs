@@ -105,10 +105,7 @@ pub fn flat_top_width_deg(motor: &MotorParams, tolerance: f64) -> f64 {
     let step = 0.05_f64.to_radians();
     let reach = |dir: f64| {
         let mut d = 0.0;
-        while d < PI
-            && (emf.constants((centre + dir * (d + step)) / p)[0] - top).abs()
-                <= tolerance * top.abs()
-        {
+        while d < PI && (emf.constants((centre + dir * (d + step)) / p)[0] - top).abs() <= tolerance * top.abs() {
             d += step;
         }
         d
@@ -140,9 +137,7 @@ pub fn air_gap_inductance_matrix_at_radius_h(motor: &MotorParams, r_m: f64) -> [
             continue;
         }
         let (br, _) = coil_harmonic_t_per_a(motor, &w, order, r_m);
-        let link = front * br * 2.0 / f64::from(order)
-            * w.pitch_factor(order)
-            * w.slot_opening_factor(order);
+        let link = front * br * 2.0 / f64::from(order) * w.pitch_factor(order) * w.slot_opening_factor(order);
         for x in 0..3 {
             for y in 0..3 {
                 l[x][y] += link * (sums[x] * sums[y].conj()).re;

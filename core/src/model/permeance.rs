@@ -36,11 +36,7 @@ pub fn linear_relative_permeance(eps: f64, theta_rad: f64) -> f64 {
 /// Fourier coefficient Λ_m of λ in cos(m(θ − π/2)) (-): Λ_0 = 1/s, Λ_m = 2ρ^m/s.
 pub fn permeance_coefficient(eps: f64, m: u32) -> f64 {
     let (s, rho) = s_and_rho(eps);
-    if m == 0 {
-        1.0 / s
-    } else {
-        2.0 * rho.powi(m as i32) / s
-    }
+    if m == 0 { 1.0 / s } else { 2.0 * rho.powi(m as i32) / s }
 }
 
 /// Fourier coefficient c_m of λ² in cos(m(θ − π/2)) (-): c_0 = 1/s³, c_m = 2ρ^m(1 + m s)/s³.
@@ -48,11 +44,7 @@ pub fn permeance_coefficient(eps: f64, m: u32) -> f64 {
 pub fn permeance_squared_coefficient(eps: f64, m: u32) -> f64 {
     let (s, rho) = s_and_rho(eps);
     let s3 = s * s * s;
-    if m == 0 {
-        1.0 / s3
-    } else {
-        2.0 * rho.powi(m as i32) * (1.0 + f64::from(m) * s) / s3
-    }
+    if m == 0 { 1.0 / s3 } else { 2.0 * rho.powi(m as i32) * (1.0 + f64::from(m) * s) / s3 }
 }
 
 /// s = √(1 − ε²) and ρ = ε/(1 + s) (the cancellation-free form of (1 − s)/ε, signed like ε).
@@ -83,14 +75,8 @@ mod tests {
             for m in 0..8 {
                 let lam = fourier_cos(|t| relative_permeance(eps, t), m, 4096);
                 let lam2 = fourier_cos(|t| relative_permeance(eps, t).powi(2), m, 4096);
-                assert!(
-                    (lam - permeance_coefficient(eps, m)).abs() < 1e-12,
-                    "Λ_{m} at ε={eps}"
-                );
-                assert!(
-                    (lam2 - permeance_squared_coefficient(eps, m)).abs() < 1e-12,
-                    "c_{m} at ε={eps}"
-                );
+                assert!((lam - permeance_coefficient(eps, m)).abs() < 1e-12, "Λ_{m} at ε={eps}");
+                assert!((lam2 - permeance_squared_coefficient(eps, m)).abs() < 1e-12, "c_{m} at ε={eps}");
             }
             let c1 = 2.0 * eps / (1.0 - eps * eps).powf(1.5);
             assert!((permeance_squared_coefficient(eps, 1) - c1).abs() < 1e-14);

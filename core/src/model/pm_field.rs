@@ -41,11 +41,7 @@ pub fn magnetisation_harmonic_a_per_m(motor: &MotorParams, n: u32) -> f64 {
 pub fn field_coefficient_t(motor: &MotorParams, n: u32) -> f64 {
     let k = f64::from(n * motor.pole_pairs);
     assert!(k >= 2.0, "the magnet-field closed form needs n·p ≥ 2");
-    let (rs, rm, rr) = (
-        motor.stator_outer_radius_m,
-        motor.magnet_inner_radius_m(),
-        motor.rotor_yoke_radius_m(),
-    );
+    let (rs, rm, rr) = (motor.stator_outer_radius_m, motor.magnet_inner_radius_m(), motor.rotor_yoke_radius_m());
     let mu_r = motor.recoil_permeability;
     let num = (k + 1.0) - 2.0 * (rm / rr).powf(k - 1.0) - (k - 1.0) * (rm / rr).powf(2.0 * k);
     let den = (mu_r + 1.0) * (1.0 - (rs / rr).powf(2.0 * k))
@@ -98,11 +94,7 @@ mod tests {
     /// Returns (B_r, B_θ) amplitudes at `r` in the gap: B_r = −μ0 f', B_θ = μ0 k f/r.
     fn direct_solution(motor: &MotorParams, n: u32, r: f64) -> (f64, f64) {
         let k = f64::from(n * motor.pole_pairs);
-        let (rs, rm, rr) = (
-            motor.stator_outer_radius_m,
-            motor.magnet_inner_radius_m(),
-            motor.rotor_yoke_radius_m(),
-        );
+        let (rs, rm, rr) = (motor.stator_outer_radius_m, motor.magnet_inner_radius_m(), motor.rotor_yoke_radius_m());
         let mu_r = motor.recoil_permeability;
         let mn = magnetisation_harmonic_a_per_m(motor, n);
         let amp = mn / (mu_r * (1.0 - k * k));
@@ -135,22 +127,12 @@ mod tests {
     fn closed_form_matches_the_direct_interface_solution() {
         let motor = MotorParams::default();
         for n in [1, 3, 5, 11, 41] {
-            for r in [
-                motor.stator_outer_radius_m,
-                motor.mid_gap_radius_m(),
-                motor.magnet_inner_radius_m(),
-            ] {
+            for r in [motor.stator_outer_radius_m, motor.mid_gap_radius_m(), motor.magnet_inner_radius_m()] {
                 let (br, bt) = direct_solution(&motor, n, r);
                 let kb = field_coefficient_t(&motor, n);
                 let scale = kb.abs();
-                assert!(
-                    (kb * radial_profile(&motor, n, r) - br).abs() < 1e-9 * scale,
-                    "B_r n={n} r={r}"
-                );
-                assert!(
-                    (kb * tangential_profile(&motor, n, r) - bt).abs() < 1e-9 * scale,
-                    "B_θ n={n} r={r}"
-                );
+                assert!((kb * radial_profile(&motor, n, r) - br).abs() < 1e-9 * scale, "B_r n={n} r={r}");
+                assert!((kb * tangential_profile(&motor, n, r) - bt).abs() < 1e-9 * scale, "B_θ n={n} r={r}");
             }
         }
     }
@@ -158,18 +140,10 @@ mod tests {
     #[test]
     fn thin_gap_flat_top_tends_to_the_one_dimensional_estimate() {
         // B ≈ B_rem (h_m/μ_r)/(g + h_m/μ_r) at the pole centre for a thin gap and many poles.
-        let motor = MotorParams {
-            pole_pairs: 20,
-            field_harmonics: 201,
-            ..MotorParams::default()
-        };
+        let motor = MotorParams { pole_pairs: 20, field_harmonics: 201, ..MotorParams::default() };
         let field = pm_gap_field(&motor, motor.mid_gap_radius_m());
-        let one_d = motor.remanence_t * (motor.magnet_thickness_m / motor.recoil_permeability)
-            / motor.effective_gap_m();
-        assert!(
-            (field.radial_t(0.0) / one_d - 1.0).abs() < 0.03,
-            "{} vs {one_d}",
-            field.radial_t(0.0)
-        );
+        let one_d =
+            motor.remanence_t * (motor.magnet_thickness_m / motor.recoil_permeability) / motor.effective_gap_m();
+        assert!((field.radial_t(0.0) / one_d - 1.0).abs() < 0.03, "{} vs {one_d}", field.radial_t(0.0));
     }
 }

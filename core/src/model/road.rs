@@ -136,31 +136,22 @@ impl RoadProfile {
                 && cutoff_cycles_per_m < ISO_BAND_HIGH_CYCLES_PER_M,
             "road cutoff must be in (0, {ISO_BAND_HIGH_CYCLES_PER_M}) cycles/m, got {cutoff_cycles_per_m}"
         );
-        assert!(
-            length_m.is_finite() && length_m >= 0.0,
-            "road length must be finite and >= 0, got {length_m}"
-        );
+        assert!(length_m.is_finite() && length_m >= 0.0, "road length must be finite and >= 0, got {length_m}");
         let dx = ROAD_GRID_SPACING_M;
         // Three spare samples keep x = length inside a full interpolation stencil.
         let needed = (length_m / dx).ceil() as usize + 3;
         let mut rng = Pcg64::seed_from_u64(seed);
         let (samples_m, periodic) = match generator {
-            RoadGenerator::FilteredNoise => (
-                filtered_noise_samples(class, cutoff_cycles_per_m, dx, needed, &mut rng),
-                false,
-            ),
+            RoadGenerator::FilteredNoise => {
+                (filtered_noise_samples(class, cutoff_cycles_per_m, dx, needed, &mut rng), false)
+            }
             RoadGenerator::Flat => (vec![0.0; needed], false),
             RoadGenerator::Harmonic => {
                 let period = needed.next_power_of_two().max(HARMONIC_MIN_PERIOD_SAMPLES);
                 (harmonic_samples(class, cutoff_cycles_per_m, dx, period, &mut rng), true)
             }
         };
-        Self {
-            samples_m,
-            spacing_m: dx,
-            length_m,
-            periodic,
-        }
+        Self { samples_m, spacing_m: dx, length_m, periodic }
     }
 
     /// Height q(x) (m) at distance x (m): the Catmull–Rom cubic through the grid samples.
@@ -222,11 +213,7 @@ impl RoadProfile {
         let t = s - cell;
         // Linear extrapolation 2q₀ − q₁ (and its mirror at the end) gives one-sided tangents.
         let p0 = if k == 0 { 2.0 * q[0] - q[1] } else { q[k - 1] };
-        let p3 = if k + 2 > last {
-            2.0 * q[last] - q[last - 1]
-        } else {
-            q[k + 2]
-        };
+        let p3 = if k + 2 > last { 2.0 * q[last] - q[last - 1] } else { q[k + 2] };
         ([p0, q[k], q[k + 1], p3], t)
     }
 }

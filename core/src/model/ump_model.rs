@@ -108,11 +108,7 @@ impl UmpModel {
             q_s,
             q_p,
             table,
-            fallback: if symmetric {
-                None
-            } else {
-                Some(Box::new(reference))
-            },
+            fallback: if symmetric { None } else { Some(Box::new(reference)) },
         }
     }
 
@@ -120,12 +116,7 @@ impl UmpModel {
     /// `rotor_angle_rad`: mechanical rotor angle θ_m in stator coordinates (the magnet d-axis
     /// sits at θ = θ_m; θ_e = p·θ_m + θ_off); `currents_a`: phase currents [i_a, i_b, i_c] (A).
     /// |ε| is clamped to 0.99.
-    pub fn forces(
-        &self,
-        eccentricity_m: f64,
-        rotor_angle_rad: f64,
-        currents_a: [f64; 3],
-    ) -> MagneticForces {
+    pub fn forces(&self, eccentricity_m: f64, rotor_angle_rad: f64, currents_a: [f64; 3]) -> MagneticForces {
         let eps = (eccentricity_m / self.effective_gap_m).clamp(-MAX_ABS_EPS, MAX_ABS_EPS);
         if let Some(reference) = &self.fallback {
             let n = reference.recommended_points();

@@ -58,12 +58,7 @@ impl Winding {
             .map(|j| {
                 let axis_rad = ((f64::from(j) + 0.5 * y) * slot_pitch).rem_euclid(2.0 * PI);
                 let (phase, sign) = belt_of(f64::from(p) * axis_rad);
-                Coil {
-                    go_slot: j,
-                    axis_rad,
-                    sign,
-                    phase,
-                }
+                Coil { go_slot: j, axis_rad, sign, phase }
             })
             .collect();
         Self {
@@ -90,9 +85,7 @@ impl Winding {
     /// Its real and imaginary parts are C_k = Σ s_j cos kθ_j and D_k = Σ s_j sin kθ_j.
     pub fn phase_sum(&self, phase: usize, order: u32) -> Complex64 {
         let k = f64::from(order);
-        self.coils_of(phase)
-            .map(|c| c.sign * Complex64::from_polar(1.0, k * c.axis_rad))
-            .sum()
+        self.coils_of(phase).map(|c| c.sign * Complex64::from_polar(1.0, k * c.axis_rad)).sum()
     }
 
     /// Coil pitch factor sin(k y α/2) at mechanical order k (-).
@@ -121,11 +114,7 @@ impl Winding {
         let max_order = 4 * p * (self.coils.len() as u32).max(1);
         (1..=max_order)
             .filter(|k| !k.is_multiple_of(p) || (k / p).is_multiple_of(2))
-            .all(|k| {
-                PHASES
-                    .iter()
-                    .all(|&x| self.phase_sum(x, k).norm() * self.pitch_factor(k).abs() < tol)
-            })
+            .all(|k| PHASES.iter().all(|&x| self.phase_sum(x, k).norm() * self.pitch_factor(k).abs() < tol))
     }
 }
 
@@ -137,14 +126,7 @@ fn belt_of(angle_el_rad: f64) -> (usize, f64) {
     let wrapped = (angle_el_rad + 1e-9).rem_euclid(2.0 * PI);
     let m = ((wrapped / (PI / 3.0)).floor() as usize) % 6;
     // Sector m is centred at 30° + 60°·m.
-    const TABLE: [(usize, f64); 6] = [
-        (1, -1.0),
-        (0, 1.0),
-        (2, -1.0),
-        (1, 1.0),
-        (0, -1.0),
-        (2, 1.0),
-    ];
+    const TABLE: [(usize, f64); 6] = [(1, -1.0), (0, 1.0), (2, -1.0), (1, 1.0), (0, -1.0), (2, 1.0)];
     TABLE[m]
 }
 
@@ -179,24 +161,14 @@ mod tests {
     #[test]
     fn phase_axes_are_120_degrees_apart() {
         let w = Winding::new(&MotorParams::default());
-        let ax = |x| {
-            w.phase_sum(x, w.pole_pairs)
-                .arg()
-                .to_degrees()
-                .rem_euclid(360.0)
-        };
+        let ax = |x| w.phase_sum(x, w.pole_pairs).arg().to_degrees().rem_euclid(360.0);
         assert!((ax(1) - 210.0).abs() < 1e-9);
         assert!((ax(2) - 330.0).abs() < 1e-9);
     }
 
     #[test]
     fn fractional_slot_winding_lacks_pole_symmetry() {
-        let motor = MotorParams {
-            slots: 12,
-            pole_pairs: 5,
-            coil_pitch_slots: 1,
-            ..MotorParams::default()
-        };
+        let motor = MotorParams { slots: 12, pole_pairs: 5, coil_pitch_slots: 1, ..MotorParams::default() };
         assert!(!Winding::new(&motor).has_pole_symmetry());
     }
 }

@@ -2,8 +2,8 @@
 //! motor–field–quarter-car–tyre–road system, with every constant resolved once from the spec.
 
 use crate::model::back_emf::phase_emf_constants;
-use crate::model::commutation::sector_phases;
 use crate::model::commutation::sector;
+use crate::model::commutation::sector_phases;
 use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
 use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
@@ -108,7 +108,13 @@ impl Plant {
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
             tire: TireModel::new(&spec.vehicle),
             ump: shared_ump_model(m),
-            road: RoadProfile::generate(spec.road_class, spec.road_generator, spec.road_cutoff_cycles_per_m, spec.seed, road_length_m),
+            road: RoadProfile::generate(
+                spec.road_class,
+                spec.road_generator,
+                spec.road_cutoff_cycles_per_m,
+                spec.seed,
+                road_length_m,
+            ),
             controller: SpeedController {
                 kp_v_s_per_rad: m.speed_kp_v_s_per_rad,
                 ki_v_per_rad: m.speed_ki_v_per_rad,
@@ -167,7 +173,8 @@ impl Plant {
         y[OMEGA] = self.omega_ref_rad_s;
         y[VEH_V] = self.vehicle_speed_mps;
         let drag = if self.vehicle_dof { self.vehicle.quarter_drag_n(self.vehicle_speed_mps) } else { 0.0 };
-        let steady_torque = self.tire.load_torque_nm(drag, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
+        let steady_torque =
+            self.tire.load_torque_nm(drag, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
         let current = steady_torque / (2.0 * self.emf_constant);
         let mode = self.mode_for(&y);
         y[IA + mode.high] = current;
@@ -183,15 +190,14 @@ impl Plant {
     #[inline(always)]
     pub(super) fn derivatives(&self, t_s: f64, y: &State, mode: &DriveMode) -> (State, Aux) {
         let mut dy = [0.0; N];
-        let (speed, x_m) =
-            if self.vehicle_dof { (y[VEH_V], y[VEH_X]) } else { (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s) };
+        let (speed, x_m) = if self.vehicle_dof {
+            (y[VEH_V], y[VEH_X])
+        } else {
+            (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s)
+        };
         let road_m = self.road.height_m(x_m);
         // The road's slope only matters through a tyre damper.
-        let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 {
-            0.0
-        } else {
-            self.road.slope(x_m) * speed
-        };
+        let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 { 0.0 } else { self.road.slope(x_m) * speed };
         let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
 
         let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);

@@ -94,7 +94,11 @@ pub fn simulate(spec: &RunSpec, observer: &mut dyn RunObserver) -> Result<RunRes
 }
 
 /// [`simulate`] with delivery options.
-pub fn simulate_with(spec: &RunSpec, options: SimOptions, observer: &mut dyn RunObserver) -> Result<RunResult, SimError> {
+pub fn simulate_with(
+    spec: &RunSpec,
+    options: SimOptions,
+    observer: &mut dyn RunObserver,
+) -> Result<RunResult, SimError> {
     spec.validate().map_err(SimError::Spec)?;
     let started = Instant::now();
     let plant = Plant::new(spec);
@@ -112,7 +116,10 @@ impl Plant {
         let samples = spec.total_samples();
         let chunk_len = options.chunk_samples.max(1);
         let mut histories = TimeHistories::new(1.0 / (h * per_output as f64), samples);
-        let mut chunk = SignalChunk { first_sample: 0, columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(chunk_len)).collect() };
+        let mut chunk = SignalChunk {
+            first_sample: 0,
+            columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(chunk_len)).collect(),
+        };
         let mut acc = IndexAccumulator::default();
         let (mut e_sum, mut rpm_sum, mut e_max, mut lift_off) = (0.0, 0.0, 0.0f64, false);
         let window_start_step = (spec.transient_s / h).round() as usize;

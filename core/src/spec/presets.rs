@@ -68,7 +68,12 @@ impl Preset {
 
     pub fn spec(self) -> RunSpec {
         let base = RunSpec::default();
-        let corner = |rpm: f64, c: f64| RunSpec { speed_rpm: rpm, damping_ns_per_m: c, road_class: RoadClass::B, ..RunSpec::default() };
+        let corner = |rpm: f64, c: f64| RunSpec {
+            speed_rpm: rpm,
+            damping_ns_per_m: c,
+            road_class: RoadClass::B,
+            ..RunSpec::default()
+        };
         match self {
             Self::Default | Self::Fig15 => base,
             Self::Fig11LowSpeedLowDamping => corner(100.0, 1200.0),

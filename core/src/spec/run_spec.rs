@@ -408,14 +408,24 @@ fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecErro
     let raw = raw.trim();
     match current {
         Value::Number(n) if n.is_u64() => raw.parse::<u64>().map(Value::from).map_err(|_| {
-            SpecError::invalid(name, raw, allowed_text(name, "a whole number"), format!("`{raw}` is not a whole number"))
+            SpecError::invalid(
+                name,
+                raw,
+                allowed_text(name, "a whole number"),
+                format!("`{raw}` is not a whole number"),
+            )
         }),
         Value::Number(_) => {
             let v: f64 = raw.parse().map_err(|_| {
                 SpecError::invalid(name, raw, allowed_text(name, "a number"), format!("`{raw}` is not a number"))
             })?;
             serde_json::Number::from_f64(v).map(Value::Number).ok_or_else(|| {
-                SpecError::invalid(name, raw, allowed_text(name, "a finite number"), format!("`{raw}` is not a finite number"))
+                SpecError::invalid(
+                    name,
+                    raw,
+                    allowed_text(name, "a finite number"),
+                    format!("`{raw}` is not a finite number"),
+                )
             })
         }
         Value::Bool(_) => match raw {

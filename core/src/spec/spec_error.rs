@@ -26,7 +26,12 @@ impl SpecError {
         }
     }
 
-    pub fn invalid(field: &str, value: impl Into<String>, allowed: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: &str,
+        value: impl Into<String>,
+        allowed: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self { field: field.to_string(), value: value.into(), allowed: allowed.into(), message: message.into() }
     }
 }

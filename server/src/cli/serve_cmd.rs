@@ -57,7 +57,8 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
                 args.host
             );
         }
-        let shown = if addr.ip().is_unspecified() { SocketAddr::new(Ipv4Addr::LOCALHOST.into(), addr.port()) } else { addr };
+        let shown =
+            if addr.ip().is_unspecified() { SocketAddr::new(Ipv4Addr::LOCALHOST.into(), addr.port()) } else { addr };
         println!("HDD-AS Lab dashboard: http://{shown}/");
         println!("serving {} (Ctrl-C to stop)", static_dir.display());
         let mut state = AppState::with_default_slots(static_dir);

@@ -74,7 +74,11 @@ fn record(result: &RunResult, args: &SimulateArgs) -> Result<(), CliError> {
         let started = std::time::Instant::now();
         recording::save_rrd(&runs, path).map_err(|e| CliError::Io(format!("cannot write {}: {e}", path.display())))?;
         let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
-        eprintln!("recording written to {} ({bytes} bytes) in {:.3} s", path.display(), started.elapsed().as_secs_f64());
+        eprintln!(
+            "recording written to {} ({bytes} bytes) in {:.3} s",
+            path.display(),
+            started.elapsed().as_secs_f64()
+        );
     }
     if let Some(address) = &args.rerun_connect {
         let started = std::time::Instant::now();

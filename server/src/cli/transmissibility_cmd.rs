@@ -77,7 +77,12 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         let lin = linear.frequency_response(frf_input, output, &args.frequencies_hz);
         for (k, &f) in args.frequencies_hz.iter().enumerate() {
             // The estimate's bin nearest to f.
-            let j = est.frequency_hz.iter().enumerate().min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs())).map(|(j, _)| j);
+            let j = est
+                .frequency_hz
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs()))
+                .map(|(j, _)| j);
             let (run_db, coherence) = j.map_or((f64::NAN, f64::NAN), |j| (to_db(est.magnitude[j]), est.coherence[j]));
             rows.push((signal.name(), f, run_db, coherence, to_db(lin[k].norm())));
         }

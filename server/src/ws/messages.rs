@@ -42,7 +42,10 @@ impl ClientMessage {
         if text.len() > MAX_CLIENT_MESSAGE_BYTES {
             return Err(ProtocolError {
                 id: None,
-                message: format!("message of {} bytes exceeds the limit of {MAX_CLIENT_MESSAGE_BYTES} bytes", text.len()),
+                message: format!(
+                    "message of {} bytes exceeds the limit of {MAX_CLIENT_MESSAGE_BYTES} bytes",
+                    text.len()
+                ),
             });
         }
         let value: Value = serde_json::from_str(text)

@@ -89,7 +89,8 @@ fn stream_run(job: RunJob) -> Option<String> {
     let modes = linear_modes(&spec);
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes);
     events.blocking_send(RunEvent { generation, frame: Frame::Text(accepted), last: false }).ok()?;
-    let mut observer = StreamObserver { id, generation, cancel: &cancel, events: &events, next_progress: PROGRESS_STEP };
+    let mut observer =
+        StreamObserver { id, generation, cancel: &cancel, events: &events, next_progress: PROGRESS_STEP };
     let options = SimOptions { chunk_samples: chunk_samples(&spec) };
     match simulate_with(&spec, options, &mut observer) {
         Ok(result) => {

@@ -101,7 +101,11 @@ pub fn decode_chunk(bytes: &[u8]) -> Chunk {
 
 pub async fn next_frame(ws: &mut Ws) -> Frame {
     loop {
-        let msg = tokio::time::timeout(FRAME_WAIT, ws.next()).await.expect("server went silent").expect("socket closed").unwrap();
+        let msg = tokio::time::timeout(FRAME_WAIT, ws.next())
+            .await
+            .expect("server went silent")
+            .expect("socket closed")
+            .unwrap();
         match msg {
             Message::Text(t) => {
                 let raw = t.as_str().to_string();
@@ -213,10 +217,8 @@ pub async fn http_get(addr: SocketAddr, path: &str, extra_headers: &[(&str, &str
     let head = String::from_utf8(raw[..split].to_vec()).unwrap();
     let mut lines = head.split("\r\n");
     let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
-    let headers: Vec<(String, String)> = lines
-        .filter_map(|l| l.split_once(':'))
-        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-        .collect();
+    let headers: Vec<(String, String)> =
+        lines.filter_map(|l| l.split_once(':')).map(|(k, v)| (k.trim().to_string(), v.trim().to_string())).collect();
     let mut body = raw[split + 4..].to_vec();
     let chunked = headers.iter().any(|(k, v)| k.eq_ignore_ascii_case("transfer-encoding") && v.contains("chunked"));
     if chunked {
