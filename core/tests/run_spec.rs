@@ -95,6 +95,10 @@ fn bad_pairs_name_the_field() {
     assert_eq!(err.field, "nonsense");
     let err = RunSpec::from_pairs([("vehicle", "1")]).unwrap_err();
     assert_eq!(err.field, "vehicle", "a whole group cannot be set from one value");
+    let err = RunSpec::from_pairs([("motor.slots", "25")]).unwrap_err();
+    assert_eq!(err.field, "motor.slots");
+    assert!(err.allowed.contains("24"), "{err:?}");
+    RunSpec::from_pairs([("motor.slots", "48"), ("motor.coil_pitch_slots", "6")]).unwrap();
     let err = RunSpec::from_pairs([("output_rate_hz", "777")]).unwrap_err();
     assert_eq!(err.field, "output_rate_hz");
 }

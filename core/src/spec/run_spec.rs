@@ -338,6 +338,25 @@ impl RunSpec {
                 "the output rate must be a whole fraction of the solver rate",
             ));
         }
+        // The real-time UMP evaluation is exact for windings whose field harmonics are odd
+        // multiples of p; for others only the brute-force quadrature would do, at ~10⁴× the cost
+        // (minutes per run), which the dashboard cannot offer.
+        if !crate::model::winding::Winding::new(&self.motor).has_pole_symmetry() {
+            return Err(SpecError::invalid(
+                "motor.slots",
+                self.motor.slots.to_string(),
+                format!(
+                    "a slot count whose winding repeats every pole pair, e.g. 6·p·q = {} for q = 1 (p = {})",
+                    6 * self.motor.pole_pairs,
+                    self.motor.pole_pairs
+                ),
+                format!(
+                    "{} slots with {} pole pairs and a pitch of {} slots give a fractional-slot winding, \
+                     which the real-time UMP model does not support",
+                    self.motor.slots, self.motor.pole_pairs, self.motor.coil_pitch_slots
+                ),
+            ));
+        }
         if self.motor.coil_pitch_slots > self.motor.slots {
             return Err(SpecError::invalid(
                 "motor.coil_pitch_slots",
