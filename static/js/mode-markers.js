@@ -61,3 +61,41 @@ export function modeMarkersPlugin(source) {
 export function modeFrequency(mode) {
   return mode.natural_frequency_hz ?? mode.frequency_hz ?? mode.frequency;
 }
+
+/**
+ * Base of the panel groups on a frequency axis (spectra, transmissibility): holds the current
+ * and pinned runs' modes, redraws the markers only when they change, and marks the group stale.
+ */
+export class ModeMarkedPanels {
+  constructor(grid) {
+    this.grid = grid;
+    this.items = [];
+    this.modes = [];
+    this.pinnedModes = [];
+    this.markersKey = null;
+  }
+
+  /** The uPlot plugin that draws this group's markers. */
+  markersPlugin() {
+    return modeMarkersPlugin(() => ({ modes: this.modes, pinnedModes: this.withPinned ? this.pinnedModes : [] }));
+  }
+
+  setModes(modes, pinnedModes) {
+    const key = JSON.stringify([markerKey(modes), markerKey(pinnedModes)]);
+    this.modes = modes ?? [];
+    this.pinnedModes = pinnedModes ?? [];
+    // Runs sent while dragging usually keep the natural frequencies: skip redrawing then.
+    if (key === this.markersKey) return;
+    this.markersKey = key;
+    for (const { plot } of this.items) plot.redraw(false, false);
+  }
+
+  /** Marks the shown curves as belonging to an earlier run while a new one computes. */
+  setStale(stale) {
+    this.grid.classList.toggle('stale', stale);
+  }
+}
+
+function markerKey(modes) {
+  return (modes ?? []).map((m) => [m.name, modeFrequency(m)]);
+}

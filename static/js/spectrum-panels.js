@@ -4,7 +4,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { modeMarkersPlugin, modeFrequency, LABEL_STRIP_PX } from './mode-markers.js';
+import { ModeMarkedPanels, LABEL_STRIP_PX } from './mode-markers.js';
 
 export const SPECTRUM_PANELS = [
   { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
@@ -33,14 +33,11 @@ export function prepareSpectra(spectra) {
   return { x, cols };
 }
 
-export class SpectrumPanels {
+export class SpectrumPanels extends ModeMarkedPanels {
   constructor(grid, signals) {
-    this.grid = grid;
+    super(grid);
     this.meta = new Map(signals.map((s) => [s.name, s]));
     this.panels = SPECTRUM_PANELS.filter((p) => this.meta.has(p.signal));
-    this.items = [];
-    this.modes = [];
-    this.pinnedModes = [];
     this.withPinned = false;
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
@@ -93,26 +90,13 @@ export class SpectrumPanels {
       ],
       legend: { live: true },
       series,
-      plugins: [modeMarkersPlugin(() => ({ modes: this.modes, pinnedModes: this.withPinned ? this.pinnedModes : [] }))],
+      plugins: [this.markersPlugin()],
     };
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     return { panel, el, plot };
   }
 
-  setModes(modes, pinnedModes) {
-    const key = JSON.stringify([markerKey(modes), markerKey(pinnedModes)]);
-    this.modes = modes ?? [];
-    this.pinnedModes = pinnedModes ?? [];
-    // Runs sent while dragging usually keep the natural frequencies: skip redrawing then.
-    if (key === this.markersKey) return;
-    this.markersKey = key;
-    for (const { plot } of this.items) plot.redraw(false, false);
-  }
 
-  /** Marks the shown spectra as belonging to an earlier run while a new one computes. */
-  setStale(stale) {
-    this.grid.classList.toggle('stale', stale);
-  }
 
   /**
    * @param {{x:number[], cols:Object}|null} current prepared spectra of the current run
@@ -143,9 +127,6 @@ export class SpectrumPanels {
   }
 }
 
-function markerKey(modes) {
-  return (modes ?? []).map((m) => [m.name, modeFrequency(m)]);
-}
 
 function decadesOnly(u, splits) {
   return splits.map((v) => (v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 ? v : null));

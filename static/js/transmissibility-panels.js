@@ -5,7 +5,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { modeMarkersPlugin, modeFrequency, LABEL_STRIP_PX } from './mode-markers.js';
+import { ModeMarkedPanels, LABEL_STRIP_PX } from './mode-markers.js';
 
 /** Outputs drawn in each panel: result key, short name and the output's own unit. */
 export const TRANSMISSIBILITY_OUTPUTS = [
@@ -33,14 +33,10 @@ export function prepareTransmissibility(t) {
   return { x: t.frequency_hz, cols };
 }
 
-export class TransmissibilityPanels {
+export class TransmissibilityPanels extends ModeMarkedPanels {
   constructor(grid) {
-    this.grid = grid;
-    this.items = [];
-    this.modes = [];
-    this.pinnedModes = [];
+    super(grid);
     this.withPinned = false;
-    this.markersKey = null;
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
@@ -85,24 +81,13 @@ export class TransmissibilityPanels {
       ],
       legend: { live: true },
       series,
-      plugins: [modeMarkersPlugin(() => ({ modes: this.modes, pinnedModes: this.withPinned ? this.pinnedModes : [] }))],
+      plugins: [this.markersPlugin()],
     };
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     return { panel, el, plot };
   }
 
-  setModes(modes, pinnedModes) {
-    const key = JSON.stringify([markerKey(modes), markerKey(pinnedModes)]);
-    this.modes = modes ?? [];
-    this.pinnedModes = pinnedModes ?? [];
-    if (key === this.markersKey) return;
-    this.markersKey = key;
-    for (const { plot } of this.items) plot.redraw(false, false);
-  }
 
-  setStale(stale) {
-    this.grid.classList.toggle('stale', stale);
-  }
 
   /**
    * @param {{x:number[], cols:Object}|null} current prepared transmissibility of the current run
@@ -138,6 +123,3 @@ export class TransmissibilityPanels {
   }
 }
 
-function markerKey(modes) {
-  return (modes ?? []).map((m) => [m.name, modeFrequency(m)]);
-}
