@@ -63,6 +63,14 @@ export function modeFrequency(mode) {
 }
 
 /**
+ * x range of a log frequency axis: the data's own span. uPlot would round a log range out to whole
+ * decades, which stretches a spectrum ending at 500 Hz (or a response ending at 200 Hz) to 1 kHz.
+ */
+export function dataRange(u, min, max) {
+  return min > 0 && max > min ? [min, max] : [0.1, 1000];
+}
+
+/**
  * Base of the panel groups on a frequency axis (spectra, transmissibility): holds the current
  * and pinned runs' modes, redraws the markers only when they change, and marks the group stale.
  */

@@ -5,7 +5,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, LABEL_STRIP_PX } from './mode-markers.js';
+import { ModeMarkedPanels, LABEL_STRIP_PX, dataRange } from './mode-markers.js';
 
 /** Outputs drawn in each panel: result key, short name and the output's own unit. */
 export const TRANSMISSIBILITY_OUTPUTS = [
@@ -74,7 +74,7 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
       pxAlign: false,
       padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
       cursor: { drag: { x: true, y: false, setScale: true } },
-      scales: { x: { time: false, distr: 3, log: 10 }, y: { auto: true } },
+      scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: { auto: true } },
       axes: [
         { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))) },
         { label: panel.yLabel, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },

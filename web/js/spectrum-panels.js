@@ -4,7 +4,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, LABEL_STRIP_PX } from './mode-markers.js';
+import { ModeMarkedPanels, LABEL_STRIP_PX, dataRange } from './mode-markers.js';
 
 export const SPECTRUM_PANELS = [
   { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
@@ -75,7 +75,7 @@ export class SpectrumPanels extends ModeMarkedPanels {
       pxAlign: false,
       padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
       cursor: { drag: { x: true, y: false, setScale: true } },
-      scales: { x: { time: false, distr: 3, log: 10 }, y: { distr: 3, log: 10 } },
+      scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: { distr: 3, log: 10 } },
       axes: [
         { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map(logTick(1)) },
         {
