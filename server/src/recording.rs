@@ -389,20 +389,8 @@ fn blueprint(n_runs: usize) -> Blueprint {
             .with_contents(paths(&[spectrum_path(signal).as_str()]))
             .into()
     };
-    let spectra = Tabs::new(
-        [
-            Signal::SprungAccel,
-            Signal::SuspensionDeflection,
-            Signal::TireDynamicLoad,
-            Signal::Eccentricity,
-            Signal::UmpFy,
-            Signal::DrivingForce,
-            Signal::LoadTorque,
-            Signal::CurrentA,
-        ]
-        .map(spectrum),
-    )
-    .with_name("Spectra");
+    // The same signals whose spectra the dashboard shows.
+    let spectra = Tabs::new(crate::spectra::SPECTRUM_SIGNALS.map(spectrum)).with_name("Spectra");
     let texts = Tabs::new((0..n_runs).map(|k| -> ContainerLike {
         let p = prefix(k, n_runs);
         let title = if n_runs == 1 { "Run".to_string() } else { format!("Run {}", &p[1..].to_uppercase()) };

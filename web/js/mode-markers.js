@@ -1,6 +1,7 @@
 // uPlot plugin: natural frequencies of the linearised model as labelled vertical lines.
 
 import { modeColor, PINNED_COLOR } from './palette.js';
+import { formatLogTick } from './format.js';
 
 /** Height of the label strip above the plotting area (CSS px); plots add it as top padding. */
 export const LABEL_STRIP_PX = 26;
@@ -86,6 +87,29 @@ export class ModeMarkedPanels {
   /** The uPlot plugin that draws this group's markers. */
   markersPlugin() {
     return modeMarkersPlugin(() => ({ modes: this.modes, pinnedModes: this.withPinned ? this.pinnedModes : [] }));
+  }
+
+  /**
+   * uPlot options of a panel on a log frequency axis with the mode markers; each group brings
+   * its own title, height, series and y scale and axis.
+   */
+  frequencyPlotOptions(el, { title, height, series, yScale, yAxis }) {
+    return {
+      title,
+      width: Math.max(200, el.clientWidth || 300),
+      height,
+      pxAlign: false,
+      padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
+      cursor: { drag: { x: true, y: false, setScale: true } },
+      scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: yScale },
+      axes: [
+        { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))) },
+        yAxis,
+      ],
+      legend: { live: true },
+      series,
+      plugins: [this.markersPlugin()],
+    };
   }
 
   setModes(modes, pinnedModes) {

@@ -4,7 +4,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, LABEL_STRIP_PX, dataRange } from './mode-markers.js';
+import { ModeMarkedPanels } from './mode-markers.js';
 
 export const SPECTRUM_PANELS = [
   { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
@@ -68,35 +68,24 @@ export class SpectrumPanels extends ModeMarkedPanels {
     if (this.withPinned) {
       series.push({ label: 'A', stroke: PINNED_COLOR, dash: PINNED_DASH, width: 1, value: valueFmt, points: { show: false } });
     }
-    const opts = {
+    const opts = this.frequencyPlotOptions(el, {
       title: `${panel.title} — amplitude spectrum`,
-      width: Math.max(200, el.clientWidth || 300),
       height: PLOT_HEIGHT,
-      pxAlign: false,
-      padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
-      cursor: { drag: { x: true, y: false, setScale: true } },
-      scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: { distr: 3, log: 10 } },
-      axes: [
-        { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map(logTick(1)) },
-        {
-          label: `amplitude (${disp.unit})`,
-          labelSize: 16,
-          size: 62,
-          values: (u, splits) => splits.map(logTick(disp.factor)),
-          // Spectra span many decades: grid lines at decades only keep the plot readable.
-          grid: { filter: decadesOnly, stroke: 'rgba(0,0,0,0.09)', width: 1 },
-          ticks: { filter: decadesOnly },
-        },
-      ],
-      legend: { live: true },
       series,
-      plugins: [this.markersPlugin()],
-    };
+      yScale: { distr: 3, log: 10 },
+      yAxis: {
+        label: `amplitude (${disp.unit})`,
+        labelSize: 16,
+        size: 62,
+        values: (u, splits) => splits.map(logTick(disp.factor)),
+        // Spectra span many decades: grid lines at decades only keep the plot readable.
+        grid: { filter: decadesOnly, stroke: 'rgba(0,0,0,0.09)', width: 1 },
+        ticks: { filter: decadesOnly },
+      },
+    });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     return { panel, el, plot };
   }
-
-
 
   /**
    * @param {{x:number[], cols:Object}|null} current prepared spectra of the current run
@@ -126,7 +115,6 @@ export class SpectrumPanels extends ModeMarkedPanels {
     return this.items.map((it) => it.plot);
   }
 }
-
 
 function decadesOnly(u, splits) {
   return splits.map((v) => (v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 ? v : null));

@@ -2,10 +2,10 @@
 // and from the UMP pair to the four vertical outputs, with the natural frequencies marked.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { formatValue, formatLogTick } from './format.js';
+import { formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, LABEL_STRIP_PX, dataRange } from './mode-markers.js';
+import { ModeMarkedPanels } from './mode-markers.js';
 
 /** Outputs drawn in each panel: result key, short name and the output's own unit. */
 export const TRANSMISSIBILITY_OUTPUTS = [
@@ -67,27 +67,16 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
         series.push({ label: `A ${o.name}`, stroke: SERIES_COLORS[i], dash: PINNED_DASH, width: 1, alpha: 0.8, value: dbFmt, points: { show: false } });
       });
     }
-    const opts = {
+    const opts = this.frequencyPlotOptions(el, {
       title: `${panel.title} — linearised model`,
-      width: Math.max(200, el.clientWidth || 300),
       height: PLOT_HEIGHT,
-      pxAlign: false,
-      padding: [LABEL_STRIP_PX + 4, 20, 0, 0],
-      cursor: { drag: { x: true, y: false, setScale: true } },
-      scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: { auto: true } },
-      axes: [
-        { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))) },
-        { label: panel.yLabel, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
-      ],
-      legend: { live: true },
       series,
-      plugins: [this.markersPlugin()],
-    };
+      yScale: { auto: true },
+      yAxis: { label: panel.yLabel, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
+    });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     return { panel, el, plot };
   }
-
-
 
   /**
    * @param {{x:number[], cols:Object}|null} current prepared transmissibility of the current run
