@@ -126,6 +126,13 @@ const BODY: usize = 0;
 const STATOR: usize = 1;
 
 impl LinearModel {
+    /// The linearised model of `spec` (its own variant), with the UMP entering as the negative
+    /// stiffness k_ump = ∂F_y/∂e of the spec's motor, from the shared UMP-model cache (building
+    /// the field model costs milliseconds; a sweep reuses it).
+    pub fn for_spec(spec: &RunSpec) -> Self {
+        Self::new(spec, crate::model::ump_model::shared_ump_model(&spec.motor).stiffness_n_per_m())
+    }
+
     /// Builds M, C, K and the input vectors for `spec.model`. `ump_stiffness_n_per_m` is the
     /// UMP gradient dF_ump/de (N/m); only the HDD-AS model uses it (k_b' = k_b − k_ump).
     pub fn new(spec: &RunSpec, ump_stiffness_n_per_m: f64) -> Self {
