@@ -10,8 +10,11 @@ use tower_http::compression::CompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::set_header::SetResponseHeaderLayer;
 
+use axum::handler::HandlerWithoutStateExt;
+use tower_http::services::ServeDir;
+
 use crate::state::AppState;
-use crate::static_files::static_files;
+use crate::static_files::{cache_control_for, embedded_asset};
 use crate::{api, ws};
 
 /// Largest request body accepted (bytes). No endpoint takes a body; the limit only keeps a
@@ -28,9 +31,15 @@ pub fn router(state: AppState) -> Router {
         .merge(rerun_routes())
         // Runs are cheap to repeat and their results are not worth caching by proxies.
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, HeaderValue::from_static("no-store")));
-    Router::new()
-        .merge(api)
-        .fallback_service(static_files(&state.static_dir))
+    let page = Router::new().merge(api);
+    // The front end: embedded in the binary, or a `--static-dir` in front of it.
+    let page = match &state.static_dir {
+        None => page.fallback(embedded_asset),
+        Some(dir) => page.fallback_service(
+            ServeDir::new(dir).append_index_html_on_directories(true).fallback(embedded_asset.into_service()),
+        ),
+    };
+    page.layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, cache_control_for))
         // Compression wraps everything above; the websocket is added after it so that the
         // upgrade response is left alone.
         .layer(CompressionLayer::new().gzip(true))

@@ -9,8 +9,8 @@ use crate::ws::messages::hello_message;
 /// Shared by all handlers and sessions; cheap to clone.
 #[derive(Clone)]
 pub struct AppState {
-    /// Directory of the static front end (`index.html` and its assets).
-    pub static_dir: PathBuf,
+    /// Directory whose files are served in front of the embedded front end (`--static-dir`).
+    pub static_dir: Option<PathBuf>,
     /// Server-wide limit on runs computing at the same time.
     pub run_slots: RunSlots,
     /// The `hello` message, identical for every connection, serialised once.
@@ -20,10 +20,10 @@ pub struct AppState {
 }
 
 impl AppState {
-    /// State serving `static_dir` with at most `max_concurrent_runs` runs at a time.
-    pub fn new(static_dir: impl Into<PathBuf>, max_concurrent_runs: usize) -> Self {
+    /// State serving the embedded front end with at most `max_concurrent_runs` runs at a time.
+    pub fn new(max_concurrent_runs: usize) -> Self {
         Self {
-            static_dir: static_dir.into(),
+            static_dir: None,
             run_slots: RunSlots::new(max_concurrent_runs),
             hello_json: crate::recording_api::hello_with_rerun(&hello_message(), None).into(),
             rerun_viewer: None,
@@ -38,8 +38,14 @@ impl AppState {
         self
     }
 
+    /// Serves the files of `dir` in front of the embedded front end.
+    pub fn with_static_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.static_dir = Some(dir.into());
+        self
+    }
+
     /// [`AppState::new`] with one run slot per available core.
-    pub fn with_default_slots(static_dir: impl Into<PathBuf>) -> Self {
-        Self::new(static_dir, RunSlots::default_size())
+    pub fn with_default_slots() -> Self {
+        Self::new(RunSlots::default_size())
     }
 }

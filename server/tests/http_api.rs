@@ -125,3 +125,27 @@ async fn static_files_have_types_cache_headers_and_gzip() {
     assert_eq!(missing.status, 404);
     assert_eq!(http_get(addr, "/api/schema", &[]).await.header("cache-control"), Some("no-store"));
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_built_in_page_and_vendored_uplot_are_served_with_etags() {
+    let addr = start_server_embedded().await;
+    let index = http_get(addr, "/", &[]).await;
+    assert_eq!(index.status, 200);
+    assert!(index.header("content-type").unwrap().starts_with("text/html"));
+    assert_eq!(index.header("cache-control"), Some("no-cache"));
+    assert!(index.text().contains("js/main.js"), "the real page");
+    let main = http_get(addr, "/js/main.js", &[]).await;
+    assert_eq!(main.status, 200);
+    assert!(main.header("content-type").unwrap().contains("javascript"));
+    let uplot = http_get(addr, "/vendor/uPlot.esm.js", &[]).await;
+    assert_eq!(uplot.status, 200);
+    assert!(uplot.text().contains("uPlot"));
+    let etag = uplot.header("etag").unwrap().to_string();
+    let again = http_get(addr, "/vendor/uPlot.esm.js", &[("If-None-Match", &etag)]).await;
+    assert_eq!(again.status, 304);
+    assert!(again.body.is_empty());
+    // Tests and notes are source, not page.
+    for path in ["/tests/run-spec.test.mjs", "/README.md", "/../Cargo.toml", "/js/nope.js"] {
+        assert_eq!(http_get(addr, path, &[]).await.status, 404, "{path}");
+    }
+}

@@ -15,7 +15,7 @@ use clap::{Parser, Subcommand};
 
 pub use cli_error::CliError;
 pub use modes_cmd::ModesArgs;
-pub use serve_cmd::{ServeArgs, default_static_dir};
+pub use serve_cmd::ServeArgs;
 pub use simulate_cmd::SimulateArgs;
 pub use spec_args::SpecArgs;
 pub use study_cmd::{CompareArgs, SweepArgs};

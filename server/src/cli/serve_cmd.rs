@@ -19,7 +19,8 @@ pub struct ServeArgs {
     /// TCP port (0 picks a free one).
     #[arg(long, default_value_t = 8080)]
     pub port: u16,
-    /// Directory of the built front end [default: the workspace's static/].
+    /// Serve the files of this directory in front of the page built into the binary (for
+    /// front-end work, e.g. `--static-dir web`).
     #[arg(long, value_name = "DIR")]
     pub static_dir: Option<PathBuf>,
     /// Address of a running Rerun viewer (e.g. 127.0.0.1:9876) that the page's "Send to
@@ -28,16 +29,10 @@ pub struct ServeArgs {
     pub rerun_viewer: Option<String>,
 }
 
-/// The workspace's `static/`, located at build time so that the binary finds it from any
-/// working directory.
-pub fn default_static_dir() -> PathBuf {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../static"));
-    dir.canonicalize().unwrap_or(dir)
-}
-
 pub fn run(args: &ServeArgs) -> Result<(), CliError> {
-    let static_dir = args.static_dir.clone().unwrap_or_else(default_static_dir);
-    check_static_dir(&static_dir).map_err(CliError::Usage)?;
+    if let Some(dir) = &args.static_dir {
+        check_static_dir(dir).map_err(CliError::Usage)?;
+    }
     if args.rerun_viewer.is_some() && !cfg!(feature = "rerun") {
         return Err(CliError::Usage(
             "this hddas was built without the `rerun` feature, so --rerun-viewer is not available; \
@@ -60,8 +55,14 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         let shown =
             if addr.ip().is_unspecified() { SocketAddr::new(Ipv4Addr::LOCALHOST.into(), addr.port()) } else { addr };
         println!("HDD-AS Lab dashboard: http://{shown}/");
-        println!("serving {} (Ctrl-C to stop)", static_dir.display());
-        let mut state = AppState::with_default_slots(static_dir);
+        match &args.static_dir {
+            Some(dir) => println!("serving {} in front of the built-in page (Ctrl-C to stop)", dir.display()),
+            None => println!("serving the built-in page (Ctrl-C to stop)"),
+        }
+        let mut state = AppState::with_default_slots();
+        if let Some(dir) = &args.static_dir {
+            state = state.with_static_dir(dir);
+        }
         if let Some(viewer) = &args.rerun_viewer {
             println!("\"Send to Rerun\" streams runs to {}", crate::recording_api::viewer_display(viewer));
             state = state.with_rerun_viewer(viewer.as_str());

@@ -39,9 +39,17 @@ pub async fn start_server() -> SocketAddr {
 }
 
 pub async fn start_server_with_slots(slots: usize) -> SocketAddr {
+    start_server_with_state(AppState::new(slots).with_static_dir(static_fixture())).await
+}
+
+/// Starts the server with the front end built into the binary (no `--static-dir`).
+pub async fn start_server_embedded() -> SocketAddr {
+    start_server_with_state(AppState::new(2)).await
+}
+
+pub async fn start_server_with_state(state: AppState) -> SocketAddr {
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
-    let state = AppState::new(static_fixture(), slots);
     tokio::spawn(async move { hddas_server::serve(listener, state).await.unwrap() });
     addr
 }
