@@ -1,22 +1,19 @@
 #!/usr/bin/env bash
-# Builds the served front end: copies web/ into static/ and vendors uPlot from node_modules.
-# The page is plain ES modules, so this is a copy; static/ is committed so that a fresh clone
-# serves the dashboard without running this.
+# Refreshes static/vendor/ from node_modules: uPlot's ES module, its stylesheet, its type
+# declarations (used by tsc only) and its licence, at the version package-lock.json pins.
+# Run it after changing the uplot version in package.json; commit static/vendor/.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 
-uplot="node_modules/uplot/dist"
-if [[ ! -f "$uplot/uPlot.esm.js" ]]; then
-  echo "build-web: $uplot is missing; run 'npm ci' first" >&2
+uplot="node_modules/uplot"
+if [[ ! -f "$uplot/dist/uPlot.esm.js" ]]; then
+  echo "vendor-web: $uplot is missing; run 'npm ci' first" >&2
   exit 1
 fi
-
-rm -rf static
-mkdir -p static/js static/vendor
-cp web/index.html web/style.css static/
-cp web/js/*.js static/js/
-cp "$uplot/uPlot.esm.js" static/vendor/uPlot.esm.js
-cp "$uplot/uPlot.min.css" static/vendor/uPlot.min.css
-cp node_modules/uplot/LICENSE static/vendor/uPlot.LICENSE
-echo "build-web: static/ rebuilt from web/ and uPlot $(node -p "require('./node_modules/uplot/package.json').version")"
+mkdir -p static/vendor
+cp "$uplot/dist/uPlot.esm.js" static/vendor/uPlot.esm.js
+cp "$uplot/dist/uPlot.min.css" static/vendor/uPlot.min.css
+cp "$uplot/dist/uPlot.d.ts" static/vendor/uPlot.esm.d.ts
+cp "$uplot/LICENSE" static/vendor/uPlot.LICENSE
+echo "vendor-web: static/vendor/ holds uPlot $(node -p "require('./$uplot/package.json').version")"

@@ -1,3 +1,4 @@
+// @ts-check
 // Binary chunk frames of protocol v1 (little-endian):
 //   bytes 0..4 "HDC1" · u32 id · u32 first_sample · u32 n_samples · u32 n_signals ·
 //   then n_signals × n_samples f64, column-major in the server's signal order.
@@ -6,10 +7,19 @@ export const CHUNK_MAGIC = 'HDC1';
 export const CHUNK_HEADER_BYTES = 20;
 
 /**
+ * @typedef {object} Chunk one decoded frame
+ * @property {number} id run id
+ * @property {number} firstSample index of the frame's first sample in the run
+ * @property {number} nSamples samples per signal in this frame
+ * @property {number} nSignals
+ * @property {Float64Array[]} columns one per signal, in the server's signal order
+ */
+
+/**
  * Decodes one frame. Columns are copied out of the frame into their own Float64Arrays, so a
  * frame whose payload does not start on an 8-byte boundary still decodes.
  * @param {ArrayBuffer} buffer
- * @returns {{id:number, firstSample:number, nSamples:number, nSignals:number, columns:Float64Array[]}}
+ * @returns {Chunk}
  */
 export function decodeChunkFrame(buffer) {
   if (buffer.byteLength < CHUNK_HEADER_BYTES) {
@@ -26,6 +36,7 @@ export function decodeChunkFrame(buffer) {
   if (buffer.byteLength !== expected) {
     throw new Error(`chunk frame has ${buffer.byteLength} bytes, header says ${expected}`);
   }
+  /** @type {Float64Array[]} */
   const columns = new Array(nSignals);
   // Little-endian hosts (all current browsers) can view the payload directly when aligned.
   const aligned = CHUNK_HEADER_BYTES % 8 === 0 && littleEndianHost();
@@ -42,6 +53,7 @@ export function decodeChunkFrame(buffer) {
   return { id, firstSample, nSamples, nSignals, columns };
 }
 
+/** @type {boolean | null} */
 let hostIsLittle = null;
 function littleEndianHost() {
   if (hostIsLittle === null) hostIsLittle = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;

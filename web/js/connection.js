@@ -1,3 +1,4 @@
+// @ts-check
 // The websocket to the server: JSON text messages both ways, binary chunk frames from the
 // server, and reconnection with back-off when the socket drops. The socket lives in a worker
 // (socket-worker.js) where the browser allows one, so that frames are read while the page
@@ -5,18 +6,31 @@
 
 import { decodeChunkFrame } from './chunk-frame.js';
 
+/** @typedef {'connecting' | 'open' | 'closed'} Status */
+/**
+ * @typedef {object} Handlers
+ * @property {(msg: import('./protocol.js').Hello) => void} onHello
+ * @property {(msg: import('./protocol.js').RunMessage, text: string) => void} onMessage gets the
+ *   parsed message and its text (for exact number texts)
+ * @property {(chunk: import('./chunk-frame.js').Chunk) => void} onChunk
+ * @property {(status: Status) => void} [onStatus]
+ */
+/** @typedef {import('./socket-worker.js').Item} Item */
+
 export class Connection {
   /**
    * @param {string} url ws:// or wss:// URL of /ws
-   * @param {{onHello, onMessage, onChunk, onStatus}} handlers
-   *   onMessage(msg, text) gets the parsed message and its text (for exact number texts).
+   * @param {Handlers} handlers
    */
   constructor(url, handlers) {
     this.url = url;
     this.handlers = handlers;
+    /** @type {WebSocket | null} */
     this.ws = null;
     this.retryMs = 500;
+    /** @type {Worker | null} */
     this.worker = null;
+    /** @type {Status} */
     this.status = 'connecting';
     try {
       this.worker = new Worker(new URL('./socket-worker.js', import.meta.url), { type: 'module' });
@@ -24,7 +38,7 @@ export class Connection {
       console.warn('socket worker unavailable, reading the socket on the page', e);
     }
     if (this.worker) {
-      this.worker.onmessage = (ev) => this.takeBatch(ev.data.items);
+      this.worker.onmessage = (ev) => this.takeBatch(/** @type {{items: Item[]}} */ (ev.data).items);
       // A worker script that fails to load leaves the page on its own socket.
       this.worker.onerror = (ev) => {
         ev.preventDefault?.();
@@ -40,7 +54,10 @@ export class Connection {
     }
   }
 
-  /** One batch from the worker: every item in order, then a request for the next batch. */
+  /**
+   * One batch from the worker: every item in order, then a request for the next batch.
+   * @param {Item[]} items
+   */
   takeBatch(items) {
     for (const item of items) {
       // An exception in one handler must not lose the messages after it; it still surfaces
@@ -56,15 +73,18 @@ export class Connection {
         });
       }
     }
-    this.worker.postMessage({ type: 'ack' });
+    this.worker?.postMessage({ type: 'ack' });
   }
 
+  /** @param {Status} status */
   setStatus(status) {
     this.status = status;
     this.handlers.onStatus?.(status);
   }
 
+  /** @param {string} text */
   takeText(text) {
+    /** @type {import('./protocol.js').Hello | import('./protocol.js').RunMessage} */
     let msg;
     try {
       msg = JSON.parse(text);
@@ -113,16 +133,23 @@ export class Connection {
     return this.ws?.readyState === WebSocket.OPEN;
   }
 
+  /**
+   * @param {object} msg a message of the page (`run`, `cancel`)
+   * @returns {boolean} whether it was sent
+   */
   send(msg) {
     if (!this.ready) return false;
     const text = JSON.stringify(msg);
     if (this.worker) this.worker.postMessage({ type: 'send', text });
-    else this.ws.send(text);
+    else this.ws?.send(text);
     return true;
   }
 }
 
-/** The /ws URL next to the page, whatever path the page is served under. */
+/**
+ * The /ws URL next to the page, whatever path the page is served under.
+ * @param {{protocol: string, host: string, pathname: string}} location
+ */
 export function socketUrl(location) {
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
   const base = location.pathname.replace(/[^/]*$/, '');

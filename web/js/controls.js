@@ -1,59 +1,75 @@
-// The run controls, built from the schema: sliders with editable numeric boxes for the
-// continuous parameters, selectors for the discrete ones. Every change is reported as
-// either part of a gesture in progress ("drag") or a committed value ("commit").
+// @ts-check
+// The run controls, built from the schema the server sends: every field whose `control` is
+// "slider" gets a slider with an editable numeric box, every "select" field a selector with
+// the field's `options` (choices) or `suggestions` (round numbers); labels are the fields'
+// `label`s. Every change is reported as either part of a gesture in progress ("drag") or a
+// committed value ("commit").
 
 import { setText, setProp } from './dom-write.js';
 
-const SLIDERS = ['damping_ns_per_m', 'speed_rpm', 'eccentricity_mm'];
-const SLIDER_LABELS = {
-  damping_ns_per_m: 'Damping c',
-  speed_rpm: 'Motor speed n',
-  eccentricity_mm: 'Static eccentricity e₀',
-};
-const SELECTORS = [
-  { name: 'road_class', label: 'Road class (ISO 8608)' },
-  { name: 'seed', label: 'Road seed' },
-  { name: 'duration_s', label: 'Duration' },
-  { name: 'model', label: 'Model' },
-];
-const SEED_CHOICES = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10];
-const DURATION_CHOICES = [1, 2, 3, 5, 10, 20, 30, 60, 120];
+/** @typedef {import('./run-spec.js').SpecSchema} SpecSchema */
+/** @typedef {import('./run-spec.js').Field} Field */
+/** @typedef {import('./run-spec.js').Values} Values */
+/** @typedef {import('./run-spec.js').SpecError} SpecError */
+/** @typedef {import('./protocol.js').SpecValue} SpecValue */
+/**
+ * @typedef {{kind: 'slider', field: Field, range: HTMLInputElement, box: HTMLInputElement}
+ *   | {kind: 'select', field: Field, select: HTMLSelectElement}} Input
+ */
+
+/** Seconds the indices need after the start-up transient (the server refuses shorter runs). */
+const INDEX_WINDOW_MIN_S = 0.5;
 
 export class Controls {
   /**
    * @param {HTMLElement} root
-   * @param {import('./run-spec.js').SpecSchema} schema
-   * @param {(name:string, value:any, phase:'drag'|'commit') => void} onChange
-   * @param {(error:object|null, name:string) => void} onInvalid a numeric box holds a bad value
+   * @param {SpecSchema} schema
+   * @param {(name: string, value: SpecValue, phase: 'drag' | 'commit') => void} onChange
+   * @param {(error: SpecError | null, name: string) => void} onInvalid a numeric box holds a bad value
    */
   constructor(root, schema, onChange, onInvalid) {
     this.root = root;
     this.schema = schema;
     this.onChange = onChange;
     this.onInvalid = onInvalid;
+    /** @type {Map<string, Input>} */
     this.inputs = new Map();
     root.replaceChildren();
-    for (const name of SLIDERS) if (schema.field(name)) this.addSlider(name);
-    for (const sel of SELECTORS) if (schema.field(sel.name)) this.addSelector(sel);
+    const fields = [...schema.fields.values()];
+    for (const f of fields) if (f.control === 'slider') this.addSlider(f);
+    for (const f of fields) if (f.control === 'select') this.addSelector(f);
   }
 
-  addSlider(name) {
-    const f = this.schema.field(name);
-    const step = niceStep((f.max - f.min) / 1000);
+  /** Names of the fields that have a control, in page order. */
+  names() {
+    return [...this.inputs.keys()];
+  }
+
+  /** @param {Field} f */
+  addSlider(f) {
+    const name = f.name;
+    const min = f.min ?? 0;
+    const max = f.max ?? 1;
+    const step = niceStep((max - min) / 1000);
+    const unit = f.unit ?? '';
     const wrap = document.createElement('div');
     wrap.className = 'control slider';
     wrap.innerHTML = `
       <div class="control-head">
-        <label for="num-${name}">${SLIDER_LABELS[name] ?? f.description}</label>
+        <label for="num-${name}"></label>
         <span class="numbox"><input id="num-${name}" data-testid="num-${name}" type="text" inputmode="decimal"
-          autocomplete="off" spellcheck="false"><span class="unit">${f.unit}</span></span>
+          autocomplete="off" spellcheck="false"><span class="unit"></span></span>
       </div>
-      <input id="slider-${name}" data-testid="slider-${name}" type="range" min="${f.min}" max="${f.max}" step="${step}"
-        aria-label="${f.description} (${f.unit})">
-      <div class="control-foot"><span>${f.min}</span><span class="derived" id="derived-${name}" data-testid="derived-${name}"></span><span>${f.max}</span></div>`;
+      <input id="slider-${name}" data-testid="slider-${name}" type="range" min="${min}" max="${max}" step="${step}">
+      <div class="control-foot"><span>${min}</span><span class="derived" id="derived-${name}" data-testid="derived-${name}"></span><span>${max}</span></div>`;
+    // Texts from the server go in as text, never as markup.
+    setText(wrap.querySelector('label'), f.label ?? name);
+    setText(wrap.querySelector('.unit'), unit);
     this.root.appendChild(wrap);
-    const range = wrap.querySelector('input[type=range]');
-    const box = wrap.querySelector('input[type=text]');
+    const range = /** @type {HTMLInputElement} */ (wrap.querySelector('input[type=range]'));
+    const box = /** @type {HTMLInputElement} */ (wrap.querySelector('input[type=text]'));
+    range.setAttribute('aria-label', `${f.description ?? f.label ?? name}${unit ? ` (${unit})` : ''}`);
+    if (f.description) wrap.title = f.description;
     const decimals = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
     const fromRange = () => Number(Number(range.value).toFixed(decimals));
     range.addEventListener('input', () => {
@@ -79,15 +95,16 @@ export class Controls {
     box.addEventListener('keydown', (e) => {
       if (e.key === 'Enter') commitBox();
     });
-    this.inputs.set(name, { kind: 'slider', range, box });
+    this.inputs.set(name, { kind: 'slider', field: f, range, box });
   }
 
-  addSelector({ name, label }) {
-    const f = this.schema.field(name);
+  /** @param {Field} f */
+  addSelector(f) {
+    const name = f.name;
     const wrap = document.createElement('label');
     wrap.className = 'control row';
     wrap.htmlFor = `sel-${name}`;
-    wrap.textContent = label;
+    wrap.textContent = f.label ?? name;
     const select = document.createElement('select');
     select.id = `sel-${name}`;
     select.dataset.testid = `sel-${name}`;
@@ -98,33 +115,45 @@ export class Controls {
       const r = this.schema.check(name, select.value);
       if (!r.error) this.onChange(name, r.value, 'commit');
     });
-    this.inputs.set(name, { kind: 'select', select, field: f });
+    this.inputs.set(name, { kind: 'select', field: f, select });
   }
 
-  /** Options of a selector: the schema's choices, or round values inside its range. */
-  optionsFor(name, f, current, values) {
-    if (f.type === 'choice') return f.options;
-    let base = name === 'seed' ? SEED_CHOICES : name === 'duration_s' ? DURATION_CHOICES : [f.default];
-    base = base.filter((v) => v >= f.min && v <= f.max);
-    if (name === 'duration_s') {
-      // The indices need 0.5 s after the start-up transient.
-      const transient = this.schema.valueOf(values, 'transient_s') ?? 0;
-      base = base.filter((v) => v >= transient + 0.5);
+  /**
+   * Options of a selector: the field's choices, or its suggestions inside its range, and
+   * always the current value.
+   * @param {Field} f
+   * @param {SpecValue} current
+   * @param {Values} values
+   * @returns {SpecValue[]}
+   */
+  optionsFor(f, current, values) {
+    if (f.type === 'choice') return f.options ?? [];
+    let base = (f.suggestions ?? [f.default]).filter(
+      (v) => typeof v === 'number' && (f.min === undefined || v >= f.min) && (f.max === undefined || v <= f.max),
+    );
+    if (f.name === 'duration_s') {
+      // The indices need a window after the start-up transient.
+      const transient = this.schema.numberOf(values, 'transient_s', 0);
+      base = base.filter((v) => typeof v === 'number' && v >= transient + INDEX_WINDOW_MIN_S);
     }
-    if (!base.includes(current)) base = [...base, current].sort((a, b) => a - b);
+    if (!base.includes(current)) base = [...base, current].sort((a, b) => Number(a) - Number(b));
     return base;
   }
 
-  /** Shows the given values (a full map of the run's fields). */
+  /**
+   * Shows the given values (a full map of the run's fields).
+   * @param {Values} values
+   */
   setValues(values) {
     for (const [name, input] of this.inputs) {
-      const v = this.schema.valueOf(values, name);
+      const v = this.schema.valueOf(values, name) ?? '';
       if (input.kind === 'slider') {
         input.range.value = String(v);
         if (document.activeElement !== input.box || !input.box.classList.contains('invalid')) input.box.value = String(v);
         input.box.classList.remove('invalid');
       } else {
-        const opts = this.optionsFor(name, input.field, v, values);
+        const f = input.field;
+        const opts = this.optionsFor(f, v, values);
         const texts = opts.map(String);
         const have = [...input.select.options].map((o) => o.value);
         if (have.join('|') !== texts.join('|')) {
@@ -132,7 +161,9 @@ export class Controls {
             ...opts.map((o) => {
               const opt = document.createElement('option');
               opt.value = String(o);
-              opt.textContent = name === 'duration_s' ? `${o} s` : String(o);
+              opt.textContent = f.type !== 'choice' && f.unit ? `${o} ${f.unit}` : String(o);
+              const help = f.option_descriptions?.[String(o)];
+              if (help) opt.title = help;
               return opt;
             }),
           );
@@ -143,18 +174,23 @@ export class Controls {
     this.showDerived(values);
   }
 
+  /** @param {Values} values */
   showDerived(values) {
     const derived = this.root.querySelector('#derived-speed_rpm');
     if (derived) {
-      const rpm = this.schema.valueOf(values, 'speed_rpm');
+      const rpm = this.schema.numberOf(values, 'speed_rpm', NaN);
       const r = this.schema.valueOf(values, 'vehicle.rolling_radius_m');
       setText(derived, typeof r === 'number' ? `v = ${vehicleSpeedKmh(rpm, r).toFixed(1)} km/h` : '');
-      setProp(derived, 'title', `v = π·n·r/30 with r = ${r} m`);
+      setProp(/** @type {HTMLElement} */ (derived), 'title', `v = π·n·r/30 with r = ${r} m`);
     }
-    setText(this.root.querySelector('#derived-damping_ns_per_m'), '');
   }
 
-  /** Reflects a value dragged on a slider in its box without re-rendering the rest. */
+  /**
+   * Reflects a value dragged on a slider in its box without re-rendering the rest.
+   * @param {string} name
+   * @param {SpecValue} value
+   * @param {Values} values
+   */
   echo(name, value, values) {
     const input = this.inputs.get(name);
     if (input?.kind === 'slider') input.box.value = String(value);
@@ -162,12 +198,19 @@ export class Controls {
   }
 }
 
-/** Vehicle speed (km/h) for a wheel speed n (rpm) and rolling radius r (m): v = π n r / 30. */
+/**
+ * Vehicle speed (km/h) for a wheel speed n (rpm) and rolling radius r (m): v = π n r / 30.
+ * @param {number} rpm
+ * @param {number} radiusM
+ */
 export function vehicleSpeedKmh(rpm, radiusM) {
   return ((Math.PI * rpm * radiusM) / 30) * 3.6;
 }
 
-/** The 1-2-5 step at or below `raw`. */
+/**
+ * The 1-2-5 step at or below `raw`.
+ * @param {number} raw
+ */
 export function niceStep(raw) {
   const p = Math.pow(10, Math.floor(Math.log10(raw)));
   const m = raw / p;

@@ -1,7 +1,13 @@
+// @ts-check
 // Number formatting for people, and the exact number texts of a JSON message for tests and
 // for anyone comparing two runs digit by digit.
 
-/** Four significant digits, switching to exponent form outside 1e-3 ..< 1e5. */
+/**
+ * Four significant digits, switching to exponent form outside 1e-3 ..< 1e5.
+ * @param {number | null | undefined} v
+ * @param {number} [digits]
+ * @returns {string}
+ */
 export function formatValue(v, digits = 4) {
   if (v === null || v === undefined || Number.isNaN(v)) return '—';
   if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
@@ -12,7 +18,11 @@ export function formatValue(v, digits = 4) {
   return `${trimZeros(m).replace('-', '−')}×10${superscript(Number(e))}`;
 }
 
-/** Tick label of a log axis: plain numbers near 1, powers of ten far from it. */
+/**
+ * Tick label of a log axis: plain numbers near 1, powers of ten far from it.
+ * @param {number | null | undefined} v
+ * @returns {string | null}
+ */
 export function formatLogTick(v) {
   if (v === null || v === undefined) return null;
   if (v >= 1e-3 && v < 1e4) return String(+v.toPrecision(6));
@@ -21,17 +31,25 @@ export function formatLogTick(v) {
   return Math.abs(m - 1) < 1e-9 ? `10${superscript(e)}` : `${+m.toPrecision(3)}×10${superscript(e)}`;
 }
 
+/** @type {Record<string, string>} */
 const SUPERSCRIPT = { '-': '⁻', 0: '⁰', 1: '¹', 2: '²', 3: '³', 4: '⁴', 5: '⁵', 6: '⁶', 7: '⁷', 8: '⁸', 9: '⁹' };
+/** @param {number} n */
 function superscript(n) {
   return String(n).replace(/[-0-9]/g, (c) => SUPERSCRIPT[c]);
 }
 
-/** Relative change a → b in percent, signed, or null when a is zero. */
+/**
+ * Relative change a → b in percent, signed, or null when a is zero.
+ * @param {unknown} b
+ * @param {unknown} a
+ * @returns {number | null}
+ */
 export function relativeChangePercent(b, a) {
   if (typeof a !== 'number' || typeof b !== 'number' || a === 0) return null;
   return ((b - a) / Math.abs(a)) * 100;
 }
 
+/** @param {number | null} p */
 export function formatPercent(p) {
   if (p === null || !Number.isFinite(p)) return '—';
   const sign = p > 0 ? '+' : p < 0 ? '−' : '±';
@@ -39,6 +57,7 @@ export function formatPercent(p) {
   return `${sign}${a >= 10 ? a.toFixed(1) : a >= 0.01 ? a.toFixed(2) : a.toExponential(1)} %`;
 }
 
+/** @param {string} s */
 function trimZeros(s) {
   return s.includes('.') && !s.includes('e') ? s.replace(/\.?0+$/, '') : s;
 }
@@ -48,9 +67,10 @@ function trimZeros(s) {
  * server wrote them (serde_json prints the shortest text that round-trips the f64).
  * @param {string} text the whole JSON message
  * @param {string} key the member that holds the object, e.g. "indices"
- * @returns {Object<string,string>} member name → number text (or "null")
+ * @returns {Record<string, string>} member name → number text (or "null")
  */
 export function rawNumberMembers(text, key) {
+  /** @type {Record<string, string>} */
   const out = {};
   const start = text.indexOf(`"${key}":`);
   if (start < 0) return out;
@@ -63,8 +83,12 @@ export function rawNumberMembers(text, key) {
   return out;
 }
 
-/** Display scale for a unit: lengths in metres read better in millimetres. */
+/**
+ * Display scale for a unit: lengths in metres read better in millimetres.
+ * @param {string | undefined} unit SI unit as the server names it
+ * @returns {{factor: number, unit: string}}
+ */
 export function displayUnit(unit) {
   if (unit === 'm') return { factor: 1e3, unit: 'mm' };
-  return { factor: 1, unit: unit === '1' ? '–' : unit };
+  return { factor: 1, unit: unit === '1' ? '–' : (unit ?? '') };
 }

@@ -1,33 +1,44 @@
+// @ts-check
 // The six evaluation indices: this run, its change against the previous run, the pinned run A.
 // Each value cell carries the exact JSON number text in data-value (and on hover).
 
-import { formatValue, formatPercent, relativeChangePercent } from './format.js';
+import { formatValue, formatPercent, relativeChangePercent, displayUnit } from './format.js';
 
-/** Rows in report order; `factor` scales SI values to the displayed unit. */
-export const INDEX_ROWS = [
-  { key: 'suspension_deflection_rms_m', label: 'Suspension deflection RMS', unit: 'mm', factor: 1e3, siUnit: 'm' },
-  { key: 'tire_dynamic_load_rms_n', label: 'Tyre dynamic load RMS', unit: 'N', factor: 1, siUnit: 'N' },
-  { key: 'sprung_accel_rms_mps2', label: 'Body acceleration RMS', unit: 'm/s²', factor: 1, siUnit: 'm/s²' },
-  { key: 'eccentricity_rms_m', label: 'Eccentricity RMS', unit: 'mm', factor: 1e3, siUnit: 'm' },
-  { key: 'driving_force_std_n', label: 'Driving force std. dev.', unit: 'N', factor: 1, siUnit: 'N' },
-  { key: 'load_torque_std_nm', label: 'Load torque std. dev.', unit: 'N·m', factor: 1, siUnit: 'N·m' },
-];
+/**
+ * A table row: `factor` scales the SI value to the displayed unit.
+ * @typedef {{key: string, label: string, unit: string, factor: number, siUnit: string}} Row
+ */
+/**
+ * The indices of one run: the values and their exact number texts.
+ * @typedef {{values: Record<string, number>, raw: Record<string, string>}} IndexValues
+ */
 
 export class IndexTable {
-  constructor(table) {
+  /**
+   * @param {HTMLTableElement} table
+   * @param {import('./protocol.js').IndexInfo[]} indices `hello.indices`: the rows in report order
+   */
+  constructor(table, indices) {
     this.table = table;
-    this.body = table.querySelector('tbody');
+    const body = table.tBodies[0];
+    if (!body) throw new Error('the indices table has no body');
+    this.body = body;
+    /** @type {Row[]} */
+    this.rows = indices.map((ix) => {
+      const disp = displayUnit(ix.unit);
+      return { key: ix.name, label: ix.label, unit: disp.unit, factor: disp.factor, siUnit: ix.unit };
+    });
     this.render(null, null, null);
   }
 
   /**
-   * @param {{values:Object, raw:Object}|null} current
-   * @param {{values:Object, raw:Object}|null} previous the run before the current one
-   * @param {{values:Object, raw:Object}|null} pinned run A
+   * @param {IndexValues | null} current
+   * @param {IndexValues | null} previous the run before the current one
+   * @param {IndexValues | null} pinned run A
    */
   render(current, previous, pinned) {
     this.table.classList.toggle('has-pinned', !!pinned);
-    const keys = [...INDEX_ROWS];
+    const keys = [...this.rows];
     for (const key of Object.keys(current?.values ?? {})) {
       if (!keys.some((r) => r.key === key)) keys.push({ key, label: key, unit: '', factor: 1, siUnit: '' });
     }
@@ -52,6 +63,11 @@ export class IndexTable {
   }
 }
 
+/**
+ * @param {string} text
+ * @param {string} [cls]
+ * @param {string} [title]
+ */
 function cell(text, cls, title) {
   const td = document.createElement('td');
   td.textContent = text;
@@ -60,6 +76,13 @@ function cell(text, cls, title) {
   return td;
 }
 
+/**
+ * @param {number | undefined} v
+ * @param {string | undefined} raw
+ * @param {Row} row
+ * @param {string} testid
+ * @param {string} [extraClass]
+ */
 function valueCell(v, raw, row, testid, extraClass) {
   const td = cell(typeof v === 'number' ? formatValue(v * row.factor) : '—', `value mono${extraClass ? ' ' + extraClass : ''}`);
   td.dataset.testid = testid;
@@ -71,6 +94,12 @@ function valueCell(v, raw, row, testid, extraClass) {
   return td;
 }
 
+/**
+ * @param {number | undefined} v
+ * @param {number | undefined} ref
+ * @param {string} testid
+ * @param {string} [extraClass]
+ */
 function changeCell(v, ref, testid, extraClass) {
   const p = relativeChangePercent(v, ref);
   const td = cell(formatPercent(p), `change mono${extraClass ? ' ' + extraClass : ''}`);

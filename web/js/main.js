@@ -1,11 +1,16 @@
+// @ts-check
 // The dashboard: settings ↔ URL ↔ runs on the server ↔ plots, table and schematic.
 //
-// The settings are a map from RunSpec field name to value. The URL query always holds the
-// fields that differ from the defaults (the share link); a committed change pushes a history
+// Everything the page shows about the model comes from the server's hello message: the run
+// spec's fields (controls, labels, units, ranges, choices), the signals and how they group
+// into panels, the indices. The settings are a map from RunSpec field name to value; the URL
+// always holds the share link of what is shown (version, the fields that differ from the
+// defaults, and the pinned run A, see share-link.js). A committed change pushes a history
 // entry, so back/forward walk through earlier settings and re-run them.
 
 import { Connection, socketUrl } from './connection.js';
 import { SpecSchema, sameValue } from './run-spec.js';
+import { parseLink, linkQuery, runQuery, describeLink, sameRuns } from './share-link.js';
 import { RunBuffer } from './run-buffer.js';
 import { Controls } from './controls.js';
 import { TimePanels } from './time-panels.js';
@@ -18,6 +23,17 @@ import { rawNumberMembers, formatValue } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
 import { setText, setProp, setAttr } from './dom-write.js';
+import { state } from './state.js';
+
+/** @typedef {import('./state.js').View} View */
+/** @typedef {import('./state.js').DoneRun} DoneRun */
+/** @typedef {import('./run-spec.js').Values} Values */
+/** @typedef {import('./protocol.js').SpecValue} SpecValue */
+/** @typedef {import('./protocol.js').Hello} Hello */
+/** @typedef {import('./protocol.js').RunMessage} RunMessage */
+/** @typedef {import('./protocol.js').Result} Result */
+/** @typedef {import('./protocol.js').Mode} Mode */
+/** @typedef {import('./chunk-frame.js').Chunk} Chunk */
 
 /** Shortest gap between two runs sent while a slider is dragged (ms). */
 const DRAG_INTERVAL_MS = 120;
@@ -30,79 +46,85 @@ const DRAG_INTERVAL_MS = 120;
 const STREAM_REDRAW_INTERVAL_MS = 60;
 /** Largest share of the main thread that streaming redraws may take (their script part). */
 const STREAM_REDRAW_DUTY = 0.15;
+/**
+ * Longest wait for the clipboard (ms). Browsers may leave `clipboard.writeText` pending for
+ * long (a permission prompt, a headless browser): the link is shown and selected meanwhile,
+ * and the page says how to copy it by hand once this has passed.
+ */
+const CLIPBOARD_TIMEOUT_MS = 1500;
 
-const $ = (id) => document.getElementById(id);
+/**
+ * The element with this id, checked to be of the given type.
+ * @template {Element} T
+ * @param {string} id
+ * @param {{new (...args: any[]): T}} type
+ * @returns {T}
+ */
+function $as(id, type) {
+  const el = document.getElementById(id);
+  if (!(el instanceof type)) throw new Error(`#${id} is missing or not a ${type.name}`);
+  return el;
+}
 
-const app = {
-  schema: null,
-  signals: [],
-  presets: [],
-  values: new Map(),
-  conn: null,
-  nextId: 1,
-  pendingId: null,
-  current: null,
-  lastDone: null,
-  previousDone: null,
-  pinned: null,
-  /** @type {RerunButtons|null} */
-  rerun: null,
-  urlErrors: [],
-  /** What the message box shows, as text: it is rebuilt only when this changes. */
-  messagesKey: null,
-  inputError: null,
-  serverError: null,
-  gestureOpen: false,
-  dirty: false,
-  lastRedrawMs: -Infinity,
-  /** Script time of the last time-panel redraw (ms), smoothed; sets the streaming redraw gap. */
-  redrawCostMs: 0,
-  /** Id of the run whose samples the time panels last showed: a new run's first chunk is drawn at once. */
-  drawnRunId: null,
-  timePanels: null,
-  spectra: null,
-  transmissibility: null,
-  table: null,
-  schematic: null,
-  controls: null,
-  throttle: null,
-  /** Ids of runs sent as committed settings (not intermediate drag runs). */
-  committedIds: new Set(),
-  /** The last completed committed run, the reference of the "change" column. */
-  baseline: null,
-};
+/** @param {string} id */
+const $ = (id) => $as(id, HTMLElement);
 
-/** Test and bench hook: read-only views of the page state. */
-const hook = {
+/** @returns {View} */
+function view() {
+  if (!state.view) throw new Error('the page is not built yet (no hello from the server)');
+  return state.view;
+}
+
+/** @returns {SpecSchema} */
+function schema() {
+  if (!state.schema) throw new Error('no schema yet (no hello from the server)');
+  return state.schema;
+}
+
+/** @type {import('./state.js').HookCounters} */
+const counters = {
   ready: false,
   runsCompleted: 0,
   lastResultId: null,
-  get busy() {
-    return app.pendingId !== null && app.current?.id === app.pendingId ? app.current.result === null : app.pendingId !== null;
-  },
-  get pendingId() {
-    return app.pendingId;
-  },
+  copiedLink: null,
   runLog: new Map(),
   stats: { redraws: 0, redrawMsTotal: 0, redrawMsMax: 0 },
-  describePlots: () => [
-    ...(app.timePanels?.describe() ?? []),
-    ...(app.spectra?.describe() ?? []),
-    ...(app.transmissibility?.describe() ?? []),
-  ],
-  plots: () => ({
-    time: app.timePanels?.plots() ?? [],
-    spectra: app.spectra?.plots() ?? [],
-    transmissibility: app.transmissibility?.plots() ?? [],
-  }),
-  query: () => app.schema?.query(app.values) ?? '',
-  lastResult: () => app.lastDone?.run.result ?? null,
-  lastRawIndices: () => app.lastDone?.raw ?? null,
-  lastSpec: () => app.lastDone?.run.spec ?? null,
-  lastQuery: () => app.lastDone?.run.query ?? null,
 };
-window.__hddas = hook;
 
+/** Test and bench hook: the counters and read-only views of the page state. */
+const hook = Object.assign(counters, {
+  /** A run is in flight, or a link's run A is still to be pinned. */
+  get busy() {
+    return state.pendingId !== null || state.restoring !== null;
+  },
+  get pendingId() {
+    return state.pendingId;
+  },
+  /** @returns {import('./state.js').PlotDescription[]} */
+  describePlots: () =>
+    state.view
+      ? [...state.view.timePanels.describe(), ...state.view.spectra.describe(), ...state.view.transmissibility.describe()]
+      : [],
+  plots: () => ({
+    time: state.view?.timePanels.plots() ?? [],
+    spectra: state.view?.spectra.plots() ?? [],
+    transmissibility: state.view?.transmissibility.plots() ?? [],
+  }),
+  /** The share link's query (without `?`). */
+  query: () => (state.schema ? linkQuery(state.schema, state.values, pinnedValues()) : ''),
+  hello: () => state.hello,
+  lastResult: () => state.lastDone?.run.result ?? null,
+  lastRawIndices: () => state.lastDone?.raw ?? null,
+  lastSpec: () => state.lastDone?.run.spec ?? null,
+  lastQuery: () => state.lastDone?.run.query ?? null,
+  pinnedSpec: () => state.pinned?.spec ?? null,
+});
+Object.assign(window, { __hddas: hook });
+
+/**
+ * @param {number} id
+ * @param {string} key
+ */
 function logRun(id, key) {
   const e = hook.runLog.get(id);
   if (e && e[key] === undefined) e[key] = performance.now();
@@ -111,7 +133,7 @@ function logRun(id, key) {
 // ---------------------------------------------------------------- connection
 
 function start() {
-  app.conn = new Connection(socketUrl(location), {
+  state.conn = new Connection(socketUrl(location), {
     onHello,
     onMessage,
     onChunk,
@@ -122,55 +144,73 @@ function start() {
     },
   });
   window.addEventListener('popstate', () => {
-    if (!app.schema) return;
+    if (!state.view) return;
     loadFromLocation();
-    sendRun();
+    startRuns();
   });
 }
 
+/** @param {Hello} msg */
 function onHello(msg) {
-  if (app.schema) {
+  if (state.view) {
     // A reconnect: the server is the same program, so keep the page and re-run.
-    sendRun();
+    startRuns();
     return;
   }
-  app.schema = new SpecSchema(msg.schema);
-  app.signals = msg.signals ?? [];
-  app.presets = msg.presets ?? [];
-  buildPage();
-  app.rerun = new RerunButtons(msg.rerun, $);
+  state.hello = msg;
+  state.schema = new SpecSchema(msg.schema);
+  state.view = buildPage(msg, state.schema);
   loadFromLocation();
   hook.ready = true;
-  sendRun();
+  startRuns();
 }
 
-function buildPage() {
-  const schema = app.schema;
-  app.controls = new Controls($('controls'), schema, onControl, (error) => {
-    app.inputError = error;
-    showMessages();
+/**
+ * Builds the controls, panels and table from the hello message.
+ * @param {Hello} hello
+ * @param {SpecSchema} spec
+ * @returns {View}
+ */
+function buildPage(hello, spec) {
+  const signals = hello.signals ?? [];
+  const panels = hello.panels ?? { time: [], spectra: [], transmissibility: { inputs: [], outputs: [] } };
+  const none = new Map();
+  const schematic = new Schematic($('schematic'), {
+    rollingRadiusM: spec.numberOf(none, 'vehicle.rolling_radius_m', 0.27),
+    airGapM: spec.numberOf(none, 'motor.air_gap_m', 0.002),
   });
-  app.timePanels = new TimePanels($('time-panels'), app.signals);
-  app.spectra = new SpectrumPanels($('spectrum-panels'), app.signals);
-  app.transmissibility = new TransmissibilityPanels($('transmissibility-panels'));
-  app.table = new IndexTable($('indices'));
-  app.schematic = new Schematic($('schematic'), {
-    rollingRadiusM: schema.defaultOf('vehicle.rolling_radius_m') ?? 0.27,
-    airGapM: schema.defaultOf('motor.air_gap_m') ?? 0.002,
-  });
-  app.schematic.onScale = (motion, ecc) => {
-    $('anim-scale').textContent =
+  schematic.onScale = (motion, ecc) => {
+    setText(
+      $('anim-scale'),
       `Drawing: wheel to scale; vertical motions ×${formatValue(motion)}; ` +
-      `stator offset ×${formatValue(ecc)} against the drawn air gap (the stator would touch the magnets at e = g).`;
+        `stator offset ×${formatValue(ecc)} against the drawn air gap (the stator would touch the magnets at e = g).`,
+    );
   };
-  app.schematic.onTime = (t, avail, total) => setText($('anim-time'), `t = ${t.toFixed(2)} s / ${total.toFixed(1)} s`);
-  app.throttle = new Throttle(DRAG_INTERVAL_MS, () => {
-    commitUrl(false);
-    sendRun(false);
-  });
+  schematic.onTime = (t, avail, total) => setText($('anim-time'), `t = ${t.toFixed(2)} s / ${total.toFixed(1)} s`);
+  /** @type {View} */
+  const v = {
+    controls: new Controls($('controls'), spec, onControl, (error) => {
+      state.inputError = error;
+      showMessages();
+    }),
+    timePanels: new TimePanels($('time-panels'), signals, panels.time ?? []),
+    spectra: new SpectrumPanels($('spectrum-panels'), signals, panels.spectra ?? []),
+    transmissibility: new TransmissibilityPanels($('transmissibility-panels'), signals, panels.transmissibility ?? { inputs: [], outputs: [] }),
+    table: new IndexTable($as('indices', HTMLTableElement), hello.indices ?? []),
+    schematic,
+    throttle: new Throttle(DRAG_INTERVAL_MS, () => {
+      commitUrl(false);
+      sendRun({ committed: false });
+    }),
+    rerun: new RerunButtons(hello.rerun, {
+      link: $as('rrd-link', HTMLAnchorElement),
+      send: $as('rerun-send', HTMLButtonElement),
+      feedback: $('rerun-feedback'),
+    }),
+  };
 
-  const presetSel = $('preset');
-  for (const p of app.presets) {
+  const presetSel = $as('preset', HTMLSelectElement);
+  for (const p of hello.presets ?? []) {
     const opt = document.createElement('option');
     opt.value = p.name;
     opt.textContent = p.name;
@@ -178,152 +218,225 @@ function buildPage() {
     presetSel.appendChild(opt);
   }
   presetSel.addEventListener('change', () => {
-    const p = app.presets.find((x) => x.name === presetSel.value);
+    const p = (hello.presets ?? []).find((x) => x.name === presetSel.value);
     if (!p) return;
-    const { values, errors } = schema.parseQuery(p.query ?? '');
-    app.values = values;
-    app.urlErrors = errors;
+    const link = parseLink(spec, p.query ?? '');
+    state.values = link.values;
+    state.linkNotes = describeLink(spec, link);
+    state.restoring = null;
     commitUrl(true);
-    app.controls.setValues(app.values);
+    v.controls.setValues(state.values);
     refreshSettingsView();
+    showMessages();
     sendRun();
   });
 
   $('pin').addEventListener('click', pin);
   $('unpin').addEventListener('click', unpin);
   $('copy-link').addEventListener('click', copyLink);
-  $('anim-play').addEventListener('click', () => {
-    const playing = !app.schematic.playing;
-    app.schematic.setPlaying(playing);
-    $('anim-play').textContent = playing ? 'Pause' : 'Play';
+  const play = $('anim-play');
+  play.addEventListener('click', () => {
+    const playing = !schematic.playing;
+    schematic.setPlaying(playing);
+    play.textContent = playing ? 'Pause' : 'Play';
   });
-  $('anim-speed').addEventListener('change', (e) => app.schematic.setSpeed(Number(e.target.value)));
-  app.schematic.setSpeed(Number($('anim-speed').value));
+  const speed = $as('anim-speed', HTMLSelectElement);
+  speed.addEventListener('change', () => schematic.setSpeed(Number(speed.value)));
+  schematic.setSpeed(Number(speed.value));
   requestAnimationFrame(redrawLoop);
+  return v;
 }
 
 // ---------------------------------------------------------------- settings and URL
 
+/** Reads the settings (and the pinned run A) from the URL. */
 function loadFromLocation() {
-  const { values, errors } = app.schema.parseQuery(location.search);
-  app.values = values;
-  app.urlErrors = errors;
-  app.inputError = null;
-  app.serverError = null;
-  app.gestureOpen = false;
-  app.controls.setValues(app.values);
+  const spec = schema();
+  const link = parseLink(spec, location.search);
+  state.values = link.values;
+  state.linkNotes = describeLink(spec, link);
+  state.inputError = null;
+  state.serverError = null;
+  state.gestureOpen = false;
+  if (link.pinned === null) {
+    state.restoring = null;
+    if (state.pinned) unpin();
+  } else if (!state.pinned || spec.query(spec.valuesOfSpec(state.pinned.spec)) !== spec.query(link.pinned)) {
+    // A is run first and pinned when its result comes; B runs after it.
+    state.restoring = { values: link.pinned, runId: null };
+  } else {
+    state.restoring = null;
+  }
+  view().controls.setValues(state.values);
+  // A link the page can read whole is rewritten in the page's own form (version first); a link
+  // with a problem stays as it was opened, next to the message that names the problem.
+  const clean = !link.versionError && link.errors.length === 0 && link.pinnedErrors.length === 0;
+  if (clean) {
+    const q = `?${linkQuery(spec, link.values, link.pinned)}`;
+    if (location.search !== q) history.replaceState({ q }, '', q);
+  }
   refreshSettingsView();
   showMessages();
 }
 
+/**
+ * @param {string} name
+ * @param {SpecValue} value
+ * @param {'drag' | 'commit'} phase
+ */
 function onControl(name, value, phase) {
+  const v = view();
   setValue(name, value);
-  app.urlErrors = [];
-  app.serverError = null;
+  state.linkNotes = [];
+  state.serverError = null;
   if (phase === 'drag') {
-    app.controls.echo(name, value, app.values);
+    v.controls.echo(name, value, state.values);
     // One history entry per gesture; later positions update it at the pace of the runs
     // (browsers throttle pages that rewrite history on every input event).
-    if (!app.gestureOpen) commitUrl(true);
-    app.gestureOpen = true;
+    if (!state.gestureOpen) commitUrl(true);
+    state.gestureOpen = true;
     refreshSettingsView();
     showMessages();
-    app.throttle.push();
+    v.throttle.push();
   } else {
-    commitUrl(!app.gestureOpen);
-    app.gestureOpen = false;
-    app.controls.setValues(app.values);
+    commitUrl(!state.gestureOpen);
+    state.gestureOpen = false;
+    v.controls.setValues(state.values);
     refreshSettingsView();
     showMessages();
-    app.throttle.cancel();
+    v.throttle.cancel();
     // The release of a drag often repeats the value already sent; re-run only what is new.
-    const q = app.schema.query(app.values);
-    const sameRun = app.lastSentQuery === q && (app.pendingId === app.lastSentId || app.lastDone?.run.id === app.lastSentId);
+    const q = schema().query(state.values);
+    const lastId = state.lastSentId;
+    const sameRun =
+      lastId !== null && state.lastSentQuery === q && (state.pendingId === lastId || state.lastDone?.run.id === lastId);
     if (!sameRun) sendRun();
-    else {
+    else if (lastId !== null) {
       // The drag's last run already has these settings: it becomes the committed one.
-      app.committedIds.add(app.lastSentId);
-      if (app.lastDone?.run.id === app.lastSentId) app.baseline = app.lastDone;
+      state.committedIds.add(lastId);
+      if (state.lastDone?.run.id === lastId) state.baseline = state.lastDone;
     }
   }
 }
 
+/**
+ * @param {string} name
+ * @param {SpecValue} value
+ */
 function setValue(name, value) {
-  if (sameValue(value, app.schema.defaultOf(name))) app.values.delete(name);
-  else app.values.set(name, value);
+  if (sameValue(value, schema().defaultOf(name))) state.values.delete(name);
+  else state.values.set(name, value);
 }
 
-/** Puts the settings in the URL: a new history entry, or an update of the current one. */
+/** The settings of the pinned run A (or of the A a link asks for), null when none. */
+function pinnedValues() {
+  if (state.restoring) return state.restoring.values;
+  return state.pinned && state.schema ? state.schema.valuesOfSpec(state.pinned.spec) : null;
+}
+
+/**
+ * Puts the share link in the URL: a new history entry, or an update of the current one.
+ * @param {boolean} push
+ */
 function commitUrl(push) {
-  // The page builds the query the way the server does (fields that differ from the defaults),
-  // so the server's `query` and this one name the same run; compare them as runs, not text.
-  const q = app.schema.query(app.values);
-  const url = q ? `?${q}` : location.pathname;
-  const shown = app.schema.parseQuery(location.search);
-  if (shown.errors.length === 0 && app.schema.query(shown.values) === q) return;
-  if (push) history.pushState({ q }, '', url);
-  else history.replaceState({ q }, '', url);
+  const spec = schema();
+  const q = `?${linkQuery(spec, state.values, pinnedValues())}`;
+  if (location.search === q) return;
+  // The same runs written differently (an old form of the link) are replaced, not pushed.
+  const shown = parseLink(spec, location.search);
+  const showsSame =
+    !shown.versionError && shown.errors.length === 0 && sameRuns(spec, shown, { ...shown, values: state.values, pinned: pinnedValues() });
+  if (push && !showsSame) history.pushState({ q }, '', q);
+  else history.replaceState({ q }, '', q);
 }
 
 function shareUrl() {
-  const q = app.schema.query(app.values);
-  return `${location.origin}${location.pathname}${q ? '?' + q : ''}`;
+  return `${location.origin}${location.pathname}?${linkQuery(schema(), state.values, pinnedValues())}`;
 }
 
 function refreshSettingsView() {
-  const q = app.schema.query(app.values);
-  setProp($('share-url'), 'value', shareUrl());
-  setAttr($('csv-link'), 'href', `api/run.csv${q ? '?' + q : ''}`);
-  setAttr($('json-link'), 'href', `api/run${q ? '?' + q : ''}`);
-  app.rerun?.update(q, app.pinned ? app.pinned.query ?? '' : null);
-  const preset = app.presets.find((p) => app.schema.query(app.schema.parseQuery(p.query ?? '').values) === q);
-  setProp($('preset'), 'value', preset ? preset.name : '');
+  const spec = schema();
+  const v = view();
+  const q = runQuery(spec, state.values);
+  setProp($as('share-url', HTMLInputElement), 'value', shareUrl());
+  setAttr($('csv-link'), 'href', `api/run.csv?${q}`);
+  setAttr($('json-link'), 'href', `api/run?${q}`);
+  const pinned = pinnedValues();
+  v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
+  const pairs = spec.query(state.values);
+  const preset = (state.hello?.presets ?? []).find((p) => spec.query(parseLink(spec, p.query ?? '').values) === pairs);
+  setProp($as('preset', HTMLSelectElement), 'value', preset ? preset.name : '');
   setText($('preset-description'), preset ? preset.description : '');
-  const shown = new Set(['damping_ns_per_m', 'speed_rpm', 'eccentricity_mm', 'road_class', 'seed', 'duration_s', 'model']);
-  const extra = [...app.values].filter(([k]) => !shown.has(k));
+  const shown = new Set(v.controls.names());
+  const extra = [...state.values].filter(([k]) => !shown.has(k));
   setText(
     $('extra-fields'),
     extra.length
-      ? 'Also set by the link: ' + extra.map(([k, v]) => `${k} = ${v}${app.schema.field(k)?.unit ? ' ' + app.schema.field(k).unit : ''}`).join(', ')
+      ? 'Also set by the link: ' + extra.map(([k, value]) => `${spec.field(k)?.label ?? k} = ${value}${unitSuffix(k)}`).join(', ')
       : '',
   );
 }
 
+/** @param {string} field */
+function unitSuffix(field) {
+  const unit = state.schema?.field(field)?.unit;
+  return unit ? ' ' + unit : '';
+}
+
+/**
+ * Shows the share link, selected, and copies it. The link is in the box and in the hook at
+ * once; the clipboard may take long or never answer, so its wait is bounded and the page says
+ * how it went either way.
+ */
 async function copyLink() {
   const url = shareUrl();
-  const box = $('share-url');
+  const box = $as('share-url', HTMLInputElement);
+  const feedback = $('copy-feedback');
   box.value = url;
-  let ok = false;
+  hook.copiedLink = url;
+  feedback.textContent = 'Copying…';
+  const ok = await copyText(url, box);
+  // A later click may have made another link meanwhile: report only on the latest one.
+  if (hook.copiedLink === url) feedback.textContent = ok ? 'Link copied.' : 'Select the link above and copy it.';
+}
+
+/**
+ * @param {string} text
+ * @param {HTMLInputElement} box holds the text, selected when the clipboard API fails
+ * @returns {Promise<boolean>} whether the text is on the clipboard
+ */
+async function copyText(text, box) {
+  /** @type {ReturnType<typeof setTimeout> | undefined} */
+  let timer;
   try {
-    await navigator.clipboard.writeText(url);
-    ok = true;
+    const timeout = new Promise((_, reject) => {
+      timer = setTimeout(() => reject(new Error('clipboard timed out')), CLIPBOARD_TIMEOUT_MS);
+    });
+    await Promise.race([navigator.clipboard.writeText(text), timeout]);
+    return true;
   } catch {
     box.select();
-    ok = document.execCommand?.('copy') ?? false;
+    try {
+      return document.execCommand('copy');
+    } catch {
+      return false;
+    }
+  } finally {
+    clearTimeout(timer);
   }
-  $('copy-feedback').textContent = ok ? 'Link copied.' : 'Select the link above and copy it.';
-  hook.copiedLink = url;
 }
 
 // ---------------------------------------------------------------- messages
 
 function showMessages() {
   const el = $('message');
-  const lines = [];
+  /** @type {{field: string, text: string}[]} */
+  const lines = [...state.linkNotes];
+  /** @param {{field?: string, message: string, allowed?: string}} e */
   const describe = (e) => `${e.field}: ${e.message}${e.allowed ? ` (allowed: ${e.allowed})` : ''}`;
-  if (app.urlErrors.length) {
-    for (const e of app.urlErrors) {
-      const def = app.schema.defaultOf(e.field);
-      lines.push({
-        field: e.field,
-        text: `The link sets ${e.field} = “${e.value}”, which cannot be used: ${e.message} (allowed: ${e.allowed}).` +
-          (def !== undefined ? ` Running with the default ${def}${app.schema.field(e.field)?.unit ? ' ' + app.schema.field(e.field).unit : ''} instead.` : ''),
-      });
-    }
-  }
-  if (app.inputError) lines.push({ field: app.inputError.field, text: `Not applied — ${describe(app.inputError)}.` });
-  if (app.serverError) {
-    const e = app.serverError;
+  if (state.inputError) lines.push({ field: state.inputError.field, text: `Not applied — ${describe(state.inputError)}.` });
+  if (state.serverError) {
+    const e = state.serverError;
     lines.push({
       field: e.field ?? '',
       text: e.kind === 'spec' ? `The server refused the run — ${describe(e)}.` : `The run failed (${e.kind}): ${e.message}`,
@@ -331,8 +444,8 @@ function showMessages() {
   }
   // Called on every input event of a drag: rebuild the box only when its lines change.
   const key = JSON.stringify(lines);
-  if (key === app.messagesKey) return;
-  app.messagesKey = key;
+  if (key === state.messagesKey) return;
+  state.messagesKey = key;
   el.hidden = lines.length === 0;
   el.replaceChildren(
     ...lines.map((l) => {
@@ -347,43 +460,63 @@ function showMessages() {
 
 // ---------------------------------------------------------------- runs
 
+/** Runs what the URL asks for: the link's run A first when it pins one, else run B. */
+function startRuns() {
+  if (state.restoring) sendRun({ restore: true });
+  else sendRun();
+}
+
 /**
- * @param {boolean} committed false for the intermediate runs of a drag: they are compared
- *   with the last committed run but do not become the baseline themselves.
+ * Sends a run: B (the settings), or the pinned run A of a link being restored.
+ * @param {{committed?: boolean, restore?: boolean}} [options] `committed` false for the
+ *   intermediate runs of a drag: they are compared with the last committed run but do not
+ *   become the baseline themselves.
  */
-function sendRun(committed = true) {
-  if (!app.conn?.ready) return;
-  const id = app.nextId++;
-  const spec = app.schema.toSpecJson(app.values);
-  app.pendingId = id;
-  app.lastSentId = id;
-  app.lastSentQuery = app.schema.query(app.values);
-  app.committedIds.add(id);
-  if (!committed) app.committedIds.delete(id);
-  hook.runLog.set(id, { sentAt: performance.now(), query: app.lastSentQuery, committed });
-  if (hook.runLog.size > 200) hook.runLog.delete(hook.runLog.keys().next().value);
-  app.conn.send({ type: 'run', id, spec });
-  setProgress(0, 'queued');
+function sendRun({ committed = true, restore = false } = {}) {
+  const conn = state.conn;
+  const spec = schema();
+  if (!conn?.ready) return;
+  // Settings changed while a link's A was running: the new run supersedes A, so A stays unpinned.
+  if (!restore) state.restoring = null;
+  const values = restore && state.restoring ? state.restoring.values : state.values;
+  const id = state.nextId++;
+  if (restore && state.restoring) state.restoring.runId = id;
+  state.pendingId = id;
+  state.lastSentId = id;
+  state.lastSentQuery = spec.query(values);
+  if (committed) state.committedIds.add(id);
+  hook.runLog.set(id, { sentAt: performance.now(), query: state.lastSentQuery, committed, restore });
+  if (hook.runLog.size > 200) {
+    const oldest = hook.runLog.keys().next().value;
+    if (oldest !== undefined) hook.runLog.delete(oldest);
+  }
+  conn.send({ type: 'run', id, spec: spec.toSpecJson(values) });
+  setProgress(0, restore ? 'queued (run A of the link)' : 'queued');
   setStale(true);
 }
 
+/**
+ * @param {RunMessage} msg
+ * @param {string} text
+ */
 function onMessage(msg, text) {
-  if (msg.id !== undefined && msg.id !== app.pendingId) return; // superseded run
+  if (msg.id !== undefined && msg.id !== state.pendingId) return; // superseded run
+  const v = view();
   switch (msg.type) {
     case 'accepted': {
       logRun(msg.id, 'acceptedAt');
-      const run = new RunBuffer(msg, app.signals.map((s) => s.name));
-      app.current = run;
-      app.schematic.setRun(run);
-      app.spectra.setModes(run.modes, app.pinned?.modes);
-      app.transmissibility.setModes(run.modes, app.pinned?.modes);
+      const run = new RunBuffer(msg, (state.hello?.signals ?? []).map((s) => s.name));
+      state.current = run;
+      v.schematic.setRun(run);
+      v.spectra.setModes(run.modes, state.pinned?.modes);
+      v.transmissibility.setModes(run.modes, state.pinned?.modes);
       renderModes(run.modes);
       setProgress(0, 'running');
-      app.dirty = true;
+      state.dirty = true;
       break;
     }
     case 'progress':
-      if (app.current?.id === msg.id && app.current.result === null) {
+      if (state.current?.id === msg.id && state.current.result === null) {
         setProgress(msg.fraction, `t = ${Number(msg.sim_time_s ?? 0).toFixed(2)} s`);
       }
       break;
@@ -391,11 +524,23 @@ function onMessage(msg, text) {
       onResult(msg, text);
       break;
     case 'error':
-      logRun(msg.id, 'errorAt');
-      app.serverError = msg;
-      app.pendingId = null;
+      if (typeof msg.id === 'number') logRun(msg.id, 'errorAt');
+      state.pendingId = null;
       setProgress(null, 'error');
       setStale(false);
+      if (state.restoring && state.restoring.runId === msg.id) {
+        // The link's run A cannot run: say so and show B alone.
+        state.restoring = null;
+        state.linkNotes = [
+          ...state.linkNotes,
+          { field: 'pinned', text: `The link’s pinned run A could not run (${msg.kind}): ${msg.message}. Showing this run alone.` },
+        ];
+        showMessages();
+        refreshSettingsView();
+        sendRun();
+        break;
+      }
+      state.serverError = msg;
       showMessages();
       break;
     default:
@@ -403,19 +548,26 @@ function onMessage(msg, text) {
   }
 }
 
+/** @param {Chunk} chunk */
 function onChunk(chunk) {
-  if (chunk.id !== app.pendingId || app.current?.id !== chunk.id) return;
+  const run = state.current;
+  if (chunk.id !== state.pendingId || run?.id !== chunk.id) return;
   logRun(chunk.id, 'firstChunkAt');
   const entry = hook.runLog.get(chunk.id);
   if (entry) entry.lastChunkAt = performance.now();
-  app.current.append(chunk);
-  if (app.current.result === null) setProgress(app.current.fraction, null);
-  app.dirty = true;
+  run.append(chunk);
+  if (run.result === null) setProgress(run.fraction, null);
+  state.dirty = true;
 }
 
+/**
+ * @param {Result} msg
+ * @param {string} text the message as it came, for the indices' exact number texts
+ */
 function onResult(msg, text) {
-  const run = app.current;
+  const run = state.current;
   if (!run || run.id !== msg.id) return;
+  const v = view();
   logRun(msg.id, 'resultAt');
   run.result = msg;
   run.doneAtMs = performance.now();
@@ -425,32 +577,39 @@ function onResult(msg, text) {
   if (msg.modes) run.modes = msg.modes;
   // "Change" is against the last committed run before this one: while a slider is dragged
   // every intermediate run compares with where the drag started.
-  app.previousDone = app.baseline;
-  app.lastDone = { run, values: msg.indices, raw: run.rawIndices };
-  if (app.committedIds.has(msg.id)) app.baseline = app.lastDone;
-  app.committedIds.delete(msg.id);
-  app.pendingId = null;
-  app.serverError = null;
+  state.previousDone = state.baseline;
+  state.lastDone = { run, values: msg.indices, raw: run.rawIndices };
+  if (state.committedIds.has(msg.id)) state.baseline = state.lastDone;
+  state.committedIds.delete(msg.id);
+  state.pendingId = null;
+  state.serverError = null;
   showMessages();
-  app.table.render(app.lastDone, app.previousDone, app.pinned ? pinnedEntry() : null);
-  app.spectra.setModes(run.modes, app.pinned?.modes);
-  app.spectra.update(run.spectra, app.pinned?.spectra ?? null);
-  app.transmissibility.setModes(run.modes, app.pinned?.modes);
-  app.transmissibility.update(run.transmissibility, app.pinned?.transmissibility ?? null);
+  v.table.render(state.lastDone, state.previousDone, pinnedEntry());
+  v.spectra.setModes(run.modes, state.pinned?.modes);
+  v.spectra.update(run.spectra, state.pinned?.spectra ?? null);
+  v.transmissibility.setModes(run.modes, state.pinned?.modes);
+  v.transmissibility.update(run.transmissibility, state.pinned?.transmissibility ?? null);
   setStale(false);
   renderModes(run.modes);
-  app.schematic.refreshGains();
+  v.schematic.refreshGains();
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
   $('run-info').textContent = runInfo(run);
-  app.dirty = true;
+  state.dirty = true;
   hook.runsCompleted += 1;
   hook.lastResultId = msg.id;
+  if (state.restoring && state.restoring.runId === msg.id) {
+    // The link's run A is done: pin it, then run B.
+    state.restoring = null;
+    pin();
+    sendRun();
+  }
 }
 
+/** @param {RunBuffer} run */
 function runInfo(run) {
   const o = run.result?.outcome;
-  const body = $('outcome').querySelector('tbody');
-  body.replaceChildren(
+  const body = $as('outcome', HTMLElement).querySelector('tbody');
+  body?.replaceChildren(
     ...Object.entries(o && typeof o === 'object' ? o : {}).map(([k, v]) => {
       const tr = document.createElement('tr');
       const name = document.createElement('td');
@@ -466,99 +625,121 @@ function runInfo(run) {
   return `${run.totalSamples} samples at ${run.sampleRateHz} Hz · computed in ${Number(run.result?.wall_time_s ?? 0).toFixed(3)} s`;
 }
 
+/** @param {Mode[]} modes */
 function renderModes(modes) {
   const key = JSON.stringify(modes ?? []);
-  if (key === app.modesKey) return;
-  app.modesKey = key;
-  const body = $('modes').querySelector('tbody');
-  body.replaceChildren(
+  if (key === state.modesKey) return;
+  state.modesKey = key;
+  const body = $as('modes', HTMLTableElement).tBodies[0];
+  body?.replaceChildren(
     ...(modes ?? []).map((m) => {
       const tr = document.createElement('tr');
       tr.dataset.mode = m.name;
-      const fmt = (v, d) => (typeof v === 'number' ? v.toFixed(d) : '—');
-      tr.innerHTML = `<td><span class="swatch ${modeClass(m.name)}"></span></td><td class="mono"></td><td class="mono"></td><td class="mono"></td>`;
-      tr.children[0].append(m.name);
-      tr.children[1].textContent = fmt(m.natural_frequency_hz, 2);
-      tr.children[2].textContent = fmt(m.damped_frequency_hz, 2);
-      tr.children[3].textContent = fmt(m.damping_ratio, 3);
+      const fmt = (/** @type {number | undefined} */ v, /** @type {number} */ d) => (typeof v === 'number' ? v.toFixed(d) : '—');
+      const swatch = document.createElement('span');
+      swatch.className = `swatch ${modeClass(m.name)}`;
+      const cells = [0, 1, 2, 3].map(() => document.createElement('td'));
+      cells[0].append(swatch, m.name);
+      cells[1].textContent = fmt(m.natural_frequency_hz, 2);
+      cells[2].textContent = fmt(m.damped_frequency_hz, 2);
+      cells[3].textContent = fmt(m.damping_ratio, 3);
+      for (const c of cells.slice(1)) c.className = 'mono';
+      tr.append(...cells);
       return tr;
     }),
   );
 }
 
-/** Dims what still shows the previous run (spectra, indices) while a new one computes. */
+/**
+ * Dims what still shows the previous run (spectra, indices) while a new one computes.
+ * @param {boolean} stale
+ */
 function setStale(stale) {
-  app.spectra.setStale(stale);
-  app.transmissibility.setStale(stale);
+  const v = view();
+  v.spectra.setStale(stale);
+  v.transmissibility.setStale(stale);
   $('indices').classList.toggle('stale', stale);
 }
 
+/**
+ * @param {number | null} fraction null after an error
+ * @param {string | null} text null to keep the text
+ */
 function setProgress(fraction, text) {
   const bar = $('progress-bar');
   // Every chunk and progress message lands here: write only what changes, so that each one
   // does not invalidate the page's style and layout.
   const scale = fraction === null ? 'scaleX(0)' : `scaleX(${Math.max(0, Math.min(1, fraction)).toFixed(3)})`;
-  const state = fraction === null ? 'error' : fraction >= 1 ? 'done' : 'running';
+  const s = fraction === null ? 'error' : fraction >= 1 ? 'done' : 'running';
   if (bar.style.transform !== scale) bar.style.transform = scale;
-  if (bar.dataset.state !== state) bar.dataset.state = state;
+  if (bar.dataset.state !== s) bar.dataset.state = s;
   if (text !== null) setText($('progress-text'), text);
 }
 
 // ---------------------------------------------------------------- compare
 
+/** @returns {import('./index-table.js').IndexValues | null} */
 function pinnedEntry() {
-  const r = app.pinned;
-  return r ? { values: r.result.indices, raw: r.rawIndices } : null;
+  const r = state.pinned;
+  return r?.result ? { values: r.result.indices, raw: r.rawIndices ?? {} } : null;
 }
 
 function pin() {
-  const done = app.lastDone?.run;
+  const done = state.lastDone?.run;
   if (!done) return;
-  app.pinned = done;
-  app.timePanels.build(true);
-  app.spectra.build(true);
-  app.spectra.setModes(app.current?.modes, app.pinned.modes);
-  app.spectra.update(app.current?.spectra ?? done.spectra, app.pinned.spectra);
-  app.transmissibility.build(true);
-  app.transmissibility.setModes(app.current?.modes, app.pinned.modes);
-  app.transmissibility.update(app.current?.transmissibility ?? done.transmissibility, app.pinned.transmissibility);
-  app.table.render(app.lastDone, app.previousDone, pinnedEntry());
-  $('unpin').disabled = false;
+  const v = view();
+  const spec = schema();
+  state.pinned = done;
+  v.timePanels.build(true);
+  v.spectra.build(true);
+  v.spectra.setModes(state.current?.modes, done.modes);
+  v.spectra.update(state.current?.spectra ?? done.spectra, done.spectra);
+  v.transmissibility.build(true);
+  v.transmissibility.setModes(state.current?.modes, done.modes);
+  v.transmissibility.update(state.current?.transmissibility ?? done.transmissibility, done.transmissibility);
+  v.table.render(state.lastDone, state.previousDone, pinnedEntry());
+  $as('unpin', HTMLButtonElement).disabled = false;
+  commitUrl(false);
   refreshSettingsView();
-  $('pinned-info').textContent = `A: ${done.query ? done.query.replaceAll('&', ', ') : 'defaults'}. Change the settings to compare; A is grey and dashed.`;
-  app.dirty = true;
+  const pairs = spec.query(spec.valuesOfSpec(done.spec));
+  $('pinned-info').textContent = `A: ${pairs ? decodeURIComponent(pairs).replaceAll('&', ', ') : 'defaults'}. Change the settings to compare; A is grey and dashed.`;
+  state.dirty = true;
 }
 
 function unpin() {
-  app.pinned = null;
-  app.timePanels.build(false);
-  app.spectra.build(false);
-  app.spectra.setModes(app.current?.modes, null);
-  if (app.lastDone) app.spectra.update(app.lastDone.run.spectra, null);
-  app.transmissibility.build(false);
-  app.transmissibility.setModes(app.current?.modes, null);
-  if (app.lastDone) app.transmissibility.update(app.lastDone.run.transmissibility, null);
-  app.table.render(app.lastDone, app.previousDone, null);
-  $('unpin').disabled = true;
+  const v = view();
+  state.pinned = null;
+  v.timePanels.build(false);
+  v.spectra.build(false);
+  v.spectra.setModes(state.current?.modes, null);
+  if (state.lastDone) v.spectra.update(state.lastDone.run.spectra, null);
+  v.transmissibility.build(false);
+  v.transmissibility.setModes(state.current?.modes, null);
+  if (state.lastDone) v.transmissibility.update(state.lastDone.run.transmissibility, null);
+  v.table.render(state.lastDone, state.previousDone, null);
+  $as('unpin', HTMLButtonElement).disabled = true;
+  commitUrl(false);
   refreshSettingsView();
   $('pinned-info').textContent = 'No run pinned.';
-  app.dirty = true;
+  state.dirty = true;
 }
 
 // ---------------------------------------------------------------- drawing
 
+/** @param {number} nowMs */
 function redrawLoop(nowMs) {
-  const run = app.current;
-  if (app.dirty && run && redrawDue(run, nowMs)) {
-    app.lastRedrawMs = nowMs;
-    app.dirty = false;
-    if (run.received > 0) app.drawnRunId = run.id;
+  const run = state.current;
+  const v = state.view;
+  if (v && state.dirty && run && redrawDue(run, nowMs)) {
+    state.lastRedrawMs = nowMs;
+    state.dirty = false;
+    if (run.received > 0) state.drawnRunId = run.id;
     const t0 = performance.now();
-    app.timePanels.update(run, app.pinned);
+    v.timePanels.update(run, state.pinned);
     // uPlot draws in a microtask queued by setData; this one runs after those.
     queueMicrotask(() => {
       const dt = performance.now() - t0;
-      app.redrawCostMs = app.redrawCostMs > 0 ? 0.7 * app.redrawCostMs + 0.3 * dt : dt;
+      state.redrawCostMs = state.redrawCostMs > 0 ? 0.7 * state.redrawCostMs + 0.3 * dt : dt;
       hook.stats.redraws += 1;
       hook.stats.redrawMsTotal += dt;
       hook.stats.redrawMsMax = Math.max(hook.stats.redrawMsMax, dt);
@@ -574,12 +755,14 @@ function redrawLoop(nowMs) {
  * streams in, redraws are spaced so that they leave the thread free for the socket. While a
  * slider is dragged the runs follow each other quickly and each one's result is drawn, so
  * their first chunks wait for the spacing too rather than blanking the last full plot.
+ * @param {RunBuffer} run
+ * @param {number} nowMs
  */
 function redrawDue(run, nowMs) {
   if (run.result !== null) return true;
-  if (run.id !== app.drawnRunId && !app.gestureOpen) return true;
-  const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, app.redrawCostMs / STREAM_REDRAW_DUTY);
-  return nowMs - app.lastRedrawMs >= gap;
+  if (run.id !== state.drawnRunId && !state.gestureOpen) return true;
+  const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, state.redrawCostMs / STREAM_REDRAW_DUTY);
+  return nowMs - state.lastRedrawMs >= gap;
 }
 
 start();

@@ -1,13 +1,18 @@
+// @ts-check
 // uPlot plugin: natural frequencies of the linearised model as labelled vertical lines.
 
 import { modeColor, PINNED_COLOR } from './palette.js';
 import { formatLogTick } from './format.js';
+/** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
 
 /** Height of the label strip above the plotting area (CSS px); plots add it as top padding. */
 export const LABEL_STRIP_PX = 26;
 
+/** @typedef {import('./protocol.js').Mode} Mode */
+
 /**
- * @param {() => {modes: object[], pinnedModes: object[]}} source the modes to draw, read on every redraw
+ * @param {() => {modes: Mode[], pinnedModes: Mode[]}} source the modes to draw, read on every redraw
+ * @returns {uPlot.Plugin}
  */
 export function modeMarkersPlugin(source) {
   return {
@@ -22,10 +27,19 @@ export function modeMarkersPlugin(source) {
           ctx.beginPath();
           ctx.rect(left, top, width, height);
           ctx.clip();
+          /** @type {{x: number, color: string, row: number, text: string}[]} */
           const labels = [];
+          const xMin = u.scales.x.min ?? -Infinity;
+          const xMax = u.scales.x.max ?? Infinity;
+          /**
+           * @param {Mode} mode
+           * @param {string} color
+           * @param {number[]} dash
+           * @param {number | null} labelRow
+           */
           const draw = (mode, color, dash, labelRow) => {
             const f = modeFrequency(mode);
-            if (!(f > 0) || f < u.scales.x.min || f > u.scales.x.max) return;
+            if (f === undefined || !(f > 0) || f < xMin || f > xMax) return;
             const x = Math.round(u.valToPos(f, 'x', true)) + 0.5;
             ctx.strokeStyle = color;
             ctx.lineWidth = 1.25 * px;
@@ -58,14 +72,21 @@ export function modeMarkersPlugin(source) {
   };
 }
 
-/** The frequency a marker stands at: the undamped natural frequency. */
+/**
+ * The frequency a marker stands at: the undamped natural frequency.
+ * @param {Mode} mode
+ */
 export function modeFrequency(mode) {
-  return mode.natural_frequency_hz ?? mode.frequency_hz ?? mode.frequency;
+  return mode.natural_frequency_hz;
 }
 
 /**
  * x range of a log frequency axis: the data's own span. uPlot would round a log range out to whole
  * decades, which stretches a spectrum ending at 500 Hz (or a response ending at 200 Hz) to 1 kHz.
+ * @param {uPlot} u
+ * @param {number} min
+ * @param {number} max
+ * @returns {uPlot.Range.MinMax}
  */
 export function dataRange(u, min, max) {
   return min > 0 && max > min ? [min, max] : [0.1, 1000];
@@ -76,12 +97,18 @@ export function dataRange(u, min, max) {
  * and pinned runs' modes, redraws the markers only when they change, and marks the group stale.
  */
 export class ModeMarkedPanels {
+  /** @param {HTMLElement} grid */
   constructor(grid) {
     this.grid = grid;
+    /** @type {{el: HTMLElement, plot: uPlot}[]} */
     this.items = [];
+    /** @type {Mode[]} */
     this.modes = [];
+    /** @type {Mode[]} */
     this.pinnedModes = [];
+    /** @type {string | null} */
     this.markersKey = null;
+    this.withPinned = false;
   }
 
   /** The uPlot plugin that draws this group's markers. */
@@ -92,6 +119,9 @@ export class ModeMarkedPanels {
   /**
    * uPlot options of a panel on a log frequency axis with the mode markers; each group brings
    * its own title, height, series and y scale and axis.
+   * @param {HTMLElement} el
+   * @param {{title: string, height: number, series: uPlot.Series[], yScale: uPlot.Scale, yAxis: uPlot.Axis}} parts
+   * @returns {uPlot.Options}
    */
   frequencyPlotOptions(el, { title, height, series, yScale, yAxis }) {
     return {
@@ -112,6 +142,10 @@ export class ModeMarkedPanels {
     };
   }
 
+  /**
+   * @param {Mode[] | null | undefined} modes
+   * @param {Mode[] | null | undefined} pinnedModes
+   */
   setModes(modes, pinnedModes) {
     const key = JSON.stringify([markerKey(modes), markerKey(pinnedModes)]);
     this.modes = modes ?? [];
@@ -122,12 +156,16 @@ export class ModeMarkedPanels {
     for (const { plot } of this.items) plot.redraw(false, false);
   }
 
-  /** Marks the shown curves as belonging to an earlier run while a new one computes. */
+  /**
+   * Marks the shown curves as belonging to an earlier run while a new one computes.
+   * @param {boolean} stale
+   */
   setStale(stale) {
     this.grid.classList.toggle('stale', stale);
   }
 }
 
+/** @param {Mode[] | null | undefined} modes */
 function markerKey(modes) {
   return (modes ?? []).map((m) => [m.name, modeFrequency(m)]);
 }

@@ -1,9 +1,11 @@
+// @ts-check
 // Plot sizes follow their grid: one ResizeObserver per grid sets every plot's width.
 
 /**
  * @param {HTMLElement} grid element laid out as a CSS grid of panels
- * @param {() => {plot: any, el: HTMLElement}[]} panels current panels
+ * @param {() => {plot: import('../vendor/uPlot.esm.js'), el: HTMLElement}[]} panels current panels
  * @param {number} height plot height (px)
+ * @returns {() => void} applies the sizes now
  */
 export function followGridWidth(grid, panels, height) {
   const apply = () => {

@@ -1,3 +1,4 @@
+// @ts-check
 // SVG schematic of the quarter car with the outer-rotor hub motor. The masses move with the
 // run's displacements, exaggerated by a stated factor and played back slowed down.
 //
@@ -28,6 +29,31 @@ const PLATE_PX = 5;
 /** The readout beside the body, one line per quantity; # is the value. */
 const READOUT_LINES = ['z_s # mm', 'z_st # mm', 'z_r # mm', 'q # mm', 'e # mm', 'e/g # %'];
 
+/** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
+/**
+ * The drawing's moving parts.
+ * @typedef {object} Parts
+ * @property {Element} road
+ * @property {Element} tyre
+ * @property {Element} rotor
+ * @property {Element} spin
+ * @property {Element} stator
+ * @property {Element} beam
+ * @property {Element[]} airPlates
+ * @property {Element[]} airLobes
+ * @property {Element} cyl
+ * @property {Element} rod
+ * @property {Element} piston
+ * @property {Element} body
+ * @property {Element} bodyLabel
+ * @property {Element[]} readoutLines
+ * @property {Element} labAir
+ * @property {Element} labDamper
+ * @property {Element} labStator
+ * @property {Element} labBearing
+ * @property {Element} labRotor
+ */
+
 export class Schematic {
   /**
    * @param {HTMLElement} root
@@ -37,6 +63,7 @@ export class Schematic {
     this.root = root;
     this.geometry = geometry;
     this.pxPerM = RIM_R / geometry.rollingRadiusM;
+    /** @type {RunBuffer | null} */
     this.run = null;
     this.playing = true;
     this.speed = 0.25;
@@ -45,16 +72,26 @@ export class Schematic {
     this.lastFrameMs = null;
     this.motionGain = 1;
     this.eccGain = 1;
-    this.buildSvg();
+    /** @type {number | undefined} the air gap of the run shown (m) */
+    this.gapM = undefined;
+    /** @type {Map<Element, Record<string, string>>} */
+    this.written = new Map();
+    /** @type {string | null} */
+    this.drawnKey = null;
+    this.el = this.buildSvg();
+    this.draw(0, 0, 0, 0, 0, () => 0);
+    /** @type {((motionGain: number, eccGain: number) => void) | null} told when the exaggeration changes */
     this.onScale = null;
+    /** @type {((tSim: number, availableS: number, totalS: number) => void) | null} told on every frame */
     this.onTime = null;
-    const loop = (ms) => {
+    const loop = (/** @type {number} */ ms) => {
       this.frame(ms);
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
   }
 
+  /** @returns {Parts} */
   buildSvg() {
     const magnets = [];
     const slots = [];
@@ -132,8 +169,12 @@ export class Schematic {
     <text class="readout" id="sch-readout" x="0" y="0">${READOUT_LINES.map((_, i) => `<tspan x="0" dy="${i === 0 ? 10 : 12}"></tspan>`).join('')}</text>
   </g>
 </svg>`;
-    const $ = (id) => this.root.querySelector('#' + id);
-    this.el = {
+    const $ = (/** @type {string} */ id) => {
+      const el = this.root.querySelector('#' + id);
+      if (!el) throw new Error(`schematic: #${id} missing`);
+      return el;
+    };
+    return {
       road: $('sch-road'),
       tyre: $('sch-tyre-spring'),
       rotor: $('sch-rotor'),
@@ -154,14 +195,16 @@ export class Schematic {
       labBearing: $('lab-bearing'),
       labRotor: $('lab-rotor'),
     };
-    // Last value written per element and attribute: the animation writes only what changed,
-    // so a paused or slowly moving drawing costs no style, layout or paint work.
-    this.written = new Map();
-    this.drawnKey = null;
-    this.draw(0, 0, 0, 0, 0, () => 0);
   }
 
-  /** Sets an attribute (or the text, for name null) unless it already has that value. */
+  /**
+   * Sets an attribute (or the text, for name null) unless it already has that value. The last
+   * value written per element and attribute is kept: the animation writes only what changed,
+   * so a paused or slowly moving drawing costs no style, layout or paint work.
+   * @param {Element} el
+   * @param {string | null} name
+   * @param {string} value
+   */
   put(el, name, value) {
     let w = this.written.get(el);
     if (!w) this.written.set(el, (w = {}));
@@ -172,7 +215,10 @@ export class Schematic {
     else el.setAttribute(name, value);
   }
 
-  /** Plays a run; exaggeration factors are chosen from its largest motions. */
+  /**
+   * Plays a run; exaggeration factors are chosen from its largest motions.
+   * @param {RunBuffer} run
+   */
   setRun(run) {
     this.run = run;
     this.chooseGains();
@@ -191,25 +237,29 @@ export class Schematic {
       const c = run.column(name);
       if (c) for (let i = 0; i < c.length; i++) zMax = Math.max(zMax, Math.abs(c[i]));
     }
-    const e0 = (run.spec?.eccentricity_mm ?? 0) * 1e-3;
+    const e0 = numberAt(run.spec?.eccentricity_mm, 0) * 1e-3;
     let eMax = Math.abs(e0);
     const ec = run.column('eccentricity_m');
     if (ec) for (let i = 0; i < ec.length; i++) eMax = Math.max(eMax, Math.abs(ec[i]));
     this.motionGain = zMax > 0 ? niceDown(MOTION_BUDGET_PX / (zMax * this.pxPerM)) : 1;
-    const gap = run.spec?.motor?.air_gap_m ?? this.geometry.airGapM;
+    const motor = run.spec?.motor;
+    const gap = numberAt(motor !== null && typeof motor === 'object' ? motor.air_gap_m : undefined, this.geometry.airGapM);
     this.gapM = gap;
     this.eccGain = eMax > 0 ? Math.max(1, niceDown((ECC_BUDGET * gap) / eMax)) : 1;
     this.onScale?.(this.motionGain, this.eccGain);
   }
 
+  /** @param {boolean} p */
   setPlaying(p) {
     this.playing = p;
   }
 
+  /** @param {number} s playback speed (simulated seconds per second) */
   setSpeed(s) {
     this.speed = s;
   }
 
+  /** @param {number} ms the animation frame's time */
   frame(ms) {
     const dtReal = this.lastFrameMs === null ? 0 : Math.min(0.1, (ms - this.lastFrameMs) / 1000);
     this.lastFrameMs = ms;
@@ -222,7 +272,7 @@ export class Schematic {
       if (this.tSim > availS) this.tSim = run.result ? 0 : availS;
     }
     const k = Math.min(run.received - 1, Math.max(0, Math.round(this.tSim * rate)));
-    const col = (name) => run.column(name)?.[k] ?? 0;
+    const col = (/** @type {string} */ name) => run.column(name)?.[k] ?? 0;
     const rpm = col('rotor_speed_rpm');
     if (this.playing) this.angle = (this.angle + rpm * 6 * dtReal * this.speed) % 360;
     this.onTime?.(this.tSim, availS, run.durationS);
@@ -231,9 +281,9 @@ export class Schematic {
     const key = `${run.id} ${run.received} ${k} ${this.angle.toFixed(1)} ${this.motionGain} ${this.eccGain} ${this.gapM}`;
     if (key === this.drawnKey) return;
     this.drawnKey = key;
-    const speedMps = ((Math.PI * (run.spec?.speed_rpm ?? rpm)) / 30) * this.geometry.rollingRadiusM;
+    const speedMps = ((Math.PI * numberAt(run.spec?.speed_rpm, rpm)) / 30) * this.geometry.rollingRadiusM;
     const road = run.column('road_height_m');
-    const roadAt = (dxPx) => {
+    const roadAt = (/** @type {number} */ dxPx) => {
       if (!road || !(speedMps > 0)) return 0;
       const t = this.tSim + dxPx / this.pxPerM / speedMps;
       const j = Math.round(t * rate);
@@ -242,7 +292,15 @@ export class Schematic {
     this.draw(col('sprung_displacement_m'), col('stator_displacement_m'), col('rotor_displacement_m'), col('eccentricity_m'), col('road_height_m'), roadAt);
   }
 
-  /** Draws one instant; displacements in metres, upwards positive. */
+  /**
+   * Draws one instant; displacements in metres, upwards positive.
+   * @param {number} zs body
+   * @param {number} zst stator
+   * @param {number} zr rotor
+   * @param {number} e eccentricity
+   * @param {number} q road height under the tyre
+   * @param {(dxPx: number) => number} roadAt road height at a horizontal offset from the contact (px)
+   */
   draw(zs, zst, zr, e, q, roadAt) {
     const g = this.motionGain * this.pxPerM;
     const bodyY = BODY_TOP - g * zs;
@@ -277,12 +335,16 @@ export class Schematic {
     this.put(el.labStator, 'y', (statorY - 28).toFixed(1));
     this.put(el.labBearing, 'y', (statorY + 4).toFixed(1));
     this.put(el.labRotor, 'y', (rotorY + RIM_R - 14).toFixed(1));
-    const mm = (v) => (v * 1e3).toFixed(2).padStart(6);
+    const mm = (/** @type {number} */ v) => (v * 1e3).toFixed(2).padStart(6);
     const lines = [mm(zs), mm(zst), mm(zr), mm(q), (e * 1e3).toFixed(3), ((100 * e) / gap).toFixed(1)];
     lines.forEach((v, i) => this.put(el.readoutLines[i], null, READOUT_LINES[i].replace('#', v)));
   }
 
-  /** Rolling-lobe air spring between two heights: three rubber lobes between two plates. */
+  /**
+   * Rolling-lobe air spring between two heights: three rubber lobes between two plates.
+   * @param {number} yTop
+   * @param {number} yBottom
+   */
   placeBellows(yTop, yBottom) {
     const inner = yBottom - yTop - 2 * PLATE_PX;
     const [top, bottom] = this.el.airPlates;
@@ -295,11 +357,24 @@ export class Schematic {
   }
 }
 
+/**
+ * @param {number} r0
+ * @param {number} r1
+ * @param {number} a0
+ * @param {number} a1
+ */
 function annulusSector(r0, r1, a0, a1) {
-  const p = (r, a) => `${(r * Math.cos(a)).toFixed(2)},${(r * Math.sin(a)).toFixed(2)}`;
+  const p = (/** @type {number} */ r, /** @type {number} */ a) => `${(r * Math.cos(a)).toFixed(2)},${(r * Math.sin(a)).toFixed(2)}`;
   return `M${p(r0, a0)} L${p(r1, a0)} A${r1},${r1} 0 0 1 ${p(r1, a1)} L${p(r0, a1)} A${r0},${r0} 0 0 0 ${p(r0, a0)} Z`;
 }
 
+/**
+ * @param {number} x
+ * @param {number} y0
+ * @param {number} y1
+ * @param {number} coils
+ * @param {number} halfWidth
+ */
 function zigzag(x, y0, y1, coils, halfWidth) {
   const pts = [`${x},${y0.toFixed(2)}`];
   const lead = 4;
@@ -315,7 +390,19 @@ function zigzag(x, y0, y1, coils, halfWidth) {
   return pts.join(' ');
 }
 
-/** The 1-2-5 number at or below v. */
+/**
+ * A spec value that should be a number, or the fallback.
+ * @param {unknown} v
+ * @param {number} fallback
+ */
+function numberAt(v, fallback) {
+  return typeof v === 'number' ? v : fallback;
+}
+
+/**
+ * The 1-2-5 number at or below v.
+ * @param {number} v
+ */
 function niceDown(v) {
   if (!(v > 0) || !Number.isFinite(v)) return 1;
   const p = Math.pow(10, Math.floor(Math.log10(v)));

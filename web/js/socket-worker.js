@@ -1,3 +1,4 @@
+// @ts-check
 // The websocket, read in a worker so that the page's drawing never delays it.
 //
 // On the page's thread every websocket message is a task of its own, queued behind each
@@ -13,14 +14,32 @@
 
 import { decodeChunkFrame } from './chunk-frame.js';
 
+/**
+ * @typedef {{kind: 'status', status: import('./connection.js').Status}
+ *   | {kind: 'text', text: string}
+ *   | {kind: 'chunk', chunk: import('./chunk-frame.js').Chunk}
+ *   | {kind: 'bad-chunk', message: string}} Item
+ */
+/** @typedef {{type: 'open', url: string} | {type: 'send', text: string} | {type: 'ack'}} Command */
+
+/**
+ * The worker's global scope (the page's DOM types describe the page, not a worker).
+ * @type {{onmessage: ((ev: MessageEvent<Command>) => void) | null, postMessage: (msg: unknown, transfer: Transferable[]) => void}}
+ */
+const scope = /** @type {any} */ (self);
+
+/** @type {string | null} */
 let url = null;
+/** @type {WebSocket | null} */
 let ws = null;
 let retryMs = 500;
+/** @type {Item[]} */
 let queue = [];
+/** @type {Transferable[]} */
 let transfer = [];
 let pageHasBatch = false;
 
-self.onmessage = (ev) => {
+scope.onmessage = (ev) => {
   const m = ev.data;
   if (m.type === 'open') {
     url = m.url;
@@ -34,6 +53,7 @@ self.onmessage = (ev) => {
 };
 
 function open() {
+  if (url === null) return;
   push({ kind: 'status', status: 'connecting' });
   const socket = new WebSocket(url);
   socket.binaryType = 'arraybuffer';
@@ -51,7 +71,7 @@ function open() {
     try {
       chunk = decodeChunkFrame(ev.data);
     } catch (e) {
-      push({ kind: 'bad-chunk', message: String(e?.message ?? e) });
+      push({ kind: 'bad-chunk', message: String(e instanceof Error ? e.message : e) });
       return;
     }
     for (const c of chunk.columns) transfer.push(c.buffer);
@@ -65,6 +85,7 @@ function open() {
   };
 }
 
+/** @param {Item} item */
 function push(item) {
   queue.push(item);
   flush();
@@ -77,5 +98,5 @@ function flush() {
   const buffers = transfer;
   queue = [];
   transfer = [];
-  self.postMessage({ type: 'batch', items }, buffers);
+  scope.postMessage({ type: 'batch', items }, buffers);
 }

@@ -1,3 +1,4 @@
+// @ts-check
 // Amplitude spectra on log–log axes, with the model's natural frequencies marked.
 
 import uPlot from '../vendor/uPlot.esm.js';
@@ -5,27 +6,27 @@ import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels } from './mode-markers.js';
+import { countFinite } from './time-panels.js';
 
-export const SPECTRUM_PANELS = [
-  { signal: 'sprung_accel_mps2', title: 'Body acceleration' },
-  { signal: 'suspension_deflection_m', title: 'Suspension deflection' },
-  { signal: 'tire_dynamic_load_n', title: 'Tyre dynamic load' },
-  { signal: 'eccentricity_m', title: 'Eccentricity' },
-  { signal: 'ump_fy_n', title: 'Vertical UMP' },
-  { signal: 'driving_force_n', title: 'Driving force' },
-  { signal: 'load_torque_nm', title: 'Load torque' },
-  { signal: 'current_a_a', title: 'Phase-a current' },
-];
+/** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
+/** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
+/** @typedef {{x: number[], cols: Record<string, (number | null)[]>}} PreparedSpectra */
+/** @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot}} Item */
 
 const PLOT_HEIGHT = 215;
 
-/** Positive-frequency part of a result's spectra, zero amplitudes as gaps (log axes). */
+/**
+ * Positive-frequency part of a result's spectra, zero amplitudes as gaps (log axes).
+ * @param {import('./protocol.js').Spectra | undefined} spectra
+ * @returns {PreparedSpectra | null}
+ */
 export function prepareSpectra(spectra) {
   if (!spectra || !Array.isArray(spectra.frequency_hz)) return null;
   const f = spectra.frequency_hz;
   let first = 0;
   while (first < f.length && !(f[first] > 0)) first++;
   const x = f.slice(first);
+  /** @type {Record<string, (number | null)[]>} */
   const cols = {};
   for (const [name, values] of Object.entries(spectra.signals ?? {})) {
     cols[name] = values.slice(first).map((v) => (v > 0 && Number.isFinite(v) ? v : null));
@@ -34,15 +35,24 @@ export function prepareSpectra(spectra) {
 }
 
 export class SpectrumPanels extends ModeMarkedPanels {
-  constructor(grid, signals) {
+  /**
+   * @param {HTMLElement} grid
+   * @param {SignalInfo[]} signals `hello.signals`
+   * @param {PanelGroup[]} groups `hello.panels.spectra`: the panels in page order
+   */
+  constructor(grid, signals, groups) {
     super(grid);
     this.meta = new Map(signals.map((s) => [s.name, s]));
-    this.panels = SPECTRUM_PANELS.filter((p) => this.meta.has(p.signal));
-    this.withPinned = false;
+    this.panels = groups
+      .map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) }))
+      .filter((p) => p.signals.length > 0);
+    /** @type {Item[]} */
+    this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
+  /** @param {boolean} withPinned */
   build(withPinned) {
     this.withPinned = withPinned;
     this.markersKey = null;
@@ -52,21 +62,44 @@ export class SpectrumPanels extends ModeMarkedPanels {
     this.resize();
   }
 
+  /**
+   * @param {PanelGroup} panel
+   * @returns {Item}
+   */
   buildPanel(panel) {
     const el = document.createElement('div');
     el.className = 'panel';
-    el.id = `spectrum-${panel.signal}`;
-    el.dataset.testid = `spectrum-${panel.signal}`;
+    el.id = `spectrum-${panel.id}`;
+    el.dataset.testid = `spectrum-${panel.id}`;
     this.grid.appendChild(el);
-    const disp = displayUnit(this.meta.get(panel.signal).unit);
+    const disp = displayUnit(this.meta.get(panel.signals[0])?.unit);
+    /** @type {(u: uPlot, v: number | null) => string} */
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
-    const series = [
-      { label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) },
-      // 1 px: rasterised as a hairline at a device pixel ratio of 1 (see time-panels.js).
-      { label: this.withPinned ? 'this run' : 'amplitude', stroke: SERIES_COLORS[0], width: 1, value: valueFmt, points: { show: false } },
-    ];
+    const single = panel.signals.length === 1;
+    const label = (/** @type {string} */ name) => this.meta.get(name)?.label ?? name;
+    /** @type {uPlot.Series[]} */
+    const series = [{ label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) }];
+    panel.signals.forEach((name, i) => {
+      series.push({
+        label: single ? (this.withPinned ? 'this run' : 'amplitude') : label(name),
+        stroke: SERIES_COLORS[i % SERIES_COLORS.length],
+        // 1 px: rasterised as a hairline at a device pixel ratio of 1 (see time-panels.js).
+        width: 1,
+        value: valueFmt,
+        points: { show: false },
+      });
+    });
     if (this.withPinned) {
-      series.push({ label: 'A', stroke: PINNED_COLOR, dash: PINNED_DASH, width: 1, value: valueFmt, points: { show: false } });
+      for (const name of panel.signals) {
+        series.push({
+          label: single ? 'A' : `${label(name)} (A)`,
+          stroke: PINNED_COLOR,
+          dash: PINNED_DASH,
+          width: 1,
+          value: valueFmt,
+          points: { show: false },
+        });
+      }
     }
     const opts = this.frequencyPlotOptions(el, {
       title: `${panel.title} — amplitude spectrum`,
@@ -88,26 +121,32 @@ export class SpectrumPanels extends ModeMarkedPanels {
   }
 
   /**
-   * @param {{x:number[], cols:Object}|null} current prepared spectra of the current run
-   * @param {{x:number[], cols:Object}|null} pinned prepared spectra of the pinned run
+   * @param {PreparedSpectra | null} current prepared spectra of the current run
+   * @param {PreparedSpectra | null} pinned prepared spectra of the pinned run
    */
   update(current, pinned) {
     if (!current) return;
+    const empty = () => /** @type {null[]} */ (new Array(current.x.length).fill(null));
     for (const { panel, plot } of this.items) {
-      const y = current.cols[panel.signal] ?? new Array(current.x.length).fill(null);
-      const data = [current.x, y];
-      if (this.withPinned) data.push(pinned ? alignSpectrum(pinned, panel.signal, current.x) : new Array(current.x.length).fill(null));
+      /** @type {[number[], ...(number | null)[][]]} */
+      const data = [current.x];
+      for (const name of panel.signals) data.push(current.cols[name] ?? empty());
+      if (this.withPinned) {
+        for (const name of panel.signals) data.push(pinned ? alignSpectrum(pinned, name, current.x) : empty());
+      }
       plot.setData(data);
     }
   }
 
+  /** @returns {import('./state.js').PlotDescription[]} */
   describe() {
     return this.items.map(({ panel, plot }) => ({
-      id: panel.signal,
+      id: panel.id,
       kind: 'spectrum',
-      series: plot.series.map((s) => s.label),
+      title: panel.title,
+      series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
-      finite: plot.data.slice(1).map((d) => d.filter((v) => v != null && Number.isFinite(v)).length),
+      finite: plot.data.slice(1).map(countFinite),
     }));
   }
 
@@ -116,20 +155,33 @@ export class SpectrumPanels extends ModeMarkedPanels {
   }
 }
 
+/**
+ * @param {uPlot} u
+ * @param {number[]} splits
+ * @returns {(number | null)[]}
+ */
 function decadesOnly(u, splits) {
   return splits.map((v) => (v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 ? v : null));
 }
 
+/** @param {number} factor */
 function logTick(factor) {
-  return (v) => (v == null ? null : formatLogTick(v * factor));
+  return (/** @type {number | null} */ v) => (v == null ? null : formatLogTick(v * factor));
 }
 
-/** The pinned spectrum on the current frequency grid (linear interpolation when grids differ). */
+/**
+ * The pinned spectrum on the current frequency grid (linear interpolation when grids differ).
+ * @param {PreparedSpectra} pinned
+ * @param {string} name
+ * @param {number[]} x
+ * @returns {(number | null)[]}
+ */
 function alignSpectrum(pinned, name, x) {
   const y = pinned.cols[name];
   if (!y) return new Array(x.length).fill(null);
   const px = pinned.x;
   if (px.length === x.length && px[0] === x[0] && px[px.length - 1] === x[x.length - 1]) return y;
+  /** @type {(number | null)[]} */
   const out = new Array(x.length).fill(null);
   let j = 0;
   for (let i = 0; i < x.length; i++) {

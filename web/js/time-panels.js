@@ -1,3 +1,4 @@
+// @ts-check
 // Time-history panels: one uPlot per quantity, a shared cursor, zoom applied to all of them,
 // the current run (B) in colour and the pinned run (A) in grey dashes.
 
@@ -6,18 +7,11 @@ import { displayUnit, formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 
-/** The panels, in page order: id, title and the signals drawn in each. */
-export const TIME_PANELS = [
-  { id: 'sprung_accel', title: 'Body (sprung mass) acceleration', signals: ['sprung_accel_mps2'] },
-  { id: 'suspension_deflection', title: 'Suspension deflection z_s − z_st', signals: ['suspension_deflection_m'] },
-  { id: 'tire_dynamic_load', title: 'Tyre dynamic load F_t0 − F_z', signals: ['tire_dynamic_load_n'] },
-  { id: 'eccentricity', title: 'Air-gap eccentricity e = e₀ + z_st − z_r', signals: ['eccentricity_m'] },
-  { id: 'ump', title: 'Vertical unbalanced magnetic pull on the stator', signals: ['ump_fy_n'] },
-  { id: 'driving_force', title: 'Longitudinal tyre (driving) force F_x', signals: ['driving_force_n'] },
-  { id: 'load_torque', title: 'Motor load torque T_L', signals: ['load_torque_nm'] },
-  { id: 'currents', title: 'Phase currents', signals: ['current_a_a', 'current_b_a', 'current_c_a'] },
-  { id: 'rotor_speed', title: 'Rotor (wheel) speed', signals: ['rotor_speed_rpm'] },
-];
+/** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
+/** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
+/** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
+/** @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot}} Item */
+/** @typedef {(u: uPlot, v: number | null) => string} ValueFormat */
 
 const TIME_SIGNAL = 'time_s';
 const PLOT_HEIGHT = 170;
@@ -26,22 +20,26 @@ const SYNC_KEY = 'hddas-time';
 export class TimePanels {
   /**
    * @param {HTMLElement} grid container
-   * @param {{name:string, unit:string, description:string}[]} signals from the hello message
+   * @param {SignalInfo[]} signals `hello.signals`
+   * @param {PanelGroup[]} groups `hello.panels.time`: the panels in page order
    */
-  constructor(grid, signals) {
+  constructor(grid, signals, groups) {
     this.grid = grid;
     this.meta = new Map(signals.map((s) => [s.name, s]));
-    this.panels = TIME_PANELS.map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) })).filter(
-      (p) => p.signals.length > 0,
-    );
+    this.panels = groups
+      .map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) }))
+      .filter((p) => p.signals.length > 0);
+    /** @type {number | null} the x range while a run streams in */
     this.streamingDurationS = null;
     this.withPinned = false;
     this.zoomSyncing = false;
+    /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
+  /** @param {boolean} withPinned whether the panels draw a pinned run A too */
   build(withPinned) {
     this.withPinned = withPinned;
     for (const it of this.items) it.plot.destroy();
@@ -50,20 +48,26 @@ export class TimePanels {
     this.resize();
   }
 
+  /**
+   * @param {PanelGroup} panel
+   * @returns {Item}
+   */
   buildPanel(panel) {
     const el = document.createElement('div');
     el.className = 'panel';
     el.dataset.testid = `time-${panel.id}`;
     el.id = `time-${panel.id}`;
     this.grid.appendChild(el);
-    const unit = this.meta.get(panel.signals[0]).unit;
-    const disp = displayUnit(unit);
+    const disp = displayUnit(this.meta.get(panel.signals[0])?.unit);
+    /** @type {ValueFormat} */
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
+    /** @type {uPlot.Series[]} */
     const series = [{ label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) }];
     const single = panel.signals.length === 1;
+    const label = (/** @type {string} */ name) => (single ? name : this.meta.get(name)?.label ?? name);
     panel.signals.forEach((name, i) => {
       series.push({
-        label: single && this.withPinned ? 'this run' : shortLabel(name, panel.signals.length),
+        label: single && this.withPinned ? 'this run' : label(name),
         stroke: SERIES_COLORS[i % SERIES_COLORS.length],
         // 1 px: at a device pixel ratio of 1 the browser strokes it as a hairline, far cheaper
         // to rasterise than a wider line through thousands of points.
@@ -78,7 +82,7 @@ export class TimePanels {
     if (this.withPinned) {
       panel.signals.forEach((name) => {
         series.push({
-          label: single ? 'A (pinned)' : `${shortLabel(name, panel.signals.length)} (A)`,
+          label: single ? 'A (pinned)' : `${label(name)} (A)`,
           stroke: PINNED_COLOR,
           dash: PINNED_DASH,
           width: 1,
@@ -88,6 +92,7 @@ export class TimePanels {
         });
       });
     }
+    /** @type {uPlot.Options} */
     const opts = {
       title: panel.title,
       width: Math.max(200, el.clientWidth || 400),
@@ -115,12 +120,16 @@ export class TimePanels {
         setSelect: [(u) => this.propagateZoom(u)],
       },
     };
+    /** @type {uPlot.AlignedData} */
     const empty = [[], ...series.slice(1).map(() => [])];
     const plot = new uPlot(opts, empty, el);
     return { panel, el, plot };
   }
 
-  /** Drag-zoom on one panel zooms all of them to the same time window. */
+  /**
+   * Drag-zoom on one panel zooms all of them to the same time window.
+   * @param {uPlot} source
+   */
   propagateZoom(source) {
     if (this.zoomSyncing || source.select.width <= 0) return;
     const min = source.posToVal(source.select.left, 'x');
@@ -135,8 +144,8 @@ export class TimePanels {
 
   /**
    * Redraws every panel from the filled part of the current run and the pinned run.
-   * @param {import('./run-buffer.js').RunBuffer|null} current
-   * @param {import('./run-buffer.js').RunBuffer|null} pinned
+   * @param {RunBuffer | null} current
+   * @param {RunBuffer | null} pinned
    */
   update(current, pinned) {
     if (!current) return;
@@ -145,6 +154,7 @@ export class TimePanels {
     const x = current.column(TIME_SIGNAL) ?? syntheticTime(current);
     const n = x.length;
     for (const { panel, plot } of this.items) {
+      /** @type {[Float64Array, ...(Float64Array | (number | null)[])[]]} */
       const data = [x];
       for (const name of panel.signals) data.push(current.column(name) ?? new Float64Array(n));
       if (this.withPinned) {
@@ -154,12 +164,16 @@ export class TimePanels {
     }
   }
 
-  /** Data lengths per panel and series, for tests. */
+  /**
+   * Data lengths per panel and series, for tests.
+   * @returns {import('./state.js').PlotDescription[]}
+   */
   describe() {
     return this.items.map(({ panel, plot }) => ({
       id: panel.id,
       kind: 'time',
-      series: plot.series.map((s) => s.label),
+      title: panel.title,
+      series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
       finite: plot.data.slice(1).map((d) => countFinite(d)),
     }));
@@ -170,44 +184,55 @@ export class TimePanels {
   }
 }
 
-function shortLabel(name, count) {
-  if (count > 1) {
-    const m = /^current_([a-z])_a$/.exec(name);
-    if (m) return `i_${m[1]}`;
-  }
-  return name;
-}
-
+/** @param {number} v */
 function formatTick(v) {
   return String(+v.toPrecision(10)).replace('-', '−');
 }
 
+/** @param {RunBuffer} run */
 function syntheticTime(run) {
   const t = new Float64Array(run.received);
   for (let k = 0; k < t.length; k++) t[k] = k / run.sampleRateHz;
   return t;
 }
 
+/**
+ * @param {number} n
+ * @returns {null[]}
+ */
 function nulls(n) {
   return new Array(n).fill(null);
 }
 
-function countFinite(d) {
+/**
+ * How many values of a plot series are finite numbers (gaps and NaN left out).
+ * @param {ArrayLike<number | null | undefined>} d
+ */
+export function countFinite(d) {
   let c = 0;
   for (let i = 0; i < d.length; i++) if (d[i] != null && Number.isFinite(d[i])) c++;
   return c;
 }
 
-/** The pinned run's samples on the current run's time grid (same rate: a view; else interpolated). */
+/**
+ * The pinned run's samples on the current run's time grid (same rate: a view; else interpolated).
+ * @param {RunBuffer} pinned
+ * @param {string} name
+ * @param {number} n
+ * @param {number} rateHz
+ * @returns {Float64Array | (number | null)[]}
+ */
 export function alignPinned(pinned, name, n, rateHz) {
   const col = pinned.column(name);
   if (!col) return nulls(n);
   if (pinned.sampleRateHz === rateHz) {
     if (col.length >= n) return col.subarray(0, n);
+    /** @type {(number | null)[]} */
     const out = new Array(n).fill(null);
     for (let k = 0; k < col.length; k++) out[k] = col[k];
     return out;
   }
+  /** @type {(number | null)[]} */
   const out = new Array(n).fill(null);
   const ratio = pinned.sampleRateHz / rateHz;
   for (let k = 0; k < n; k++) {

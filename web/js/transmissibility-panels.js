@@ -1,3 +1,4 @@
+// @ts-check
 // Transmissibility of the linearised model (frequency response magnitude in dB) from the road
 // and from the UMP pair to the four vertical outputs, with the natural frequencies marked.
 
@@ -6,65 +7,88 @@ import { formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels } from './mode-markers.js';
+import { countFinite } from './time-panels.js';
 
-/** Outputs drawn in each panel: result key, short name and the output's own unit. */
-export const TRANSMISSIBILITY_OUTPUTS = [
-  { signal: 'suspension_deflection_m', name: 'deflection', unit: 'm' },
-  { signal: 'tire_dynamic_load_n', name: 'tyre load', unit: 'N' },
-  { signal: 'sprung_accel_mps2', name: 'body accel.', unit: 'm/s²' },
-  { signal: 'eccentricity_m', name: 'eccentricity', unit: 'm' },
-];
-
-export const TRANSMISSIBILITY_PANELS = [
-  { input: 'road', title: 'Road → outputs', per: 'm', yLabel: 'dB re 1 (output unit)/m of road' },
-  { input: 'ump', title: 'UMP pair → outputs', per: 'N', yLabel: 'dB re 1 (output unit)/N of UMP' },
-];
+/** @typedef {import('./protocol.js').TransmissibilityInput} Input */
+/** @typedef {import('./protocol.js').TransmissibilityOutput} Output */
+/** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
+/**
+ * Columns per input id, then per output signal; gaps where the response is −∞ dB.
+ * @typedef {{x: number[], cols: Record<string, Record<string, (number | null)[]>>}} PreparedTransmissibility
+ */
+/** @typedef {{panel: Input, el: HTMLElement, plot: uPlot}} Item */
 
 const PLOT_HEIGHT = 260;
 
-/** A result's transmissibility as plot columns; −∞ dB (an identically zero response) as gaps. */
+/**
+ * A result's transmissibility as plot columns; −∞ dB (an identically zero response) as gaps.
+ * Every input and output the result holds is kept, whatever the panels draw.
+ * @param {import('./protocol.js').Transmissibility | undefined} t
+ * @returns {PreparedTransmissibility | null}
+ */
 export function prepareTransmissibility(t) {
   if (!t || !Array.isArray(t.frequency_hz)) return null;
-  const clean = (values) => (values ?? []).map((v) => (typeof v === 'number' && Number.isFinite(v) ? v : null));
+  /** @param {unknown} values */
+  const clean = (values) => (Array.isArray(values) ? values : []).map((v) => (typeof v === 'number' && Number.isFinite(v) ? v : null));
+  /** @type {PreparedTransmissibility['cols']} */
   const cols = {};
-  for (const p of TRANSMISSIBILITY_PANELS) {
-    cols[p.input] = Object.fromEntries(TRANSMISSIBILITY_OUTPUTS.map((o) => [o.signal, clean(t[p.input]?.[o.signal])]));
+  for (const [input, outputs] of Object.entries(t)) {
+    if (input === 'frequency_hz' || outputs === null || typeof outputs !== 'object') continue;
+    cols[input] = Object.fromEntries(Object.entries(outputs).map(([signal, values]) => [signal, clean(values)]));
   }
   return { x: t.frequency_hz, cols };
 }
 
 export class TransmissibilityPanels extends ModeMarkedPanels {
-  constructor(grid) {
+  /**
+   * @param {HTMLElement} grid
+   * @param {SignalInfo[]} signals `hello.signals`: the outputs' units
+   * @param {{inputs: Input[], outputs: Output[]}} layout `hello.panels.transmissibility`: one panel per input
+   */
+  constructor(grid, signals, layout) {
     super(grid);
-    this.withPinned = false;
+    this.meta = new Map(signals.map((s) => [s.name, s]));
+    this.inputs = layout.inputs;
+    this.outputs = layout.outputs;
+    /** @type {Item[]} */
+    this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
+  /** @param {boolean} withPinned */
   build(withPinned) {
     this.withPinned = withPinned;
     this.markersKey = null;
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
-    this.items = TRANSMISSIBILITY_PANELS.map((p) => this.buildPanel(p));
+    this.items = this.inputs.map((p) => this.buildPanel(p));
     this.resize();
   }
 
+  /**
+   * @param {Input} panel
+   * @returns {Item}
+   */
   buildPanel(panel) {
     const el = document.createElement('div');
     el.className = 'panel';
-    el.id = `transmissibility-${panel.input}`;
-    el.dataset.testid = `transmissibility-${panel.input}`;
+    el.id = `transmissibility-${panel.id}`;
+    el.dataset.testid = `transmissibility-${panel.id}`;
     this.grid.appendChild(el);
+    /** @type {(u: uPlot, v: number | null) => string} */
     const dbFmt = (u, v) => (v == null ? '—' : `${v.toFixed(1)} dB`);
+    /** @type {uPlot.Series[]} */
     const series = [{ label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) }];
-    TRANSMISSIBILITY_OUTPUTS.forEach((o, i) => {
-      series.push({ label: `${o.name} (${o.unit}/${panel.per})`, stroke: SERIES_COLORS[i], width: 1.5, value: dbFmt, points: { show: false } });
+    const color = (/** @type {number} */ i) => SERIES_COLORS[i % SERIES_COLORS.length];
+    this.outputs.forEach((o, i) => {
+      const unit = this.meta.get(o.signal)?.unit ?? '1';
+      series.push({ label: `${o.label} (${unit}/${panel.per_unit})`, stroke: color(i), width: 1.5, value: dbFmt, points: { show: false } });
     });
     if (this.withPinned) {
       // A keeps each output's colour, dashed, so that four pairs stay tellable apart.
-      TRANSMISSIBILITY_OUTPUTS.forEach((o, i) => {
-        series.push({ label: `A ${o.name}`, stroke: SERIES_COLORS[i], dash: PINNED_DASH, width: 1, alpha: 0.8, value: dbFmt, points: { show: false } });
+      this.outputs.forEach((o, i) => {
+        series.push({ label: `A ${o.label}`, stroke: color(i), dash: PINNED_DASH, width: 1, alpha: 0.8, value: dbFmt, points: { show: false } });
       });
     }
     const opts = this.frequencyPlotOptions(el, {
@@ -72,38 +96,41 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
       height: PLOT_HEIGHT,
       series,
       yScale: { auto: true },
-      yAxis: { label: panel.yLabel, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
+      yAxis: { label: `dB re 1 (output unit)/${panel.per_unit} of input`, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
     });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     return { panel, el, plot };
   }
 
   /**
-   * @param {{x:number[], cols:Object}|null} current prepared transmissibility of the current run
-   * @param {{x:number[], cols:Object}|null} pinned the same for the pinned run
+   * @param {PreparedTransmissibility | null} current prepared transmissibility of the current run
+   * @param {PreparedTransmissibility | null} pinned the same for the pinned run
    */
   update(current, pinned) {
     if (!current) return;
     const n = current.x.length;
-    const empty = () => new Array(n).fill(null);
+    const empty = () => /** @type {null[]} */ (new Array(n).fill(null));
     for (const { panel, plot } of this.items) {
-      const data = [current.x, ...TRANSMISSIBILITY_OUTPUTS.map((o) => current.cols[panel.input]?.[o.signal] ?? empty())];
+      /** @type {[number[], ...(number | null)[][]]} */
+      const data = [current.x, ...this.outputs.map((o) => current.cols[panel.id]?.[o.signal] ?? empty())];
       if (this.withPinned) {
         // Both runs use the same fixed frequency axis, so A's values line up point for point.
         const same = pinned && pinned.x.length === n && pinned.x[0] === current.x[0] && pinned.x[n - 1] === current.x[n - 1];
-        for (const o of TRANSMISSIBILITY_OUTPUTS) data.push(same ? pinned.cols[panel.input]?.[o.signal] ?? empty() : empty());
+        for (const o of this.outputs) data.push(same ? (pinned.cols[panel.id]?.[o.signal] ?? empty()) : empty());
       }
       plot.setData(data);
     }
   }
 
+  /** @returns {import('./state.js').PlotDescription[]} */
   describe() {
     return this.items.map(({ panel, plot }) => ({
-      id: `transmissibility-${panel.input}`,
+      id: `transmissibility-${panel.id}`,
       kind: 'transmissibility',
-      series: plot.series.map((s) => s.label),
+      title: panel.title,
+      series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
-      finite: plot.data.slice(1).map((d) => d.filter((v) => v != null && Number.isFinite(v)).length),
+      finite: plot.data.slice(1).map(countFinite),
     }));
   }
 

@@ -1,10 +1,16 @@
+// @ts-check
 // Decoding of binary chunk frames against frames built by hand from the protocol layout.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { decodeChunkFrame, CHUNK_HEADER_BYTES } from '../js/chunk-frame.js';
 
-/** A frame as the server lays it out: header, then column-major little-endian f64. */
+/**
+ * A frame as the server lays it out: header, then column-major little-endian f64.
+ * @param {number} id
+ * @param {number} firstSample
+ * @param {number[][]} columns
+ */
 function frame(id, firstSample, columns, magic = 'HDC1') {
   const n = columns[0].length;
   const buf = new ArrayBuffer(CHUNK_HEADER_BYTES + 8 * n * columns.length);

@@ -1,4 +1,5 @@
-// Share-link parsing and building against a schema of the server's form.
+// @ts-check
+// Reading and writing the pairs of a share link against a schema of the server's form.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -16,7 +17,7 @@ const schema = new SpecSchema({
 });
 
 test('a link with a non-number names the field and keeps the other values', () => {
-  const { values, errors } = schema.parseQuery('?damping_ns_per_m=abc&speed_rpm=700');
+  const { values, errors } = schema.readPairs(new URLSearchParams('damping_ns_per_m=abc&speed_rpm=700'));
   assert.equal(errors.length, 1);
   assert.equal(errors[0].field, 'damping_ns_per_m');
   assert.equal(errors[0].value, 'abc');
@@ -35,7 +36,7 @@ test('values outside the range, loose number texts, fractional seeds and unknown
     ['road_class=Z', 'road_class'],
     ['wheel_count=4', 'wheel_count'],
   ]) {
-    const { errors } = schema.parseQuery(q);
+    const { errors } = schema.readPairs(new URLSearchParams(q));
     assert.equal(errors.length, 1, q);
     assert.equal(errors[0].field, field, q);
   }
@@ -44,10 +45,17 @@ test('values outside the range, loose number texts, fractional seeds and unknown
 });
 
 test('the share query holds only the fields that differ from the defaults, in schema order', () => {
-  const { values } = schema.parseQuery('seed=7&speed_rpm=500&vehicle.sprung_mass_kg=258.6&damping_ns_per_m=3600.0');
+  const { values } = schema.readPairs(new URLSearchParams('seed=7&speed_rpm=500&vehicle.sprung_mass_kg=258.6&damping_ns_per_m=3600.0'));
   assert.equal(schema.query(values), 'damping_ns_per_m=3600&vehicle.sprung_mass_kg=258.6&seed=7');
   assert.deepEqual(schema.toSpecJson(values), { damping_ns_per_m: 3600, vehicle: { sprung_mass_kg: 258.6 }, seed: 7 });
   // Reading the query back gives the same run.
-  assert.equal(schema.query(schema.parseQuery(schema.query(values)).values), schema.query(values));
+  assert.equal(schema.query(schema.readPairs(new URLSearchParams(schema.query(values))).values), schema.query(values));
   assert.equal(schema.query(new Map()), '');
+});
+
+test('a full spec echoed by the server gives back the values that differ from the defaults', () => {
+  const spec = schema.fullSpec(new Map([['seed', 7], ['vehicle.sprung_mass_kg', 258.6]]));
+  assert.deepEqual(spec, { speed_rpm: 500, damping_ns_per_m: 2300, seed: 7, road_class: 'B', vehicle: { sprung_mass_kg: 258.6 } });
+  assert.equal(schema.query(schema.valuesOfSpec(spec)), 'vehicle.sprung_mass_kg=258.6&seed=7');
+  assert.equal(schema.defaults.vehicle && typeof schema.defaults.vehicle === 'object' && schema.defaults.vehicle.sprung_mass_kg, 320, 'the defaults are not changed');
 });

@@ -1,3 +1,4 @@
+// @ts-check
 // The drag throttle: at most one call per interval, never losing the last value. Time is
 // driven by hand so that the test does not depend on the machine's speed.
 
@@ -11,6 +12,7 @@ test('a burst of changes gives one call at once, one per interval after, and the
   const realNow = performance.now;
   performance.now = () => now;
   try {
+    /** @type {number[]} */
     const calls = [];
     const t = new Throttle(100, () => calls.push(now));
     t.push(1); // leading call

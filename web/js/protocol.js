@@ -1,0 +1,138 @@
+// @ts-check
+// The messages the server sends (docs/protocol.md), as JSDoc types for the other modules.
+// Nothing here runs: the page takes every name, label, unit, panel group and control from
+// the hello message, and these types say what it reads there.
+
+/** @typedef {number | string | boolean} SpecValue a leaf value of the run spec */
+
+/** @typedef {{ [key: string]: SpecValue | SpecJson }} SpecJson a (partial) nested RunSpec */
+
+/**
+ * One leaf field of the run spec (dotted name), as `hello.schema.fields` lists it.
+ * @typedef {object} FieldInfo
+ * @property {string} name dotted RunSpec field name, e.g. `motor.air_gap_m`
+ * @property {'number' | 'integer' | 'choice' | 'boolean' | 'string'} type
+ * @property {string} [label] short name for a control, e.g. "Motor speed n"
+ * @property {string} [unit]
+ * @property {string} [description]
+ * @property {number} [min]
+ * @property {number} [max]
+ * @property {SpecValue} [default] the current version's default
+ * @property {string[]} [options] the choices of a `choice` field
+ * @property {Record<string, string>} [option_descriptions]
+ * @property {'slider' | 'select'} [control] the sidebar control, if the field has one
+ * @property {number[]} [suggestions] the values a numeric select offers
+ */
+
+/**
+ * @typedef {object} SchemaVersion a published version of the run-spec defaults
+ * @property {number} version
+ * @property {SpecJson} defaults the full nested spec of that version
+ */
+
+/**
+ * `hello.schema` (and `GET /api/schema`).
+ * @typedef {object} SchemaInfo
+ * @property {number} [version] the current version (1 when absent)
+ * @property {SpecJson} defaults
+ * @property {FieldInfo[]} fields every leaf field, in declaration order
+ * @property {SchemaVersion[]} [versions] every published version, the current one included
+ */
+
+/**
+ * @typedef {object} SignalInfo a recorded signal, in chunk column order
+ * @property {string} name
+ * @property {string} unit
+ * @property {string} [label]
+ * @property {string} [description]
+ */
+
+/** @typedef {{ id: string, title: string, signals: string[] }} PanelGroup */
+
+/** @typedef {{ id: string, title: string, per_unit: string }} TransmissibilityInput */
+
+/** @typedef {{ signal: string, label: string }} TransmissibilityOutput */
+
+/**
+ * @typedef {object} PanelLayout `hello.panels`
+ * @property {PanelGroup[]} time
+ * @property {PanelGroup[]} spectra
+ * @property {{ inputs: TransmissibilityInput[], outputs: TransmissibilityOutput[] }} transmissibility
+ */
+
+/** @typedef {{ name: string, label: string, unit: string }} IndexInfo */
+
+/** @typedef {{ name: string, description: string, query: string }} Preset */
+
+/** @typedef {{ rrd?: boolean, send?: boolean }} RerunCapabilities */
+
+/**
+ * @typedef {object} Hello
+ * @property {'hello'} type
+ * @property {number} protocol
+ * @property {string} [server]
+ * @property {SignalInfo[]} signals
+ * @property {PanelLayout} panels
+ * @property {IndexInfo[]} indices
+ * @property {SchemaInfo} schema
+ * @property {Preset[]} [presets]
+ * @property {RerunCapabilities} [rerun]
+ */
+
+/**
+ * @typedef {object} Mode a natural mode of the linearised model
+ * @property {string} name
+ * @property {number} [natural_frequency_hz]
+ * @property {number} [damped_frequency_hz]
+ * @property {number} [damping_ratio]
+ */
+
+/**
+ * @typedef {object} Accepted
+ * @property {'accepted'} type
+ * @property {number} id
+ * @property {SpecJson} spec the full spec that runs
+ * @property {string} [query]
+ * @property {number} sample_rate_hz
+ * @property {number} total_samples
+ * @property {number} [n_signals]
+ * @property {Mode[]} [modes]
+ */
+
+/** @typedef {{ frequency_hz: number[], signals?: Record<string, number[]> }} Spectra */
+
+/**
+ * Responses in dB per input id (`road`, `ump`), then per output signal; `null` is −∞ dB.
+ * @typedef {{ frequency_hz: number[] } & Record<string, unknown>} Transmissibility
+ */
+
+/**
+ * @typedef {object} Result
+ * @property {'result'} type
+ * @property {number} id
+ * @property {Record<string, number>} indices
+ * @property {Record<string, number | boolean>} [outcome]
+ * @property {number} [wall_time_s]
+ * @property {Mode[]} [modes]
+ * @property {Spectra} [spectra]
+ * @property {Transmissibility} [transmissibility]
+ */
+
+/**
+ * @typedef {object} ServerError
+ * @property {'error'} type
+ * @property {number | null} [id]
+ * @property {string} kind `spec`, `rotor-stator-contact`, `non-finite`, `internal`, `protocol`
+ * @property {string} message
+ * @property {string} [field]
+ * @property {string} [value]
+ * @property {string} [allowed]
+ */
+
+/** @typedef {{ type: 'progress', id: number, fraction: number, sim_time_s?: number }} Progress */
+
+/** @typedef {{ type: 'cancelled', id: number }} Cancelled */
+
+/** @typedef {Accepted | Progress | Result | ServerError | Cancelled} RunMessage */
+
+export {};
