@@ -1,10 +1,11 @@
-// The dashboard against the real server: every plot gets data, the damping slider moves the
-// suspension-deflection RMS the way a damper does, and run A can be pinned against B.
+// The dashboard against the real server: the page is built from the server's hello (controls,
+// panels, index rows), every plot gets data, the damping slider moves the suspension-deflection
+// RMS the way a damper does, and run A can be pinned against B.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { startServer, launchBrowser, openPage, waitForRuns, readIndices, ensureArtifacts } from './harness.mjs';
+import { startServer, launchBrowser, openPage, waitForRuns, waitForSpec, readIndices, readHello, ensureArtifacts } from './harness.mjs';
 
 let server;
 let browser;
@@ -19,16 +20,11 @@ after(async () => {
   await server?.stop();
 });
 
-const INDEX_NAMES = [
-  'suspension_deflection_rms_m',
-  'tire_dynamic_load_rms_n',
-  'sprung_accel_rms_mps2',
-  'eccentricity_rms_m',
-  'driving_force_std_n',
-  'load_torque_std_nm',
-];
-
-/** Moves a range input through intermediate values as a drag does, then releases it. */
+/**
+ * Moves a range input through intermediate values as a drag does, then releases it. The
+ * pause between two input events is the pace of a hand on a mouse (it makes the drag span
+ * several throttle intervals); nothing waits on it.
+ */
 async function dragSlider(page, testid, from, to, steps) {
   const slider = page.getByTestId(testid);
   for (let i = 0; i <= steps; i++) {
@@ -42,23 +38,77 @@ async function dragSlider(page, testid, from, to, steps) {
   await slider.evaluate((el) => el.dispatchEvent(new Event('change', { bubbles: true })));
 }
 
-async function waitForSpec(page, field, value) {
-  await page.waitForFunction(
-    ([f, v]) => window.__hddas.lastSpec()?.[f] === v && !window.__hddas.busy,
-    [field, value],
-    { timeout: 120_000, polling: 50 },
+
+test('the page builds its controls, panels and index rows from the hello message', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await waitForRuns(page, 1);
+  // The hello as a socket of its own gets it, not the page's copy.
+  const hello = await readHello(page);
+  assert.ok(hello.panels.time.length > 0 && hello.panels.spectra.length > 0 && hello.indices.length > 0, 'hello has panels and indices');
+  const titles = (id) => page.$$eval(`#${id} .u-title`, (els) => els.map((e) => e.textContent));
+  assert.deepEqual(await titles('time-panels'), hello.panels.time.map((p) => p.title));
+  assert.deepEqual(await titles('spectrum-panels'), hello.panels.spectra.map((p) => `${p.title} — amplitude spectrum`));
+  assert.deepEqual(
+    await titles('transmissibility-panels'),
+    hello.panels.transmissibility.inputs.map((p) => `${p.title} — linearised model`),
   );
-}
+  // Each time panel draws the signals the server groups into it, under their labels.
+  const plots = await page.evaluate(() => window.__hddas.describePlots());
+  const currents = hello.panels.time.find((p) => p.signals.length > 1);
+  if (currents) {
+    const shown = plots.find((p) => p.kind === 'time' && p.id === currents.id);
+    const label = (name) => hello.signals.find((s) => s.name === name)?.label ?? name;
+    assert.deepEqual(shown.series.slice(1), currents.signals.map(label), `${currents.id} legend`);
+  }
+  const outputs = plots.find((p) => p.kind === 'transmissibility').series.slice(1);
+  assert.deepEqual(
+    outputs.map((s) => s.replace(/ \(.*\)$/, '')),
+    hello.panels.transmissibility.outputs.map((o) => o.label),
+  );
+  // One row per index, in the server's order, with its label.
+  const rows = await page.$$eval('#indices tbody tr', (trs) => trs.map((tr) => [tr.dataset.index, tr.querySelector('td').textContent]));
+  assert.deepEqual(rows, hello.indices.map((ix) => [ix.name, ix.label]));
+  // A slider for every field whose control is "slider", a selector for every "select", with
+  // the field's label and its options or suggestions; no control for any other field.
+  const fields = hello.schema.fields;
+  const sliders = fields.filter((f) => f.control === 'slider');
+  const selects = fields.filter((f) => f.control === 'select');
+  assert.ok(sliders.length > 0 && selects.length > 0, 'hello names sliders and selects');
+  const shownSliders = await page.$$eval('#controls input[type=range]', (els) => els.map((e) => e.dataset.testid.slice('slider-'.length)));
+  assert.deepEqual(shownSliders.sort(), sliders.map((f) => f.name).sort());
+  const shownSelects = await page.$$eval('#controls select', (els) => els.map((e) => e.dataset.testid.slice('sel-'.length)));
+  assert.deepEqual(shownSelects.sort(), selects.map((f) => f.name).sort());
+  for (const f of sliders) {
+    assert.equal(await page.locator(`label[for="num-${f.name}"]`).innerText(), f.label, `${f.name} label`);
+    const range = page.getByTestId(`slider-${f.name}`);
+    assert.equal(Number(await range.getAttribute('min')), f.min, `${f.name} min`);
+    assert.equal(Number(await range.getAttribute('max')), f.max, `${f.name} max`);
+  }
+  for (const f of selects) {
+    const label = await page.locator(`label[for="sel-${f.name}"]`).evaluate((el) => el.firstChild.textContent);
+    assert.equal(label, f.label, `${f.name} label`);
+    const values = await page.getByTestId(`sel-${f.name}`).evaluate((el) => [...el.options].map((o) => o.value));
+    if (f.type === 'choice') assert.deepEqual(values, f.options, `${f.name} options`);
+    else {
+      const inRange = (f.suggestions ?? []).filter((v) => v >= f.min && v <= f.max).map(String);
+      assert.ok(inRange.every((v) => values.includes(v)) || f.name === 'duration_s', `${f.name}: ${values} holds ${inRange}`);
+      assert.ok(values.every((v) => inRange.includes(v) || Number(v) === f.default), `${f.name}: ${values} only suggestions and the value`);
+    }
+  }
+  assert.deepEqual(errors, []);
+  await page.close();
+});
 
 test('the page loads, every plot has data and the indices table is filled', async () => {
   const { page, errors } = await openPage(browser.context, server.url);
   await waitForRuns(page, 1);
+  const hello = await readHello(page);
   const plots = await page.evaluate(() => window.__hddas.describePlots());
   const total = await page.evaluate(() => window.__hddas.lastResult() && window.__hddas.plots().time[0].data[0].length);
   const time = plots.filter((p) => p.kind === 'time');
   const spectra = plots.filter((p) => p.kind === 'spectrum');
-  assert.equal(time.length, 9, 'nine time-history panels');
-  assert.equal(spectra.length, 8, 'eight spectrum panels');
+  assert.deepEqual(time.map((p) => p.id), hello.panels.time.map((p) => p.id), 'the time panels of the hello');
+  assert.deepEqual(spectra.map((p) => p.id), hello.panels.spectra.map((p) => p.id), 'the spectrum panels of the hello');
   for (const p of time) {
     assert.ok(p.lengths[0] > 1000, `${p.id}: x has ${p.lengths[0]} samples`);
     assert.ok(p.lengths.every((n) => n === total), `${p.id}: all series as long as the run`);
@@ -81,7 +131,8 @@ test('the page loads, every plot has data and the indices table is filled', asyn
   assert.ok(Math.abs(total - spec.duration_s * spec.output_rate_hz) <= 1, `${total} samples for ${spec.duration_s} s`);
 
   const indices = await readIndices(page);
-  assert.deepEqual(Object.keys(indices).sort(), [...INDEX_NAMES].sort());
+  assert.deepEqual(Object.keys(indices), hello.indices.map((ix) => ix.name));
+  assert.equal(Object.keys(indices).length, 6);
   for (const [name, text] of Object.entries(indices)) {
     const v = Number(text);
     assert.ok(Number.isFinite(v) && v > 0, `${name} = ${text}`);
@@ -96,20 +147,21 @@ test('the page loads, every plot has data and the indices table is filled', asyn
   assert.deepEqual(modes.length, 3, `modes ${modes}`);
   assert.ok(await page.getByTestId('anim-scale').innerText().then((t) => /×/.test(t)), 'schematic states its scale');
 
-  await page.waitForTimeout(500); // let the schematic animate a few frames
+  // The schematic plays the run: wait until its clock has moved before the screenshot.
+  await page.waitForFunction(() => /^t = (?!0\.00 )/.test(document.querySelector('[data-testid="anim-time"]').textContent));
   await page.screenshot({ path: join(ensureArtifacts(), 'dashboard.png'), fullPage: true });
   assert.deepEqual(errors, []);
   await page.close();
 });
 
 test('moving the damping slider from 1200 to 3600 N·s/m lowers the suspension-deflection RMS', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?damping_ns_per_m=1200`);
-  await waitForSpec(page, 'damping_ns_per_m', 1200);
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
+  await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
   const soft = Number((await readIndices(page)).suspension_deflection_rms_m);
   const sentBefore = await page.evaluate(() => window.__hddas.runLog.size);
 
   await dragSlider(page, 'slider-damping_ns_per_m', 1200, 3600, 12);
-  await waitForSpec(page, 'damping_ns_per_m', 3600);
+  await waitForSpec(page, 'spec.damping_ns_per_m === 3600');
   const stiff = Number((await readIndices(page)).suspension_deflection_rms_m);
   assert.ok(stiff < soft, `deflection RMS ${stiff} m at 3600 N·s/m should be below ${soft} m at 1200 N·s/m`);
 
@@ -127,14 +179,14 @@ test('moving the damping slider from 1200 to 3600 N·s/m lowers the suspension-d
 });
 
 test('a pinned run A is overlaid on run B in the plots and the table', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?damping_ns_per_m=1200`);
-  await waitForSpec(page, 'damping_ns_per_m', 1200);
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
+  await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
   const a = await readIndices(page);
   await page.getByTestId('pin').click();
   const box = page.getByTestId('num-damping_ns_per_m');
   await box.fill('3600');
   await box.press('Enter');
-  await waitForSpec(page, 'damping_ns_per_m', 3600);
+  await waitForSpec(page, 'spec.damping_ns_per_m === 3600');
   const b = await readIndices(page);
   const pinned = await page.$$eval('#indices td[data-testid^="pinned-"]', (tds) =>
     Object.fromEntries(tds.map((td) => [td.dataset.testid.slice('pinned-'.length), td.dataset.value])),
@@ -159,24 +211,36 @@ test('the time panels share their cursor, and a drag-zoom on one zooms all of th
   const y = bb.y + bb.height / 2;
 
   await page.mouse.move(bb.x + bb.width * 0.25, y);
-  const cursorTimes = await page.evaluate(() =>
-    window.__hddas.plots().time.map((u) => (u.cursor.idx == null ? null : u.data[0][u.cursor.idx])),
-  );
-  assert.ok(cursorTimes[0] !== null, 'the hovered panel has a cursor');
+  // The hovered panel's cursor and the ones it syncs are placed as the browser handles the move.
+  const cursorTimes = await page
+    .waitForFunction(() => {
+      const times = window.__hddas.plots().time.map((u) => (u.cursor.idx == null ? null : u.data[0][u.cursor.idx]));
+      return times[0] !== null && times.every((t) => t !== null) ? times : null;
+    })
+    .then((h) => h.jsonValue());
   assert.ok(cursorTimes.every((t) => t === cursorTimes[0]), `one time under the cursor everywhere: ${cursorTimes}`);
 
+  const spec = await page.evaluate(() => window.__hddas.lastSpec());
   await page.mouse.down();
   await page.mouse.move(bb.x + bb.width * 0.5, y, { steps: 5 });
   await page.mouse.up();
+  // The zoom of the dragged panel: wait until it has left the full range, then compare all.
+  await page.waitForFunction((d) => {
+    const x = window.__hddas.plots().time[0].scales.x;
+    return x.min > 0.1 * d && x.max < 0.9 * d;
+  }, spec.duration_s);
   const ranges = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
   const [min0, max0] = ranges[0];
-  const spec = await page.evaluate(() => window.__hddas.lastSpec());
   assert.ok(min0 > 0.1 * spec.duration_s && max0 < 0.9 * spec.duration_s, `zoomed to ${min0}..${max0} s`);
   for (const [min, max] of ranges) {
     assert.ok(Math.abs(min - min0) < 1e-9 && Math.abs(max - max0) < 1e-9, `all panels at ${min0}..${max0}: ${min}..${max}`);
   }
 
   await page.mouse.dblclick(bb.x + bb.width * 0.5, y);
+  await page.waitForFunction(
+    (d) => window.__hddas.plots().time.every((u) => u.scales.x.min <= 1e-9 && u.scales.x.max > 0.99 * d),
+    spec.duration_s,
+  );
   const reset = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
   for (const [min, max] of reset) assert.ok(min <= 1e-9 && max > 0.99 * spec.duration_s, `reset to ${min}..${max}`);
   assert.deepEqual(errors, []);

@@ -86,7 +86,10 @@ export async function openPage(context, url) {
   return { page, errors };
 }
 
-/** Waits until the page has completed `count` runs in total and none is in flight. */
+/**
+ * Waits until the page has completed `count` runs in total, none is in flight and the plots
+ * show the last one (`busy` covers all three).
+ */
 export async function waitForRuns(page, count, timeoutMs = 120_000) {
   await page.waitForFunction(
     (n) => window.__hddas && window.__hddas.runsCompleted >= n && !window.__hddas.busy,
@@ -95,10 +98,46 @@ export async function waitForRuns(page, count, timeoutMs = 120_000) {
   );
 }
 
-/** The indices table as {name: exact JSON number text}. */
-export async function readIndices(page) {
-  return page.$$eval('#indices td[data-testid^="index-"]', (tds) =>
-    Object.fromEntries(tds.map((td) => [td.dataset.testid.slice('index-'.length), td.dataset.value])),
+/**
+ * Waits until the last completed run's spec satisfies `predicate` (a JS expression over
+ * `spec`) and the page is idle.
+ */
+export async function waitForSpec(page, predicate, timeoutMs = 120_000) {
+  await page.waitForFunction(
+    (src) => {
+      const h = window.__hddas;
+      const spec = h?.lastSpec();
+      return !!spec && !h.busy && new Function('spec', `return (${src})`)(spec);
+    },
+    predicate,
+    { timeout: timeoutMs, polling: 50 },
+  );
+}
+
+/** The hello message as a fresh websocket to the page's server gets it (not the page's copy). */
+export async function readHello(page) {
+  return page.evaluate(
+    () =>
+      new Promise((resolve, reject) => {
+        const ws = new WebSocket(new URL('ws', location.href).href.replace(/^http/, 'ws'));
+        ws.onmessage = (ev) => {
+          ws.close();
+          resolve(JSON.parse(ev.data));
+        };
+        ws.onerror = () => reject(new Error('websocket to the server failed'));
+      }),
+  );
+}
+
+/**
+ * A column of the indices table as {name: exact JSON number text}: `index` (this run) or
+ * `pinned` (run A).
+ */
+export async function readIndices(page, column = 'index') {
+  return page.$$eval(
+    `#indices td[data-testid^="${column}-"]`,
+    (tds, prefix) => Object.fromEntries(tds.map((td) => [td.dataset.testid.slice(prefix.length), td.dataset.value])),
+    `${column}-`,
   );
 }
 

@@ -1,9 +1,12 @@
-// Share links: a copied link reproduces the run to the last digit, a bad value is reported
-// with its field named, and back/forward walk through earlier settings.
+// Share links: a copied link reproduces the run to the last digit, every link carries the
+// run-spec version first, a link without one is version 1, an unknown version is reported,
+// a pinned run A travels with the link, a bad value is reported with its field named, and
+// back/forward walk through earlier settings.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, waitForRuns, readIndices } from './harness.mjs';
+import { startServer, launchBrowser, openPage, waitForRuns, waitForSpec, readIndices } from './harness.mjs';
+import { rawNumberMembers } from '../../web/js/format.js';
 
 let server;
 let browser;
@@ -18,36 +21,52 @@ after(async () => {
   await server?.stop();
 });
 
-async function waitForQuery(page, predicate) {
-  await page.waitForFunction(
-    (src) => {
-      const h = window.__hddas;
-      const spec = h.lastSpec();
-      return spec && !h.busy && new Function('spec', `return (${src})`)(spec);
-    },
-    predicate,
-    { timeout: 120_000, polling: 50 },
-  );
+/** The query of the page's URL as the page itself sees it. */
+function search(page) {
+  return page.evaluate(() => location.search);
+}
+
+/** Clicks "Copy link" and waits for the link the page made (it may still be writing the clipboard). */
+async function copyLink(page) {
+  const before = await page.evaluate(() => window.__hddas.copiedLink);
+  await page.getByTestId('copy-link').click();
+  const handle = await page.waitForFunction((old) => {
+    const link = window.__hddas.copiedLink;
+    return link && link !== old ? link : null;
+  }, before);
+  const link = await handle.jsonValue();
+  // Whether the clipboard took it or not, the page says so within its clipboard timeout.
+  await page.waitForFunction(() => /copied|copy it/.test(document.getElementById('copy-feedback').textContent));
+  return link;
+}
+
+/** The six indices of the server's own run report for a query, as exact number texts. */
+async function reportIndices(query) {
+  const res = await fetch(new URL(`api/run?${query}`, server.url));
+  assert.equal(res.status, 200, `api/run?${query}`);
+  return rawNumberMembers(await res.text(), 'indices');
 }
 
 test('a copied share link opened in a new page shows the same indices to the last digit', async () => {
   const { page, errors } = await openPage(browser.context, server.url);
   await waitForRuns(page, 1);
   await page.getByTestId('sel-seed').selectOption('3');
-  await waitForQuery(page, 'spec.seed === 3');
+  await waitForSpec(page, 'spec.seed === 3');
   const speed = page.getByTestId('num-speed_rpm');
   await speed.fill('700');
   await speed.press('Enter');
-  await waitForQuery(page, 'spec.seed === 3 && spec.speed_rpm === 700');
+  await waitForSpec(page, 'spec.seed === 3 && spec.speed_rpm === 700');
   const first = await readIndices(page);
 
-  await page.getByTestId('copy-link').click();
-  const link = await page.evaluate(() => window.__hddas.copiedLink);
+  const link = await copyLink(page);
   assert.equal(link, await page.getByTestId('share-url').inputValue());
-  const q = new URL(link).searchParams;
-  assert.equal(q.get('seed'), '3');
-  assert.equal(Number(q.get('speed_rpm')), 700);
-  assert.equal(q.get('damping_ns_per_m'), null, 'defaults are left out of the link');
+  const url = new URL(link);
+  assert.equal(url.search.split('&')[0], '?v=1', 'the version comes first');
+  assert.equal(url.searchParams.get('seed'), '3');
+  assert.equal(Number(url.searchParams.get('speed_rpm')), 700);
+  assert.equal(url.searchParams.get('damping_ns_per_m'), null, 'defaults are left out of the link');
+  assert.equal(url.searchParams.get('pinned'), null, 'nothing pinned, no pinned');
+  assert.equal(await search(page), url.search, 'the URL bar holds the same link');
 
   const other = await openPage(browser.context, link);
   await waitForRuns(other.page, 1);
@@ -61,8 +80,97 @@ test('a copied share link opened in a new page shows the same indices to the las
   await page.close();
 });
 
+test('a v=1 link reproduces its run to the last digit', async () => {
+  const query = 'v=1&damping_ns_per_m=3000&speed_rpm=700&seed=3';
+  const { page, errors } = await openPage(browser.context, `${server.url}?${query}`);
+  await waitForRuns(page, 1);
+  const spec = await page.evaluate(() => window.__hddas.lastSpec());
+  assert.equal(spec.damping_ns_per_m, 3000);
+  assert.equal(spec.speed_rpm, 700);
+  assert.equal(spec.seed, 3);
+  const shown = await readIndices(page);
+  const report = await reportIndices(query);
+  assert.equal(Object.keys(report).length, 6);
+  assert.deepEqual(shown, report, 'the page and the server report print the same digits');
+  assert.equal(await page.getByTestId('message').isHidden(), true, 'a current link needs no message');
+  assert.equal(await search(page), `?${query}`, 'the link is already in the page’s own form');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a link without v is read as version 1 and rewritten with v=1 first', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?seed=3&damping_ns_per_m=3000`);
+  await waitForRuns(page, 1);
+  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=3');
+  assert.deepEqual(await readIndices(page), await reportIndices('v=1&damping_ns_per_m=3000&seed=3'));
+  assert.equal(await page.getByTestId('message').isHidden(), true);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('?v=99 opens the page with a message naming v, and runs the rest of the link', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=99&seed=3`);
+  const message = page.getByTestId('message');
+  await message.waitFor({ state: 'visible' });
+  const text = await message.innerText();
+  assert.match(text, /\bv = “99”/);
+  assert.match(text, /allowed: 1\b/);
+  assert.equal(await message.getAttribute('data-fields'), 'v');
+  await waitForSpec(page, 'spec.seed === 3');
+  assert.equal(await search(page), '?v=99&seed=3', 'a link with a problem stays as it was opened');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a link with pinned= opens with A pinned and the same A/B indices as the page that made it', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
+  await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
+  await page.getByTestId('pin').click();
+  const box = page.getByTestId('num-damping_ns_per_m');
+  await box.fill('3600');
+  await box.press('Enter');
+  await waitForSpec(page, 'spec.damping_ns_per_m === 3600');
+  const b = await readIndices(page);
+  const a = await readIndices(page, 'pinned');
+  assert.equal(Object.keys(a).length, 6);
+  assert.notDeepEqual(a, b);
+  const info = await page.getByTestId('pinned-info').innerText();
+
+  const link = await copyLink(page);
+  const url = new URL(link);
+  assert.equal(url.search.split('&')[0], '?v=1');
+  assert.equal(url.searchParams.get('pinned'), 'damping_ns_per_m=1200', 'A travels as its own encoded pairs');
+  assert.equal(url.searchParams.get('damping_ns_per_m'), '3600');
+  assert.equal(await search(page), url.search, 'the URL bar holds the pinned A too');
+  // The CSV and JSON links name run B alone, with the version.
+  assert.equal(await page.getByTestId('csv-link').getAttribute('href'), 'api/run.csv?v=1&damping_ns_per_m=3600');
+  assert.equal(await page.getByTestId('json-link').getAttribute('href'), 'api/run?v=1&damping_ns_per_m=3600');
+  await page.close();
+
+  const other = await openPage(browser.context, link);
+  await waitForRuns(other.page, 2);
+  const pinnedSpec = await other.page.evaluate(() => window.__hddas.pinnedSpec());
+  assert.equal(pinnedSpec?.damping_ns_per_m, 1200, 'A is pinned');
+  assert.equal((await other.page.evaluate(() => window.__hddas.lastSpec())).damping_ns_per_m, 3600, 'B is shown');
+  assert.deepEqual(await readIndices(other.page), b, 'B to the last digit');
+  assert.deepEqual(await readIndices(other.page, 'pinned'), a, 'A to the last digit');
+  assert.equal(await other.page.getByTestId('pinned-info').innerText(), info);
+  assert.equal(await other.page.getByTestId('unpin').isEnabled(), true);
+  assert.equal(await other.page.getByTestId('num-damping_ns_per_m').inputValue(), '3600');
+  assert.equal(await search(other.page), url.search);
+  const plots = await other.page.evaluate(() => window.__hddas.describePlots());
+  for (const p of plots) assert.ok(p.series.some((s) => /\bA\b/.test(s)), `${p.id} has an A series: ${p.series}`);
+
+  // Clearing A takes it out of the link.
+  await other.page.getByTestId('unpin').click();
+  await other.page.waitForFunction(() => !new URLSearchParams(location.search).has('pinned'));
+  assert.equal(new URL(await other.page.getByTestId('share-url').inputValue()).searchParams.get('pinned'), null);
+  assert.deepEqual([...errors, ...other.errors], []);
+  await other.page.close();
+});
+
 test('?damping_ns_per_m=abc opens the page with a message naming the field', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?damping_ns_per_m=abc`);
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=abc`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible' });
   const text = await message.innerText();
@@ -81,7 +189,7 @@ test('?damping_ns_per_m=abc opens the page with a message naming the field', asy
 
 test('a value the schema allows but the server refuses shows the server error naming the field', async () => {
   // Each value is inside its own range, but e₀ may be at most a quarter of the air gap.
-  const { page, errors } = await openPage(browser.context, `${server.url}?eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible', timeout: 60_000 });
   const text = await message.innerText();
@@ -94,29 +202,30 @@ test('a value the schema allows but the server refuses shows the server error na
 test('back and forward walk through committed settings and re-run them', async () => {
   const { page, errors } = await openPage(browser.context, server.url);
   await waitForRuns(page, 1);
+  assert.equal(await search(page), '?v=1', 'the default run is ?v=1');
   const box = page.getByTestId('num-damping_ns_per_m');
   await box.fill('3000');
   await box.press('Enter');
-  await waitForQuery(page, 'spec.damping_ns_per_m === 3000');
+  await waitForSpec(page, 'spec.damping_ns_per_m === 3000');
   const at3000 = await readIndices(page);
   await page.getByTestId('sel-seed').selectOption('4');
-  await waitForQuery(page, 'spec.seed === 4 && spec.damping_ns_per_m === 3000');
+  await waitForSpec(page, 'spec.seed === 4 && spec.damping_ns_per_m === 3000');
 
   await page.goBack();
-  await waitForQuery(page, 'spec.seed === 1 && spec.damping_ns_per_m === 3000');
-  assert.equal(new URL(page.url()).searchParams.get('seed'), null);
+  await waitForSpec(page, 'spec.seed === 1 && spec.damping_ns_per_m === 3000');
+  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000');
   assert.equal(await page.getByTestId('sel-seed').inputValue(), '1');
   assert.deepEqual(await readIndices(page), at3000, 'the earlier run is reproduced exactly');
 
   await page.goBack();
-  await waitForQuery(page, 'spec.damping_ns_per_m === 2300');
-  assert.equal(new URL(page.url()).search, '');
+  await waitForSpec(page, 'spec.damping_ns_per_m === 2300');
+  assert.equal(await search(page), '?v=1');
 
   await page.goForward();
   await page.goForward();
-  await waitForQuery(page, 'spec.seed === 4 && spec.damping_ns_per_m === 3000');
+  await waitForSpec(page, 'spec.seed === 4 && spec.damping_ns_per_m === 3000');
   assert.equal(await page.getByTestId('sel-seed').inputValue(), '4');
-  assert.equal(new URL(page.url()).search, '?damping_ns_per_m=3000&seed=4');
+  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=4');
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -93,9 +93,12 @@ const counters = {
 
 /** Test and bench hook: the counters and read-only views of the page state. */
 const hook = Object.assign(counters, {
-  /** A run is in flight, or a link's run A is still to be pinned. */
+  /**
+   * A run is in flight, a link's run A is still to be pinned, or the time panels have not
+   * drawn the latest data yet (they redraw on the next animation frame).
+   */
   get busy() {
-    return state.pendingId !== null || state.restoring !== null;
+    return state.pendingId !== null || state.restoring !== null || state.dirty;
   },
   get pendingId() {
     return state.pendingId;
