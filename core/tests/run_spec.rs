@@ -130,12 +130,32 @@ fn every_preset_is_valid_and_named() {
 }
 
 #[test]
-fn schema_lists_every_dashboard_field_with_its_range() {
-    let schema = RunSpec::schema();
+fn field_table_json_lists_every_dashboard_field_with_its_range_and_the_versions() {
+    let schema = RunSpec::field_table_json();
     let fields = schema["fields"].as_array().unwrap();
     let find = |n: &str| fields.iter().find(|f| f["name"] == n).unwrap_or_else(|| panic!("{n}"));
     assert_eq!(find("damping_ns_per_m")["min"], 200.0);
+    assert_eq!(find("damping_ns_per_m")["type"], "number");
     assert_eq!(find("speed_rpm")["unit"], "rpm");
+    assert_eq!(find("speed_rpm")["control"], "slider");
     assert_eq!(find("model")["options"].as_array().unwrap().len(), 3);
+    assert_eq!(find("seed")["type"], "integer");
+    assert!(find("vehicle.sprung_mass_kg").get("control").is_none());
     assert_eq!(schema["defaults"]["speed_rpm"], 500.0);
+    assert_eq!(schema["version"], hddas_core::spec::SPEC_VERSION);
+    assert_eq!(schema["versions"][0]["version"], 1);
+}
+
+#[test]
+fn json_schema_is_standard_with_units_and_labels_as_extensions() {
+    let schema = hddas_core::spec::field_table::json_schema();
+    assert_eq!(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+    let speed = &schema["properties"]["speed_rpm"];
+    assert_eq!(
+        (speed["type"].as_str(), speed["minimum"].as_f64(), speed["maximum"].as_f64()),
+        (Some("number"), Some(50.0), Some(1000.0))
+    );
+    assert_eq!(speed["x-unit"], "rpm");
+    assert_eq!(speed["x-label"], "Motor speed n");
+    assert_eq!(schema["$defs"]["VehicleParams"]["properties"]["sprung_mass_kg"]["x-unit"], "kg");
 }

@@ -15,9 +15,12 @@ use crate::share_query::share_query;
 use crate::spec_query::SpecQuery;
 use crate::state::AppState;
 
-/// `GET /api/schema`: defaults, ranges, units and choices of every spec field.
-pub async fn schema() -> Json<Value> {
-    Json(RunSpec::schema())
+/// `GET /api/schema`: the JSON Schema (draft 2020-12) of the run spec, derived from the
+/// fields' declarations: ranges as `minimum`/`maximum`, choices as `oneOf`/`enum`, defaults,
+/// doc comments as `description`, and the extension keywords `x-unit`, `x-label`,
+/// `x-control`, `x-suggestions` and (at the top) `x-version`.
+pub async fn schema() -> Json<&'static Value> {
+    Json(hddas_core::spec::field_table::json_schema())
 }
 
 /// One entry of `GET /api/presets`.

@@ -43,13 +43,17 @@ impl ApiError {
     /// The body under `"error"`; always has `kind` and `message`.
     pub fn body(&self) -> Value {
         match self {
-            Self::Spec(e) => json!({
-                "kind": "spec", "field": e.field, "value": e.value, "allowed": e.allowed, "message": e.message,
-            }),
+            Self::Spec(e) => spec_error_json(e),
             Self::Sim(e) => sim_error_json(e),
             Self::Internal(e) => json!({ "kind": "internal", "message": e.to_string() }),
         }
     }
+}
+
+/// A refused spec as JSON: `kind: "spec"` with `field`, `value`, `allowed` and `message`. The
+/// one form both the HTTP endpoints and the websocket send.
+pub fn spec_error_json(err: &SpecError) -> Value {
+    sim_error_json(&SimError::Spec(err.clone()))
 }
 
 /// A [`SimError`] as JSON: its serde form (`kind` plus its fields) with a `message` added.

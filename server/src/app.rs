@@ -9,6 +9,7 @@ use tokio::net::TcpListener;
 use tower_http::compression::CompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::set_header::SetResponseHeaderLayer;
+use tower_http::trace::TraceLayer;
 
 use axum::handler::HandlerWithoutStateExt;
 use tower_http::services::ServeDir;
@@ -45,6 +46,9 @@ pub fn router(state: AppState) -> Router {
         .layer(CompressionLayer::new().gzip(true))
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))
+        // One span per request with method and path, and a line per response with status
+        // and latency, at DEBUG: `RUST_LOG=tower_http=debug hddas serve` shows them.
+        .layer(TraceLayer::new_for_http())
         .with_state(state)
 }
 

@@ -16,6 +16,7 @@ pub mod api_error;
 pub mod app;
 pub mod cli;
 pub mod modes;
+pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]
 pub mod recording;

@@ -1,27 +1,14 @@
 //! The Rerun endpoints: `GET /api/run.rrd` (download a recording) and, when the server was
-//! started with `--rerun-viewer`, `POST /api/rerun/send` (stream it to that viewer); and the
-//! `rerun` capability entry of the `hello` message that tells the page which of them exist.
+//! started with `--rerun-viewer`, `POST /api/rerun/send` (stream it to that viewer).
 //!
 //! Both endpoints take a run's share query, optionally followed by `vs=<percent-encoded
 //! share query of run B>` for an A/B pair, recorded under `/a` and `/b` in one recording.
+//! Which of them exist is told to the page by `hello.rerun` ([`crate::ws::messages::RerunCapabilities`]).
 
 use hddas_core::{RunSpec, SpecError};
-use serde_json::json;
 
 /// Query parameter that carries run B of an A/B pair.
 pub const VS_PARAM: &str = "vs";
-
-/// The `rerun` entry of `hello`: `{"rrd": <download available>, "send": <send available>}`.
-pub fn capabilities_json(viewer_url: Option<&str>) -> serde_json::Value {
-    let built = cfg!(feature = "rerun");
-    json!({ "rrd": built, "send": built && viewer_url.is_some() })
-}
-
-/// `hello` with the `rerun` entry appended as its last key (the other keys keep their order).
-pub fn hello_with_rerun(hello: &str, viewer_url: Option<&str>) -> String {
-    let body = hello.trim_end().strip_suffix('}').unwrap_or(hello);
-    format!("{body},\"rerun\":{}}}", capabilities_json(viewer_url))
-}
 
 /// The gRPC URL a viewer address stands for (the address itself without the feature).
 pub fn viewer_display(address: &str) -> String {
@@ -35,61 +22,22 @@ pub fn viewer_display(address: &str) -> String {
     }
 }
 
-/// The spec of run A and, if `vs` is present, of run B, from the request's query pairs.
-/// A refused field of run B is reported as `vs.<field>`.
+/// The spec of run A and, if `vs` is present, of run B, from the request's query pairs; each
+/// is read as a share link (its own `v`, see [`RunSpec::from_link_pairs`]). A refused field of
+/// run B is reported as `vs.<field>`.
 pub fn specs_from_pairs(pairs: &[(String, String)]) -> Result<(RunSpec, Option<RunSpec>), SpecError> {
-    let a = RunSpec::from_pairs(pairs.iter().filter(|(k, _)| k != VS_PARAM).map(|(k, v)| (k.as_str(), v.as_str())))?;
+    let a =
+        RunSpec::from_link_pairs(pairs.iter().filter(|(k, _)| k != VS_PARAM).map(|(k, v)| (k.as_str(), v.as_str())))?;
     let b = match pairs.iter().rev().find(|(k, _)| k == VS_PARAM) {
         None => None,
         Some((_, query)) => {
-            let inner = parse_query(query);
-            let spec = RunSpec::from_pairs(inner.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+            let inner: Vec<(String, String)> = form_urlencoded::parse(query.as_bytes()).into_owned().collect();
+            let spec = RunSpec::from_link_pairs(inner.iter().map(|(k, v)| (k.as_str(), v.as_str())))
                 .map_err(|e| SpecError { field: format!("{VS_PARAM}.{}", e.field), ..e })?;
             Some(spec)
         }
     };
     Ok((a, b))
-}
-
-/// `a=1&b=x%20y` → `[("a","1"), ("b","x y")]`, with `+` read as a space as in HTML forms.
-fn parse_query(query: &str) -> Vec<(String, String)> {
-    query
-        .split('&')
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let (k, v) = p.split_once('=').unwrap_or((p, ""));
-            (percent_decode(k), percent_decode(v))
-        })
-        .collect()
-}
-
-fn percent_decode(text: &str) -> String {
-    let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let escaped = match bytes.get(i..i + 3) {
-            Some([b'%', h, l]) if h.is_ascii_hexdigit() && l.is_ascii_hexdigit() => {
-                u8::from_str_radix(std::str::from_utf8(&[*h, *l]).unwrap_or("00"), 16).ok()
-            }
-            _ => None,
-        };
-        match (bytes[i], escaped) {
-            (_, Some(b)) => {
-                out.push(b);
-                i += 3;
-            }
-            (b'+', None) => {
-                out.push(b' ');
-                i += 1;
-            }
-            (b, None) => {
-                out.push(b);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }
 
 #[cfg(feature = "rerun")]
@@ -217,16 +165,7 @@ mod tests {
     use super::*;
 
     fn pairs(q: &str) -> Vec<(String, String)> {
-        parse_query(q)
-    }
-
-    #[test]
-    fn hello_gets_a_trailing_rerun_entry() {
-        let v: serde_json::Value =
-            serde_json::from_str(&hello_with_rerun(r#"{"type":"hello","protocol":1}"#, None)).unwrap();
-        assert_eq!(v["type"], "hello");
-        assert_eq!(v["rerun"]["send"], false);
-        assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
+        form_urlencoded::parse(q.as_bytes()).into_owned().collect()
     }
 
     #[test]
@@ -243,12 +182,5 @@ mod tests {
     fn refused_field_of_b_is_prefixed() {
         let err = specs_from_pairs(&pairs("vs=damping_ns_per_m%3D-1")).unwrap_err();
         assert_eq!(err.field, "vs.damping_ns_per_m");
-    }
-
-    #[test]
-    fn percent_decoding() {
-        assert_eq!(percent_decode("a%2Bb+c%26%3D%C3%A9"), "a+b c&=é");
-        assert_eq!(percent_decode("50%"), "50%");
-        assert_eq!(percent_decode("%zz"), "%zz");
     }
 }

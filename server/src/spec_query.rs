@@ -7,8 +7,9 @@ use hddas_core::{RunSpec, SpecError};
 use crate::api_error::ApiError;
 
 /// The run spec named by the request's query string, with the share-link semantics of
-/// [`RunSpec::from_pairs`]: missing fields take their defaults, dotted names reach nested
-/// parameters, a bad value is refused naming the field.
+/// [`RunSpec::from_link_pairs`]: `v` names the version whose defaults missing fields take
+/// (none: version 1), dotted names reach nested parameters, a bad value is refused naming the
+/// field.
 pub struct SpecQuery(pub RunSpec);
 
 impl<S: Send + Sync> FromRequestParts<S> for SpecQuery {
@@ -18,7 +19,7 @@ impl<S: Send + Sync> FromRequestParts<S> for SpecQuery {
         let Query(pairs) = Query::<Vec<(String, String)>>::from_request_parts(parts, state)
             .await
             .map_err(|e| SpecError::invalid("(query)", "", "name=value pairs", e.body_text()))?;
-        let spec = RunSpec::from_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))?;
+        let spec = RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))?;
         Ok(Self(spec))
     }
 }

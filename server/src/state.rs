@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::run_slots::RunSlots;
-use crate::ws::messages::hello_message;
+use crate::ws::messages::{RerunCapabilities, hello_message};
 
 /// Shared by all handlers and sessions; cheap to clone.
 #[derive(Clone)]
@@ -25,7 +25,7 @@ impl AppState {
         Self {
             static_dir: None,
             run_slots: RunSlots::new(max_concurrent_runs),
-            hello_json: crate::recording_api::hello_with_rerun(&hello_message(), None).into(),
+            hello_json: hello_message(RerunCapabilities::new(false)).into(),
             rerun_viewer: None,
         }
     }
@@ -33,7 +33,7 @@ impl AppState {
     /// Enables `POST /api/rerun/send` to the viewer at `address` and says so in `hello`.
     pub fn with_rerun_viewer(mut self, address: impl Into<Arc<str>>) -> Self {
         let address = address.into();
-        self.hello_json = crate::recording_api::hello_with_rerun(&hello_message(), Some(&address)).into();
+        self.hello_json = hello_message(RerunCapabilities::new(true)).into();
         self.rerun_viewer = Some(address);
         self
     }

@@ -47,7 +47,8 @@ pub fn cache_control_for<B>(response: &Response<B>) -> Option<HeaderValue> {
 
 /// The embedded file at `path` (no leading `/`; a directory means its `index.html`).
 fn lookup(path: &str) -> Option<EmbeddedFile> {
-    let path = if path.is_empty() || path.ends_with('/') { Cow::Owned(format!("{path}index.html")) } else { path.into() };
+    let path =
+        if path.is_empty() || path.ends_with('/') { Cow::Owned(format!("{path}index.html")) } else { path.into() };
     PageSource::get(&path).or_else(|| Vendored::get(&path))
 }
 
@@ -62,9 +63,8 @@ pub async fn embedded_asset(method: Method, uri: Uri, headers: HeaderMap) -> Res
         return plain(StatusCode::NOT_FOUND, "not found");
     };
     let etag = format!("\"{}\"", hex(&file.metadata.sha256_hash()));
-    let builder = Response::builder()
-        .header(header::CONTENT_TYPE, file.metadata.mimetype())
-        .header(header::ETAG, &etag);
+    let builder =
+        Response::builder().header(header::CONTENT_TYPE, file.metadata.mimetype()).header(header::ETAG, &etag);
     let revalidated = headers.get(header::IF_NONE_MATCH).and_then(|v| v.to_str().ok()) == Some(etag.as_str());
     let response = if revalidated {
         builder.status(StatusCode::NOT_MODIFIED).body(Body::empty())

@@ -18,12 +18,13 @@ pub const TRANSMISSIBILITY_MAX_HZ: f64 = 200.0;
 /// Log-spaced frequencies per curve.
 pub const TRANSMISSIBILITY_POINTS: usize = 200;
 
-/// Outputs of every curve, each named by the recorded signal it corresponds to.
-pub const TRANSMISSIBILITY_OUTPUTS: [(FrfOutput, Signal); 4] = [
-    (FrfOutput::SuspensionDeflection, Signal::SuspensionDeflection),
-    (FrfOutput::TireDynamicLoad, Signal::TireDynamicLoad),
-    (FrfOutput::SprungAccel, Signal::SprungAccel),
-    (FrfOutput::Eccentricity, Signal::Eccentricity),
+/// Outputs of every curve, each named by the recorded signal it corresponds to, with the short
+/// label the page's legend shows.
+pub const TRANSMISSIBILITY_OUTPUTS: [(FrfOutput, Signal, &str); 4] = [
+    (FrfOutput::SuspensionDeflection, Signal::SuspensionDeflection, "deflection"),
+    (FrfOutput::TireDynamicLoad, Signal::TireDynamicLoad, "tyre load"),
+    (FrfOutput::SprungAccel, Signal::SprungAccel, "body accel."),
+    (FrfOutput::Eccentricity, Signal::Eccentricity, "eccentricity"),
 ];
 
 /// Frequency-response magnitudes 20·log10|H(f)| (dB) of the linearised model.
@@ -48,7 +49,7 @@ pub fn linear_transmissibility(spec: &RunSpec) -> Transmissibility {
     let curves = |input| {
         TRANSMISSIBILITY_OUTPUTS
             .iter()
-            .map(|&(output, signal)| {
+            .map(|&(output, signal, _)| {
                 let db =
                     model.frequency_response(input, output, &frequency_hz).iter().map(|h| to_db(h.norm())).collect();
                 (signal.name().to_string(), db)

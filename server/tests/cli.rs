@@ -45,6 +45,13 @@ fn simulate_json_report_matches_a_direct_run() {
     assert_eq!(report["natural_frequencies"].as_array().unwrap().len(), direct.modes.len());
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     assert!(report["wall_time_s"].as_f64().unwrap() >= 0.0);
+    // The link opens the same run on the dashboard.
+    let link = report["link"].as_str().unwrap();
+    let query = link.strip_prefix("http://127.0.0.1:8080/?").unwrap_or_else(|| panic!("{link}"));
+    assert_eq!(query, report["query"].as_str().unwrap());
+    let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+    assert_eq!(pairs[0], ("v", "1"));
+    assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec);
 }
 
 #[test]

@@ -11,7 +11,12 @@ async fn schema_endpoint_serves_the_run_spec_schema() {
     let res = http_get(addr, "/api/schema", &[]).await;
     assert_eq!(res.status, 200);
     assert_eq!(res.header("content-type"), Some("application/json"));
-    assert_eq!(res.json(), RunSpec::schema());
+    let schema = res.json();
+    assert_eq!(&schema, hddas_core::spec::field_table::json_schema());
+    assert_eq!(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+    assert_eq!(schema["properties"]["damping_ns_per_m"]["x-unit"], "N·s/m");
+    assert_eq!(schema["properties"]["damping_ns_per_m"]["maximum"], 10_000.0);
+    assert_eq!(schema["x-version"], hddas_core::spec::SPEC_VERSION);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -24,7 +29,8 @@ async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
         assert_eq!(entry["name"], preset.name());
         let query = entry["query"].as_str().unwrap();
         let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-        assert_eq!(RunSpec::from_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
+        assert!(query.starts_with("v=1"), "{query}");
+        assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
         // Same text parsed the same way (serde_json's float parsing is not the point here).
         let expected: serde_json::Value =
             serde_json::from_str(&serde_json::to_string(&preset.spec()).unwrap()).unwrap();
@@ -74,7 +80,7 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     let echoed: Vec<(&str, &str)> =
         report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();
-    assert_eq!(RunSpec::from_pairs(echoed).unwrap(), spec);
+    assert_eq!(RunSpec::from_link_pairs(echoed).unwrap(), spec);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -38,8 +38,9 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
     let mut names: Vec<&str> = pairs.iter().map(|(k, _)| *k).collect();
     names.sort_unstable();
-    assert_eq!(names, ["damping_ns_per_m", "duration_s", "seed", "transient_s"], "{query}");
-    assert_eq!(RunSpec::from_pairs(pairs).unwrap(), spec, "the share query reproduces the spec");
+    assert_eq!(names, ["damping_ns_per_m", "duration_s", "seed", "transient_s", "v"], "{query}");
+    assert_eq!(pairs[0], ("v", "1"), "the version comes first");
+    assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec, "the share query reproduces the spec");
     let total = accepted["total_samples"].as_u64().unwrap() as usize;
     assert_eq!(total, direct.histories.len());
     assert_eq!(accepted["sample_rate_hz"].as_f64().unwrap(), direct.histories.sample_rate_hz);
@@ -232,7 +233,7 @@ async fn a_full_spec_from_the_page_arrives_bit_exact() {
     assert_eq!(accepted["type"], "accepted", "{accepted}");
     let query = accepted["query"].as_str().unwrap();
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-    assert_eq!(RunSpec::from_pairs(pairs).unwrap(), spec, "{query}");
+    assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec, "{query}");
     // Stop the run; on a fast machine it may already be over, so either end is fine here
     // (cancellation itself has its own tests).
     send_json(&mut ws, &json!({ "type": "cancel", "id": 3 })).await;

@@ -49,6 +49,24 @@ impl Indices {
     }
 }
 
+/// A person's description of one index: its name in [`Indices::entries`], a label and its SI unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct IndexInfo {
+    pub name: &'static str,
+    pub label: &'static str,
+    pub unit: &'static str,
+}
+
+/// Every index, in report order (the order of [`Indices::entries`]).
+pub const INDEX_INFO: [IndexInfo; 6] = [
+    IndexInfo { name: "suspension_deflection_rms_m", label: "Suspension deflection RMS", unit: "m" },
+    IndexInfo { name: "tire_dynamic_load_rms_n", label: "Tyre dynamic load RMS", unit: "N" },
+    IndexInfo { name: "sprung_accel_rms_mps2", label: "Body acceleration RMS", unit: "m/s²" },
+    IndexInfo { name: "eccentricity_rms_m", label: "Eccentricity RMS", unit: "m" },
+    IndexInfo { name: "driving_force_std_n", label: "Driving force std. dev.", unit: "N" },
+    IndexInfo { name: "load_torque_std_nm", label: "Load torque std. dev.", unit: "N·m" },
+];
+
 /// Running sums for the indices at the solver rate, so that they do not depend on the
 /// output rate. Means and variances use Welford's update for accuracy over long runs.
 #[derive(Debug, Clone, Default)]
@@ -110,6 +128,25 @@ pub fn std_dev(x: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn index_info_follows_the_entries() {
+        let ix = Indices {
+            suspension_deflection_rms_m: 0.0,
+            tire_dynamic_load_rms_n: 0.0,
+            sprung_accel_rms_mps2: 0.0,
+            eccentricity_rms_m: 0.0,
+            driving_force_std_n: 0.0,
+            load_torque_std_nm: 0.0,
+        };
+        let names: Vec<&str> = ix.entries().iter().map(|e| e.0).collect();
+        assert_eq!(names, INDEX_INFO.map(|i| i.name));
+        assert!(
+            INDEX_INFO
+                .iter()
+                .all(|i| i.name.ends_with(&i.unit.replace("m/s²", "mps2").replace("N·m", "nm").to_lowercase()))
+        );
+    }
 
     #[test]
     fn accumulator_matches_slice_statistics() {

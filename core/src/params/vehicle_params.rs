@@ -1,51 +1,73 @@
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Quarter car, air spring and tyre (spec Table 3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleParams {
     /// Sprung mass m_s (kg).
+    #[schemars(range(min = 50.0, max = 2000.0), extend("x-unit" = "kg", "x-label" = "Sprung mass m_s"))]
     pub sprung_mass_kg: f64,
     /// Stator + axle mass m_st (kg).
+    #[schemars(range(min = 1.0, max = 500.0), extend("x-unit" = "kg", "x-label" = "Stator + axle mass m_st"))]
     pub stator_mass_kg: f64,
     /// Rotor + rim + tyre mass m_r (kg).
+    #[schemars(range(min = 1.0, max = 500.0), extend("x-unit" = "kg", "x-label" = "Rotor + wheel mass m_r"))]
     pub rotor_mass_kg: f64,
     /// Bearing stiffness between stator and rotor k_b (N/m).
+    #[schemars(range(min = 1.0e4, max = 1.0e10), extend("x-unit" = "N/m", "x-label" = "Bearing stiffness k_b"))]
     pub bearing_stiffness_n_per_m: f64,
     /// Tyre vertical stiffness k_t (N/m).
+    #[schemars(range(min = 1.0e4, max = 1.0e7), extend("x-unit" = "N/m", "x-label" = "Tyre stiffness k_t"))]
     pub tire_stiffness_n_per_m: f64,
     /// Tyre vertical damping c_t (N·s/m); the paper lists none, default 0.
+    #[schemars(range(min = 0.0, max = 1.0e4), extend("x-unit" = "N·s/m", "x-label" = "Tyre damping c_t"))]
     pub tire_damping_ns_per_m: f64,
     /// Air-spring effective area at design height A₀ (m²).
+    #[schemars(range(min = 1.0e-3, max = 0.2), extend("x-unit" = "m²", "x-label" = "Air-spring effective area A₀"))]
     pub air_spring_area_m2: f64,
     /// Air-spring volume at design height V₀ (m³).
+    #[schemars(range(min = 1.0e-4, max = 0.1), extend("x-unit" = "m³", "x-label" = "Air-spring volume V₀"))]
     pub air_spring_volume_m3: f64,
     /// Active-volume conversion rate β = −dV/dx (m²).
+    #[schemars(range(min = 0.0, max = 0.2), extend("x-unit" = "m²", "x-label" = "Active-volume rate β"))]
     pub air_spring_volume_rate_m2: f64,
     /// Active-area conversion rate α = dA_e/dx (m).
+    #[schemars(range(min = -0.2, max = 0.2), extend("x-unit" = "m", "x-label" = "Active-area rate α"))]
     pub air_spring_area_rate_m: f64,
     /// Atmospheric pressure P_a (Pa).
+    #[schemars(range(min = 5.0e4, max = 1.2e5), extend("x-unit" = "Pa", "x-label" = "Atmospheric pressure P_a"))]
     pub atmospheric_pressure_pa: f64,
     /// Polytropic exponent κ (-).
+    #[schemars(range(min = 1.0, max = 1.67), extend("x-unit" = "", "x-label" = "Polytropic exponent κ"))]
     pub polytropic_exponent: f64,
     /// Tyre rolling radius r (m).
+    #[schemars(range(min = 0.1, max = 1.0), extend("x-unit" = "m", "x-label" = "Rolling radius r"))]
     pub rolling_radius_m: f64,
     /// Rolling-resistance coefficient f (-).
+    #[schemars(range(min = 0.0, max = 0.1), extend("x-unit" = "", "x-label" = "Rolling-resistance coefficient f"))]
     pub rolling_resistance_coeff: f64,
     /// Tyre–road friction coefficient μ (-).
+    #[schemars(range(min = 0.05, max = 2.0), extend("x-unit" = "", "x-label" = "Friction coefficient μ"))]
     pub friction_coeff: f64,
     /// Brush tread stiffness per unit contact length k_x (N/m²).
+    #[schemars(range(min = 1.0e5, max = 1.0e9), extend("x-unit" = "N/m²", "x-label" = "Tread stiffness k_x"))]
     pub tread_stiffness_n_per_m2: f64,
     /// Half contact length a (m).
+    #[schemars(range(min = 0.005, max = 0.3), extend("x-unit" = "m", "x-label" = "Half contact length a"))]
     pub contact_half_length_m: f64,
     /// Speed below which the slip denominator is held (m/s), a regularisation.
+    #[schemars(range(min = 0.01, max = 5.0), extend("x-unit" = "m/s", "x-label" = "Slip regularisation speed"))]
     pub slip_min_speed_mps: f64,
     /// Gravitational acceleration g (m/s²).
+    #[schemars(range(min = 9.0, max = 10.5), extend("x-unit" = "m/s²", "x-label" = "Gravity g"))]
     pub gravity_mps2: f64,
     /// Drag area C_d·A of the whole vehicle (m²); a quarter of the drag acts on the quarter car.
     /// Used only with the longitudinal degree of freedom.
+    #[schemars(range(min = 0.0, max = 5.0), extend("x-unit" = "m²", "x-label" = "Drag area C_d·A"))]
     pub drag_area_m2: f64,
     /// Air density ρ (kg/m³).
+    #[schemars(range(min = 0.5, max = 1.5), extend("x-unit" = "kg/m³", "x-label" = "Air density ρ"))]
     pub air_density_kg_per_m3: f64,
 }
 

@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 macro_rules! signals {
-    ($( $variant:ident => ($name:literal, $unit:literal, $path:literal, $about:literal) ),+ $(,)?) => {
+    ($( $variant:ident => ($name:literal, $label:literal, $unit:literal, $path:literal, $about:literal) ),+ $(,)?) => {
         /// A recorded time history.
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
         pub enum Signal { $( $variant ),+ }
@@ -14,6 +14,8 @@ macro_rules! signals {
             pub const ALL: &'static [Signal] = &[ $( Signal::$variant ),+ ];
             /// Column name, with the unit in it.
             pub fn name(self) -> &'static str { match self { $( Signal::$variant => $name ),+ } }
+            /// Short label for a person ("Body acceleration").
+            pub fn label(self) -> &'static str { match self { $( Signal::$variant => $label ),+ } }
             /// SI unit, as text.
             pub fn unit(self) -> &'static str { match self { $( Signal::$variant => $unit ),+ } }
             /// Entity path in a recording (`/vehicle/sprung/accel`, …).
@@ -25,28 +27,28 @@ macro_rules! signals {
 }
 
 signals! {
-    Time => ("time_s", "s", "/time", "simulation time"),
-    Road => ("road_height_m", "m", "/road/height", "road elevation q under the tyre"),
-    SprungDisplacement => ("sprung_displacement_m", "m", "/vehicle/sprung/displacement", "body displacement z_s from static equilibrium"),
-    StatorDisplacement => ("stator_displacement_m", "m", "/vehicle/stator/displacement", "stator (axle) displacement z_st"),
-    RotorDisplacement => ("rotor_displacement_m", "m", "/vehicle/rotor/displacement", "rotor + wheel displacement z_r"),
-    SprungAccel => ("sprung_accel_mps2", "m/s²", "/vehicle/sprung/accel", "body vertical acceleration"),
-    SuspensionDeflection => ("suspension_deflection_m", "m", "/vehicle/suspension/deflection", "suspension deflection z_s − z_st"),
-    TireDynamicLoad => ("tire_dynamic_load_n", "N", "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
-    TireVerticalForce => ("tire_vertical_force_n", "N", "/tire/fz", "total tyre vertical force F_z"),
-    Eccentricity => ("eccentricity_m", "m", "/motor/eccentricity", "stator–rotor eccentricity e = e₀ + z_st − z_r"),
-    UmpFy => ("ump_fy_n", "N", "/ump/fy", "vertical UMP on the stator"),
-    UmpFx => ("ump_fx_n", "N", "/ump/fx", "horizontal UMP on the stator"),
-    DrivingForce => ("driving_force_n", "N", "/tire/fx", "longitudinal tyre force F_x"),
-    SlipRatio => ("slip_ratio", "1", "/tire/slip", "longitudinal slip ratio s"),
-    LoadTorque => ("load_torque_nm", "N·m", "/motor/torque/load", "motor load torque T_L = (F_x + f F_z) r"),
-    ElectromagneticTorque => ("em_torque_nm", "N·m", "/motor/torque/electromagnetic", "electromagnetic torque T_e"),
-    CurrentA => ("current_a_a", "A", "/motor/current/a", "phase a current"),
-    CurrentB => ("current_b_a", "A", "/motor/current/b", "phase b current"),
-    CurrentC => ("current_c_a", "A", "/motor/current/c", "phase c current"),
-    RotorSpeed => ("rotor_speed_rpm", "rpm", "/motor/speed", "rotor (wheel) speed"),
-    VoltageCommand => ("voltage_command_v", "V", "/motor/voltage_command", "speed-loop output u* = d·U_dc"),
-    VehicleSpeed => ("vehicle_speed_mps", "m/s", "/vehicle/speed", "vehicle (road) speed v"),
+    Time => ("time_s", "Time", "s", "/time", "simulation time"),
+    Road => ("road_height_m", "Road height", "m", "/road/height", "road elevation q under the tyre"),
+    SprungDisplacement => ("sprung_displacement_m", "Body displacement", "m", "/vehicle/sprung/displacement", "body displacement z_s from static equilibrium"),
+    StatorDisplacement => ("stator_displacement_m", "Stator displacement", "m", "/vehicle/stator/displacement", "stator (axle) displacement z_st"),
+    RotorDisplacement => ("rotor_displacement_m", "Rotor displacement", "m", "/vehicle/rotor/displacement", "rotor + wheel displacement z_r"),
+    SprungAccel => ("sprung_accel_mps2", "Body acceleration", "m/s²", "/vehicle/sprung/accel", "body vertical acceleration"),
+    SuspensionDeflection => ("suspension_deflection_m", "Suspension deflection", "m", "/vehicle/suspension/deflection", "suspension deflection z_s − z_st"),
+    TireDynamicLoad => ("tire_dynamic_load_n", "Tyre dynamic load", "N", "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
+    TireVerticalForce => ("tire_vertical_force_n", "Tyre vertical force", "N", "/tire/fz", "total tyre vertical force F_z"),
+    Eccentricity => ("eccentricity_m", "Eccentricity", "m", "/motor/eccentricity", "stator–rotor eccentricity e = e₀ + z_st − z_r"),
+    UmpFy => ("ump_fy_n", "Vertical UMP", "N", "/ump/fy", "vertical UMP on the stator"),
+    UmpFx => ("ump_fx_n", "Horizontal UMP", "N", "/ump/fx", "horizontal UMP on the stator"),
+    DrivingForce => ("driving_force_n", "Driving force", "N", "/tire/fx", "longitudinal tyre force F_x"),
+    SlipRatio => ("slip_ratio", "Slip ratio", "1", "/tire/slip", "longitudinal slip ratio s"),
+    LoadTorque => ("load_torque_nm", "Load torque", "N·m", "/motor/torque/load", "motor load torque T_L = (F_x + f F_z) r"),
+    ElectromagneticTorque => ("em_torque_nm", "Electromagnetic torque", "N·m", "/motor/torque/electromagnetic", "electromagnetic torque T_e"),
+    CurrentA => ("current_a_a", "Phase-a current", "A", "/motor/current/a", "phase a current"),
+    CurrentB => ("current_b_a", "Phase-b current", "A", "/motor/current/b", "phase b current"),
+    CurrentC => ("current_c_a", "Phase-c current", "A", "/motor/current/c", "phase c current"),
+    RotorSpeed => ("rotor_speed_rpm", "Rotor speed", "rpm", "/motor/speed", "rotor (wheel) speed"),
+    VoltageCommand => ("voltage_command_v", "Voltage command", "V", "/motor/voltage_command", "speed-loop output u* = d·U_dc"),
+    VehicleSpeed => ("vehicle_speed_mps", "Vehicle speed", "m/s", "/vehicle/speed", "vehicle (road) speed v"),
 }
 
 impl Signal {

@@ -1,11 +1,14 @@
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::SpecError;
+use super::field_table::{FieldKind, field, fields};
+use super::versions::{SPEC_VERSION, VERSION_PARAM, defaults_of, known_versions, parse_version};
 use crate::params::{MotorParams, VehicleParams};
 
 /// Which quarter-car model runs (the paper's comparison, spec §8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 pub enum ModelVariant {
     /// Three masses; UMP from the instantaneous eccentricity is fed back.
     #[serde(rename = "hdd-as")]
@@ -29,16 +32,25 @@ impl ModelVariant {
     }
 }
 
-/// ISO 8608 road class.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// ISO 8608 road class; the reference PSD G_d(n₀) at n₀ = 0.1 cycles/m is 16·10⁻⁶ · 4^i m³ for
+/// class index i (ISO 8608:2016 Table 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 pub enum RoadClass {
+    /// Very good: G_d(n₀) = 16·10⁻⁶ m³.
     A,
+    /// Good: G_d(n₀) = 64·10⁻⁶ m³.
     B,
+    /// Average: G_d(n₀) = 256·10⁻⁶ m³.
     C,
+    /// Poor: G_d(n₀) = 1 024·10⁻⁶ m³.
     D,
+    /// Very poor: G_d(n₀) = 4 096·10⁻⁶ m³.
     E,
+    /// G_d(n₀) = 16 384·10⁻⁶ m³.
     F,
+    /// G_d(n₀) = 65 536·10⁻⁶ m³.
     G,
+    /// G_d(n₀) = 262 144·10⁻⁶ m³.
     H,
 }
 
@@ -54,7 +66,7 @@ impl RoadClass {
 }
 
 /// How the random road is generated (spec §6.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum RoadGenerator {
     /// First-order filtered white noise, generated along distance.
@@ -66,7 +78,7 @@ pub enum RoadGenerator {
 }
 
 /// Longitudinal dynamics of the vehicle (spec §5.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum LongitudinalModel {
     /// Vehicle speed held at the reference (bench drum); mean slip ≈ 0.
@@ -76,36 +88,52 @@ pub enum LongitudinalModel {
     VehicleDof,
 }
 
-/// One run, completely described. Every field has a unit in its name and a default; see
-/// [`RunSpec::validate`] for the ranges and `docs/parameters.md` for the sources.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One run, completely described. Each field declares, next to itself, its unit (`x-unit`), its
+/// label (`x-label`), its range and, for the dashboard's sidebar, its control (`x-control`);
+/// the doc comment is its help text. Validation, `/api/schema`, the CLI flags and the page's
+/// controls are all derived from these declarations (see [`super::field_table`]); the sources
+/// of the defaults are in `docs/parameters.md`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunSpec {
-    /// Model variant.
+    /// Which quarter-car model runs: the coupled HDD-AS model or one of the two traditional ones.
+    #[schemars(extend("x-label" = "Model", "x-control" = "select"))]
     pub model: ModelVariant,
-    /// Commanded motor (= wheel) speed n (rpm); the vehicle speed is v = π n r / 30.
+    /// Commanded motor (= wheel) speed n; the vehicle speed is v = π n r / 30.
+    #[schemars(range(min = 50.0, max = 1000.0), extend("x-unit" = "rpm", "x-label" = "Motor speed n", "x-control" = "slider"))]
     pub speed_rpm: f64,
-    /// Suspension damping c (N·s/m).
+    /// Suspension damping coefficient c of the damper between body and stator.
+    #[schemars(range(min = 200.0, max = 10_000.0), extend("x-unit" = "N·s/m", "x-label" = "Damping c", "x-control" = "slider"))]
     pub damping_ns_per_m: f64,
-    /// Static (assembly) eccentricity e₀ of the stator in the rotor (mm).
+    /// Static (assembly) eccentricity e₀ of the stator in the rotor; at most a quarter of the air gap.
+    #[schemars(range(min = 0.0, max = 0.5), extend("x-unit" = "mm", "x-label" = "Static eccentricity e₀", "x-control" = "slider"))]
     pub eccentricity_mm: f64,
-    /// ISO 8608 road class.
+    /// ISO 8608 road class, A (very good) to H.
+    #[schemars(extend("x-label" = "Road class (ISO 8608)", "x-control" = "select"))]
     pub road_class: RoadClass,
-    /// Road generator.
+    /// How the random road profile is generated.
+    #[schemars(extend("x-label" = "Road generator"))]
     pub road_generator: RoadGenerator,
-    /// Lower cut-off spatial frequency of the road n₀₀ (cycles/m).
+    /// Lower cut-off spatial frequency n₀₀ of the road spectrum.
+    #[schemars(range(min = 0.001, max = 0.1), extend("x-unit" = "cycles/m", "x-label" = "Road cut-off n₀₀"))]
     pub road_cutoff_cycles_per_m: f64,
-    /// Random seed of the road.
+    /// Random seed of the road: the same seed gives the same road at every speed and step.
+    #[schemars(range(min = 0, max = MAX_SEED), extend("x-unit" = "", "x-label" = "Road seed", "x-control" = "select", "x-suggestions" = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]))]
     pub seed: u64,
-    /// Simulated time (s).
+    /// Simulated time.
+    #[schemars(range(min = 0.5, max = 120.0), extend("x-unit" = "s", "x-label" = "Duration", "x-control" = "select", "x-suggestions" = [1, 2, 3, 5, 10, 20, 30, 60, 120]))]
     pub duration_s: f64,
-    /// Start-up transient dropped from the indices and spectra (s).
+    /// Start-up transient dropped from the indices and spectra; shorter than the run by at least 0.5 s.
+    #[schemars(range(min = 0.0, max = 30.0), extend("x-unit" = "s", "x-label" = "Start-up transient"))]
     pub transient_s: f64,
-    /// Fixed integration step of the RK4 solver (s).
+    /// Fixed integration step of the RK4 solver.
+    #[schemars(range(min = 1.0e-6, max = 5.0e-4), extend("x-unit" = "s", "x-label" = "Time step"))]
     pub time_step_s: f64,
-    /// Rate of the recorded time histories (Hz); must divide 1/time_step_s.
+    /// Rate of the recorded time histories; 1/time_step_s must be a whole multiple of it.
+    #[schemars(range(min = 10.0, max = 20_000.0), extend("x-unit" = "Hz", "x-label" = "Output rate"))]
     pub output_rate_hz: f64,
-    /// Longitudinal dynamics.
+    /// Longitudinal dynamics: speed prescribed (bench drum) or a vehicle degree of freedom.
+    #[schemars(extend("x-label" = "Longitudinal dynamics"))]
     pub longitudinal: LongitudinalModel,
     /// Quarter-car, air-spring and tyre parameters.
     pub vehicle: VehicleParams,
@@ -118,7 +146,7 @@ impl Default for RunSpec {
         Self {
             model: ModelVariant::HddAs,
             speed_rpm: 500.0,
-            damping_ns_per_m: 2300.0,
+            damping_ns_per_m: DEFAULT_DAMPING_NS_PER_M,
             eccentricity_mm: 0.1,
             road_class: RoadClass::B,
             road_generator: RoadGenerator::FilteredNoise,
@@ -135,77 +163,15 @@ impl Default for RunSpec {
     }
 }
 
+/// Default damping (N·s/m). The test-only feature `altered-defaults` changes it, to prove that a
+/// share link of version 1 still reproduces its run once a default has moved on.
+#[cfg(not(feature = "altered-defaults"))]
+const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
+#[cfg(feature = "altered-defaults")]
+const DEFAULT_DAMPING_NS_PER_M: f64 = 2600.0;
+
 /// The largest seed that survives a round trip through a JavaScript number (2^53 − 1).
 pub const MAX_SEED: u64 = (1 << 53) - 1;
-
-/// Range of a numeric field: (dotted name, min, max, unit, description).
-type NumericRange = (&'static str, f64, f64, &'static str, &'static str);
-
-/// Ranges of the top-level numeric fields. `eccentricity_mm` is further limited to a quarter
-/// of the air gap (see [`RunSpec::validate`]).
-const TOP_RANGES: &[NumericRange] = &[
-    ("speed_rpm", 50.0, 1000.0, "rpm", "motor speed"),
-    ("damping_ns_per_m", 200.0, 10_000.0, "N·s/m", "suspension damping"),
-    ("eccentricity_mm", 0.0, 0.5, "mm", "static eccentricity e₀ (at most a quarter of the air gap)"),
-    ("road_cutoff_cycles_per_m", 0.001, 0.1, "cycles/m", "lower cut-off of the road spectrum"),
-    ("duration_s", 0.5, 120.0, "s", "simulated time"),
-    ("transient_s", 0.0, 30.0, "s", "start-up transient excluded from the indices"),
-    ("time_step_s", 1.0e-6, 5.0e-4, "s", "RK4 step"),
-    ("output_rate_hz", 10.0, 20_000.0, "Hz", "rate of the recorded time histories"),
-];
-
-/// Ranges of the nested physical parameters: broad, physically sensible bounds.
-const PARAM_RANGES: &[NumericRange] = &[
-    ("vehicle.sprung_mass_kg", 50.0, 2000.0, "kg", "sprung mass"),
-    ("vehicle.stator_mass_kg", 1.0, 500.0, "kg", "stator + axle mass"),
-    ("vehicle.rotor_mass_kg", 1.0, 500.0, "kg", "rotor + wheel mass"),
-    ("vehicle.bearing_stiffness_n_per_m", 1.0e4, 1.0e10, "N/m", "bearing stiffness"),
-    ("vehicle.tire_stiffness_n_per_m", 1.0e4, 1.0e7, "N/m", "tyre stiffness"),
-    ("vehicle.tire_damping_ns_per_m", 0.0, 1.0e4, "N·s/m", "tyre damping"),
-    ("vehicle.air_spring_area_m2", 1.0e-3, 0.2, "m²", "air-spring effective area"),
-    ("vehicle.air_spring_volume_m3", 1.0e-4, 0.1, "m³", "air-spring volume"),
-    ("vehicle.air_spring_volume_rate_m2", 0.0, 0.2, "m²", "active-volume rate β"),
-    ("vehicle.air_spring_area_rate_m", -0.2, 0.2, "m", "active-area rate α"),
-    ("vehicle.atmospheric_pressure_pa", 5.0e4, 1.2e5, "Pa", "atmospheric pressure"),
-    ("vehicle.polytropic_exponent", 1.0, 1.67, "", "polytropic exponent"),
-    ("vehicle.rolling_radius_m", 0.1, 1.0, "m", "rolling radius"),
-    ("vehicle.rolling_resistance_coeff", 0.0, 0.1, "", "rolling-resistance coefficient"),
-    ("vehicle.friction_coeff", 0.05, 2.0, "", "friction coefficient"),
-    ("vehicle.tread_stiffness_n_per_m2", 1.0e5, 1.0e9, "N/m²", "tread stiffness"),
-    ("vehicle.contact_half_length_m", 0.005, 0.3, "m", "half contact length"),
-    ("vehicle.slip_min_speed_mps", 0.01, 5.0, "m/s", "slip regularisation speed"),
-    ("vehicle.gravity_mps2", 9.0, 10.5, "m/s²", "gravity"),
-    ("vehicle.drag_area_m2", 0.0, 5.0, "m²", "drag area C_d·A of the whole vehicle"),
-    ("vehicle.air_density_kg_per_m3", 0.5, 1.5, "kg/m³", "air density"),
-    ("motor.dc_link_voltage_v", 5.0, 1000.0, "V", "DC-link voltage"),
-    ("motor.stator_outer_radius_m", 0.02, 1.0, "m", "stator outer radius"),
-    ("motor.air_gap_m", 2.0e-4, 0.02, "m", "air gap"),
-    ("motor.magnet_thickness_m", 5.0e-4, 0.05, "m", "magnet thickness"),
-    ("motor.stack_length_m", 0.005, 0.5, "m", "stack length"),
-    ("motor.remanence_t", 0.1, 1.6, "T", "remanence"),
-    ("motor.recoil_permeability", 1.0, 1.5, "", "recoil permeability"),
-    ("motor.pole_arc_ratio", 0.3, 1.0, "", "pole-arc ratio"),
-    ("motor.slot_opening_m", 0.0, 0.02, "m", "slot opening"),
-    ("motor.phase_resistance_ohm", 1.0e-4, 10.0, "Ω", "phase resistance"),
-    ("motor.inductance_h", 1.0e-6, 0.1, "H", "phase inductance L − M"),
-    ("motor.emf_constant_v_s_per_rad", 0.01, 10.0, "V·s/rad", "EMF constant"),
-    ("motor.inertia_kg_m2", 0.01, 50.0, "kg·m²", "inertia"),
-    ("motor.friction_n_m_s_per_rad", 0.0, 10.0, "N·m·s/rad", "viscous friction"),
-    ("motor.speed_kp_v_s_per_rad", 0.0, 1000.0, "V·s/rad", "speed-loop K_p"),
-    ("motor.speed_ki_v_per_rad", 0.0, 1.0e4, "V/rad", "speed-loop K_i"),
-    ("motor.commutation_offset_deg", -360.0, 360.0, "deg", "commutation offset"),
-];
-
-/// Integer fields: (dotted name, min, max, description).
-const INTEGER_RANGES: &[(&str, u64, u64, &str)] = &[
-    ("seed", 0, MAX_SEED, "road seed"),
-    ("motor.pole_pairs", 2, 32, "pole pairs"),
-    ("motor.slots", 3, 240, "slots"),
-    ("motor.turns_per_coil", 1, 1000, "turns per coil"),
-    ("motor.parallel_branches", 1, 32, "parallel branches"),
-    ("motor.coil_pitch_slots", 1, 60, "coil pitch (slots)"),
-    ("motor.field_harmonics", 1, 201, "highest odd field harmonic"),
-];
 
 /// Largest JSON request the parsers accept (bytes).
 pub const MAX_SPEC_BYTES: usize = 64 * 1024;
@@ -265,10 +231,37 @@ impl RunSpec {
         Ok(spec)
     }
 
-    /// Builds a spec from `name=value` pairs (query strings, share links, CLI flags). Names
-    /// are the dotted field paths of the JSON form; values are text and typed by the field.
+    /// Builds a spec from `name=value` pairs over today's defaults (CLI flags, `--set`). Names
+    /// are the dotted field paths of the JSON form; values are text and typed by the field; a
+    /// later pair for the same name wins.
     pub fn from_pairs<'a>(pairs: impl IntoIterator<Item = (&'a str, &'a str)>) -> Result<Self, SpecError> {
-        let mut root = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
+        Self::from_pairs_over(&RunSpec::default(), pairs)
+    }
+
+    /// Builds a spec from the pairs of a share link or query string: `v` names the version
+    /// whose defaults the other pairs apply to (none: version 1, see [`super::versions`]).
+    pub fn from_link_pairs<'a>(pairs: impl IntoIterator<Item = (&'a str, &'a str)>) -> Result<Self, SpecError> {
+        let pairs: Vec<(&str, &str)> = pairs.into_iter().collect();
+        let mut versions = pairs.iter().filter(|(k, _)| *k == VERSION_PARAM);
+        let raw = versions.next().map(|(_, v)| *v);
+        if let Some((_, again)) = versions.next() {
+            return Err(SpecError::invalid(
+                VERSION_PARAM,
+                *again,
+                "one `v` per link",
+                "the link names its version twice",
+            ));
+        }
+        let version = parse_version(raw)?;
+        let base = defaults_of(version).expect("parse_version returns known versions");
+        Self::from_pairs_over(&base, pairs.into_iter().filter(|(k, _)| *k != VERSION_PARAM))
+    }
+
+    fn from_pairs_over<'a>(
+        base: &RunSpec,
+        pairs: impl IntoIterator<Item = (&'a str, &'a str)>,
+    ) -> Result<Self, SpecError> {
+        let mut root = serde_json::to_value(base).expect("spec serialises");
         for (name, raw) in pairs {
             let slot = lookup_mut(&mut root, name).ok_or_else(|| {
                 SpecError::invalid(name, raw, "a field of the run spec", format!("unknown field `{name}`"))
@@ -279,7 +272,7 @@ impl RunSpec {
     }
 
     /// The fields that differ from the defaults, as dotted `name=value` pairs in declaration
-    /// order: the canonical content of a share link.
+    /// order.
     pub fn to_pairs_diff(&self) -> Vec<(String, String)> {
         let mine = serde_json::to_value(self).expect("spec serialises");
         let base = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
@@ -288,25 +281,39 @@ impl RunSpec {
         out
     }
 
-    /// Checks every field against its range; the first violation is returned.
+    /// The canonical content of a share link: `v` (this build's version), then the fields that
+    /// differ from its defaults.
+    pub fn to_link_pairs(&self) -> Vec<(String, String)> {
+        std::iter::once((VERSION_PARAM.to_string(), SPEC_VERSION.to_string())).chain(self.to_pairs_diff()).collect()
+    }
+
+    /// Checks every field against its declared range (see [`super::field_table`]) and the
+    /// rules that tie fields together; the first violation is returned.
     pub fn validate(&self) -> Result<(), SpecError> {
         let value = serde_json::to_value(self).expect("spec serialises");
-        for &(name, min, max, unit, _) in TOP_RANGES.iter().chain(PARAM_RANGES) {
-            // A non-finite number serialises to null, and so is reported here as NaN.
-            let v = lookup(&value, name).and_then(Value::as_f64).unwrap_or(f64::NAN);
-            if !(v >= min && v <= max) {
-                return Err(SpecError::out_of_range(name, v, min, max, unit));
-            }
-        }
-        for &(name, min, max, _) in INTEGER_RANGES {
-            let v = lookup(&value, name).and_then(Value::as_u64).unwrap_or(u64::MAX);
-            if !(min..=max).contains(&v) {
-                return Err(SpecError::invalid(
-                    name,
-                    v.to_string(),
-                    format!("{min} ..= {max}"),
-                    format!("{v} is outside the allowed range {min} ..= {max}"),
-                ));
+        for field in fields() {
+            let v = lookup(&value, &field.name);
+            match field.kind {
+                FieldKind::Number { min, max } => {
+                    // A non-finite number serialises to null, and so is reported here as NaN.
+                    let v = v.and_then(Value::as_f64).unwrap_or(f64::NAN);
+                    if !(v >= min && v <= max) {
+                        return Err(SpecError::out_of_range(&field.name, v, min, max, &field.unit));
+                    }
+                }
+                FieldKind::Integer { min, max } => {
+                    let v = v.and_then(Value::as_u64).unwrap_or(u64::MAX);
+                    if !(min..=max).contains(&v) {
+                        return Err(SpecError::invalid(
+                            &field.name,
+                            v.to_string(),
+                            field.allowed(),
+                            format!("{v} is outside the allowed range {}", field.allowed()),
+                        ));
+                    }
+                }
+                // serde has already refused names outside the enum.
+                FieldKind::Choice { .. } | FieldKind::Boolean => {}
             }
         }
         let gap_mm = self.motor.air_gap_m * 1e3;
@@ -368,32 +375,20 @@ impl RunSpec {
         Ok(())
     }
 
-    /// Defaults, ranges, units and choices of every field, as JSON (for UIs and scripts).
-    pub fn schema() -> Value {
-        let defaults = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
-        let mut fields = Vec::new();
-        for &(name, min, max, unit, about) in TOP_RANGES.iter().chain(PARAM_RANGES) {
-            fields.push(serde_json::json!({
-                "name": name, "type": "number", "min": min, "max": max, "unit": unit,
-                "description": about, "default": lookup(&defaults, name),
-            }));
-        }
-        for &(name, min, max, about) in INTEGER_RANGES {
-            fields.push(serde_json::json!({
-                "name": name, "type": "integer", "min": min, "max": max, "unit": "",
-                "description": about, "default": lookup(&defaults, name),
-            }));
-        }
-        let choice = |name: &str, about: &str, options: Vec<&str>| {
-            serde_json::json!({ "name": name, "type": "choice", "options": options,
-                "description": about, "default": lookup(&defaults, name) })
-        };
-        fields.push(choice("model", "model variant", ModelVariant::ALL.iter().map(|m| m.name()).collect()));
-        fields.push(choice("road_class", "ISO 8608 road class", vec!["A", "B", "C", "D", "E", "F", "G", "H"]));
-        fields.push(choice("road_generator", "road generator", vec!["filtered-noise", "harmonic", "flat"]));
-        fields.push(choice("longitudinal", "longitudinal dynamics", vec!["prescribed-speed", "vehicle-dof"]));
-        fields.push(choice("motor.inverter", "inverter model", vec!["three-phase", "two-phase"]));
-        serde_json::json!({ "defaults": defaults, "fields": fields })
+    /// The field table as JSON for the page (`hello.schema`): this build's version and
+    /// defaults, every leaf field (see [`super::field_table::FieldInfo`]), and the defaults of every version a link
+    /// may name, so the page can read an older link itself.
+    pub fn field_table_json() -> Value {
+        let versions: Vec<Value> = known_versions()
+            .into_iter()
+            .map(|v| serde_json::json!({ "version": v, "defaults": defaults_of(v) }))
+            .collect();
+        serde_json::json!({
+            "version": SPEC_VERSION,
+            "defaults": RunSpec::default(),
+            "fields": fields(),
+            "versions": versions,
+        })
     }
 }
 
@@ -458,14 +453,12 @@ fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecErro
 
 /// "a number in 200 ..= 10000 N·s/m": the kind of value and, where the field has one, its range.
 fn allowed_text(name: &str, kind: &str) -> String {
-    if let Some(&(_, min, max, unit, _)) = TOP_RANGES.iter().chain(PARAM_RANGES).find(|r| r.0 == name) {
-        let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
-        return format!("{kind} in {min} ..= {max}{unit}");
+    match field(name) {
+        Some(f) if matches!(f.kind, FieldKind::Number { .. } | FieldKind::Integer { .. }) => {
+            format!("{kind} in {}", f.allowed())
+        }
+        _ => kind.to_string(),
     }
-    if let Some(&(_, min, max, _)) = INTEGER_RANGES.iter().find(|r| r.0 == name) {
-        return format!("{kind} in {min} ..= {max}");
-    }
-    kind.to_string()
 }
 
 fn diff_pairs(prefix: &str, mine: &Value, base: &Value, out: &mut Vec<(String, String)>) {

@@ -29,7 +29,19 @@ pub struct ServeArgs {
     pub rerun_viewer: Option<String>,
 }
 
+/// Log filter when `RUST_LOG` is not set: warnings, and the server's own notices.
+pub const DEFAULT_LOG_FILTER: &str = "warn,hddas=info,hddas_server=info";
+
+/// Logs to stderr, filtered by `RUST_LOG` (the `tracing-subscriber` `EnvFilter` syntax).
+fn init_logging() {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(DEFAULT_LOG_FILTER));
+    // A second call (tests that serve twice in one process) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+}
+
 pub fn run(args: &ServeArgs) -> Result<(), CliError> {
+    init_logging();
     if let Some(dir) = &args.static_dir {
         check_static_dir(dir).map_err(CliError::Usage)?;
     }

@@ -9,14 +9,18 @@ use serde_json::json;
 use super::progress::Progress;
 use super::{CliError, SpecArgs};
 use crate::report::RunReport;
+use crate::share_query::share_link;
 
 #[derive(Debug, Clone, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Print `{spec, query, indices, natural_frequencies, outcome, wall_time_s}` as JSON.
+    /// Print `{spec, query, link, indices, natural_frequencies, outcome, wall_time_s}` as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Address of the dashboard the printed share link points at.
+    #[arg(long, value_name = "URL", default_value = "http://127.0.0.1:8080/")]
+    pub link_base: String,
     /// Also write the time histories as CSV (`-` for stdout).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
@@ -49,6 +53,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         let value = json!({
             "spec": report.spec,
             "query": report.query,
+            "link": share_link(&args.link_base, &report.spec),
             "indices": report.indices,
             "natural_frequencies": report.modes,
             "outcome": report.outcome,
@@ -58,6 +63,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
     } else {
         print_summary(&report);
+        println!("link: {}", share_link(&args.link_base, &report.spec));
     }
     Ok(())
 }

@@ -1,8 +1,14 @@
-//! The options that name a run spec, shared by `simulate` and `modes`.
+//! The options that name a run spec, shared by every command that runs or analyses one. Besides
+//! `--spec`, `--preset` and `--set`, every field of the run spec is a flag of its own
+//! (`--speed-rpm`, `--vehicle.sprung-mass-kg`), generated from the spec's field table
+//! (`hddas_core::spec::field_table`): its help text, unit, range and default are the ones the
+//! field declares, so a new field is a new flag without an edit here.
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Arg, ArgAction, ArgMatches, Command, FromArgMatches};
+use hddas_core::spec::MAX_SPEC_BYTES;
+use hddas_core::spec::field_table::{FieldInfo, fields};
 use hddas_core::{Preset, RunSpec};
 
 use super::CliError;
@@ -11,38 +17,108 @@ use super::CliError;
 /// defaults, then the field flags, then each `--set` in order; a later value wins. All of
 /// it goes through the share-link parser, so a name or value is refused exactly as in a
 /// dashboard link.
-#[derive(Debug, Clone, Default, Args)]
+#[derive(Debug, Clone, Default)]
 pub struct SpecArgs {
     /// Run spec as JSON; missing fields take their defaults.
-    #[arg(long = "spec", value_name = "FILE.json")]
     pub spec_file: Option<PathBuf>,
-    /// Named case: default, bench, fig15, fig11-low-speed-low-damping, … (see `hddas modes --help`).
-    #[arg(long, value_name = "NAME")]
+    /// Named case: default, bench, fig15, fig11-…
     pub preset: Option<String>,
-    /// Any field by its dotted name, e.g. `--set vehicle.sprung_mass_kg=300`. Repeatable.
-    #[arg(long = "set", value_name = "NAME=VALUE")]
+    /// `NAME=VALUE` items, in order.
     pub set: Vec<String>,
-    /// Motor (= wheel) speed (rpm).
-    #[arg(long, value_name = "RPM")]
-    pub speed_rpm: Option<String>,
-    /// Suspension damping (N·s/m).
-    #[arg(long, value_name = "N_S_PER_M")]
-    pub damping_ns_per_m: Option<String>,
-    /// Static eccentricity e₀ (mm).
-    #[arg(long, value_name = "MM")]
-    pub eccentricity_mm: Option<String>,
-    /// ISO 8608 road class, A–H.
-    #[arg(long, value_name = "CLASS")]
-    pub road_class: Option<String>,
-    /// Road seed.
-    #[arg(long)]
-    pub seed: Option<String>,
-    /// Simulated time (s).
-    #[arg(long, value_name = "S")]
-    pub duration_s: Option<String>,
-    /// Model variant: hdd-as, traditional-3dof, traditional-2dof.
-    #[arg(long)]
-    pub model: Option<String>,
+    /// Field flags given, as (dotted field name, value), in field-table order.
+    pub fields: Vec<(String, String)>,
+}
+
+/// `--speed-rpm` for `speed_rpm`, `--vehicle.sprung-mass-kg` for `vehicle.sprung_mass_kg`.
+pub fn flag_name(field: &FieldInfo) -> String {
+    field.name.replace('_', "-")
+}
+
+/// The one-line help of a field's flag: label, range or choices, default; then its doc comment.
+fn flag_help(field: &FieldInfo) -> String {
+    let default = match &field.default {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    format!("{} — {}, default {default}. {}", field.label, field.allowed(), field.description)
+}
+
+fn heading(field: &FieldInfo) -> &'static str {
+    match field.name.split_once('.') {
+        Some(("vehicle", _)) => "Vehicle parameters (run spec)",
+        Some(("motor", _)) => "Motor parameters (run spec)",
+        _ => "Run spec",
+    }
+}
+
+impl clap::Args for SpecArgs {
+    fn augment_args(cmd: Command) -> Command {
+        let cmd = cmd
+            .arg(
+                Arg::new("spec")
+                    .long("spec")
+                    .value_name("FILE.json")
+                    .value_parser(clap::value_parser!(PathBuf))
+                    .help("Run spec as JSON; missing fields take their defaults")
+                    .help_heading("Run spec"),
+            )
+            .arg(
+                Arg::new("preset")
+                    .long("preset")
+                    .value_name("NAME")
+                    .help(format!(
+                        "Named case: {}",
+                        Preset::ALL.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+                    ))
+                    .help_heading("Run spec"),
+            )
+            .arg(
+                Arg::new("set")
+                    .long("set")
+                    .value_name("NAME=VALUE")
+                    .action(ArgAction::Append)
+                    .help("Any field by its dotted name, e.g. `--set vehicle.sprung_mass_kg=300`. Repeatable")
+                    .help_heading("Run spec"),
+            );
+        fields().iter().fold(cmd, |cmd, field| {
+            let nested = field.name.contains('.');
+            cmd.arg(
+                Arg::new(field.name.clone())
+                    .long(flag_name(field))
+                    .value_name(if field.unit.is_empty() { "VALUE".to_string() } else { field.unit.clone() })
+                    .help(flag_help(field))
+                    .help_heading(heading(field))
+                    // `-h` lists the top-level fields; `--help` lists every one.
+                    .hide_short_help(nested),
+            )
+        })
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}
+
+impl FromArgMatches for SpecArgs {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self::default();
+        args.update_from_arg_matches(m)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        self.spec_file = m.get_one::<PathBuf>("spec").cloned().or(self.spec_file.take());
+        self.preset = m.get_one::<String>("preset").cloned().or(self.preset.take());
+        if let Some(items) = m.get_many::<String>("set") {
+            self.set = items.cloned().collect();
+        }
+        for field in fields() {
+            if let Some(v) = m.get_one::<String>(&field.name) {
+                self.fields.push((field.name.clone(), v.clone()));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl SpecArgs {
@@ -50,9 +126,7 @@ impl SpecArgs {
     pub fn build(&self) -> Result<RunSpec, CliError> {
         let mut pairs: Vec<(String, String)> = Vec::new();
         if let Some(path) = &self.spec_file {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
-            pairs.extend(RunSpec::from_json_str(&text)?.to_pairs_diff());
+            pairs.extend(read_spec_file(path)?.to_pairs_diff());
         }
         if let Some(name) = &self.preset {
             let preset = Preset::from_name(name).ok_or_else(|| {
@@ -61,20 +135,7 @@ impl SpecArgs {
             })?;
             pairs.extend(preset.spec().to_pairs_diff());
         }
-        let flags = [
-            ("speed_rpm", &self.speed_rpm),
-            ("damping_ns_per_m", &self.damping_ns_per_m),
-            ("eccentricity_mm", &self.eccentricity_mm),
-            ("road_class", &self.road_class),
-            ("seed", &self.seed),
-            ("duration_s", &self.duration_s),
-            ("model", &self.model),
-        ];
-        for (name, value) in flags {
-            if let Some(value) = value {
-                pairs.push((name.to_string(), value.clone()));
-            }
-        }
+        pairs.extend(self.fields.iter().cloned());
         for item in &self.set {
             let (name, value) = item
                 .split_once('=')
@@ -85,22 +146,64 @@ impl SpecArgs {
     }
 }
 
+/// Reads a JSON spec file, refusing one larger than the parser accepts before reading it whole.
+fn read_spec_file(path: &std::path::Path) -> Result<RunSpec, CliError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
+    let mut text = String::new();
+    file.take(MAX_SPEC_BYTES as u64 + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
+    Ok(RunSpec::from_json_str(&text)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        spec: SpecArgs,
+    }
+
+    fn parse(args: &[&str]) -> SpecArgs {
+        Cli::try_parse_from(std::iter::once("hddas").chain(args.iter().copied())).unwrap().spec
+    }
 
     #[test]
     fn later_sources_win() {
-        let args = SpecArgs {
-            preset: Some("fig11-high-speed-low-damping".into()),
-            damping_ns_per_m: Some("1500".into()),
-            set: vec!["seed=9".into(), "seed=11".into()],
-            ..SpecArgs::default()
-        };
+        let args = parse(&[
+            "--preset",
+            "fig11-high-speed-low-damping",
+            "--damping-ns-per-m",
+            "1500",
+            "--set",
+            "seed=9",
+            "--set",
+            "seed=11",
+        ]);
         let spec = args.build().unwrap();
         assert_eq!(spec.speed_rpm, 700.0);
         assert_eq!(spec.damping_ns_per_m, 1500.0);
         assert_eq!(spec.seed, 11);
+    }
+
+    #[test]
+    fn every_field_of_the_table_is_a_flag_with_its_range_in_the_help() {
+        let cmd = <Cli as clap::CommandFactory>::command();
+        for field in fields() {
+            let arg = cmd
+                .get_arguments()
+                .find(|a| a.get_long() == Some(flag_name(field).as_str()))
+                .unwrap_or_else(|| panic!("no flag for {}", field.name));
+            let help = arg.get_help().unwrap().to_string();
+            assert!(help.contains(&field.allowed()), "{}: {help}", field.name);
+        }
+        let spec = parse(&["--vehicle.sprung-mass-kg", "300", "--motor.inverter", "two-phase"]).build().unwrap();
+        assert_eq!(spec.vehicle.sprung_mass_kg, 300.0);
+        assert_eq!(spec.motor.inverter, hddas_core::params::InverterModel::TwoPhase);
     }
 
     #[test]
@@ -113,8 +216,7 @@ mod tests {
 
     #[test]
     fn bad_inputs_name_the_field() {
-        let args = SpecArgs { damping_ns_per_m: Some("abc".into()), ..SpecArgs::default() };
-        match args.build() {
+        match parse(&["--damping-ns-per-m", "abc"]).build() {
             Err(CliError::Spec(e)) => assert_eq!(e.field, "damping_ns_per_m"),
             other => panic!("expected a spec error, got {other:?}"),
         }

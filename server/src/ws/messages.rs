@@ -1,6 +1,6 @@
 //! The JSON messages of the websocket protocol (`docs/protocol.md`), both directions.
 
-use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::indices::{INDEX_INFO, IndexInfo, Indices};
 use hddas_core::analysis::linear_model::Mode;
 use hddas_core::{Preset, RunOutcome, RunSpec, Signal, SimError, SpecError};
 use serde::{Deserialize, Serialize};
@@ -8,7 +8,8 @@ use serde_json::{Value, json};
 
 use super::MAX_CLIENT_MESSAGE_BYTES;
 use crate::PROTOCOL_VERSION;
-use crate::api_error::sim_error_json;
+use crate::api_error::{sim_error_json, spec_error_json};
+use crate::panels::Panels;
 use crate::share_query::share_query;
 use crate::spectra::Spectra;
 use crate::transmissibility::Transmissibility;
@@ -65,8 +66,25 @@ impl ProtocolError {
 #[derive(Debug, Serialize)]
 pub struct SignalInfo {
     pub name: &'static str,
+    pub label: &'static str,
     pub unit: &'static str,
     pub description: &'static str,
+}
+
+/// `hello.rerun`: which Rerun endpoints this server has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct RerunCapabilities {
+    /// `GET /api/run.rrd` exists (the binary was built with the `rerun` feature).
+    pub rrd: bool,
+    /// `POST /api/rerun/send` has a viewer to send to (`--rerun-viewer`).
+    pub send: bool,
+}
+
+impl RerunCapabilities {
+    pub fn new(has_viewer: bool) -> Self {
+        let built = cfg!(feature = "rerun");
+        Self { rrd: built, send: built && has_viewer }
+    }
 }
 
 /// One entry of `hello.presets`.
@@ -86,8 +104,14 @@ pub enum ServerMessage<'a> {
         /// Server name and version.
         server: &'static str,
         signals: Vec<SignalInfo>,
+        /// The plots and the signals each one draws.
+        panels: Panels,
+        /// The six indices in report order, with labels and units.
+        indices: &'static [IndexInfo],
+        /// The run spec's field table ([`RunSpec::field_table_json`]).
         schema: Value,
         presets: Vec<PresetInfo>,
+        rerun: RerunCapabilities,
     },
     Accepted {
         id: u32,
@@ -136,10 +160,7 @@ impl ServerMessage<'_> {
     }
 
     pub fn spec_error(id: u32, err: &SpecError) -> Self {
-        Self::Error {
-            id: Some(id),
-            detail: json!({ "kind": "spec", "field": err.field, "value": err.value, "allowed": err.allowed, "message": err.message }),
-        }
+        Self::Error { id: Some(id), detail: spec_error_json(err) }
     }
 
     pub fn sim_error(id: u32, err: &SimError) -> Self {
@@ -173,19 +194,22 @@ impl ServerMessage<'_> {
 }
 
 /// The `hello` message sent on connect.
-pub fn hello_message() -> String {
+pub fn hello_message(rerun: RerunCapabilities) -> String {
     ServerMessage::Hello {
         protocol: PROTOCOL_VERSION,
         server: concat!("hddas ", env!("CARGO_PKG_VERSION")),
         signals: Signal::ALL
             .iter()
-            .map(|s| SignalInfo { name: s.name(), unit: s.unit(), description: s.description() })
+            .map(|s| SignalInfo { name: s.name(), label: s.label(), unit: s.unit(), description: s.description() })
             .collect(),
-        schema: RunSpec::schema(),
+        panels: Panels::dashboard(),
+        indices: &INDEX_INFO,
+        schema: RunSpec::field_table_json(),
         presets: Preset::ALL
             .into_iter()
             .map(|p| PresetInfo { name: p.name(), description: p.description(), query: share_query(&p.spec()) })
             .collect(),
+        rerun,
     }
     .to_json()
 }
@@ -231,12 +255,18 @@ mod tests {
 
     #[test]
     fn hello_lists_every_signal_and_preset() {
-        let v: Value = serde_json::from_str(&hello_message()).unwrap();
+        let v: Value = serde_json::from_str(&hello_message(RerunCapabilities::new(false))).unwrap();
         assert_eq!(v["type"], "hello");
         assert_eq!(v["protocol"], 1);
         assert_eq!(v["signals"].as_array().unwrap().len(), Signal::ALL.len());
         assert_eq!(v["signals"][0]["name"], Signal::ALL[0].name());
+        assert_eq!(v["signals"][5]["label"], "Body acceleration");
         assert_eq!(v["presets"].as_array().unwrap().len(), Preset::ALL.len());
         assert!(v["schema"]["fields"].is_array());
+        assert_eq!(v["panels"]["time"][7]["signals"].as_array().unwrap().len(), 3, "three phase currents");
+        assert_eq!(v["panels"]["spectra"].as_array().unwrap().len(), crate::spectra::SPECTRUM_SIGNALS.len());
+        assert_eq!(v["indices"][2]["name"], "sprung_accel_rms_mps2");
+        assert_eq!(v["rerun"]["send"], false);
+        assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
     }
 }

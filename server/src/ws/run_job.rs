@@ -94,6 +94,7 @@ fn stream_run(job: RunJob) -> Option<String> {
     let options = SimOptions { chunk_samples: chunk_samples(&spec) };
     match simulate_with(&spec, options, &mut observer) {
         Ok(result) => {
+            tracing::debug!(id, wall_time_s = result.wall_time_s, "websocket run finished");
             let spectra = run_spectra(&result.histories, spec.transient_s);
             let transmissibility = linear_transmissibility(&spec);
             Some(
@@ -110,7 +111,10 @@ fn stream_run(job: RunJob) -> Option<String> {
             )
         }
         Err(SimError::Cancelled { .. }) => None,
-        Err(err) => Some(ServerMessage::sim_error(id, &err).to_json()),
+        Err(err) => {
+            tracing::debug!(id, error = %err, "websocket run failed");
+            Some(ServerMessage::sim_error(id, &err).to_json())
+        }
     }
 }
 

@@ -1,0 +1,67 @@
+//! Versions of the run spec. A share link names the version whose defaults its pairs were
+//! written against (`v=1`), so a link keeps meaning the same run after a default changes:
+//! every published version's defaults are frozen in a checked-in file
+//! (`core/spec-versions/v<N>.json`, the full default spec as it was published), and a link of
+//! version N is read over version N's defaults.
+//!
+//! Changing a default therefore means: bump [`SPEC_VERSION`], freeze the new defaults as the
+//! next file and list it in [`PUBLISHED`]. A field added later must default to the behaviour
+//! the older versions had, because their files do not name it; a field removed or renamed
+//! needs a migration here. The test `the_current_version_is_frozen` fails until this is done.
+
+use super::{RunSpec, SpecError};
+
+/// The version this build writes into every share link.
+#[cfg(not(feature = "altered-defaults"))]
+pub const SPEC_VERSION: u32 = 1;
+/// A test build whose defaults differ from version 1 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 2;
+
+/// Query-string name of the version in a share link.
+pub const VERSION_PARAM: &str = "v";
+
+/// Every published version and its frozen defaults (JSON of the full spec), oldest first.
+pub const PUBLISHED: &[(u32, &str)] = &[(1, include_str!("../../spec-versions/v1.json"))];
+
+/// The defaults links of `version` were written against, if the version is known.
+pub fn defaults_of(version: u32) -> Option<RunSpec> {
+    if version == SPEC_VERSION {
+        return Some(RunSpec::default());
+    }
+    let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == version)?;
+    // The files are checked in and parsed by a test; a failure here is a build defect.
+    Some(serde_json::from_str(text).unwrap_or_else(|e| panic!("core/spec-versions/v{version}.json: {e}")))
+}
+
+/// Every version a link may name: the published ones and this build's.
+pub fn known_versions() -> Vec<u32> {
+    let mut out: Vec<u32> = PUBLISHED.iter().map(|(v, _)| *v).collect();
+    if !out.contains(&SPEC_VERSION) {
+        out.push(SPEC_VERSION);
+    }
+    out
+}
+
+/// The version named by a link's `v` value; `None` (no `v`) is version 1, the version of
+/// every link written before links carried one.
+pub fn parse_version(raw: Option<&str>) -> Result<u32, SpecError> {
+    let Some(raw) = raw else { return Ok(1) };
+    let known = known_versions();
+    let list = known.iter().map(u32::to_string).collect::<Vec<_>>().join(", ");
+    match raw.trim().parse::<u32>() {
+        Ok(v) if known.contains(&v) => Ok(v),
+        Ok(v) if v > SPEC_VERSION => Err(SpecError::invalid(
+            VERSION_PARAM,
+            raw,
+            format!("a version this server knows: {list}"),
+            format!("the link was made by a newer version of HDD-AS Lab (run-spec version {v}; this one knows {list})"),
+        )),
+        _ => Err(SpecError::invalid(
+            VERSION_PARAM,
+            raw,
+            format!("a version this server knows: {list}"),
+            format!("`{raw}` is not a run-spec version this server knows ({list})"),
+        )),
+    }
+}

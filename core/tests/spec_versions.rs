@@ -1,0 +1,101 @@
+//! Share links that last: a link names the run-spec version whose defaults it was written
+//! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
+//! of an older version reproduces its run bit for bit after the defaults have moved on.
+//!
+//! Two builds run this file: the normal one, and a test build whose defaults differ from
+//! version 1 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
+//! damping 2600 instead of 2300 N·s/m, version 2). In the second, the links of version 1 are
+//! read with version 1's frozen defaults and must give the golden runs' indices exactly.
+
+use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, defaults_of, known_versions};
+use hddas_core::{RunSpec, simulate};
+use serde_json::Value;
+
+fn golden() -> Value {
+    serde_json::from_str(include_str!("golden/runs.json")).unwrap()
+}
+
+fn link(q: &str) -> Result<RunSpec, hddas_core::SpecError> {
+    RunSpec::from_link_pairs(q.split('&').filter(|p| !p.is_empty()).map(|p| p.split_once('=').unwrap_or((p, ""))))
+}
+
+#[test]
+fn every_published_version_parses_and_is_valid() {
+    for &(v, _) in PUBLISHED {
+        let d = defaults_of(v).unwrap();
+        d.validate().unwrap_or_else(|e| panic!("v{v}: {e}"));
+    }
+    assert!(known_versions().contains(&SPEC_VERSION));
+}
+
+#[test]
+fn version_one_is_the_defaults_the_golden_runs_were_made_with() {
+    let frozen: Value = serde_json::to_value(defaults_of(1).unwrap()).unwrap();
+    assert_eq!(frozen, golden()["default"]["spec"]);
+}
+
+#[cfg(not(feature = "altered-defaults"))]
+#[test]
+fn the_current_version_is_frozen() {
+    let (last, _) = PUBLISHED.last().unwrap();
+    assert_eq!(*last, SPEC_VERSION, "bump SPEC_VERSION only together with a frozen file");
+    let (_, text) = PUBLISHED.last().unwrap();
+    let frozen: RunSpec = serde_json::from_str(text).unwrap();
+    assert_eq!(
+        frozen,
+        RunSpec::default(),
+        "a default changed without a new run-spec version: freeze the new defaults as \
+         core/spec-versions/v{}.json and bump SPEC_VERSION (see core/src/spec/versions.rs)",
+        SPEC_VERSION + 1
+    );
+}
+
+#[test]
+fn links_carry_the_version_first_and_round_trip() {
+    let spec = RunSpec { speed_rpm: 700.0, seed: 3, ..RunSpec::default() };
+    let pairs = spec.to_link_pairs();
+    assert_eq!(pairs[0], ("v".to_string(), SPEC_VERSION.to_string()));
+    let back = RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap();
+    assert_eq!(back, spec);
+    assert_eq!(RunSpec::default().to_link_pairs().len(), 1, "the default run is `v=N` alone");
+}
+
+#[test]
+fn unknown_or_repeated_versions_are_refused_naming_v() {
+    for q in ["v=99&seed=2", "v=abc", "v=0", "v=1&v=1"] {
+        let e = link(q).unwrap_err();
+        assert_eq!(e.field, "v", "{q}");
+        assert!(!e.allowed.is_empty(), "{q}");
+    }
+    assert!(link("v=99").unwrap_err().message.contains("newer"));
+}
+
+/// A link of version 1 names the v1 defaults plus its pairs, in every build.
+#[test]
+fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
+    let golden = golden();
+    let case = &golden["fig11-700rpm-1200"];
+    for q in ["v=1&speed_rpm=700&damping_ns_per_m=1200", "speed_rpm=700&damping_ns_per_m=1200"] {
+        let spec = link(q).unwrap();
+        assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"], "{q}");
+        let run = simulate(&spec, &mut ()).unwrap();
+        assert_eq!(serde_json::to_value(run.indices).unwrap(), case["indices"], "{q}");
+    }
+    // A v1 link that leaves the damping out means v1's damping, whatever today's default is.
+    let spec = link("v=1&seed=4").unwrap();
+    assert_eq!(spec.damping_ns_per_m, 2300.0);
+    assert_eq!(serde_json::to_value(&spec).unwrap()["vehicle"], golden["default"]["spec"]["vehicle"]);
+}
+
+#[cfg(feature = "altered-defaults")]
+#[test]
+fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
+    assert_eq!(SPEC_VERSION, 2);
+    assert_ne!(RunSpec::default(), defaults_of(1).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    // The link this build writes for the golden run names the damping it no longer defaults to.
+    let spec = link("v=1&speed_rpm=700").unwrap();
+    let pairs = spec.to_link_pairs();
+    assert!(pairs.contains(&("damping_ns_per_m".to_string(), "2300".to_string())), "{pairs:?}");
+    assert_eq!(RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap(), spec);
+}
