@@ -8,7 +8,8 @@
 //! - [`model`]: one physical concept per file (air-gap field, UMP, motor drive, air spring,
 //!   tyre, quarter car, road);
 //! - [`solver`]: the coupled time integration that produces time histories;
-//! - [`analysis`]: indices, spectra, the linearised model's modes and frequency responses.
+//! - [`analysis`]: indices, spectra, the linearised model's modes and frequency responses;
+//! - [`presets`]: the paper's named cases (the bench case re-tunes the air spring with its model).
 //!
 //! The equations, with their sources, are written out in `docs/model.md`.
 
@@ -16,8 +17,10 @@ pub mod analysis;
 pub mod model;
 mod numeric;
 pub mod params;
+pub mod presets;
 pub mod solver;
 pub mod spec;
 
+pub use presets::Preset;
 pub use solver::{RunObserver, RunOutcome, RunResult, Signal, SignalChunk, SimError, simulate};
-pub use spec::{ModelVariant, Preset, RoadClass, RunSpec, SpecError};
+pub use spec::{ModelVariant, RoadClass, RunSpec, SpecError};

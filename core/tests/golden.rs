@@ -6,10 +6,11 @@
 //! Histories are compared through one FNV-1a 64 hash of the f64 bit patterns per signal (the
 //! file stays small), with the first, middle and last sample kept in clear for a diagnosis.
 
+use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::params::InverterModel;
-use hddas_core::spec::{LongitudinalModel, ModelVariant, Preset, RoadClass, RoadGenerator, RunSpec};
+use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadGenerator, RunSpec};
 use hddas_core::{Signal, simulate};
 use serde_json::{Value, json};
 

@@ -1,7 +1,8 @@
 //! The run spec: defaults, validation messages, share-link round trips, presets.
 
+use hddas_core::Preset;
 use hddas_core::model::air_spring::AirSpring;
-use hddas_core::spec::{ModelVariant, Preset, RoadClass, RunSpec};
+use hddas_core::spec::{ModelVariant, RoadClass, RunSpec};
 
 #[test]
 fn defaults_validate_and_expose_the_dashboard_fields() {

@@ -2,12 +2,10 @@
 //! websocket protocol and share links.
 
 pub mod field_table;
-mod presets;
 mod run_spec;
 mod spec_error;
 pub mod versions;
 
-pub use presets::Preset;
 pub use run_spec::{LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadGenerator, RunSpec};
 pub use spec_error::SpecError;
 pub use versions::{SPEC_VERSION, VERSION_PARAM};

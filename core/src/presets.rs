@@ -1,7 +1,10 @@
+//! The paper's named cases as complete run specs. A layer above `model`: the bench case
+//! re-solves an air-spring parameter with the air-spring model.
+
 use serde::{Deserialize, Serialize};
 
-use super::{RoadClass, RunSpec};
 use crate::model::air_spring::AirSpring;
+use crate::spec::{RoadClass, RunSpec};
 
 /// The paper's named cases, as complete run specs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
