@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what the test suite needs on a fresh machine (Debian, run as root):
+# Installs what the test suite needs on a fresh machine (Debian, run as root); scripts/test.sh
+# runs it first, and on a machine that has everything it only re-runs `npm ci`:
 # Debian's Chromium for the browser tests, the npm dev dependencies (playwright-core drives that
 # Chromium; it never downloads a browser of its own), and the Rerun Python SDK that reads
 # recordings back. Rust itself comes with the machine.
@@ -14,4 +15,6 @@ fi
 export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1
 npm ci --no-audit --no-fund
 
-python3 -m pip install --quiet --disable-pip-version-check "rerun-sdk==0.36.3"
+if [[ "$(python3 -c 'import importlib.metadata as m; print(m.version("rerun-sdk"))' 2>/dev/null)" != "0.36.3" ]]; then
+  python3 -m pip install --quiet --disable-pip-version-check "rerun-sdk==0.36.3"
+fi

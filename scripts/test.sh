@@ -1,15 +1,31 @@
 #!/usr/bin/env bash
-# Runs every test: the Rust unit and integration tests (physics, server over real sockets,
-# Rerun logging), the check that static/ matches web/, the browser end-to-end tests against the
-# real server in headless Chromium, and the read-back of recordings with the Rerun Python SDK.
+# The test command (README "Test it"): on a fresh machine it first installs what the tests need
+# (scripts/setup.sh: Debian's Chromium, the npm dev dependencies, the Rerun Python SDK), then
+# runs every test: formatting; the Rust unit and integration tests (physics, the golden runs,
+# the server over real sockets, Rerun logging); the test build whose defaults differ from
+# run-spec version 1 (old share links still reproduce); the release binary as `cargo install`
+# makes it; the page's checks (vendored uPlot, types, unit tests); the browser suite in headless
+# Chromium against the real server, HDDAS_E2E_ROUNDS times in a row (default 5: a flaky browser
+# test is a defect, and one green round does not show it is not flaky); the read-back of
+# recordings with the Rerun Python SDK.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+bash scripts/setup.sh
+
+cargo fmt --all --check
 # This also builds target/debug/hddas (with the rerun feature) for the server's CLI tests; the
 # browser and Rerun tests below use that same binary. A separate `cargo build -p hddas` would
 # resolve features without the dev-dependencies and rebuild much of the Rerun SDK for nothing.
-cargo fmt --all --check
 cargo test --workspace --features hddas/rerun
+cargo test -p hddas-core --features altered-defaults --test spec_versions
+# The self-contained dashboard binary, without the Rerun SDK (what `cargo run --release` and
+# `cargo install --path server` build); tests/e2e/installed-binary.test.mjs serves from a copy.
+cargo build --release -p hddas
 bash scripts/check-web.sh
-node --test tests/e2e/
+rounds="${HDDAS_E2E_ROUNDS:-5}"
+for round in $(seq 1 "$rounds"); do
+  echo "browser suite, round $round of $rounds"
+  node --test tests/e2e/
+done
 python3 -m unittest discover -s tests/rerun -p 'test_*.py' -v

@@ -35,4 +35,4 @@ pub use app::{router, serve, serve_with_shutdown};
 pub use state::AppState;
 
 /// Version of the dashboard protocol this server speaks (`docs/protocol.md`).
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;

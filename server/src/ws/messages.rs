@@ -257,7 +257,7 @@ mod tests {
     fn hello_lists_every_signal_and_preset() {
         let v: Value = serde_json::from_str(&hello_message(RerunCapabilities::new(false))).unwrap();
         assert_eq!(v["type"], "hello");
-        assert_eq!(v["protocol"], 1);
+        assert_eq!(v["protocol"], 2);
         assert_eq!(v["signals"].as_array().unwrap().len(), Signal::ALL.len());
         assert_eq!(v["signals"][0]["name"], Signal::ALL[0].name());
         assert_eq!(v["signals"][5]["label"], "Body acceleration");
