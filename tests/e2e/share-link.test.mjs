@@ -81,7 +81,7 @@ test('a copied share link opened in a new page shows the same indices to the las
 });
 
 test('a v=1 link reproduces its run to the last digit', async () => {
-  const query = 'v=1&damping_ns_per_m=3000&speed_rpm=700&seed=3';
+  const query = 'v=1&speed_rpm=700&damping_ns_per_m=3000&seed=3';
   const { page, errors } = await openPage(browser.context, `${server.url}?${query}`);
   await waitForRuns(page, 1);
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
@@ -94,6 +94,7 @@ test('a v=1 link reproduces its run to the last digit', async () => {
   assert.deepEqual(shown, report, 'the page and the server report print the same digits');
   assert.equal(await page.getByTestId('message').isHidden(), true, 'a current link needs no message');
   assert.equal(await search(page), `?${query}`, 'the link is already in the page’s own form');
+  assert.equal(await page.evaluate(() => window.__hddas.lastQuery()), query, 'the server writes the same link');
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -102,6 +103,7 @@ test('a link without v is read as version 1 and rewritten with v=1 first', async
   const { page, errors } = await openPage(browser.context, `${server.url}?seed=3&damping_ns_per_m=3000`);
   await waitForRuns(page, 1);
   assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=3');
+  assert.equal(await page.evaluate(() => window.__hddas.lastQuery()), 'v=1&damping_ns_per_m=3000&seed=3');
   assert.deepEqual(await readIndices(page), await reportIndices('v=1&damping_ns_per_m=3000&seed=3'));
   assert.equal(await page.getByTestId('message').isHidden(), true);
   assert.deepEqual(errors, []);

@@ -8,17 +8,18 @@ import { setAttr, setText } from './dom-write.js';
 
 /**
  * Query of the recording endpoints: the version first, then the run's pairs. With a pinned
- * run, A is the pinned run and B the current one, passed whole as `vs=<percent-encoded pairs>`
- * so its own `&` and `=` survive; the version applies to both.
+ * run, A is the pinned run and B the current one, passed whole as `vs=<percent-encoded query>`
+ * so its own `&` and `=` survive. The server reads each of the two as a share link of its
+ * own, so B's query carries the version too (a `vs` without one would be read as version 1).
  * @param {number} version run-spec version of both runs' pairs
  * @param {string} pairs share pairs of the current run (no version)
  * @param {string | null} pinnedPairs share pairs of the pinned run A, or null
  */
 export function recordingQuery(version, pairs, pinnedPairs) {
-  const v = `v=${version}`;
-  if (pinnedPairs === null) return pairs ? `${v}&${pairs}` : v;
-  const vs = `vs=${encodeURIComponent(pairs)}`;
-  return pinnedPairs ? `${v}&${pinnedPairs}&${vs}` : `${v}&${vs}`;
+  /** @param {string} p */
+  const withVersion = (p) => `v=${version}${p ? '&' + p : ''}`;
+  if (pinnedPairs === null) return withVersion(pairs);
+  return `${withVersion(pinnedPairs)}&vs=${encodeURIComponent(withVersion(pairs))}`;
 }
 
 export class RerunButtons {
