@@ -4,9 +4,8 @@
 
 use std::f64::consts::PI;
 
-use hddas_core::model::maxwell_stress::{
-    FieldHarmonic, GapField, MaxwellReference, PermeanceForm, eccentric_field_forces,
-};
+use hddas_core::model::gap_field::{FieldHarmonic, GapField};
+use hddas_core::model::maxwell_stress::{MaxwellReference, PermeanceForm, eccentric_field_forces};
 use hddas_core::model::motor_constants::{
     FieldEmf, air_gap_inductance_matrix_at_radius_h, air_gap_inductances_h, calibrated_commutation_offset_deg,
     flat_top_emf_constant_v_s_per_rad, flat_top_width_deg, phase_emf_constants_v_s_per_rad,

@@ -17,7 +17,7 @@
 //! with the slot-opening factor K_so,k = sinc(k b₀/(2R_s)). For δ = R_r − R_s ≪ R_s,
 //! B̂_rk → μ0·(coil MMF harmonic)/δ.
 
-use crate::model::maxwell_stress::{FieldHarmonic, GapField};
+use crate::model::gap_field::{FieldHarmonic, GapField};
 use crate::model::winding::{PHASES, Winding};
 use crate::params::{MU0_H_PER_M, MotorParams};
 

@@ -4,6 +4,7 @@ pub mod air_spring;
 pub mod armature_field;
 pub mod back_emf;
 pub mod commutation;
+pub mod gap_field;
 pub mod maxwell_stress;
 pub mod motor_constants;
 pub mod permeance;

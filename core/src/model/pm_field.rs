@@ -24,7 +24,7 @@
 
 use std::f64::consts::PI;
 
-use crate::model::maxwell_stress::{FieldHarmonic, GapField};
+use crate::model::gap_field::{FieldHarmonic, GapField};
 use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Magnetisation harmonic M_n (A/m) of the radially magnetised pole pattern, odd n only.

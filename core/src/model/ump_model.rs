@@ -29,20 +29,10 @@
 
 use std::f64::consts::PI;
 
-use crate::model::maxwell_stress::{GapField, MaxwellReference};
+use crate::model::gap_field::{GapField, MagneticForces};
+use crate::model::maxwell_stress::MaxwellReference;
 use crate::model::winding::Winding;
 use crate::params::{MU0_H_PER_M, MotorParams};
-
-/// Force (N) and torque (N·m) the air-gap field exerts on the stator; the rotor feels the opposite.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MagneticForces {
-    /// Horizontal (forward) force on the stator F_x (N).
-    pub fx_n: f64,
-    /// Vertical (+y, up) force on the stator F_y (N).
-    pub fy_n: f64,
-    /// Torque on the stator about the axle (N·m), counter-clockwise positive; equals −T_e.
-    pub torque_on_stator_nm: f64,
-}
 
 /// Nodes of the cross-term table over one electrical period.
 const TABLE_NODES: usize = 2048;

@@ -4,11 +4,12 @@
 use crate::model::back_emf::phase_emf_constants;
 use crate::model::commutation::sector;
 use crate::model::commutation::sector_phases;
+use crate::model::gap_field::MagneticForces;
 use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
 use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
 use crate::model::tire_model::TireModel;
-use crate::model::ump_model::{MagneticForces, UmpModel, shared_ump_model};
+use crate::model::ump_model::{UmpModel, shared_ump_model};
 use crate::params::{InverterModel, VehicleParams};
 use crate::spec::{LongitudinalModel, ModelVariant, RunSpec};
 
