@@ -164,11 +164,10 @@ fn chunks_arrive_in_order_and_cancellation_stops_the_run() {
 fn road_transmissibility_of_a_run_matches_the_linear_model_where_the_road_dominates() {
     use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
     use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
-    use hddas_core::model::ump_model::UmpModel;
     let spec = RunSpec { duration_s: 60.0, eccentricity_mm: 0.0, ..RunSpec::default() };
     let r = run(&spec);
     let est = run_transmissibility(&r, Excitation::Road, Signal::SuspensionDeflection, Estimator::H1, 8.0);
-    let lin = LinearModel::new(&spec, UmpModel::new(&spec.motor).stiffness_n_per_m());
+    let lin = LinearModel::for_spec(&spec);
     // Around the body and wheel-hop modes the road is the only strong input: H1 must agree with
     // the linearised model's FRF within 15 % where the coherence is high.
     let mut checked = 0;

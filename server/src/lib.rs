@@ -6,8 +6,8 @@
 //! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
 //! - [`run_slots`]: the server-wide limit on concurrent runs and the blocking-thread bridge;
-//! - [`report`], [`spectra`], [`transmissibility`], [`modes`], [`share_query`]: the payloads shared by the CLI, the
-//!   HTTP endpoints and the websocket.
+//! - [`report`], [`spectra`], [`transmissibility`], [`share_query`]: the payloads shared by the CLI, the
+//!   HTTP endpoints and the websocket (modes come straight from `LinearModel::for_spec`).
 //!
 //! The wire protocol is written out in `docs/protocol.md`.
 
@@ -15,7 +15,6 @@ pub mod api;
 pub mod api_error;
 pub mod app;
 pub mod cli;
-pub mod modes;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]
 pub mod recording;

@@ -6,7 +6,6 @@ use std::collections::BTreeMap;
 
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use hddas_core::analysis::spectrum::to_db;
-use hddas_core::model::ump_model::shared_ump_model;
 use hddas_core::{RunSpec, Signal};
 use serde::Serialize;
 
@@ -43,7 +42,7 @@ pub struct Transmissibility {
 /// k_ump = ∂F_y/∂e at the static eccentricity, so that the curves peak at the same natural
 /// frequencies the result's `modes` list.
 pub fn linear_transmissibility(spec: &RunSpec) -> Transmissibility {
-    let model = LinearModel::new(spec, shared_ump_model(&spec.motor).stiffness_n_per_m());
+    let model = LinearModel::for_spec(spec);
     let frequency_hz = log_frequencies_hz(TRANSMISSIBILITY_MIN_HZ, TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_POINTS);
     let curves = |input| {
         TRANSMISSIBILITY_OUTPUTS

@@ -2,8 +2,8 @@
 
 use std::process::{Command, Output};
 
+use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::{Preset, RunSpec, simulate};
-use hddas_server::modes::linear_modes;
 use serde_json::Value;
 
 fn hddas(args: &[&str]) -> Output {
@@ -72,7 +72,7 @@ fn spec_file_then_preset_then_flags() {
 #[test]
 fn modes_json_is_the_linear_model_of_the_preset() {
     let report = stdout_json(&hddas(&["modes", "--preset", "bench", "--json"]));
-    let expected = serde_json::to_value(linear_modes(&Preset::Bench.spec())).unwrap();
+    let expected = serde_json::to_value(LinearModel::for_spec(&Preset::Bench.spec()).modes()).unwrap();
     assert_eq!(report["modes"], expected);
     assert_eq!(report["spec"], serde_json::to_value(Preset::Bench.spec()).unwrap());
 }

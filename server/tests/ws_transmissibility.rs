@@ -6,7 +6,6 @@ use common::*;
 use hddas_core::RunSpec;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use hddas_core::analysis::spectrum::to_db;
-use hddas_core::model::ump_model::shared_ump_model;
 use serde_json::{Value, json};
 
 fn short_spec() -> Value {
@@ -43,7 +42,7 @@ async fn result_carries_the_linear_model_frequency_response_in_db() {
 
     // The same computation done here, from the spec the server ran.
     let spec = RunSpec::from_json_value(short_spec()).unwrap();
-    let model = LinearModel::new(&spec, shared_ump_model(&spec.motor).stiffness_n_per_m());
+    let model = LinearModel::for_spec(&spec);
     let cases = [
         ("road", FrfInput::Road, "suspension_deflection_m", FrfOutput::SuspensionDeflection),
         ("road", FrfInput::Road, "sprung_accel_mps2", FrfOutput::SprungAccel),

@@ -171,7 +171,7 @@ impl Plant {
             electromagnetic_work_j: y[E_EM],
             steps,
         };
-        let modes = LinearModel::new(spec, self.ump.stiffness_n_per_m()).modes();
+        let modes = LinearModel::for_spec(spec).modes();
         Ok(RunResult { spec: spec.clone(), histories, indices: acc.finish(), modes, outcome, wall_time_s: 0.0 })
     }
 

@@ -1,10 +1,10 @@
 //! `hddas modes`: natural frequencies of the linearised model.
 
 use clap::Args;
+use hddas_core::analysis::linear_model::LinearModel;
 use serde_json::json;
 
 use super::{CliError, SpecArgs};
-use crate::modes::linear_modes;
 use crate::share_query::share_query;
 
 #[derive(Debug, Clone, Args)]
@@ -18,7 +18,7 @@ pub struct ModesArgs {
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     let spec = args.spec.build()?;
-    let modes = linear_modes(&spec);
+    let modes = LinearModel::for_spec(&spec).modes();
     if args.json {
         let report = json!({ "spec": spec, "query": share_query(&spec), "modes": modes });
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());

@@ -7,7 +7,6 @@ use hddas_core::Signal;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
 use hddas_core::analysis::spectrum::to_db;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
-use hddas_core::model::ump_model::UmpModel;
 use serde_json::json;
 
 use super::{CliError, SpecArgs};
@@ -62,7 +61,7 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         )));
     }
     let run = hddas_core::simulate(&spec, &mut ())?;
-    let linear = LinearModel::new(&spec, UmpModel::new(&spec.motor).stiffness_n_per_m());
+    let linear = LinearModel::for_spec(&spec);
     let (excitation, frf_input) = match args.input {
         InputArg::Road => (Excitation::Road, FrfInput::Road),
         InputArg::Ump => (Excitation::Ump, FrfInput::Ump),

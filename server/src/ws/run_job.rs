@@ -3,13 +3,13 @@
 
 use std::ops::ControlFlow;
 
+use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::solver::{SimOptions, simulate_with};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError};
 use tokio::sync::mpsc;
 
 use super::chunk_frame::encode_chunk;
 use super::messages::ServerMessage;
-use crate::modes::linear_modes;
 use crate::run_slots::{CancelFlag, RunSlots};
 use crate::spectra::run_spectra;
 use crate::transmissibility::linear_transmissibility;
@@ -86,7 +86,7 @@ pub async fn run_job(slots: RunSlots, job: RunJob) {
 /// The blocking part: `accepted`, the run with its chunks, then the final message (returned).
 fn stream_run(job: RunJob) -> Option<String> {
     let RunJob { id, generation, spec, cancel, events } = job;
-    let modes = linear_modes(&spec);
+    let modes = LinearModel::for_spec(&spec).modes();
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes);
     events.blocking_send(RunEvent { generation, frame: Frame::Text(accepted), last: false }).ok()?;
     let mut observer =
