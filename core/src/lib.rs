@@ -7,8 +7,10 @@
 //! - [`params`] and [`spec`]: the physical parameters and the run spec that describes a run;
 //! - [`model`]: one physical concept per file (air-gap field, UMP, motor drive, air spring,
 //!   tyre, quarter car, road);
-//! - [`solver`]: the coupled time integration that produces time histories;
-//! - [`analysis`]: indices, spectra, the linearised model's modes and frequency responses.
+//! - [`solver`]: the coupled time integration; a run returns the time histories, the window
+//!   integrals behind the indices and the outcome;
+//! - [`analysis`]: what is computed from a run or a spec: indices, spectra, the linearised
+//!   model's modes and frequency responses, parameter studies.
 //!
 //! The equations, with their sources, are written out in `docs/model.md`.
 

@@ -37,7 +37,7 @@ fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
         let coarse = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
         let fine =
             RunSpec { time_step_s: coarse.time_step_s / 2.0, output_rate_hz: coarse.output_rate_hz, ..coarse.clone() };
-        let (a, b) = (run(&coarse).indices, run(&fine).indices);
+        let (a, b) = (Indices::of_run(&run(&coarse)), Indices::of_run(&run(&fine)));
         for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
             let d = relative_change(x, y);
             assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
@@ -49,10 +49,10 @@ fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
 fn same_spec_gives_bit_identical_results() {
     let spec = RunSpec { duration_s: 4.0, ..RunSpec::default() };
     let (a, b) = (run(&spec), run(&spec));
-    assert_eq!(a.indices, b.indices);
+    assert_eq!(a.integrals, b.integrals);
     assert_eq!(a.histories, b.histories);
     let other = run(&RunSpec { seed: 2, ..spec });
-    assert_ne!(a.indices, other.indices, "a different seed must give a different road");
+    assert_ne!(Indices::of_run(&a), Indices::of_run(&other), "a different seed must give a different road");
 }
 
 #[test]
@@ -80,7 +80,12 @@ fn drive_energy_balance_closes() {
 }
 
 fn grid(rpm: f64, c: f64) -> Indices {
-    run(&RunSpec { speed_rpm: rpm, damping_ns_per_m: c, road_class: RoadClass::B, ..RunSpec::default() }).indices
+    Indices::of_run(&run(&RunSpec {
+        speed_rpm: rpm,
+        damping_ns_per_m: c,
+        road_class: RoadClass::B,
+        ..RunSpec::default()
+    }))
 }
 
 #[test]
@@ -110,7 +115,7 @@ fn rotor_touching_the_stator_stops_the_run_with_a_clear_error() {
             let text = e.to_string();
             assert!(text.contains("air gap") && text.contains("2.000 mm"), "{text}");
         }
-        other => panic!("expected contact, got {:?}", other.map(|r| r.indices)),
+        other => panic!("expected contact, got {:?}", other.map(|r| Indices::of_run(&r))),
     }
 }
 
@@ -190,8 +195,11 @@ fn studies_give_the_same_indices_as_single_runs() {
     let grid = speed_damping_sweep(&base, &[200.0, 600.0], &[1200.0, 3600.0]);
     assert_eq!(grid.len(), 4);
     for p in &grid {
-        let single =
-            run(&RunSpec { speed_rpm: p.speed_rpm, damping_ns_per_m: p.damping_ns_per_m, ..base.clone() }).indices;
+        let single = Indices::of_run(&run(&RunSpec {
+            speed_rpm: p.speed_rpm,
+            damping_ns_per_m: p.damping_ns_per_m,
+            ..base.clone()
+        }));
         assert_eq!(p.indices.as_ref().unwrap(), &single, "{} rpm {} N·s/m", p.speed_rpm, p.damping_ns_per_m);
     }
     let cmp = compare_models(&base).unwrap();

@@ -67,9 +67,8 @@ fn fnv1a(values: &[f64]) -> String {
 
 fn record(spec: &RunSpec) -> Value {
     let r = simulate(spec, &mut ()).unwrap_or_else(|e| panic!("golden run failed: {e}"));
-    let indices: Indices = r.indices;
+    let indices: Indices = Indices::of_run(&r);
     let modes = LinearModel::for_spec(spec).modes();
-    assert_eq!(modes, r.modes);
     let histories: serde_json::Map<String, Value> = Signal::ALL
         .iter()
         .map(|&s| {

@@ -20,6 +20,8 @@
 use std::path::Path;
 use std::time::Duration;
 
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::analysis::spectrum::amplitude_spectrum;
 use hddas_core::{RunResult, Signal};
 use rerun::blueprint::{
@@ -292,10 +294,12 @@ fn log_run(
         rec.log_static(format!("{prefix}{}", spectrum_path(signal)), &chart)?;
     }
 
-    for (name, value) in result.indices.entries() {
+    let indices = Indices::of_run(result);
+    let modes = LinearModel::for_spec(&result.spec).modes();
+    for (name, value) in indices.entries() {
         rec.log_static(format!("{prefix}/indices/{name}"), &rerun::Scalars::single(value))?;
     }
-    for mode in &result.modes {
+    for mode in &modes {
         rec.log_static(
             format!("{prefix}/modes/{}", mode_segment(&mode.name)),
             &rerun::Scalars::single(mode.natural_frequency_hz),
@@ -309,7 +313,10 @@ fn log_run(
         &rerun::TextDocument::new(serde_json::to_string_pretty(&result.spec)?),
     )?;
     rec.log_static(format!("{prefix}/run/link"), &rerun::TextDocument::new(link.clone()))?;
-    rec.log_static(format!("{prefix}/run/summary"), &rerun::TextDocument::from_markdown(summary_markdown(run, &link)))?;
+    rec.log_static(
+        format!("{prefix}/run/summary"),
+        &rerun::TextDocument::from_markdown(summary_markdown(run, &link, &indices, &modes)),
+    )?;
     Ok(())
 }
 
@@ -320,7 +327,7 @@ fn series_name(signal: Signal, label: Option<&str>) -> String {
     }
 }
 
-fn summary_markdown(run: &RunToRecord<'_>, link: &str) -> String {
+fn summary_markdown(run: &RunToRecord<'_>, link: &str, indices: &Indices, modes: &[Mode]) -> String {
     use std::fmt::Write as _;
     let r = run.result;
     let mut md = String::new();
@@ -328,12 +335,12 @@ fn summary_markdown(run: &RunToRecord<'_>, link: &str) -> String {
     let _ = writeln!(md, "Share link: `{link}`\n");
     let _ = writeln!(md, "## Indices (over {} s ..= {} s)\n", r.spec.transient_s, r.spec.duration_s);
     let _ = writeln!(md, "| index | value |\n|---|---|");
-    for (name, value) in r.indices.entries() {
+    for (name, value) in indices.entries() {
         let _ = writeln!(md, "| {name} | {value} |");
     }
     let _ = writeln!(md, "\n## Modes of the linearised model\n");
     let _ = writeln!(md, "| mode | f_n (Hz) | f_d (Hz) | ζ |\n|---|---|---|---|");
-    for m in &r.modes {
+    for m in modes {
         let _ = writeln!(
             md,
             "| {} | {:.4} | {:.4} | {:.4} |",

@@ -1,7 +1,7 @@
 //! The JSON report of a finished run (HTTP `/api/run` and `hddas simulate --json`).
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::analysis::linear_model::Mode;
+use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::{RunOutcome, RunResult, RunSpec};
 use serde::Serialize;
 
@@ -26,8 +26,8 @@ impl RunReport {
         Self {
             query: share_query(&result.spec),
             spec: result.spec.clone(),
-            indices: result.indices,
-            modes: result.modes.clone(),
+            indices: Indices::of_run(result),
+            modes: LinearModel::for_spec(&result.spec).modes(),
             outcome: result.outcome.clone(),
             wall_time_s: result.wall_time_s,
         }

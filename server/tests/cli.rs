@@ -2,6 +2,7 @@
 
 use std::process::{Command, Output};
 
+use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::{Preset, RunSpec, simulate};
 use serde_json::Value;
@@ -39,10 +40,13 @@ fn simulate_json_report_matches_a_direct_run() {
     .unwrap();
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
-    for (name, value) in direct.indices.entries() {
+    for (name, value) in Indices::of_run(&direct).entries() {
         assert_eq!(report["indices"][name].as_f64().unwrap().to_bits(), value.to_bits(), "{name}");
     }
-    assert_eq!(report["natural_frequencies"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(
+        report["natural_frequencies"].as_array().unwrap().len(),
+        LinearModel::for_spec(&direct.spec).modes().len()
+    );
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     assert!(report["wall_time_s"].as_f64().unwrap() >= 0.0);
 }

@@ -3,6 +3,7 @@
 use std::process::Command;
 
 use hddas_core::RunSpec;
+use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::compare_models;
 
 fn hddas(args: &[&str]) -> (i32, String, String) {
@@ -25,7 +26,7 @@ fn sweep_json_reports_every_grid_point_with_the_librarys_indices() {
     let first = &points[0];
     assert_eq!((first["speed_rpm"].as_f64(), first["damping_ns_per_m"].as_f64()), (Some(100.0), Some(1200.0)));
     let spec = RunSpec { speed_rpm: 100.0, damping_ns_per_m: 1200.0, duration_s: 3.0, ..RunSpec::default() };
-    let direct = hddas_core::simulate(&spec, &mut ()).unwrap().indices;
+    let direct = Indices::of_run(&hddas_core::simulate(&spec, &mut ()).unwrap());
     let reported = first["indices"]["Ok"]["suspension_deflection_rms_m"].as_f64().unwrap();
     assert_eq!(reported, direct.suspension_deflection_rms_m);
 }

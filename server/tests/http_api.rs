@@ -3,6 +3,8 @@
 mod common;
 
 use common::*;
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::{Preset, RunSpec, Signal, simulate};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -67,10 +69,10 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
     let spec = RunSpec::from_pairs(pairs).unwrap();
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
-    for (name, value) in direct.indices.entries() {
+    for (name, value) in Indices::of_run(&direct).entries() {
         assert_eq!(raw_number(&raw, name).to_bits(), value.to_bits(), "{name}");
     }
-    assert_eq!(report["modes"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(report["modes"].as_array().unwrap().len(), LinearModel::for_spec(&direct.spec).modes().len());
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     let echoed: Vec<(&str, &str)> =
         report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();

@@ -4,6 +4,8 @@ mod common;
 
 use common::*;
 use futures_util::SinkExt;
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::{RunSpec, Signal, simulate};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
@@ -68,11 +70,11 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
 
     let last = run.last.unwrap();
     assert_eq!(last["type"], "result", "{last}");
-    for (name, value) in direct.indices.entries() {
+    for (name, value) in Indices::of_run(&direct).entries() {
         let sent = raw_number(&run.last_raw, name);
         assert_eq!(sent.to_bits(), value.to_bits(), "{name}: sent {sent:e}, direct {value:e}");
     }
-    assert_eq!(last["modes"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(last["modes"].as_array().unwrap().len(), LinearModel::for_spec(&direct.spec).modes().len());
     let spectra = &last["spectra"];
     let bins = spectra["frequency_hz"].as_array().unwrap().len();
     assert!(bins > 10 && bins <= hddas_server::spectra::MAX_SPECTRUM_BINS, "{bins} bins");

@@ -1,9 +1,10 @@
 //! The six evaluation indices of a run (spec §7), computed over the window after the
-//! start-up transient.
+//! start-up transient: from the solver's window integrals (at the step rate, what a run
+//! reports) or from recorded histories (at the output rate).
 
 use serde::{Deserialize, Serialize};
 
-use crate::solver::{Signal, TimeHistories};
+use crate::solver::{RunResult, Signal, TimeHistories, WindowIntegrals};
 
 /// The paper's six evaluation indices, plus the mean eccentricity they are read against.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -35,6 +36,27 @@ impl Indices {
         ]
     }
 
+    /// Indices of a finished run, from the window integrals its solver accumulated at the step
+    /// rate over [transient_s, duration_s]; see [`Self::from_integrals`].
+    pub fn of_run(run: &RunResult) -> Self {
+        Self::from_integrals(&run.integrals)
+    }
+
+    /// Indices from window integrals over N steps (N taken as 1 for an empty window, which
+    /// gives zeros): RMS = √(Σx² / N) for deflection, tyre load, acceleration and eccentricity,
+    /// and the population standard deviation √(M2 / N) for driving force and load torque.
+    pub fn from_integrals(w: &WindowIntegrals) -> Self {
+        let n = w.count.max(1) as f64;
+        Self {
+            suspension_deflection_rms_m: (w.suspension_deflection_sum_sq_m2 / n).sqrt(),
+            tire_dynamic_load_rms_n: (w.tire_dynamic_load_sum_sq_n2 / n).sqrt(),
+            sprung_accel_rms_mps2: (w.sprung_accel_sum_sq_m2ps4 / n).sqrt(),
+            eccentricity_rms_m: (w.eccentricity_sum_sq_m2 / n).sqrt(),
+            driving_force_std_n: (w.driving_force_n.m2 / n).sqrt(),
+            load_torque_std_nm: (w.load_torque_nm.m2 / n).sqrt(),
+        }
+    }
+
     /// Indices of recorded histories, over samples at or after `window_start_s`.
     pub fn from_histories(h: &TimeHistories, window_start_s: f64) -> Self {
         let w = |s| h.after(s, window_start_s);
@@ -45,49 +67,6 @@ impl Indices {
             eccentricity_rms_m: rms(w(Signal::Eccentricity)),
             driving_force_std_n: std_dev(w(Signal::DrivingForce)),
             load_torque_std_nm: std_dev(w(Signal::LoadTorque)),
-        }
-    }
-}
-
-/// Running sums for the indices at the solver rate, so that they do not depend on the
-/// output rate. Means and variances use Welford's update for accuracy over long runs.
-#[derive(Debug, Clone, Default)]
-pub struct IndexAccumulator {
-    count: u64,
-    sum_sq: [f64; 4],
-    mean: [f64; 2],
-    m2: [f64; 2],
-}
-
-impl IndexAccumulator {
-    /// Adds one sample: deflection (m), tyre dynamic load (N), sprung accel (m/s²),
-    /// eccentricity (m), driving force (N), load torque (N·m).
-    pub fn push(&mut self, deflection_m: f64, tire_load_n: f64, accel_mps2: f64, ecc_m: f64, fx_n: f64, tl_nm: f64) {
-        self.count += 1;
-        for (acc, v) in self.sum_sq.iter_mut().zip([deflection_m, tire_load_n, accel_mps2, ecc_m]) {
-            *acc += v * v;
-        }
-        let n = self.count as f64;
-        for (k, v) in [fx_n, tl_nm].into_iter().enumerate() {
-            let d = v - self.mean[k];
-            self.mean[k] += d / n;
-            self.m2[k] += d * (v - self.mean[k]);
-        }
-    }
-
-    pub fn count(&self) -> u64 {
-        self.count
-    }
-
-    pub fn finish(&self) -> Indices {
-        let n = self.count.max(1) as f64;
-        Indices {
-            suspension_deflection_rms_m: (self.sum_sq[0] / n).sqrt(),
-            tire_dynamic_load_rms_n: (self.sum_sq[1] / n).sqrt(),
-            sprung_accel_rms_mps2: (self.sum_sq[2] / n).sqrt(),
-            eccentricity_rms_m: (self.sum_sq[3] / n).sqrt(),
-            driving_force_std_n: (self.m2[0] / n).sqrt(),
-            load_torque_std_nm: (self.m2[1] / n).sqrt(),
         }
     }
 }
@@ -112,13 +91,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn accumulator_matches_slice_statistics() {
+    fn window_integrals_match_slice_statistics() {
         let xs: Vec<f64> = (0..1000).map(|k| (k as f64 * 0.37).sin() + 3.0).collect();
-        let mut acc = IndexAccumulator::default();
+        let mut w = WindowIntegrals::default();
         for &x in &xs {
-            acc.push(x, x, x, x, x, x);
+            w.push(x, x, x, x, x, x);
         }
-        let ix = acc.finish();
+        let ix = Indices::from_integrals(&w);
         assert!((ix.suspension_deflection_rms_m - rms(&xs)).abs() < 1e-12);
         assert!((ix.driving_force_std_n - std_dev(&xs)).abs() < 1e-12);
         // sin over many periods: std ≈ 1/√2, RMS ≈ √(9 + 1/2)

@@ -1,6 +1,7 @@
 //! The paper's parameter studies: the speed × damping grid (Figs. 11–12) and the comparison of
-//! the traditional models with HDD-AS (Figs. 13–14). Each point is an ordinary run; points
-//! run in parallel on the available cores, and the result does not depend on how many.
+//! the traditional models with HDD-AS (Figs. 13–14). Each point is an ordinary run reduced to its
+//! indices (no modes, no histories kept); points run in parallel on the available cores, and the
+//! result does not depend on how many.
 
 use serde::Serialize;
 
@@ -57,7 +58,7 @@ pub fn compare_models(base: &RunSpec) -> Result<ModelComparison, SimError> {
     Ok(ModelComparison { hdd_as: hdd, traditional_3dof: three, traditional_2dof: two, ratios })
 }
 
-/// Runs every spec, spread over the available cores; results in input order.
+/// Runs every spec and keeps its indices, spread over the available cores; results in input order.
 pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(specs.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
@@ -69,7 +70,7 @@ pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
                 loop {
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(spec) = specs.get(k) else { break };
-                    let result = simulate(spec, &mut ()).map(|r| r.indices);
+                    let result = simulate(spec, &mut ()).map(|r| Indices::of_run(&r));
                     done.lock().expect("no worker panics while holding the lock")[k] = Some(result);
                 }
             });

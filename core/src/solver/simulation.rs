@@ -4,9 +4,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, VEH_V, ZR, ZS, ZST};
-use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories};
-use crate::analysis::indices::{IndexAccumulator, Indices};
-use crate::analysis::linear_model::{LinearModel, Mode};
+use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories, WindowIntegrals};
 use crate::spec::{RunSpec, SpecError};
 
 /// Receives the run as it is computed.
@@ -74,15 +72,16 @@ pub struct RunOutcome {
     pub steps: usize,
 }
 
-/// A finished run.
+/// A finished run: what the integration produced. Indices, spectra and modes are computed
+/// from it by `analysis` (`Indices::of_run`, `LinearModel::for_spec(&run.spec).modes()`).
 #[derive(Debug, Clone)]
 pub struct RunResult {
+    /// The spec that was run.
     pub spec: RunSpec,
+    /// Recorded signals at `spec.output_rate_hz`.
     pub histories: TimeHistories,
-    /// Indices at the solver rate over [transient_s, duration_s].
-    pub indices: Indices,
-    /// Modes of the linearised model of the same spec.
-    pub modes: Vec<Mode>,
+    /// Sums over the solver steps in [transient_s, duration_s], behind the six indices.
+    pub integrals: WindowIntegrals,
     pub outcome: RunOutcome,
     /// Wall time of the integration (s).
     pub wall_time_s: f64,
@@ -120,7 +119,7 @@ impl Plant {
             first_sample: 0,
             columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(chunk_len)).collect(),
         };
-        let mut acc = IndexAccumulator::default();
+        let mut integrals = WindowIntegrals::default();
         let (mut e_sum, mut rpm_sum, mut e_max, mut lift_off) = (0.0, 0.0, 0.0f64, false);
         let window_start_step = (spec.transient_s / h).round() as usize;
 
@@ -134,7 +133,7 @@ impl Plant {
             e_max = e_max.max(aux.eccentricity_m.abs());
             lift_off |= aux.tire_vertical_force_n <= 0.0;
             if n >= window_start_step {
-                acc.push(
+                integrals.push(
                     y[ZS] - y[ZST],
                     self.tire.static_load_n - aux.tire_vertical_force_n,
                     aux.accel_mps2[0],
@@ -159,7 +158,7 @@ impl Plant {
             self.emit(&mut chunk, &mut histories, observer, 1.0, spec.duration_s)?;
         }
 
-        let window = acc.count().max(1) as f64;
+        let window = integrals.count.max(1) as f64;
         let outcome = RunOutcome {
             eccentricity_mean_m: e_sum / window,
             rotor_speed_mean_rpm: rpm_sum / window,
@@ -171,8 +170,7 @@ impl Plant {
             electromagnetic_work_j: y[E_EM],
             steps,
         };
-        let modes = LinearModel::for_spec(spec).modes();
-        Ok(RunResult { spec: spec.clone(), histories, indices: acc.finish(), modes, outcome, wall_time_s: 0.0 })
+        Ok(RunResult { spec: spec.clone(), histories, integrals, outcome, wall_time_s: 0.0 })
     }
 
     fn magnetic_energy_j(&self, y: &State) -> f64 {

@@ -3,6 +3,7 @@
 
 use std::ops::ControlFlow;
 
+use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::solver::{SimOptions, simulate_with};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError};
@@ -99,10 +100,10 @@ fn stream_run(job: RunJob) -> Option<String> {
             Some(
                 ServerMessage::Result {
                     id,
-                    indices: &result.indices,
+                    indices: &Indices::of_run(&result),
                     outcome: &result.outcome,
                     wall_time_s: result.wall_time_s,
-                    modes: &result.modes,
+                    modes: &modes,
                     spectra: &spectra,
                     transmissibility: &transmissibility,
                 }
