@@ -7,6 +7,7 @@
 //! damping 2600 instead of 2300 N·s/m, version 2). In the second, the links of version 1 are
 //! read with version 1's frozen defaults and must give the golden runs' indices exactly.
 
+use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, defaults_of, known_versions};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
@@ -79,7 +80,7 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
         let spec = link(q).unwrap();
         assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"], "{q}");
         let run = simulate(&spec, &mut ()).unwrap();
-        assert_eq!(serde_json::to_value(run.indices).unwrap(), case["indices"], "{q}");
+        assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"], "{q}");
     }
     // A v1 link that leaves the damping out means v1's damping, whatever today's default is.
     let spec = link("v=1&seed=4").unwrap();

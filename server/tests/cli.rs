@@ -2,8 +2,9 @@
 
 use std::process::{Command, Output};
 
+use hddas_core::analysis::indices::Indices;
+use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::{Preset, RunSpec, simulate};
-use hddas_server::modes::linear_modes;
 use serde_json::Value;
 
 fn hddas(args: &[&str]) -> Output {
@@ -39,10 +40,13 @@ fn simulate_json_report_matches_a_direct_run() {
     .unwrap();
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
-    for (name, value) in direct.indices.entries() {
+    for (name, value) in Indices::of_run(&direct).entries() {
         assert_eq!(report["indices"][name].as_f64().unwrap().to_bits(), value.to_bits(), "{name}");
     }
-    assert_eq!(report["natural_frequencies"].as_array().unwrap().len(), direct.modes.len());
+    assert_eq!(
+        report["natural_frequencies"].as_array().unwrap().len(),
+        LinearModel::for_spec(&direct.spec).modes().len()
+    );
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     assert!(report["wall_time_s"].as_f64().unwrap() >= 0.0);
     // The link opens the same run on the dashboard.
@@ -79,7 +83,7 @@ fn spec_file_then_preset_then_flags() {
 #[test]
 fn modes_json_is_the_linear_model_of_the_preset() {
     let report = stdout_json(&hddas(&["modes", "--preset", "bench", "--json"]));
-    let expected = serde_json::to_value(linear_modes(&Preset::Bench.spec())).unwrap();
+    let expected = serde_json::to_value(LinearModel::for_spec(&Preset::Bench.spec()).modes()).unwrap();
     assert_eq!(report["modes"], expected);
     assert_eq!(report["spec"], serde_json::to_value(Preset::Bench.spec()).unwrap());
 }

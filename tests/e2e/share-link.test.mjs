@@ -80,6 +80,34 @@ test('a copied share link opened in a new page shows the same indices to the las
   await page.close();
 });
 
+test('Copy link gives the link at once and says how to copy it when the clipboard never answers', async () => {
+  const page = await browser.context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  // A clipboard that keeps its promise pending, as headless browsers may, and notes what the
+  // page had exposed when it was asked to write.
+  await page.addInitScript(() => {
+    const writeText = (text) => {
+      window.__clipboardCall = { text, copiedLink: window.__hddas?.copiedLink ?? null };
+      return new Promise(() => {});
+    };
+    Object.defineProperty(navigator, 'clipboard', { value: { writeText } });
+    document.execCommand = () => false;
+  });
+  await page.goto(`${server.url}?v=1&seed=5`);
+  await waitForRuns(page, 1);
+  await page.getByTestId('copy-link').click();
+  const call = await page.waitForFunction(() => window.__clipboardCall).then((h) => h.jsonValue());
+  assert.equal(call.text, `${server.url}?v=1&seed=5`);
+  assert.equal(call.copiedLink, call.text, 'the link is exposed before the clipboard is written');
+  assert.equal(await page.getByTestId('share-url').inputValue(), call.text);
+  // The page stops waiting for the clipboard and says how to copy by hand.
+  await page.waitForFunction(() => document.getElementById('copy-feedback').textContent === 'Select the link above and copy it.');
+  assert.equal(await page.evaluate(() => window.__hddas.copiedLink), call.text);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('a v=1 link reproduces its run to the last digit', async () => {
   const query = 'v=1&speed_rpm=700&damping_ns_per_m=3000&seed=3';
   const { page, errors } = await openPage(browser.context, `${server.url}?${query}`);
