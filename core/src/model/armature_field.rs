@@ -18,7 +18,7 @@
 //! B̂_rk → μ0·(coil MMF harmonic)/δ.
 
 use crate::model::gap_field::{FieldHarmonic, GapField};
-use crate::model::winding::{PHASES, Winding};
+use crate::params::winding::{PHASES, Winding};
 use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Amplitudes (B̂_rk, B̂_θk) (T/A) of the mechanical order-k field of one coil at radius `r_m`.

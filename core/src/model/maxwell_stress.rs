@@ -19,7 +19,7 @@ use crate::model::armature_field::phase_gap_fields;
 use crate::model::gap_field::{GapField, MagneticForces};
 use crate::model::permeance::{linear_relative_permeance, relative_permeance};
 use crate::model::pm_field::pm_gap_field;
-use crate::model::winding::Winding;
+use crate::params::winding::Winding;
 use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Maxwell-stress force and torque on the stator from samples of the (eccentric) field at

@@ -14,4 +14,3 @@ pub mod road;
 pub mod speed_controller;
 pub mod tire_model;
 pub mod ump_model;
-pub mod winding;

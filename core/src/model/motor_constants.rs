@@ -20,8 +20,8 @@ use std::f64::consts::PI;
 
 use crate::model::armature_field::{coil_harmonic_t_per_a, highest_order};
 use crate::model::pm_field::{field_coefficient_t, radial_profile};
-use crate::model::winding::{PHASES, Winding};
 use crate::params::MotorParams;
+use crate::params::winding::{PHASES, Winding};
 
 /// Phase EMF constants of the field model, prepared once: k_e,x(θ_m) as a short Fourier series.
 #[derive(Debug, Clone)]

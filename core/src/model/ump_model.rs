@@ -31,7 +31,7 @@ use std::f64::consts::PI;
 
 use crate::model::gap_field::{GapField, MagneticForces};
 use crate::model::maxwell_stress::MaxwellReference;
-use crate::model::winding::Winding;
+use crate::params::winding::Winding;
 use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Nodes of the cross-term table over one electrical period.

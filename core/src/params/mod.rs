@@ -1,7 +1,10 @@
-//! Physical parameter sets. Every default is listed with its source in `docs/parameters.md`.
+//! Physical parameter sets, and the winding layout they define (the coil table that slots, pole
+//! pairs and pitch give, which both the run spec's validation and the field models read).
+//! Every default is listed with its source in `docs/parameters.md`.
 
 mod motor_params;
 mod vehicle_params;
+pub mod winding;
 
 pub use motor_params::{InverterModel, MotorParams};
 pub use vehicle_params::VehicleParams;

@@ -348,7 +348,7 @@ impl RunSpec {
         // The real-time UMP evaluation is exact for windings whose field harmonics are odd
         // multiples of p; for others only the brute-force quadrature would do, at ~10⁴× the cost
         // (minutes per run), which the dashboard cannot offer.
-        if !crate::model::winding::Winding::new(&self.motor).has_pole_symmetry() {
+        if !crate::params::winding::Winding::new(&self.motor).has_pole_symmetry() {
             return Err(SpecError::invalid(
                 "motor.slots",
                 self.motor.slots.to_string(),

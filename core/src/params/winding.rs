@@ -1,4 +1,5 @@
-//! Coil table of a double-layer stator winding, built from the star of slots.
+//! Coil table of a double-layer stator winding, built from the star of slots: the layout the
+//! motor parameters define (in `params`, below the field models that read it).
 //!
 //! Slot `k` (k = 0 … Q_s − 1) is centred at the mechanical angle k·α, α = 2π/Q_s, measured
 //! counter-clockwise from the +x axis. Coil `j` has its go-side in slot j and its return side in
