@@ -17,11 +17,13 @@ const SERVER = process.env.HDDAS_BIN ?? join(ROOT, 'target', 'debug', 'hddas');
 
 /**
  * Starts the server with `--port 0` and reads the bound address from its first line.
+ * @param {{bin?: string, cwd?: string, args?: string[]}} [options] another program (default: the
+ *   debug `hddas`), its working directory and its arguments (default `serve --port 0`)
  * @returns {Promise<{url:string, stop:() => Promise<void>}>}
  */
-export async function startServer() {
-  if (!existsSync(SERVER)) throw new Error(`${SERVER} not found: run 'cargo build -p hddas' first`);
-  const child = spawn(SERVER, ['serve', '--port', '0'], { cwd: ROOT, stdio: ['ignore', 'pipe', 'pipe'] });
+export async function startServer({ bin = SERVER, cwd = ROOT, args = ['serve', '--port', '0'] } = {}) {
+  if (!existsSync(bin)) throw new Error(`${bin} not found: run 'cargo build -p hddas' first`);
+  const child = spawn(bin, args, { cwd, stdio: ['ignore', 'pipe', 'pipe'] });
   let out = '';
   let err = '';
   child.stderr.on('data', (d) => (err += d));
