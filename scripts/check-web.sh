@@ -37,8 +37,8 @@ if [[ -n "$ours" ]]; then
   exit 1
 fi
 
-for f in web/js/*.js; do node --check "$f"; done
-echo "check-web: every module in web/js parses"
+for f in web/js/*.js web/tests/*.mjs tests/e2e/*.mjs; do node --check "$f"; done
+echo "check-web: every module in web/js, web/tests and tests/e2e parses"
 node_modules/.bin/tsc --noEmit -p tsconfig.json
 echo "check-web: tsc --noEmit found no type error"
 node --test web/tests/
