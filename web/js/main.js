@@ -81,18 +81,29 @@ function schema() {
   return state.schema;
 }
 
-/** @type {import('./state.js').HookCounters} */
-const counters = {
-  ready: false,
-  runsCompleted: 0,
-  lastResultId: null,
-  copiedLink: null,
-  runLog: new Map(),
-  stats: { redraws: 0, redrawMsTotal: 0, redrawMsMax: 0 },
-};
-
-/** Test and bench hook: the counters and read-only views of the page state. */
-const hook = Object.assign(counters, {
+/**
+ * Test and bench hook (`window.__hddas`): the page's counters (`state.counters`, kept for the
+ * hook only) and read-only views of the rest of the state.
+ */
+const hook = {
+  get ready() {
+    return state.counters.ready;
+  },
+  get runsCompleted() {
+    return state.counters.runsCompleted;
+  },
+  get lastResultId() {
+    return state.counters.lastResultId;
+  },
+  get copiedLink() {
+    return state.counters.copiedLink;
+  },
+  get runLog() {
+    return state.counters.runLog;
+  },
+  get stats() {
+    return state.counters.stats;
+  },
   /**
    * A run is in flight, a link's run A is still to be pinned, or the time panels have not
    * drawn the latest data yet (they redraw on the next animation frame).
@@ -121,7 +132,7 @@ const hook = Object.assign(counters, {
   lastSpec: () => state.lastDone?.run.spec ?? null,
   lastQuery: () => state.lastDone?.run.query ?? null,
   pinnedSpec: () => state.pinned?.spec ?? null,
-});
+};
 Object.assign(window, { __hddas: hook });
 
 /**
@@ -129,7 +140,7 @@ Object.assign(window, { __hddas: hook });
  * @param {string} key
  */
 function logRun(id, key) {
-  const e = hook.runLog.get(id);
+  const e = state.counters.runLog.get(id);
   if (e && e[key] === undefined) e[key] = performance.now();
 }
 
@@ -164,7 +175,7 @@ function onHello(msg) {
   state.schema = new SpecSchema(msg.schema);
   state.view = buildPage(msg, state.schema);
   loadFromLocation();
-  hook.ready = true;
+  state.counters.ready = true;
   startRuns();
 }
 
@@ -396,11 +407,11 @@ async function copyLink() {
   const box = $as('share-url', HTMLInputElement);
   const feedback = $('copy-feedback');
   box.value = url;
-  hook.copiedLink = url;
+  state.counters.copiedLink = url;
   feedback.textContent = 'Copying…';
   const ok = await copyText(url, box);
   // A later click may have made another link meanwhile: report only on the latest one.
-  if (hook.copiedLink === url) feedback.textContent = ok ? 'Link copied.' : 'Select the link above and copy it.';
+  if (state.counters.copiedLink === url) feedback.textContent = ok ? 'Link copied.' : 'Select the link above and copy it.';
 }
 
 /**
@@ -488,10 +499,10 @@ function sendRun({ committed = true, restore = false } = {}) {
   state.lastSentId = id;
   state.lastSentQuery = spec.query(values);
   if (committed) state.committedIds.add(id);
-  hook.runLog.set(id, { sentAt: performance.now(), query: state.lastSentQuery, committed, restore });
-  if (hook.runLog.size > 200) {
-    const oldest = hook.runLog.keys().next().value;
-    if (oldest !== undefined) hook.runLog.delete(oldest);
+  state.counters.runLog.set(id, { sentAt: performance.now(), query: state.lastSentQuery, committed, restore });
+  if (state.counters.runLog.size > 200) {
+    const oldest = state.counters.runLog.keys().next().value;
+    if (oldest !== undefined) state.counters.runLog.delete(oldest);
   }
   conn.send({ type: 'run', id, spec: spec.toSpecJson(values) });
   setProgress(0, restore ? 'queued (run A of the link)' : 'queued');
@@ -556,7 +567,7 @@ function onChunk(chunk) {
   const run = state.current;
   if (chunk.id !== state.pendingId || run?.id !== chunk.id) return;
   logRun(chunk.id, 'firstChunkAt');
-  const entry = hook.runLog.get(chunk.id);
+  const entry = state.counters.runLog.get(chunk.id);
   if (entry) entry.lastChunkAt = performance.now();
   run.append(chunk);
   if (run.result === null) setProgress(run.fraction, null);
@@ -598,8 +609,8 @@ function onResult(msg, text) {
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
   $('run-info').textContent = runInfo(run);
   state.dirty = true;
-  hook.runsCompleted += 1;
-  hook.lastResultId = msg.id;
+  state.counters.runsCompleted += 1;
+  state.counters.lastResultId = msg.id;
   if (state.restoring && state.restoring.runId === msg.id) {
     // The link's run A is done: pin it, then run B.
     state.restoring = null;
@@ -743,9 +754,9 @@ function redrawLoop(nowMs) {
     queueMicrotask(() => {
       const dt = performance.now() - t0;
       state.redrawCostMs = state.redrawCostMs > 0 ? 0.7 * state.redrawCostMs + 0.3 * dt : dt;
-      hook.stats.redraws += 1;
-      hook.stats.redrawMsTotal += dt;
-      hook.stats.redrawMsMax = Math.max(hook.stats.redrawMsMax, dt);
+      state.counters.stats.redraws += 1;
+      state.counters.stats.redrawMsTotal += dt;
+      state.counters.stats.redrawMsMax = Math.max(state.counters.stats.redrawMsMax, dt);
     });
     if (run.received > 0) logRun(run.id, 'firstPlottedAt');
     if (run.result) logRun(run.id, 'fullPlottedAt');

@@ -49,6 +49,17 @@
  */
 
 /**
+ * What the page counts and notes for the test and bench hook (`window.__hddas`, main.js).
+ * @typedef {object} Counters
+ * @property {boolean} ready the page is built from the hello
+ * @property {number} runsCompleted
+ * @property {number | null} lastResultId
+ * @property {string | null} copiedLink the link the last "Copy link" click made, set before the clipboard is written
+ * @property {Map<number, Record<string, number | string | boolean>>} runLog when each run's messages came
+ * @property {{redraws: number, redrawMsTotal: number, redrawMsMax: number}} stats
+ */
+
+/**
  * @typedef {object} AppState
  * @property {Hello | null} hello the server's hello message
  * @property {SpecSchema | null} schema run-spec schema from the hello
@@ -76,6 +87,7 @@
  * @property {number} lastRedrawMs when the time panels were last redrawn
  * @property {number} redrawCostMs script time of a time-panel redraw (ms), smoothed; sets the streaming redraw gap
  * @property {number | null} drawnRunId run whose samples the time panels last showed: a new run's first chunk is drawn at once
+ * @property {Counters} counters what the page counts and notes for the test and bench hook
  */
 
 /** @type {AppState} */
@@ -106,16 +118,12 @@ export const state = {
   lastRedrawMs: -Infinity,
   redrawCostMs: 0,
   drawnRunId: null,
+  counters: {
+    ready: false,
+    runsCompleted: 0,
+    lastResultId: null,
+    copiedLink: null,
+    runLog: new Map(),
+    stats: { redraws: 0, redrawMsTotal: 0, redrawMsMax: 0 },
+  },
 };
-
-/**
- * The test and bench hook (`window.__hddas`): counters the page keeps for them, next to the
- * read-only views main.js adds.
- * @typedef {object} HookCounters
- * @property {boolean} ready the page is built from the hello
- * @property {number} runsCompleted
- * @property {number | null} lastResultId
- * @property {string | null} copiedLink the link the last "Copy link" click made, set before the clipboard is written
- * @property {Map<number, Record<string, number | string | boolean>>} runLog when each run's messages came
- * @property {{redraws: number, redrawMsTotal: number, redrawMsMax: number}} stats
- */
