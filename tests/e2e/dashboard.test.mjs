@@ -5,7 +5,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { startServer, launchBrowser, openPage, waitForRuns, waitForSpec, readIndices, readHello, ensureArtifacts } from './harness.mjs';
+import { startServer, launchBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices, readHello, ensureArtifacts } from './harness.mjs';
 
 let server;
 let browser;
@@ -179,14 +179,7 @@ test('moving the damping slider from 1200 to 3600 N·s/m lowers the suspension-d
 });
 
 test('a pinned run A is overlaid on run B in the plots and the table', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
-  await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
-  const a = await readIndices(page);
-  await page.getByTestId('pin').click();
-  const box = page.getByTestId('num-damping_ns_per_m');
-  await box.fill('3600');
-  await box.press('Enter');
-  await waitForSpec(page, 'spec.damping_ns_per_m === 3600');
+  const { page, errors, indicesA: a } = await openPinnedComparison(browser.context, server.url, 1200, 3600);
   const b = await readIndices(page);
   const pinned = await page.$$eval('#indices td[data-testid^="pinned-"]', (tds) =>
     Object.fromEntries(tds.map((td) => [td.dataset.testid.slice('pinned-'.length), td.dataset.value])),

@@ -116,6 +116,24 @@ export async function waitForSpec(page, predicate, timeoutMs = 120_000) {
   );
 }
 
+/**
+ * Opens the page on damping `a`, pins that run as A, then types damping `b` into its box: the
+ * A/B comparison several tests start from. `indicesA` is the indices table of run A as it was
+ * shown before it was pinned.
+ * @returns {Promise<{page: import('playwright-core').Page, errors: string[], indicesA: Record<string, string>}>}
+ */
+export async function openPinnedComparison(context, url, a, b) {
+  const opened = await openPage(context, `${url}?v=1&damping_ns_per_m=${a}`);
+  await waitForSpec(opened.page, `spec.damping_ns_per_m === ${a}`);
+  const indicesA = await readIndices(opened.page);
+  await opened.page.getByTestId('pin').click();
+  const box = opened.page.getByTestId('num-damping_ns_per_m');
+  await box.fill(String(b));
+  await box.press('Enter');
+  await waitForSpec(opened.page, `spec.damping_ns_per_m === ${b}`);
+  return { ...opened, indicesA };
+}
+
 /** The hello message as a fresh websocket to the page's server gets it (not the page's copy). */
 export async function readHello(page) {
   return page.evaluate(

@@ -5,7 +5,7 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, waitForRuns, waitForSpec, readIndices } from './harness.mjs';
+import { startServer, launchBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices } from './harness.mjs';
 import { rawNumberMembers } from '../../web/js/format.js';
 
 let server;
@@ -153,15 +153,10 @@ test('?v=99 opens the page with a message naming v, and runs the rest of the lin
 });
 
 test('a link with pinned= opens with A pinned and the same A/B indices as the page that made it', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
-  await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
-  await page.getByTestId('pin').click();
-  const box = page.getByTestId('num-damping_ns_per_m');
-  await box.fill('3600');
-  await box.press('Enter');
-  await waitForSpec(page, 'spec.damping_ns_per_m === 3600');
+  const { page, errors, indicesA } = await openPinnedComparison(browser.context, server.url, 1200, 3600);
   const b = await readIndices(page);
   const a = await readIndices(page, 'pinned');
+  assert.deepEqual(a, indicesA, 'column A is the run that was pinned');
   assert.equal(Object.keys(a).length, 6);
   assert.notDeepEqual(a, b);
   const info = await page.getByTestId('pinned-info').innerText();
