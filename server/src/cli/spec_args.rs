@@ -38,6 +38,8 @@ pub fn flag_name(field: &FieldInfo) -> String {
 fn flag_help(field: &FieldInfo) -> String {
     let default = match &field.default {
         serde_json::Value::String(s) => s.clone(),
+        // Rust's float Display is the shortest text that reads back to the same value ("500").
+        serde_json::Value::Number(n) if n.is_f64() => format!("{}", n.as_f64().unwrap_or(f64::NAN)),
         other => other.to_string(),
     };
     format!("{} — {}, default {default}. {}", field.label, field.allowed(), field.description)
