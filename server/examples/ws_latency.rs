@@ -15,7 +15,7 @@ async fn main() {
     let runs: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(5);
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
-    let state = AppState::with_default_slots();
+    let state = AppState::with_default_slots(addr);
     tokio::spawn(async move { hddas_server::serve(listener, state).await.unwrap() });
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.unwrap();
     let _hello = ws.next().await.unwrap().unwrap();

@@ -1,9 +1,11 @@
 //! The router: static front end, JSON endpoints, websocket; and the accept loop.
 
 use std::future::Future;
+use std::sync::Arc;
 
 use axum::Router;
-use axum::http::{HeaderValue, header};
+use axum::http::{HeaderName, HeaderValue, header};
+use axum::middleware;
 use axum::routing::get;
 use tokio::net::TcpListener;
 use tower_http::compression::CompressionLayer;
@@ -15,12 +17,29 @@ use axum::handler::HandlerWithoutStateExt;
 use tower_http::services::ServeDir;
 
 use crate::state::AppState;
-use crate::static_files::{cache_control_for, embedded_asset};
-use crate::{api, ws};
+use crate::static_files::{cache_control_for, confine_to_dir, embedded_asset};
+use crate::{api, same_origin, ws};
 
 /// Largest request body accepted (bytes). No endpoint takes a body; the limit only keeps a
 /// misbehaving client from making the server buffer one.
 pub const MAX_REQUEST_BODY_BYTES: usize = 64 * 1024;
+
+/// The page's Content-Security-Policy: scripts, styles, workers and connections (the websocket
+/// included: `'self'` covers `ws:` to the same host) only from this server, no inline script
+/// or style element, no plug-ins, and no framing by other pages (clickjacking).
+pub const CONTENT_SECURITY_POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self'; \
+     img-src 'self' data:; connect-src 'self'; worker-src 'self'; object-src 'none'; base-uri 'none'; \
+     form-action 'self'; frame-ancestors 'none'";
+
+/// Headers on every response, errors included: the CSP above, no MIME sniffing, no framing
+/// (for browsers without `frame-ancestors`), and no `Referer` sent with the page's requests
+/// (a share link's query is the user's run).
+pub const SECURITY_HEADERS: [(HeaderName, &str); 4] = [
+    (header::CONTENT_SECURITY_POLICY, CONTENT_SECURITY_POLICY),
+    (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
+    (header::X_FRAME_OPTIONS, "DENY"),
+    (header::REFERRER_POLICY, "no-referrer"),
+];
 
 /// All routes of the dashboard server (see `docs/protocol.md`).
 pub fn router(state: AppState) -> Router {
@@ -36,16 +55,31 @@ pub fn router(state: AppState) -> Router {
     // The front end: embedded in the binary, or a `--static-dir` in front of it.
     let page = match &state.static_dir {
         None => page.fallback(embedded_asset),
-        Some(dir) => page.fallback_service(
-            ServeDir::new(dir).append_index_html_on_directories(true).fallback(embedded_asset.into_service()),
-        ),
+        Some(dir) => {
+            // ServeDir follows symlinks; `confine_to_dir` refuses those that lead out of `dir`.
+            let root = Arc::new(dir.canonicalize().unwrap_or_else(|_| dir.clone()));
+            let files = Router::new()
+                .fallback_service(
+                    ServeDir::new(dir).append_index_html_on_directories(true).fallback(embedded_asset.into_service()),
+                )
+                .layer(middleware::from_fn_with_state(root, confine_to_dir));
+            page.fallback_service(files)
+        }
     };
-    page.layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, cache_control_for))
+    let page = page
+        .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, cache_control_for))
         // Compression wraps everything above; the websocket is added after it so that the
         // upgrade response is left alone.
         .layer(CompressionLayer::new().gzip(true))
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))
+        // In front of every route, the websocket included: the Host / Origin checks...
+        .layer(middleware::from_fn_with_state(state.clone(), same_origin::guard));
+    // ...and the security headers on every response, the refusals included.
+    let page = SECURITY_HEADERS.into_iter().fold(page, |page, (name, value)| {
+        page.layer(SetResponseHeaderLayer::overriding(name, HeaderValue::from_static(value)))
+    });
+    page
         // One span per request with method and path, and a line per response with status
         // and latency, at DEBUG: `RUST_LOG=tower_http=debug hddas serve` shows them.
         .layer(TraceLayer::new_for_http())

@@ -5,6 +5,7 @@
 //! - [`cli`]: `hddas serve | simulate | modes`;
 //! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
+//! - [`same_origin`]: the `Host`, `Origin` and `Sec-Fetch-Site` checks in front of every route;
 //! - [`run_slots`]: the server-wide limit on concurrent runs and the blocking-thread bridge;
 //! - [`report`], [`spectra`], [`transmissibility`], [`share_query`]: the payloads shared by the CLI, the
 //!   HTTP endpoints and the websocket (modes come straight from `LinearModel::for_spec`).
@@ -22,6 +23,7 @@ pub mod recording;
 pub mod recording_api;
 pub mod report;
 pub mod run_slots;
+pub mod same_origin;
 pub mod share_query;
 pub mod spec_query;
 pub mod spectra;

@@ -1,9 +1,11 @@
 //! The one state every handler shares.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::run_slots::RunSlots;
+use crate::same_origin::AllowedHosts;
 use crate::ws::messages::{RerunCapabilities, hello_message};
 
 /// Shared by all handlers and sessions; cheap to clone.
@@ -17,17 +19,31 @@ pub struct AppState {
     pub hello_json: Arc<str>,
     /// Address of the Rerun viewer that `POST /api/rerun/send` streams to (`--rerun-viewer`).
     pub rerun_viewer: Option<Arc<str>>,
+    /// The `Host` names requests may use (see [`crate::same_origin`]); from the bound address,
+    /// so the state is built after the listener.
+    pub allowed_hosts: Arc<AllowedHosts>,
+    /// The address the listener is bound to.
+    pub bound: SocketAddr,
 }
 
 impl AppState {
-    /// State serving the embedded front end with at most `max_concurrent_runs` runs at a time.
-    pub fn new(max_concurrent_runs: usize) -> Self {
+    /// State of a server listening on `bound`, serving the embedded front end with at most
+    /// `max_concurrent_runs` runs at a time and answering to the loopback names and `bound`.
+    pub fn new(bound: SocketAddr, max_concurrent_runs: usize) -> Self {
         Self {
             static_dir: None,
             run_slots: RunSlots::new(max_concurrent_runs),
             hello_json: hello_message(RerunCapabilities::new(false)).into(),
             rerun_viewer: None,
+            allowed_hosts: Arc::new(AllowedHosts::for_bound(bound, &[])),
+            bound,
         }
+    }
+
+    /// Also answers to each of `names` (`NAME` or `NAME:PORT`, from `--allow-host`).
+    pub fn with_allowed_hosts(mut self, names: &[String]) -> Self {
+        self.allowed_hosts = Arc::new(AllowedHosts::for_bound(self.bound, names));
+        self
     }
 
     /// Enables `POST /api/rerun/send` to the viewer at `address` and says so in `hello`.
@@ -45,7 +61,7 @@ impl AppState {
     }
 
     /// [`AppState::new`] with one run slot per available core.
-    pub fn with_default_slots() -> Self {
-        Self::new(RunSlots::default_size())
+    pub fn with_default_slots(bound: SocketAddr) -> Self {
+        Self::new(bound, RunSlots::default_size())
     }
 }

@@ -6,10 +6,13 @@
 //! DIR` puts a directory of files in front of the embedded ones, for front-end work.
 
 use std::borrow::Cow;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use axum::body::Body;
+use axum::extract::{Request, State};
 use axum::http::{HeaderMap, HeaderValue, Method, Response, StatusCode, Uri, header};
+use axum::middleware::Next;
 use rust_embed::{EmbeddedFile, RustEmbed};
 
 /// The page's own source.
@@ -91,6 +94,40 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Middleware in front of the `--static-dir` files: refuses (403) a request whose file, once
+/// symlinks are resolved, lies outside the (canonical) directory `root`. `ServeDir` refuses
+/// `..` but follows symlinks, so a link in the directory could otherwise serve any file the
+/// server can read.
+pub async fn confine_to_dir(State(root): State<Arc<PathBuf>>, request: Request, next: Next) -> Response<Body> {
+    if leaves_dir(&root, request.uri().path()) {
+        return plain(StatusCode::FORBIDDEN, "this path leads outside the static directory");
+    }
+    next.run(request).await
+}
+
+/// Whether the file that `uri_path` names under `root` resolves to somewhere outside `root`
+/// (a directory stands for its `index.html`). A path that does not exist does not leave: it
+/// falls through to the embedded files.
+fn leaves_dir(root: &Path, uri_path: &str) -> bool {
+    let decoded = percent_encoding::percent_decode_str(uri_path).decode_utf8_lossy();
+    let mut path = root.to_path_buf();
+    for part in decoded.split('/').filter(|p| !p.is_empty() && *p != ".") {
+        if part == ".." || part.contains('\\') {
+            return true;
+        }
+        path.push(part);
+    }
+    let Ok(mut real) = path.canonicalize() else {
+        return false;
+    };
+    if real.is_dir()
+        && let Ok(index) = real.join("index.html").canonicalize()
+    {
+        real = index;
+    }
+    !real.starts_with(root)
+}
+
 /// Names of every embedded asset, `web/` first (for the CLI's diagnostics and the tests).
 pub fn embedded_paths() -> Vec<String> {
     PageSource::iter().chain(Vendored::iter()).map(|p| p.into_owned()).collect()
@@ -110,6 +147,29 @@ pub fn check_static_dir(dir: &Path) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn symlinks_out_of_the_directory_leave_it() {
+        let base = std::env::temp_dir().join(format!("hddas-confine-{}", std::process::id()));
+        let root = base.join("site");
+        std::fs::create_dir_all(root.join("sub")).unwrap();
+        std::fs::write(base.join("secret.txt"), "secret").unwrap();
+        std::fs::write(root.join("sub/page.html"), "ok").unwrap();
+        let _ = std::os::unix::fs::symlink(base.join("secret.txt"), root.join("out.txt"));
+        let _ = std::os::unix::fs::symlink(root.join("sub/page.html"), root.join("in.html"));
+        let _ = std::os::unix::fs::symlink(&base, root.join("up"));
+        let root = root.canonicalize().unwrap();
+        assert!(!leaves_dir(&root, "/sub/page.html"));
+        assert!(!leaves_dir(&root, "/in.html"));
+        assert!(!leaves_dir(&root, "/missing.js"));
+        assert!(!leaves_dir(&root, "/"));
+        assert!(leaves_dir(&root, "/out.txt"));
+        assert!(leaves_dir(&root, "/%6Fut.txt"));
+        assert!(leaves_dir(&root, "/up/secret.txt"));
+        assert!(leaves_dir(&root, "/up/"));
+        assert!(leaves_dir(&root, "/sub/../../secret.txt"));
+        let _ = std::fs::remove_dir_all(base);
+    }
 
     #[test]
     fn the_page_and_vendored_uplot_are_embedded_and_tests_are_not() {

@@ -102,18 +102,21 @@ export async function waitForRuns(page, count, timeoutMs = 120_000) {
 
 /**
  * Waits until the last completed run's spec satisfies `predicate` (a JS expression over
- * `spec`) and the page is idle.
+ * `spec`) and the page is idle. The expression is evaluated here, in Node, not in the page:
+ * the page's Content-Security-Policy forbids `new Function` there.
  */
 export async function waitForSpec(page, predicate, timeoutMs = 120_000) {
-  await page.waitForFunction(
-    (src) => {
+  const holds = new Function('spec', `return (${predicate})`);
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const now = await page.evaluate(() => {
       const h = window.__hddas;
-      const spec = h?.lastSpec();
-      return !!spec && !h.busy && new Function('spec', `return (${src})`)(spec);
-    },
-    predicate,
-    { timeout: timeoutMs, polling: 50 },
-  );
+      return h ? { spec: h.lastSpec() ?? null, busy: h.busy } : null;
+    });
+    if (now && now.spec && !now.busy && holds(now.spec)) return;
+    if (Date.now() > deadline) throw new Error(`no idle run with a spec where ${predicate} in ${timeoutMs} ms`);
+    await new Promise((resolve) => setTimeout(resolve, 50));
+  }
 }
 
 /** The hello message as a fresh websocket to the page's server gets it (not the page's copy). */

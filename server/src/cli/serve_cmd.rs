@@ -27,6 +27,11 @@ pub struct ServeArgs {
     /// Rerun" button streams runs to (needs the `rerun` feature).
     #[arg(long, value_name = "ADDR")]
     pub rerun_viewer: Option<String>,
+    /// Also answer to this host name (`NAME` or `NAME:PORT`), e.g. the machine's LAN name
+    /// with `--host 0.0.0.0`. Requests naming any other host are refused (DNS-rebinding
+    /// protection); the loopback names and the bound address are always allowed. Repeatable.
+    #[arg(long, value_name = "NAME", action = clap::ArgAction::Append)]
+    pub allow_host: Vec<String>,
 }
 
 /// Log filter when `RUST_LOG` is not set: warnings, and the server's own notices.
@@ -71,7 +76,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
             Some(dir) => println!("serving {} in front of the built-in page (Ctrl-C to stop)", dir.display()),
             None => println!("serving the built-in page (Ctrl-C to stop)"),
         }
-        let mut state = AppState::with_default_slots();
+        let mut state = AppState::with_default_slots(addr).with_allowed_hosts(&args.allow_host);
         if let Some(dir) = &args.static_dir {
             state = state.with_static_dir(dir);
         }

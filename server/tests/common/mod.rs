@@ -39,17 +39,20 @@ pub async fn start_server() -> SocketAddr {
 }
 
 pub async fn start_server_with_slots(slots: usize) -> SocketAddr {
-    start_server_with_state(AppState::new(slots).with_static_dir(static_fixture())).await
+    start_server_with_state(|addr| AppState::new(addr, slots).with_static_dir(static_fixture())).await
 }
 
 /// Starts the server with the front end built into the binary (no `--static-dir`).
 pub async fn start_server_embedded() -> SocketAddr {
-    start_server_with_state(AppState::new(2)).await
+    start_server_with_state(|addr| AppState::new(addr, 2)).await
 }
 
-pub async fn start_server_with_state(state: AppState) -> SocketAddr {
+/// Binds 127.0.0.1 on an OS-chosen port, then serves the state `make` builds for that
+/// address (the allowed `Host` names come from it), as `hddas serve` does.
+pub async fn start_server_with_state(make: impl FnOnce(SocketAddr) -> AppState) -> SocketAddr {
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
+    let state = make(addr);
     tokio::spawn(async move { hddas_server::serve(listener, state).await.unwrap() });
     addr
 }
@@ -212,8 +215,23 @@ impl HttpResponse {
 
 /// `GET path` with extra request headers, over one connection that the server closes.
 pub async fn http_get(addr: SocketAddr, path: &str, extra_headers: &[(&str, &str)]) -> HttpResponse {
+    http_request(addr, "GET", path, &addr.to_string(), extra_headers).await
+}
+
+/// `method path` with `Host: host` and extra request headers (no body), over one connection
+/// that the server closes.
+pub async fn http_request(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    host: &str,
+    extra_headers: &[(&str, &str)],
+) -> HttpResponse {
     let mut stream = TcpStream::connect(addr).await.unwrap();
-    let mut request = format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n");
+    let mut request = format!("{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n");
+    if method == "POST" {
+        request.push_str("Content-Length: 0\r\n");
+    }
     for (k, v) in extra_headers {
         request.push_str(&format!("{k}: {v}\r\n"));
     }
