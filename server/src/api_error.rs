@@ -14,7 +14,8 @@ pub enum ApiError {
     /// The run spec (or query string) was refused: 400 with field, value, allowed, message.
     #[error(transparent)]
     Spec(#[from] SpecError),
-    /// The run started but did not finish (contact, non-finite state): 422.
+    /// The run started but did not finish (contact, non-finite state): 422; cancelled by the
+    /// server's shutdown: 503.
     #[error(transparent)]
     Sim(SimError),
     /// The solver panicked: 500.
@@ -35,6 +36,8 @@ impl ApiError {
     fn status(&self) -> StatusCode {
         match self {
             Self::Spec(_) => StatusCode::BAD_REQUEST,
+            // Only a shutting-down server cancels an HTTP run whose client is still there.
+            Self::Sim(SimError::Cancelled { .. }) => StatusCode::SERVICE_UNAVAILABLE,
             Self::Sim(_) => StatusCode::UNPROCESSABLE_ENTITY,
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }

@@ -7,22 +7,30 @@
 
 use std::ops::ControlFlow;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use hddas_core::{RunObserver, SignalChunk};
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
+use tokio_util::sync::CancellationToken;
 
 /// Counted permission to run the solver.
 #[derive(Clone)]
 pub struct RunSlots {
     semaphore: Arc<Semaphore>,
     size: usize,
+    /// Cancelled when the server shuts down; every run's [`CancelFlag`] descends from it.
+    shutdown: CancellationToken,
 }
 
 impl RunSlots {
-    pub fn new(size: usize) -> Self {
+    /// `size` slots (at least one); runs are cancelled when `shutdown` is.
+    pub fn new(size: usize, shutdown: CancellationToken) -> Self {
         let size = size.max(1);
-        Self { semaphore: Arc::new(Semaphore::new(size)), size }
+        Self { semaphore: Arc::new(Semaphore::new(size)), size, shutdown }
+    }
+
+    /// A fresh cancel flag for one run, also set when the server shuts down.
+    pub fn cancel_flag(&self) -> CancelFlag {
+        CancelFlag(self.shutdown.child_token())
     }
 
     /// One slot per available core.
@@ -41,16 +49,18 @@ impl RunSlots {
     }
 }
 
-/// A cancel flag shared by the party that may cancel and the solver's observer.
+/// A cancel flag shared by the party that may cancel and the solver's observer. Flags made
+/// by [`RunSlots::cancel_flag`] are also set by the server's shutdown; a default one only by
+/// [`CancelFlag::cancel`].
 #[derive(Clone, Default, Debug)]
-pub struct CancelFlag(Arc<AtomicBool>);
+pub struct CancelFlag(CancellationToken);
 
 impl CancelFlag {
     pub fn cancel(&self) {
-        self.0.store(true, Ordering::Relaxed);
+        self.0.cancel();
     }
     pub fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.0.is_cancelled()
     }
 }
 
@@ -85,7 +95,7 @@ where
     T: Send + 'static,
     F: FnOnce(CancelFlag) -> T + Send + 'static,
 {
-    let flag = CancelFlag::default();
+    let flag = slots.cancel_flag();
     let _guard = CancelOnDrop(flag.clone());
     let permit = slots.acquire().await;
     let handle = tokio::task::spawn_blocking(move || {

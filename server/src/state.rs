@@ -4,6 +4,9 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use tokio_util::sync::CancellationToken;
+use tokio_util::task::TaskTracker;
+
 use crate::run_slots::RunSlots;
 use crate::same_origin::AllowedHosts;
 use crate::ws::messages::{RerunCapabilities, hello_message};
@@ -24,19 +27,26 @@ pub struct AppState {
     pub allowed_hosts: Arc<AllowedHosts>,
     /// The address the listener is bound to.
     pub bound: SocketAddr,
+    /// Cancelled when the server shuts down: runs stop, sockets are closed with 1001.
+    pub shutdown: CancellationToken,
+    /// The open websocket sessions, which shutdown waits for (their close frames included).
+    pub sessions: TaskTracker,
 }
 
 impl AppState {
     /// State of a server listening on `bound`, serving the embedded front end with at most
     /// `max_concurrent_runs` runs at a time and answering to the loopback names and `bound`.
     pub fn new(bound: SocketAddr, max_concurrent_runs: usize) -> Self {
+        let shutdown = CancellationToken::new();
         Self {
             static_dir: None,
-            run_slots: RunSlots::new(max_concurrent_runs),
+            run_slots: RunSlots::new(max_concurrent_runs, shutdown.clone()),
             hello_json: hello_message(RerunCapabilities::new(false)).into(),
             rerun_viewer: None,
             allowed_hosts: Arc::new(AllowedHosts::for_bound(bound, &[])),
             bound,
+            shutdown,
+            sessions: TaskTracker::new(),
         }
     }
 

@@ -2,6 +2,7 @@
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
+use std::time::Duration;
 
 use clap::Args;
 use tokio::net::TcpListener;
@@ -58,7 +59,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         ));
     }
     let runtime = tokio::runtime::Runtime::new().map_err(|e| CliError::Io(format!("cannot start the runtime: {e}")))?;
-    runtime.block_on(async {
+    let outcome = runtime.block_on(async {
         let wanted = SocketAddr::new(args.host, args.port);
         let listener =
             TcpListener::bind(wanted).await.map_err(|e| CliError::Io(format!("cannot listen on {wanted}: {e}")))?;
@@ -84,15 +85,72 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
             println!("\"Send to Rerun\" streams runs to {}", crate::recording_api::viewer_display(viewer));
             state = state.with_rerun_viewer(viewer.as_str());
         }
-        let shutdown = async {
+        serve_until_signal(listener, state).await
+    });
+    // Solver threads of cancelled runs stop within a chunk; do not wait for them longer.
+    runtime.shutdown_timeout(RUNTIME_STOP);
+    outcome
+}
+
+/// How long shutdown waits for open connections and sockets to close before exiting anyway.
+pub const SHUTDOWN_DEADLINE: Duration = Duration::from_secs(3);
+
+/// How long the runtime waits for solver threads once the server has stopped.
+const RUNTIME_STOP: Duration = Duration::from_millis(500);
+
+/// Serves until SIGINT or SIGTERM, then shuts down: stops accepting, cancels every run (HTTP
+/// runs answer 503), closes every websocket with `1001 server shutting down`, and returns
+/// once connections and sockets have closed or [`SHUTDOWN_DEADLINE`] has passed. A second
+/// Ctrl-C exits at once.
+async fn serve_until_signal(listener: TcpListener, state: AppState) -> Result<(), CliError> {
+    let shutdown = state.shutdown.clone();
+    let sessions = state.sessions.clone();
+    let server = crate::serve_with_shutdown(listener, state, shutdown.clone().cancelled_owned());
+    let mut server = std::pin::pin!(server);
+    tokio::select! {
+        served = &mut server => return served.map_err(|e| CliError::Io(e.to_string())),
+        signal = termination_signal() => eprintln!("{signal}: shutting down (Ctrl-C again to stop now)"),
+    }
+    shutdown.cancel();
+    // Listening for Ctrl-C replaced its default action; restore a way out.
+    tokio::spawn(async {
+        let _ = tokio::signal::ctrl_c().await;
+        std::process::exit(130);
+    });
+    sessions.close();
+    let drained = async {
+        let served = server.await;
+        sessions.wait().await;
+        served
+    };
+    match tokio::time::timeout(SHUTDOWN_DEADLINE, drained).await {
+        Ok(served) => served.map_err(|e| CliError::Io(e.to_string())),
+        Err(_) => {
+            eprintln!("connections still open after {} s; stopping anyway", SHUTDOWN_DEADLINE.as_secs());
+            Ok(())
+        }
+    }
+}
+
+/// Waits for SIGINT or SIGTERM and names it.
+#[cfg(unix)]
+async fn termination_signal() -> &'static str {
+    use tokio::signal::unix::{SignalKind, signal};
+    match (signal(SignalKind::interrupt()), signal(SignalKind::terminate())) {
+        (Ok(mut int), Ok(mut term)) => tokio::select! {
+            _ = int.recv() => "SIGINT",
+            _ = term.recv() => "SIGTERM",
+        },
+        _ => {
             let _ = tokio::signal::ctrl_c().await;
-            eprintln!("shutting down once open connections close (Ctrl-C again to stop now)");
-            // Listening for Ctrl-C replaced its default action; restore a way out.
-            tokio::spawn(async {
-                let _ = tokio::signal::ctrl_c().await;
-                std::process::exit(130);
-            });
-        };
-        crate::serve_with_shutdown(listener, state, shutdown).await.map_err(|e| CliError::Io(e.to_string()))
-    })
+            "Ctrl-C"
+        }
+    }
+}
+
+/// Waits for Ctrl-C (the only termination signal outside Unix).
+#[cfg(not(unix))]
+async fn termination_signal() -> &'static str {
+    let _ = tokio::signal::ctrl_c().await;
+    "Ctrl-C"
 }

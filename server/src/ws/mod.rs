@@ -19,9 +19,11 @@ pub const MAX_CLIENT_MESSAGE_BYTES: usize = hddas_core::spec::MAX_SPEC_BYTES;
 /// an error rather than a closed socket.
 pub const MAX_BUFFERED_MESSAGE_BYTES: usize = 1 << 20;
 
-/// Upgrades the connection and runs a [`session::Session`] on it.
+/// Upgrades the connection and runs a [`session::Session`] on it, tracked in
+/// `state.sessions` so that shutdown can wait for it to close.
 pub async fn upgrade(ws: WebSocketUpgrade, State(state): State<AppState>) -> Response {
+    let sessions = state.sessions.clone();
     ws.max_message_size(MAX_BUFFERED_MESSAGE_BYTES)
         .max_frame_size(MAX_BUFFERED_MESSAGE_BYTES)
-        .on_upgrade(move |socket| session::run_session(socket, state))
+        .on_upgrade(move |socket| sessions.track_future(session::run_session(socket, state)))
 }

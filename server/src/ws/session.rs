@@ -3,7 +3,8 @@
 
 use std::time::Duration;
 
-use axum::extract::ws::{Message, WebSocket};
+use axum::extract::ws::{CloseFrame, Message, WebSocket, close_code};
+use futures_util::SinkExt;
 use hddas_core::RunSpec;
 use serde_json::json;
 use tokio::sync::mpsc;
@@ -19,6 +20,12 @@ const EVENT_QUEUE: usize = 32;
 /// A client that takes longer than this to accept one frame is dropped, which cancels its
 /// run and frees its run slot for others.
 pub const SEND_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// Reason sent with the 1001 (going away) close frame when the server shuts down.
+pub const SHUTDOWN_REASON: &str = "server shutting down";
+
+/// How long a closing socket waits for the peer's answering close frame.
+const CLOSE_WAIT: Duration = Duration::from_secs(1);
 
 /// The run in flight on a socket.
 struct InFlight {
@@ -72,7 +79,7 @@ impl Session {
     fn start(&mut self, id: u32, spec: RunSpec) {
         let generation = self.next_generation;
         self.next_generation += 1;
-        let cancel = CancelFlag::default();
+        let cancel = self.state.run_slots.cancel_flag();
         self.current = Some(InFlight { id, generation, cancel: cancel.clone() });
         let job = RunJob { id, generation, spec, cancel, events: self.events.clone() };
         tokio::spawn(run_job(self.state.run_slots.clone(), job));
@@ -103,10 +110,13 @@ impl Drop for Session {
     }
 }
 
-/// Serves one connection until the client closes it or stops reading.
+/// Serves one connection until the client closes it, stops reading, or the server shuts down.
+/// A client's close frame is answered with one (the close handshake); at shutdown the
+/// server sends `1001 server shutting down` and waits briefly for the answer.
 pub async fn run_session(mut socket: WebSocket, state: AppState) {
     let (events_tx, mut events_rx) = mpsc::channel(EVENT_QUEUE);
     let hello = Message::text(state.hello_json.to_string());
+    let shutdown = state.shutdown.clone();
     let mut session = Session::new(state, events_tx);
     if !send(&mut socket, hello).await {
         return;
@@ -119,9 +129,20 @@ pub async fn run_session(mut socket: WebSocket, state: AppState) {
                     vec![Message::text(ServerMessage::protocol_error(&ProtocolError::binary_not_expected()).to_json())]
                 }
                 Some(Ok(Message::Ping(_) | Message::Pong(_))) => Vec::new(),
-                Some(Ok(Message::Close(_))) | Some(Err(_)) | None => break,
+                Some(Ok(Message::Close(_))) => {
+                    // The websocket library has queued the answering close frame (same code);
+                    // flushing writes it, and dropping the socket then ends the connection.
+                    let _ = tokio::time::timeout(CLOSE_WAIT, socket.flush()).await;
+                    return;
+                }
+                Some(Err(_)) | None => return,
             },
             Some(event) = events_rx.recv() => session.on_event(event).into_iter().collect(),
+            () = shutdown.cancelled() => {
+                drop(session);
+                close_going_away(&mut socket).await;
+                return;
+            }
         };
         for reply in replies {
             if !send(&mut socket, reply).await {
@@ -129,6 +150,22 @@ pub async fn run_session(mut socket: WebSocket, state: AppState) {
             }
         }
     }
+}
+
+/// Sends `1001 server shutting down` and waits up to [`CLOSE_WAIT`] for the peer's close.
+async fn close_going_away(socket: &mut WebSocket) {
+    let frame = CloseFrame { code: close_code::AWAY, reason: SHUTDOWN_REASON.into() };
+    if !send(socket, Message::Close(Some(frame))).await {
+        return;
+    }
+    let _ = tokio::time::timeout(CLOSE_WAIT, async {
+        while let Some(Ok(message)) = socket.recv().await {
+            if matches!(message, Message::Close(_)) {
+                break;
+            }
+        }
+    })
+    .await;
 }
 
 /// Sends one message; false if the socket is gone or too slow.
