@@ -125,3 +125,63 @@ fn serve_refuses_a_missing_static_dir() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--static-dir"));
 }
+
+/// A spec whose run takes tens of seconds: a refusal that comes fast came before the run.
+const COSTLY: [&str; 4] = ["--duration-s", "60", "--time-step-s", "0.000001"];
+
+#[test]
+fn spec_from_an_endless_file_is_refused_after_a_bounded_read() {
+    let started = std::time::Instant::now();
+    let out = hddas(&["simulate", "--spec", "/dev/zero"]);
+    assert!(started.elapsed() < std::time::Duration::from_secs(10), "took {:?}", started.elapsed());
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("too large") && err.contains("at most 65536 bytes"), "{err}");
+}
+
+#[test]
+fn unwritable_csv_path_is_refused_before_the_run() {
+    let dir = std::env::temp_dir();
+    for path in ["/nonexistent-hddas-dir/run.csv", dir.to_str().unwrap()] {
+        let started = std::time::Instant::now();
+        let mut args = vec!["simulate", "--csv", path];
+        args.extend(COSTLY);
+        let out = hddas(&args);
+        assert!(started.elapsed() < std::time::Duration::from_secs(10), "{path}: the run was started");
+        assert_eq!(out.status.code(), Some(1), "{path}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--csv") && err.contains(path), "{err}");
+    }
+    // The check leaves no file behind when the run then fails.
+    let path = dir.join(format!("hddas-cli-failed-{}.csv", std::process::id()));
+    let contact = ["simulate", "--road-class", "H", "--speed-rpm", "700", "--eccentricity-mm", "0.5"];
+    let out = hddas(&[&contact[..], &["--csv", path.to_str().unwrap()]].concat());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!path.exists(), "{} left behind", path.display());
+}
+
+#[test]
+fn failed_simulate_json_prints_a_json_error_with_the_exit_code_kept() {
+    // A refused spec: 2, with the HTTP endpoints' spec error body.
+    let out = hddas(&["simulate", "--json", "--damping-ns-per-m", "99999"]);
+    assert_eq!(out.status.code(), Some(2));
+    let error = &serde_json::from_slice::<Value>(&out.stdout).unwrap()["error"];
+    assert_eq!(error["kind"], "spec");
+    assert_eq!(error["field"], "damping_ns_per_m");
+    assert_eq!(error["value"], "99999");
+    assert!(error["allowed"].as_str().unwrap().contains("10000"));
+    assert!(error["message"].is_string());
+    // A failed run: 1, with the run's error.
+    let out = hddas(&["simulate", "--json", "--road-class", "H", "--speed-rpm", "700", "--eccentricity-mm", "0.5"]);
+    assert_eq!(out.status.code(), Some(1));
+    let error = &serde_json::from_slice::<Value>(&out.stdout).unwrap()["error"];
+    assert_eq!(error["kind"], "rotor-stator-contact");
+    assert!(error["time_s"].is_number() && error["message"].as_str().unwrap().contains("air gap"));
+    // The CLI's own errors too: a path that cannot be written, an unknown preset.
+    let out = hddas(&["simulate", "--json", "--csv", "/nonexistent-hddas-dir/run.csv"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(serde_json::from_slice::<Value>(&out.stdout).unwrap()["error"]["kind"], "io");
+    let out = hddas(&["simulate", "--json", "--preset", "nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(serde_json::from_slice::<Value>(&out.stdout).unwrap()["error"]["kind"], "usage");
+}

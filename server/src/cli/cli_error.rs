@@ -4,6 +4,9 @@ use std::fmt;
 use std::process::ExitCode;
 
 use hddas_core::{SimError, SpecError};
+use serde_json::{Value, json};
+
+use crate::api_error::{sim_error_json, spec_error_json};
 
 /// Why a command failed.
 #[derive(Debug)]
@@ -23,6 +26,20 @@ impl CliError {
         match self {
             Self::Spec(_) | Self::Usage(_) => ExitCode::from(2),
             Self::Sim(_) | Self::Io(_) => ExitCode::from(1),
+        }
+    }
+}
+
+impl CliError {
+    /// The error as JSON, the body the HTTP endpoints put under `"error"`: `kind` and
+    /// `message` (a refused spec adds `field`, `value`, `allowed`; a failed run its own
+    /// fields); `kind` is `usage` or `io` for the CLI's own errors.
+    pub fn json_body(&self) -> Value {
+        match self {
+            Self::Spec(e) => spec_error_json(e),
+            Self::Sim(e) => sim_error_json(e),
+            Self::Usage(m) => json!({ "kind": "usage", "message": m }),
+            Self::Io(m) => json!({ "kind": "io", "message": m }),
         }
     }
 }

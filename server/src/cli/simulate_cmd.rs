@@ -1,6 +1,6 @@
 //! `hddas simulate`: one run, summarised.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use hddas_core::{RunResult, simulate};
@@ -33,11 +33,30 @@ pub struct SimulateArgs {
     pub rerun_connect: Option<String>,
 }
 
+/// Runs the command; with `--json`, a failure is also printed on stdout as
+/// `{"error": {"kind", "message", ...}}` (the HTTP endpoints' error body), so a script reading
+/// stdout always gets JSON. The exit code is the error's either way.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
+    let outcome = run_and_report(args);
+    if args.json
+        && let Err(err) = &outcome
+    {
+        println!("{}", serde_json::to_string_pretty(&json!({ "error": err.json_body() })).unwrap_or_default());
+    }
+    outcome
+}
+
+fn run_and_report(args: &SimulateArgs) -> Result<(), CliError> {
     let spec = args.spec.build()?;
     // Refuse before the run, not after it.
     if !cfg!(feature = "rerun") && (args.rrd.is_some() || args.rerun_connect.is_some()) {
         return Err(CliError::Usage(RERUN_MISSING.to_string()));
+    }
+    if let Some(path) = args.csv.as_deref().filter(|p| p.as_os_str() != "-") {
+        check_writable("--csv", path)?;
+    }
+    if let Some(path) = &args.rrd {
+        check_writable("--rrd", path)?;
     }
     let mut progress = Progress::new(spec.duration_s);
     let outcome = simulate(&spec, &mut progress);
@@ -90,6 +109,23 @@ fn record(result: &RunResult, args: &SimulateArgs) -> Result<(), CliError> {
         let started = std::time::Instant::now();
         recording::send_to_viewer(&runs, address).map_err(|e| CliError::Io(e.to_string()))?;
         eprintln!("recording sent to {} in {:.3} s", recording::viewer_url(address), started.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+/// Fails, naming `flag` and `path`, unless `path` can be written: an existing file is opened
+/// for writing (not truncated), a missing one is created and removed again. Run before the
+/// run, so that a typo in an output path costs no run.
+fn check_writable(flag: &str, path: &Path) -> Result<(), CliError> {
+    let existed = path.exists();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|e| CliError::Io(format!("{flag} {}: cannot write this file: {e}", path.display())))?;
+    if !existed {
+        let _ = std::fs::remove_file(path);
     }
     Ok(())
 }
