@@ -142,11 +142,17 @@ impl IntoResponse for AccessError {
     }
 }
 
-/// Checks a request's `Host` and, for a request that can act, its `Origin` and
-/// `Sec-Fetch-Site` (see the module documentation).
-pub fn check(allowed: &AllowedHosts, method: &Method, headers: &HeaderMap) -> Result<(), AccessError> {
+/// Checks a request's `Host` (or, in HTTP/2, the `:authority` that `uri_authority` is) and,
+/// for a request that can act, its `Origin` and `Sec-Fetch-Site` (see the module
+/// documentation).
+pub fn check(
+    allowed: &AllowedHosts,
+    method: &Method,
+    uri_authority: Option<&str>,
+    headers: &HeaderMap,
+) -> Result<(), AccessError> {
     let text = |name: header::HeaderName| headers.get(name).map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
-    let host = text(header::HOST).unwrap_or_default();
+    let host = text(header::HOST).or_else(|| uri_authority.map(str::to_string)).unwrap_or_default();
     if !allowed.allows(&host) {
         return Err(AccessError::ForbiddenHost { host, allowed: allowed.list().join(", ") });
     }
@@ -168,7 +174,8 @@ pub fn check(allowed: &AllowedHosts, method: &Method, headers: &HeaderMap) -> Re
 
 /// The middleware in front of every route: [`check`] against the state's allowed hosts.
 pub async fn guard(State(state): State<AppState>, request: Request, next: Next) -> Response {
-    match check(&state.allowed_hosts, request.method(), request.headers()) {
+    let authority = request.uri().authority().map(|a| a.as_str());
+    match check(&state.allowed_hosts, request.method(), authority, request.headers()) {
         Ok(()) => next.run(request).await,
         Err(refused) => refused.into_response(),
     }
@@ -224,17 +231,22 @@ mod tests {
             }
             map
         };
-        assert!(check(&h, &Method::POST, &headers(&[])).is_ok());
-        assert!(check(&h, &Method::POST, &headers(&[("origin", "http://127.0.0.1:8080")])).is_ok());
-        assert!(check(&h, &Method::GET, &headers(&[("origin", "http://evil.example")])).is_ok());
+        assert!(check(&h, &Method::POST, None, &headers(&[])).is_ok());
+        assert!(check(&h, &Method::POST, None, &headers(&[("origin", "http://127.0.0.1:8080")])).is_ok());
+        assert!(check(&h, &Method::GET, None, &headers(&[("origin", "http://evil.example")])).is_ok());
         for bad in ["http://evil.example", "null", "http://localhost:8080", "https://127.0.0.1:8080"] {
-            let err = check(&h, &Method::POST, &headers(&[("origin", bad)])).unwrap_err();
+            let err = check(&h, &Method::POST, None, &headers(&[("origin", bad)])).unwrap_err();
             assert!(matches!(err, AccessError::ForbiddenOrigin { .. }), "{bad}");
         }
         let ws = headers(&[("upgrade", "websocket"), ("origin", "http://evil.example")]);
-        assert!(matches!(check(&h, &Method::GET, &ws), Err(AccessError::ForbiddenOrigin { .. })));
+        assert!(matches!(check(&h, &Method::GET, None, &ws), Err(AccessError::ForbiddenOrigin { .. })));
+        let mut no_host = HeaderMap::new();
+        assert!(matches!(check(&h, &Method::GET, None, &no_host), Err(AccessError::ForbiddenHost { .. })));
+        assert!(check(&h, &Method::GET, Some("localhost:8080"), &no_host).is_ok(), "HTTP/2 :authority");
+        no_host.insert(header::HOST, "evil.example:8080".parse().unwrap());
+        assert!(check(&h, &Method::GET, Some("localhost:8080"), &no_host).is_err(), "Host wins");
         let cross = headers(&[("sec-fetch-site", "cross-site")]);
-        assert!(matches!(check(&h, &Method::POST, &cross), Err(AccessError::CrossSite { .. })));
-        assert!(check(&h, &Method::POST, &headers(&[("sec-fetch-site", "same-origin")])).is_ok());
+        assert!(matches!(check(&h, &Method::POST, None, &cross), Err(AccessError::CrossSite { .. })));
+        assert!(check(&h, &Method::POST, None, &headers(&[("sec-fetch-site", "same-origin")])).is_ok());
     }
 }

@@ -66,7 +66,8 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         let addr = listener.local_addr().map_err(|e| CliError::Io(e.to_string()))?;
         if !args.host.is_loopback() {
             eprintln!(
-                "warning: listening on {} — anyone on your network can open the dashboard and start runs",
+                "warning: listening on {} — anyone on your network can open the dashboard and start runs \
+                 (by this machine's IP address, or by a name given with --allow-host NAME)",
                 args.host
             );
         }
