@@ -10,6 +10,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -64,6 +65,23 @@ def wait_for_port(port, proc):
     raise TimeoutError(f"nothing listens on {port}")
 
 
+def end_group(proc):
+    """SIGTERM to the process group `proc` leads, then SIGKILL to what is left of it."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        pass
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        pass
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait()
+
+
 class LiveViewer(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -77,11 +95,14 @@ class LiveViewer(unittest.TestCase):
         cls.viewer = subprocess.Popen(
             ["rerun", "--port", str(cls.viewer_port), "--save", cls.saved],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            # Its own process group: `rerun` is a wrapper whose viewer child must end with it.
+            start_new_session=True,
         )
         wait_for_port(cls.viewer_port, cls.viewer)
         cls.server = subprocess.Popen(
             [str(BINARY), "serve", "--port", "0", "--rerun-viewer", f"127.0.0.1:{cls.viewer_port}"],
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+            start_new_session=True,
         )
         line = cls.server.stdout.readline()
         match = re.search(r"http://([\d.]+:\d+)/", line)
@@ -92,13 +113,11 @@ class LiveViewer(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
+        # Each child leads its own process group; ending the group ends what it started too
+        # (the `rerun` wrapper's viewer), so the suite leaves no process behind.
         for proc in (getattr(cls, "server", None), getattr(cls, "viewer", None)):
-            if proc and proc.poll() is None:
-                proc.terminate()
-                try:
-                    proc.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
+            if proc:
+                end_group(proc)
         if getattr(cls, "server", None):
             cls.server.stdout.close()
         cls.tmp.cleanup()
