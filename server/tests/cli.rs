@@ -138,7 +138,9 @@ fn rust_log_turns_on_the_request_log() {
         .spawn()
         .expect("hddas starts");
     let mut first = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    // Kept open until the server is gone: a closed pipe would fail its next `println!`.
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    stdout.read_line(&mut first).unwrap();
     let addr = first.trim().rsplit("http://").next().unwrap().trim_end_matches('/').to_string();
     let mut stream = std::net::TcpStream::connect(&addr).unwrap();
     write!(stream, "GET /api/presets HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n").unwrap();
@@ -147,6 +149,7 @@ fn rust_log_turns_on_the_request_log() {
     assert!(response.starts_with("HTTP/1.1 200"), "{response}");
     child.kill().unwrap();
     let _ = child.wait();
+    drop(stdout);
     let mut log = String::new();
     child.stderr.take().unwrap().read_to_string(&mut log).unwrap();
     assert!(log.contains("/api/presets"), "the request's span names its path: {log}");
