@@ -1,7 +1,9 @@
 //! Linearised quarter-car models: natural frequencies, damping, mode shapes and frequency
 //! responses against closed forms and an independent direct solve.
 
-use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, Mode, decibels, log_frequencies_hz};
+use hddas_core::analysis::linear_model::{
+    FrfInput, FrfOutput, LinearModel, MERGED_SHARE, Mode, ModeKind, decibels, log_frequencies_hz,
+};
 use hddas_core::params::VehicleParams;
 use hddas_core::{ModelVariant, Preset, RunSpec};
 use num_complex::Complex64;
@@ -186,7 +188,7 @@ fn damped_hdd_as_at_2300_matches_frequencies_and_damping_ratios() {
         // ω_d = ω_n √(1 − ζ²) for an underdamped root.
         assert_close(
             &format!("{name} ω_d"),
-            m.damped_frequency_hz,
+            m.damped_frequency_hz.expect("underdamped"),
             m.damped_natural_frequency_hz * (1.0 - m.damping_ratio.powi(2)).sqrt(),
             1e-9,
         );
@@ -196,7 +198,10 @@ fn damped_hdd_as_at_2300_matches_frequencies_and_damping_ratios() {
     let scale = det(&pencil(&hand, Complex64::new(0.0, 0.0))).norm();
     for m in &modes {
         let w = 2.0 * std::f64::consts::PI * m.damped_natural_frequency_hz;
-        let lambda = Complex64::new(-m.damping_ratio * w, 2.0 * std::f64::consts::PI * m.damped_frequency_hz);
+        let lambda = Complex64::new(
+            -m.damping_ratio * w,
+            2.0 * std::f64::consts::PI * m.damped_frequency_hz.expect("underdamped"),
+        );
         let residual = det(&pencil(&hand, lambda)).norm();
         let size = det(&pencil(&hand, Complex64::new(0.0, lambda.norm()))).norm().max(scale);
         assert!(residual < 1e-8 * size, "{}: |det| = {residual:e} vs {size:e}", m.name);
@@ -390,7 +395,8 @@ fn modes_stay_finite_for_no_damping_heavy_damping_and_no_ump() {
     assert!(undamped.is_stable());
     for m in undamped.modes() {
         assert!(m.stable && m.damping_ratio == 0.0, "{m:?}");
-        assert_close(&m.name, m.damped_frequency_hz, m.natural_frequency_hz, 1e-9);
+        assert_eq!(m.kind, ModeKind::Underdamped);
+        assert_close(&m.name, m.damped_frequency_hz.expect("underdamped"), m.natural_frequency_hz, 1e-9);
     }
     // Very heavy damping: some roots become real, and each mode still gets one unit.
     for c in [10_000.0, 1.0e5] {
@@ -399,7 +405,12 @@ fn modes_stay_finite_for_no_damping_heavy_damping_and_no_ump() {
         let mut names: Vec<&str> = modes.iter().map(|m| m.name.as_str()).collect();
         names.sort();
         assert_eq!(names, ["body", "rotor–stator", "wheel hop"]);
-        assert!(modes.iter().any(|m| m.damped_frequency_hz == 0.0 && m.damping_ratio > 1.0), "c = {c}: {modes:?}");
+        assert!(
+            modes
+                .iter()
+                .any(|m| m.kind == ModeKind::Overdamped && m.damped_frequency_hz.is_none() && m.damping_ratio > 1.0),
+            "c = {c}: {modes:?}"
+        );
         assert!(modes.iter().all(|m| m.stable && m.damping_ratio.is_finite() && m.damped_natural_frequency_hz > 0.0));
     }
     // k_ump above k_b: the bearing mode diverges and is reported as such.
@@ -433,4 +444,35 @@ fn zero_sprung_mass_gives_undefined_modes_instead_of_a_panic_or_a_hang() {
     assert_eq!(modes.len(), 3);
     assert!(modes.iter().all(|m| m.natural_frequency_hz.is_nan() && !m.stable));
     assert!(LinearModel::new(&spec(ModelVariant::HddAs, 2300.0), K_UMP).is_well_posed());
+}
+
+#[test]
+fn overdamped_and_merged_modes_at_8040_are_reported_as_such() {
+    // c = 8040 N·s/m: the wheel-hop pair turns into two real roots and the damper locks body and
+    // wheel together, so the "body" pair oscillates above the body's undamped frequency.
+    for model in [ModelVariant::HddAs, ModelVariant::Traditional3Dof, ModelVariant::Traditional2Dof] {
+        let modes = LinearModel::new(&spec(model, 8040.0), K_UMP).modes();
+        let hop = mode(&modes, "wheel hop");
+        assert_eq!(hop.kind, ModeKind::Overdamped, "{model:?}: {hop:?}");
+        assert_eq!(hop.damped_frequency_hz, None);
+        let [t1, t2] = hop.time_constants_s.expect("overdamped modes carry their time constants");
+        assert!(0.0 < t1 && t1 < t2, "{model:?}: τ = {t1}, {t2}");
+        // λᵢ = −1/τᵢ: λ₁λ₂ = ω_n² and λ₁ + λ₂ = −2ζω_n.
+        let w = 2.0 * std::f64::consts::PI * hop.damped_natural_frequency_hz;
+        assert_close("1/(τ₁τ₂)", 1.0 / (t1 * t2), w * w, 1e-9);
+        assert_close("1/τ₁ + 1/τ₂", 1.0 / t1 + 1.0 / t2, 2.0 * hop.damping_ratio * w, 1e-9);
+        let body = mode(&modes, "body");
+        assert_eq!(body.kind, ModeKind::Underdamped);
+        assert!(body.damped_frequency_hz.unwrap() > body.natural_frequency_hz, "{body:?}");
+        assert!(body.merged_with.iter().any(|n| n == "wheel hop"), "{model:?}: {body:?}");
+        assert!(hop.merged_with.iter().any(|n| n == "body"), "{model:?}: {hop:?}");
+        assert!(hop.damped_motion_text().starts_with("overdamped (τ₁ = "), "{}", hop.damped_motion_text());
+    }
+    // At the default damping every mode oscillates as its own undamped shape.
+    for model in [ModelVariant::HddAs, ModelVariant::Traditional3Dof, ModelVariant::Traditional2Dof] {
+        for m in LinearModel::new(&spec(model, 2300.0), K_UMP).modes() {
+            assert_eq!((m.kind, m.time_constants_s), (ModeKind::Underdamped, None), "{m:?}");
+            assert!(m.merged_with.is_empty(), "{m:?} (merge threshold {MERGED_SHARE})");
+        }
+    }
 }

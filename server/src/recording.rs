@@ -339,12 +339,15 @@ fn summary_markdown(run: &RunToRecord<'_>, link: &str, indices: &Indices, modes:
         let _ = writeln!(md, "| {name} | {value} |");
     }
     let _ = writeln!(md, "\n## Modes of the linearised model\n");
-    let _ = writeln!(md, "| mode | f_n (Hz) | f_d (Hz) | ζ |\n|---|---|---|---|");
+    let _ = writeln!(md, "| mode | f_n (Hz) | damped motion | ζ |\n|---|---|---|---|");
     for m in modes {
         let _ = writeln!(
             md,
-            "| {} | {:.4} | {:.4} | {:.4} |",
-            m.name, m.natural_frequency_hz, m.damped_frequency_hz, m.damping_ratio
+            "| {} | {:.4} | {} | {:.4} |",
+            m.name,
+            m.natural_frequency_hz,
+            m.damped_motion_text(),
+            m.damping_ratio
         );
     }
     let o = &r.outcome;

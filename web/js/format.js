@@ -92,3 +92,24 @@ export function displayUnit(unit) {
   if (unit === 'm') return { factor: 1e3, unit: 'mm' };
   return { factor: 1, unit: unit === '1' ? '–' : (unit ?? '') };
 }
+
+/**
+ * What a damped mode does, for the modes table: its damped frequency in Hz ("1.07"), or
+ * "overdamped (τ₁ = 0.0040 s, τ₂ = 0.40 s)" when its roots are real (it has no damped
+ * frequency), then "· merged with wheel hop" when its motion has merged with other modes.
+ * @param {import('./protocol.js').Mode} m
+ * @returns {string}
+ */
+export function modeMotionText(m) {
+  const taus = m.time_constants_s;
+  /** @param {number} t time constant (s) */
+  const tau = (t) => `${formatValue(t, 2)} s`;
+  const motion =
+    m.kind === 'overdamped' && Array.isArray(taus)
+      ? `overdamped (τ₁ = ${tau(taus[0])}, τ₂ = ${tau(taus[1])})`
+      : typeof m.damped_frequency_hz === 'number'
+        ? m.damped_frequency_hz.toFixed(2)
+        : '—';
+  const merged = m.merged_with ?? [];
+  return merged.length ? `${motion} · merged with ${merged.join(' and ')}` : motion;
+}

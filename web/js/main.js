@@ -19,7 +19,7 @@ import { TransmissibilityPanels, prepareTransmissibility } from './transmissibil
 import { IndexTable } from './index-table.js';
 import { Schematic } from './schematic.js';
 import { Throttle } from './throttle.js';
-import { rawNumberMembers, formatValue } from './format.js';
+import { rawNumberMembers, formatValue, modeMotionText } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
 import { setText, setProp, setAttr } from './dom-write.js';
@@ -655,7 +655,8 @@ function renderModes(modes) {
       const cells = [0, 1, 2, 3].map(() => document.createElement('td'));
       cells[0].append(swatch, m.name);
       cells[1].textContent = fmt(m.natural_frequency_hz, 2);
-      cells[2].textContent = fmt(m.damped_frequency_hz, 2);
+      cells[2].textContent = modeMotionText(m);
+      cells[2].dataset.kind = m.kind ?? 'underdamped';
       cells[3].textContent = fmt(m.damping_ratio, 3);
       for (const c of cells.slice(1)) c.className = 'mono';
       tr.append(...cells);

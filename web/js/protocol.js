@@ -83,8 +83,11 @@
  * @typedef {object} Mode a natural mode of the linearised model
  * @property {string} name
  * @property {number} [natural_frequency_hz]
- * @property {number} [damped_frequency_hz]
+ * @property {'underdamped' | 'overdamped'} [kind] a conjugate pair of roots, or two real roots
+ * @property {number | null} [damped_frequency_hz] Hz; null when overdamped
+ * @property {[number, number] | null} [time_constants_s] time constants of the two real roots, τ = -1/λ (s), shorter first; null when underdamped
  * @property {number} [damping_ratio]
+ * @property {string[]} [merged_with] the other modes this mode's damped motion has merged with
  */
 
 /**

@@ -36,6 +36,17 @@ use serde::{Deserialize, Serialize};
 use crate::model::air_spring::AirSpring;
 use crate::spec::{ModelVariant, RunSpec};
 
+/// How a damped mode moves: the form of its eigenvalues of the state matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeKind {
+    /// A conjugate pair λ = −ζω_n ± iω_d: a decaying oscillation at ω_d.
+    Underdamped,
+    /// Two real roots λ₁, λ₂: the mode creeps back without oscillating, with the time constants
+    /// −1/λ₁ and −1/λ₂ (it has no damped frequency).
+    Overdamped,
+}
+
 /// One mode of the linearised model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
@@ -45,8 +56,14 @@ pub struct Mode {
     /// ω² < 0, i.e. when the stiffness is not positive definite (k_ump ≥ k_b) and the mode
     /// diverges statically.
     pub natural_frequency_hz: f64,
-    /// Damped natural frequency ω_d/2π = |Im λ|/2π (Hz); 0 for an overdamped or divergent mode.
-    pub damped_frequency_hz: f64,
+    /// Whether the damped mode oscillates (a conjugate pair) or not (two real roots).
+    pub kind: ModeKind,
+    /// Damped natural frequency ω_d/2π = |Im λ|/2π (Hz) of an underdamped mode; `None` (JSON
+    /// `null`) for an overdamped one, which does not oscillate.
+    pub damped_frequency_hz: Option<f64>,
+    /// Of an overdamped mode, the time constants τ = −1/λ of its two real roots (s), shorter
+    /// first; a negative τ is a growth time (the root is positive). `None` when underdamped.
+    pub time_constants_s: Option<[f64; 2]>,
     /// Modal damping ratio ζ = −Re λ / |λ| (-). For an overdamped mode (two real roots λ₁, λ₂)
     /// it is −(λ₁ + λ₂) / (2√(λ₁λ₂)) ≥ 1; 0 for a mode without restoring force (ω_n = 0).
     pub damping_ratio: f64,
@@ -57,9 +74,39 @@ pub struct Mode {
     /// Modulus of the damped eigenvalue |λ|/2π = ω_n/2π of the damped system (Hz). It differs
     /// from `natural_frequency_hz` because the damper also couples the masses.
     pub damped_natural_frequency_hz: f64,
+    /// The other modes this damped mode has merged with. Modes i and j have merged when the
+    /// damped motion of either holds a share of at least [`MERGED_SHARE`] of the other's
+    /// undamped shape (the share is the mass-weighted MAC of the damped eigenvector with the
+    /// undamped shape; the shares of all undamped shapes in one motion sum to 1). Empty for a
+    /// mode whose damped motion is still its own. Heavy suspension damping locks body and wheel
+    /// together, so the "body" pair then oscillates as body and wheel on the tyre, above the
+    /// body's undamped frequency.
+    pub merged_with: Vec<String>,
     /// Whether the mode decays (every eigenvalue of it has Re λ ≤ 0 and ω² ≥ 0).
     pub stable: bool,
 }
+
+impl Mode {
+    /// How the damped mode moves, in words: "1.0746 Hz" (its damped frequency),
+    /// "overdamped (τ₁ = 0.0040 s, τ₂ = 0.4023 s)", followed by " merged with wheel hop" when
+    /// it has merged with other modes.
+    pub fn damped_motion_text(&self) -> String {
+        let motion = match (self.kind, self.damped_frequency_hz, self.time_constants_s) {
+            (ModeKind::Overdamped, _, Some([t1, t2])) => format!("overdamped (τ₁ = {t1:.4} s, τ₂ = {t2:.4} s)"),
+            (_, Some(f), _) => format!("{f:.4} Hz"),
+            _ => "—".to_string(),
+        };
+        if self.merged_with.is_empty() {
+            motion
+        } else {
+            format!("{motion}, merged with {}", self.merged_with.join(", "))
+        }
+    }
+}
+
+/// Share of a damped mode's motion (mass-weighted MAC, −) in another undamped mode from which
+/// the two count as merged.
+pub const MERGED_SHARE: f64 = 0.25;
 
 /// Input of a frequency response.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -253,11 +300,14 @@ impl LinearModel {
             .map(|name| Mode {
                 name: name.to_string(),
                 natural_frequency_hz: f64::NAN,
-                damped_frequency_hz: f64::NAN,
+                kind: ModeKind::Underdamped,
+                damped_frequency_hz: Some(f64::NAN),
+                time_constants_s: None,
                 damping_ratio: f64::NAN,
                 shape: vec![f64::NAN; n],
                 dofs: self.dof_names.iter().map(|s| s.to_string()).collect(),
                 damped_natural_frequency_hz: f64::NAN,
+                merged_with: Vec::new(),
                 stable: false,
             })
             .collect()
@@ -291,19 +341,22 @@ impl LinearModel {
         let scale = units.iter().flat_map(|u| &u.roots).map(|l| l.norm()).fold(1.0, f64::max);
         // Rounding of the eigenvalues of A is of order ε‖A‖; anything larger is a real growth rate.
         let tol = 1e-9 * scale;
+        let shapes: Vec<&DVector<f64>> = undamped.iter().map(|(_, phi)| phi).collect();
         undamped
             .iter()
+            .enumerate()
             .zip(&units)
-            .zip(names)
-            .map(|(((omega_sq, shape), unit), name)| {
+            .map(|((index, (omega_sq, shape)), unit)| {
                 let roots = &unit.roots;
-                let (omega_n, omega_d, zeta) = match roots.as_slice() {
-                    [l] => (l.norm(), l.im.abs(), -l.re / l.norm()),
+                let (omega_n, zeta, kind, omega_d, time_constants_s) = match roots.as_slice() {
+                    [l] => (l.norm(), -l.re / l.norm(), ModeKind::Underdamped, Some(l.im.abs()), None),
                     [a, b] => {
                         // Two real roots of one overdamped (or divergent) mode: λ₁λ₂ = ω_n², λ₁+λ₂ = −2ζω_n.
                         let omega_n = (a.re * b.re).abs().sqrt();
                         let zeta = if omega_n > 1e-6 * scale { -(a.re + b.re) / (2.0 * omega_n) } else { 0.0 };
-                        (omega_n, 0.0, zeta)
+                        let (t1, t2) = (-1.0 / a.re, -1.0 / b.re);
+                        let taus = if t1.abs() <= t2.abs() { [t1, t2] } else { [t2, t1] };
+                        (omega_n, zeta, ModeKind::Overdamped, None, Some(taus))
                     }
                     _ => unreachable!("a unit holds one complex root or two real roots"),
                 };
@@ -312,14 +365,27 @@ impl LinearModel {
                 let decays = roots.iter().all(|l| l.re <= tol);
                 let largest = shape.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
                 let scaled: Vec<f64> = shape.iter().map(|x| if largest != 0.0 { x / largest } else { *x }).collect();
+                // Merging is mutual: modes i and j have merged when either one's damped motion
+                // holds a share of at least MERGED_SHARE of the other's undamped shape.
+                let merged_with = (0..shapes.len())
+                    .filter(|&j| j != index)
+                    .filter(|&j| {
+                        unit.share_in(self, shapes[j]) >= MERGED_SHARE
+                            || units[j].share_in(self, shapes[index]) >= MERGED_SHARE
+                    })
+                    .map(|j| names[j].to_string())
+                    .collect();
                 Mode {
-                    name: name.to_string(),
+                    name: names[index].to_string(),
                     natural_frequency_hz: omega_sq.signum() * omega_sq.abs().sqrt() / two_pi,
-                    damped_frequency_hz: omega_d / two_pi,
+                    kind,
+                    damped_frequency_hz: omega_d.map(|w| w / two_pi),
+                    time_constants_s,
                     damping_ratio: zeta,
                     shape: scaled,
                     dofs: dofs.clone(),
                     damped_natural_frequency_hz: omega_n / two_pi,
+                    merged_with,
                     stable: decays && *omega_sq >= 0.0,
                 }
             })
@@ -491,6 +557,14 @@ impl LinearModel {
 struct DampedUnit {
     roots: Vec<Complex64>,
     vectors: Vec<DVector<Complex64>>,
+}
+
+impl DampedUnit {
+    /// Share (mass-weighted MAC, mean over the unit's roots) of the undamped shape `phi` in this
+    /// unit's motion.
+    fn share_in(&self, model: &LinearModel, phi: &DVector<f64>) -> f64 {
+        self.vectors.iter().map(|psi| model.mac(phi, psi)).sum::<f64>() / self.vectors.len() as f64
+    }
 }
 
 /// All ways to split 0..count (count even) into unordered pairs.

@@ -24,15 +24,15 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!("{:<16} {:>12} {:>12} {:>8}  shape", "mode", "f_n (Hz)", "f_d (Hz)", "ζ");
+    println!("{:<16} {:>12} {:>8}  {:<44}  shape", "mode", "f_n (Hz)", "ζ", "damped motion (f_d or time constants)");
     for m in &modes {
         let shape: Vec<String> = m.dofs.iter().zip(&m.shape).map(|(d, v)| format!("{d} {v:+.3}")).collect();
         println!(
-            "{:<16} {:>12.4} {:>12.4} {:>8.4}  {}",
+            "{:<16} {:>12.4} {:>8.4}  {:<44}  {}",
             m.name,
             m.natural_frequency_hz,
-            m.damped_frequency_hz,
             m.damping_ratio,
+            m.damped_motion_text(),
             shape.join(", ")
         );
     }
