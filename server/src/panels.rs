@@ -3,7 +3,9 @@
 //! lists the results are computed for ([`SPECTRUM_SIGNALS`], [`TRANSMISSIBILITY_OUTPUTS`]), so
 //! the page cannot ask for a curve the server does not send.
 
-use hddas_core::Signal;
+use std::collections::BTreeMap;
+
+use hddas_core::{ModelVariant, Signal};
 use serde::Serialize;
 
 use crate::spectra::SPECTRUM_SIGNALS;
@@ -54,12 +56,58 @@ pub struct TransmissibilityPanels {
     pub outputs: Vec<TransmissibilityOutput>,
 }
 
+/// What one model variant draws: the ids of its time and spectrum panels, the signals of its
+/// transmissibility outputs and the names of its modes, each a subset of the full lists in
+/// page order. A panel is left out when none of its signals moves in that model.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelPanels {
+    pub time: Vec<&'static str>,
+    pub spectra: Vec<&'static str>,
+    pub transmissibility_outputs: Vec<&'static str>,
+    pub modes: Vec<&'static str>,
+    /// Why the panels left out are not in this model (empty when none is).
+    pub absent_because: &'static str,
+}
+
 /// `hello.panels`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Panels {
     pub time: Vec<Panel>,
     pub spectra: Vec<Panel>,
     pub transmissibility: TransmissibilityPanels,
+    /// Per model variant (keyed by its name, as in the `model` field): the panels it has.
+    pub models: BTreeMap<&'static str, ModelPanels>,
+}
+
+/// Whether `signal` moves in `variant`: the eccentricity and the UMP need stator and rotor to
+/// move against each other.
+pub fn signal_in_model(signal: Signal, variant: ModelVariant) -> bool {
+    variant.has_rotor_stator_motion() || !matches!(signal, Signal::Eccentricity | Signal::UmpFy)
+}
+
+impl ModelPanels {
+    pub fn of(variant: ModelVariant) -> Self {
+        let has = |signals: &[Signal]| signals.iter().any(|&s| signal_in_model(s, variant));
+        Self {
+            time: TIME_PANELS.iter().filter(|(_, _, s)| has(s)).map(|&(id, _, _)| id).collect(),
+            spectra: SPECTRUM_SIGNALS.iter().filter(|&&s| has(&[s])).map(|s| s.name()).collect(),
+            transmissibility_outputs: TRANSMISSIBILITY_OUTPUTS
+                .iter()
+                .filter(|(_, s, _)| has(&[*s]))
+                .map(|(_, s, _)| s.name())
+                .collect(),
+            modes: if variant.has_rotor_stator_motion() {
+                vec!["body", "wheel hop", "rotor–stator"]
+            } else {
+                vec!["body", "wheel hop"]
+            },
+            absent_because: if variant.has_rotor_stator_motion() {
+                ""
+            } else {
+                "stator and rotor are one unsprung mass: no rotor–stator motion, eccentricity or UMP variation"
+            },
+        }
+    }
 }
 
 impl Panels {
@@ -84,6 +132,33 @@ impl Panels {
                     .map(|&(_, signal, label)| TransmissibilityOutput { signal: signal.name(), label })
                     .collect(),
             },
+            models: ModelVariant::ALL.iter().map(|&v| (v.name(), ModelPanels::of(v))).collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_2dof_model_has_no_eccentricity_or_ump_panel_and_no_rotor_stator_mode() {
+        let p = Panels::dashboard();
+        let two = &p.models["traditional-2dof"];
+        assert!(!two.time.contains(&"eccentricity") && !two.time.contains(&"ump"), "{:?}", two.time);
+        assert!(!two.spectra.contains(&"eccentricity_m") && !two.spectra.contains(&"ump_fy_n"), "{:?}", two.spectra);
+        assert!(!two.transmissibility_outputs.contains(&"eccentricity_m"));
+        assert_eq!(two.modes, ["body", "wheel hop"]);
+        assert!(!two.absent_because.is_empty());
+        assert_eq!(two.time.len(), p.time.len() - 2);
+        // The three-mass models draw everything.
+        for name in ["hdd-as", "traditional-3dof"] {
+            let m = &p.models[name];
+            assert_eq!(m.time, p.time.iter().map(|x| x.id).collect::<Vec<_>>());
+            assert_eq!(m.spectra, p.spectra.iter().map(|x| x.id).collect::<Vec<_>>());
+            assert_eq!(m.transmissibility_outputs.len(), p.transmissibility.outputs.len());
+            assert_eq!(m.modes.len(), 3);
+        }
+        assert_eq!(p.models.len(), ModelVariant::ALL.len());
     }
 }

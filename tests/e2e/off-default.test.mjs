@@ -45,3 +45,141 @@ test('at c = 8040 N·s/m the modes table names the overdamped and merged modes',
   for (const [name, [, d]] of Object.entries(plain)) assert.match(d, /^\d+\.\d\d$/, `${name}: ${d}`);
   assert.deepEqual(errors, []);
 });
+
+/**
+ * Waits until a run sent after `sentBefore` has finished (result or error) and the page is idle.
+ * @returns {Promise<object | null>} the server's error of that run, null when it succeeded
+ */
+async function settled(page, sentBefore) {
+  await page.waitForFunction(
+    (n) => {
+      const h = window.__hddas;
+      return h.lastSentId !== null && h.lastSentId > n && !h.busy;
+    },
+    sentBefore,
+    { timeout: 120_000, polling: 50 },
+  );
+  return page.evaluate(() => window.__hddas.serverError());
+}
+
+/**
+ * Selects `value` in the selector `testid` and waits for the run it starts. Selecting what the
+ * settings already are starts no run: then it returns 'unchanged' at once.
+ * @returns {Promise<object | null | 'unchanged'>} as `settled`
+ */
+async function choose(page, testid, value) {
+  const [sent, query] = await page.evaluate(() => [window.__hddas.lastSentId, window.__hddas.query()]);
+  await page.getByTestId(testid).selectOption(value);
+  const [sentNow, queryNow] = await page.evaluate(() => [window.__hddas.lastSentId, window.__hddas.query()]);
+  if (sentNow === sent && queryNow === query) return 'unchanged';
+  return settled(page, sent);
+}
+
+/** Every plot the page shows (not marked absent) has finite data in every drawn series of this run. */
+async function assertShownPlotsFinite(page, where) {
+  const plots = await page.evaluate(() => window.__hddas.describePlots());
+  for (const p of plots) {
+    if (p.absent) continue;
+    // Without a pinned run every y series is this run's.
+    p.finite.forEach((n, i) => {
+      if (p.shown[i]) assert.ok(n > 0, `${where}: ${p.kind} ${p.id} series ${p.series[i + 1]} has no finite data`);
+    });
+  }
+  return plots;
+}
+
+test('every model × every preset (and a few road classes) draws without a page error', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await page.waitForFunction(() => window.__hddas?.ready && window.__hddas.runsCompleted >= 1 && !window.__hddas.busy);
+  const hello = await page.evaluate(() => window.__hddas.hello());
+  const models = hello.panels.models;
+  assert.deepEqual(Object.keys(models).sort(), ['hdd-as', 'traditional-2dof', 'traditional-3dof']);
+  const two = models['traditional-2dof'];
+  const walked = [];
+  for (const preset of hello.presets.map((p) => p.name)) {
+    await choose(page, 'preset', preset);
+    for (const model of ['hdd-as', 'traditional-2dof', 'traditional-3dof', 'hdd-as']) {
+      const outcome = await choose(page, 'sel-model', model);
+      const error = outcome === 'unchanged' ? await page.evaluate(() => window.__hddas.serverError()) : outcome;
+      walked.push(`${preset}/${model}${error ? ` (${error.kind})` : ''}`);
+      assert.deepEqual(errors, [], `${preset}/${model}`);
+      if (error) continue;
+      const spec = await page.evaluate(() => window.__hddas.lastSpec());
+      assert.equal(spec.model, model);
+      const plots = await assertShownPlotsFinite(page, `${preset}/${model}`);
+      const absent = plots.filter((p) => p.absent).map((p) => `${p.kind}:${p.id}`).sort();
+      if (model === 'traditional-2dof') {
+        // The eccentricity and UMP panels are hidden and say why; the other panels draw.
+        assert.deepEqual(absent, ['spectrum:eccentricity_m', 'spectrum:ump_fy_n', 'time:eccentricity', 'time:ump'], `${preset}`);
+        assert.equal(await page.getByTestId('time-eccentricity').getByTestId('absent-note').isVisible(), true);
+        assert.match(await page.getByTestId('spectrum-eccentricity_m').innerText(), /not in this model/);
+        assert.equal(await page.locator('#spectrum-eccentricity_m .uplot').isVisible(), false);
+        const responses = plots.filter((p) => p.kind === 'transmissibility');
+        const ecc = hello.panels.transmissibility.outputs.findIndex((o) => o.signal === 'eccentricity_m');
+        for (const r of responses) assert.equal(r.shown[ecc], false, `${r.id}: the eccentricity response is hidden`);
+        // No rotor–stator row and no rotor–stator marker: the model has no such mode.
+        const modes = await page.$$eval('#modes tbody tr', (trs) => trs.map((tr) => tr.dataset.mode));
+        assert.deepEqual(modes, two.modes);
+      } else {
+        assert.deepEqual(absent, [], `${preset}/${model}`);
+      }
+    }
+  }
+  // A few road classes on the model that froze the page, and back.
+  for (const road of ['A', 'D', 'C']) {
+    for (const model of ['traditional-2dof', 'hdd-as']) {
+      await choose(page, 'sel-road_class', road);
+      const outcome = await choose(page, 'sel-model', model);
+      const error = outcome === 'unchanged' ? await page.evaluate(() => window.__hddas.serverError()) : outcome;
+      walked.push(`road ${road}/${model}${error ? ` (${error.kind})` : ''}`);
+      assert.deepEqual(errors, [], `road ${road}/${model}`);
+      if (!error) await assertShownPlotsFinite(page, `road ${road}/${model}`);
+    }
+  }
+  assert.ok(walked.filter((w) => !/\(/.test(w)).length >= walked.length / 2, walked.join(', '));
+});
+
+test('after switching from hdd-as to traditional-2dof no plot keeps the previous model’s spectra', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await waitForSpec(page, "spec.model === 'hdd-as'");
+  const before = await page.evaluate(() => window.__hddas.plots().spectra.map((u) => u.data[1].length));
+  assert.ok(before.every((n) => n > 0));
+  // Hold the result back: as soon as the 2-DOF run is accepted, the spectra must be empty or 2-DOF's.
+  await page.evaluate(() => {
+    window.__acceptedSpectra = null;
+    const h = window.__hddas;
+    const check = () => {
+      if (h.pendingId !== null && h.lastSentId !== null && document.querySelector('[data-testid="sel-model"]').value === 'traditional-2dof' && window.__acceptedSpectra === null) {
+        const run = h.plots().spectra.map((u) => u.data[1]?.length ?? 0);
+        if (document.querySelector('#time-eccentricity')?.dataset.absent === 'true') window.__acceptedSpectra = run;
+      }
+      if (window.__acceptedSpectra === null) requestAnimationFrame(check);
+    };
+    requestAnimationFrame(check);
+  });
+  const sent = await page.evaluate(() => window.__hddas.lastSentId);
+  await page.getByTestId('sel-model').selectOption('traditional-2dof');
+  await settled(page, sent);
+  const during = await page.evaluate(() => window.__acceptedSpectra);
+  assert.ok(Array.isArray(during), 'the page marked the 2-DOF panels while its run computed');
+  assert.ok(during.every((n) => n === 0), `spectra of the hdd-as run still drawn under the 2-DOF run: ${during}`);
+  assert.deepEqual(errors, []);
+});
+
+test('the spectra’s log axes take zero, constant, denormal and 1e-18 data without an error', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await waitForSpec(page, "spec.model === 'hdd-as'");
+  const cases = { tiny: 1e-18, denormal: 5e-324, zero: 0, constant: 0.25 };
+  for (const [name, value] of Object.entries(cases)) {
+    const t0 = Date.now();
+    const scale = await page.evaluate((v) => {
+      const u = window.__hddas.plots().spectra[0];
+      const x = u.data[0];
+      u.setData([x, x.map(() => (v > 0 ? v : null))]);
+      return [u.scales.y.min, u.scales.y.max, u.axes[1]._splits?.length ?? null];
+    }, value);
+    assert.ok(Date.now() - t0 < 2000, `${name}: drawing took ${Date.now() - t0} ms`);
+    assert.ok(scale[0] > 0 && Number.isFinite(scale[1]) && scale[1] > scale[0], `${name}: y range ${scale}`);
+  }
+  assert.deepEqual(errors, []);
+});

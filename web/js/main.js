@@ -114,6 +114,11 @@ const hook = {
   get pendingId() {
     return state.pendingId;
   },
+  get lastSentId() {
+    return state.lastSentId;
+  },
+  /** The server's refusal or failure of the last run, null after a success. */
+  serverError: () => state.serverError,
   /** @returns {import('./state.js').PlotDescription[]} */
   describePlots: () =>
     state.view
@@ -521,6 +526,7 @@ function onMessage(msg, text) {
       logRun(msg.id, 'acceptedAt');
       const run = new RunBuffer(msg, (state.hello?.signals ?? []).map((s) => s.name));
       state.current = run;
+      applyModel(String(msg.spec?.model ?? ''));
       v.schematic.setRun(run);
       v.spectra.setModes(run.modes, state.pinned?.modes);
       v.transmissibility.setModes(run.modes, state.pinned?.modes);
@@ -692,6 +698,25 @@ function setProgress(fraction, text) {
 }
 
 // ---------------------------------------------------------------- compare
+
+/**
+ * Shows the panels of `model` only (`hello.panels.models`), and empties the spectra and
+ * responses when they belong to a run of another model.
+ * @param {string} model
+ */
+function applyModel(model) {
+  const v = view();
+  const m = state.hello?.panels.models?.[model];
+  const because = m ? `${model}: ${m.absent_because}` : model;
+  v.timePanels.setPresent(m?.time ?? null, because);
+  v.spectra.setPresent(m?.spectra ?? null, because);
+  v.transmissibility.setPresent(m?.transmissibility_outputs ?? null, because);
+  if (state.shownModel !== null && state.shownModel !== model) {
+    v.spectra.clear();
+    v.transmissibility.clear();
+  }
+  state.shownModel = model;
+}
 
 /** @returns {import('./index-table.js').IndexValues | null} */
 function pinnedEntry() {

@@ -109,6 +109,14 @@ export class ModeMarkedPanels {
     /** @type {string | null} */
     this.markersKey = null;
     this.withPinned = false;
+    /** @type {string[] | null} what the shown run's model has (null: everything) */
+    this.present = null;
+    this.absentBecause = '';
+  }
+
+  /** Empties every plot: what they showed belongs to another model than the run now shown. */
+  clear() {
+    for (const { plot } of this.items) plot.setData(emptyData(plot));
   }
 
   /** The uPlot plugin that draws this group's markers. */
@@ -163,6 +171,15 @@ export class ModeMarkedPanels {
   setStale(stale) {
     this.grid.classList.toggle('stale', stale);
   }
+}
+
+/**
+ * Data of no points for every series of `plot`.
+ * @param {uPlot} plot
+ * @returns {uPlot.AlignedData}
+ */
+export function emptyData(plot) {
+  return /** @type {uPlot.AlignedData} */ (/** @type {unknown} */ (plot.series.map(() => [])));
 }
 
 /** @param {Mode[] | null | undefined} modes */

@@ -58,6 +58,16 @@
  * @property {PanelGroup[]} time
  * @property {PanelGroup[]} spectra
  * @property {{ inputs: TransmissibilityInput[], outputs: TransmissibilityOutput[] }} transmissibility
+ * @property {Record<string, ModelPanels>} [models] per model variant name: what it draws
+ */
+
+/**
+ * @typedef {object} ModelPanels what one model variant draws (subsets of the full lists)
+ * @property {string[]} time time-panel ids
+ * @property {string[]} spectra spectrum-panel ids
+ * @property {string[]} transmissibility_outputs output signals of the transmissibility panels
+ * @property {string[]} modes mode names
+ * @property {string} absent_because why the panels left out are not in this model
  */
 
 /** @typedef {{ name: string, label: string, unit: string }} IndexInfo */

@@ -5,8 +5,9 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue, formatLogTick } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels } from './mode-markers.js';
+import { ModeMarkedPanels, emptyData } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
+import { markAbsent, logAxisRange } from './model-panels.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
@@ -59,7 +60,30 @@ export class SpectrumPanels extends ModeMarkedPanels {
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
+    this.markAbsentPanels();
     this.resize();
+  }
+
+  /**
+   * Which panels the shown run's model has; the others are hidden with a note and drawn empty.
+   * @param {string[] | null} present panel ids (`hello.panels.models[model].spectra`), null: all
+   * @param {string} because why the others are not in this model
+   */
+  setPresent(present, because) {
+    this.present = present;
+    this.absentBecause = because;
+    this.markAbsentPanels();
+  }
+
+  /** @param {string} id */
+  isAbsent(id) {
+    return Array.isArray(this.present) && !this.present.includes(id);
+  }
+
+  markAbsentPanels() {
+    for (const { panel, el } of this.items) {
+      markAbsent(el, this.isAbsent(panel.id), `${panel.title}: not in this model (${this.absentBecause})`);
+    }
   }
 
   /**
@@ -105,7 +129,9 @@ export class SpectrumPanels extends ModeMarkedPanels {
       title: `${panel.title} — amplitude spectrum`,
       height: PLOT_HEIGHT,
       series,
-      yScale: { distr: 3, log: 10 },
+      // Whole decades around the data: uPlot's own log range cannot take zero, constant or
+      // denormal data (a 2-DOF eccentricity spectrum of 1e-18 froze the page).
+      yScale: { distr: 3, log: 10, range: (u, min, max) => logAxisRange(min, max) },
       yAxis: {
         label: `amplitude (${disp.unit})`,
         labelSize: 16,
@@ -128,6 +154,10 @@ export class SpectrumPanels extends ModeMarkedPanels {
     if (!current) return;
     const empty = () => /** @type {null[]} */ (new Array(current.x.length).fill(null));
     for (const { panel, plot } of this.items) {
+      if (this.isAbsent(panel.id)) {
+        plot.setData(emptyData(plot));
+        continue;
+      }
       /** @type {[number[], ...(number | null)[][]]} */
       const data = [current.x];
       for (const name of panel.signals) data.push(current.cols[name] ?? empty());
@@ -142,6 +172,8 @@ export class SpectrumPanels extends ModeMarkedPanels {
   describe() {
     return this.items.map(({ panel, plot }) => ({
       id: panel.id,
+      absent: this.isAbsent(panel.id),
+      shown: plot.series.slice(1).map((s) => s.show !== false),
       kind: 'spectrum',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),

@@ -33,6 +33,8 @@
  * @property {string[]} series legend labels, x first
  * @property {number[]} lengths data length per series, x first
  * @property {number[]} finite finite values per y series
+ * @property {boolean} absent the panel is not in the shown run's model (hidden, with a note)
+ * @property {boolean[]} shown per y series: drawn (false: hidden, e.g. an output the model lacks)
  */
 
 /**
@@ -82,6 +84,7 @@
  * @property {ServerError | null} serverError the server refused or failed the last run
  * @property {string | null} messagesKey what the message box shows, as text: rebuilt only when this changes
  * @property {string | null} modesKey what the modes table shows, as text
+ * @property {string | null} shownModel model of the run whose spectra the plots show
  * @property {boolean} gestureOpen a slider drag is in progress (one history entry per gesture)
  * @property {boolean} dirty the time panels need a redraw
  * @property {number} lastRedrawMs when the time panels were last redrawn
@@ -113,6 +116,7 @@ export const state = {
   serverError: null,
   messagesKey: null,
   modesKey: null,
+  shownModel: null,
   gestureOpen: false,
   dirty: false,
   lastRedrawMs: -Infinity,

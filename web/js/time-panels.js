@@ -5,6 +5,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
+import { markAbsent } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
@@ -33,6 +34,9 @@ export class TimePanels {
     this.streamingDurationS = null;
     this.withPinned = false;
     this.zoomSyncing = false;
+    /** @type {string[] | null} panel ids the shown run's model has (null: all) */
+    this.present = null;
+    this.absentBecause = '';
     /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
@@ -45,7 +49,30 @@ export class TimePanels {
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
+    this.markAbsentPanels();
     this.resize();
+  }
+
+  /**
+   * Which panels the shown run's model has; the others are hidden with a note.
+   * @param {string[] | null} present panel ids (`hello.panels.models[model].time`), null: all
+   * @param {string} because why the others are not in this model
+   */
+  setPresent(present, because) {
+    this.present = present;
+    this.absentBecause = because;
+    this.markAbsentPanels();
+  }
+
+  /** @param {string} id */
+  isAbsent(id) {
+    return Array.isArray(this.present) && !this.present.includes(id);
+  }
+
+  markAbsentPanels() {
+    for (const { panel, el } of this.items) {
+      markAbsent(el, this.isAbsent(panel.id), `${panel.title}: not in this model (${this.absentBecause})`);
+    }
   }
 
   /**
@@ -171,6 +198,8 @@ export class TimePanels {
   describe() {
     return this.items.map(({ panel, plot }) => ({
       id: panel.id,
+      absent: this.isAbsent(panel.id),
+      shown: plot.series.slice(1).map((s) => s.show !== false),
       kind: 'time',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),

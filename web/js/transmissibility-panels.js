@@ -63,7 +63,35 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.inputs.map((p) => this.buildPanel(p));
+    this.showPresentOutputs();
     this.resize();
+  }
+
+  /**
+   * Which outputs the shown run's model has; the others' curves are hidden and their legend
+   * entries say "not in this model".
+   * @param {string[] | null} present output signals (`hello.panels.models[model].transmissibility_outputs`), null: all
+   * @param {string} because why the others are not in this model
+   */
+  setPresent(present, because) {
+    this.present = present;
+    this.absentBecause = because;
+    this.showPresentOutputs();
+  }
+
+  showPresentOutputs() {
+    const n = this.outputs.length;
+    for (const { plot } of this.items) {
+      this.outputs.forEach((o, i) => {
+        const show = !Array.isArray(this.present) || this.present.includes(o.signal);
+        for (const idx of this.withPinned ? [1 + i, 1 + n + i] : [1 + i]) {
+          if (plot.series[idx] && plot.series[idx].show !== show) plot.setSeries(idx, { show });
+        }
+        const legend = plot.root.querySelectorAll('.u-legend .u-series')[1 + i];
+        const label = legend?.querySelector('.u-label');
+        if (label) label.textContent = show ? o.label : `${o.label} (not in this model)`;
+      });
+    }
   }
 
   /**
@@ -126,6 +154,8 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
   describe() {
     return this.items.map(({ panel, plot }) => ({
       id: `transmissibility-${panel.id}`,
+      absent: false,
+      shown: plot.series.slice(1).map((s) => s.show !== false),
       kind: 'transmissibility',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),

@@ -30,6 +30,13 @@ impl ModelVariant {
             Self::Traditional2Dof => "traditional-2dof",
         }
     }
+
+    /// Whether the stator and the rotor are separate masses that move against each other on the
+    /// bearing. Without (traditional 2-DOF, one unsprung mass) the eccentricity stays at e₀, the
+    /// UMP at its static value, and there is no rotor–stator mode.
+    pub fn has_rotor_stator_motion(self) -> bool {
+        !matches!(self, Self::Traditional2Dof)
+    }
 }
 
 /// ISO 8608 road class; the reference PSD G_d(n₀) at n₀ = 0.1 cycles/m is 16·10⁻⁶ · 4^i m³ for

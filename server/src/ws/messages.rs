@@ -265,6 +265,14 @@ mod tests {
         assert!(v["schema"]["fields"].is_array());
         assert_eq!(v["panels"]["time"][7]["signals"].as_array().unwrap().len(), 3, "three phase currents");
         assert_eq!(v["panels"]["spectra"].as_array().unwrap().len(), crate::spectra::SPECTRUM_SIGNALS.len());
+        // Per model: the 2-DOF model has no eccentricity panel and no rotor–stator mode.
+        let two = &v["panels"]["models"]["traditional-2dof"];
+        assert!(!two["time"].as_array().unwrap().iter().any(|id| id == "eccentricity"), "{two}");
+        assert_eq!(two["modes"].as_array().unwrap().len(), 2);
+        assert_eq!(
+            v["panels"]["models"]["hdd-as"]["time"].as_array().unwrap().len(),
+            v["panels"]["time"].as_array().unwrap().len()
+        );
         assert_eq!(v["indices"][2]["name"], "sprung_accel_rms_mps2");
         assert_eq!(v["rerun"]["send"], false);
         assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
