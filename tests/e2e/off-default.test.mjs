@@ -183,3 +183,57 @@ test('the spectra’s log axes take zero, constant, denormal and 1e-18 data with
   }
   assert.deepEqual(errors, []);
 });
+
+test('after a failed run the older indices, spectra and responses say which run they are from, and the contact is marked', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&seed=7`);
+  await waitForSpec(page, 'spec.seed === 7');
+  for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-time']) {
+    assert.equal(await page.getByTestId(id).isVisible().catch(() => false), false, `${id} hidden after a good run`);
+  }
+  // Road H touches the stator at the default speed: the run fails after some chunks.
+  const outcome = await choose(page, 'sel-road_class', 'H');
+  assert.equal(outcome?.kind, 'rotor-stator-contact', JSON.stringify(outcome));
+  for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-transmissibility']) {
+    const text = await page.getByTestId(id).innerText();
+    assert.match(text, /The last run failed \(rotor-stator-contact at t = \d+\.\d{3} s\)/, `${id}: ${text}`);
+    assert.match(text, /the run at seed=7\./, `${id} names the settings it came from: ${text}`);
+  }
+  assert.equal(await page.locator('#indices').evaluate((el) => el.classList.contains('outdated') && Number(getComputedStyle(el).opacity) < 1), true);
+  assert.equal(await page.locator('#spectrum-panels').evaluate((el) => Number(getComputedStyle(el).opacity) < 1), true);
+  // The time panels show the failed run up to the contact, which is marked on each of them.
+  assert.match(await page.getByTestId('outdated-time').innerText(), /road_class=H, seed=7 stop there/);
+  const plots = (await page.evaluate(() => window.__hddas.describePlots())).filter((p) => p.kind === 'time');
+  for (const p of plots) {
+    assert.ok(p.event && Math.abs(p.event.timeS - outcome.time_s) < 1e-12, `${p.id}: ${JSON.stringify(p.event)}`);
+    assert.match(p.event.label, /^contact t = /);
+  }
+  // A good run again clears every label and the marker.
+  assert.equal(await choose(page, 'sel-road_class', 'B'), null);
+  for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-time']) {
+    assert.equal(await page.getByTestId(id).isVisible(), false, `${id} hidden again`);
+  }
+  const after = (await page.evaluate(() => window.__hddas.describePlots())).filter((p) => p.kind === 'time');
+  assert.ok(after.every((p) => p.event === null));
+  assert.deepEqual(errors, []);
+});
+
+test('with the socket down every index and plot says it is from the run before', async () => {
+  const own = await startServer();
+  try {
+    const { page, errors } = await openPage(browser.context, `${own.url}?v=1&speed_rpm=300`);
+    await waitForSpec(page, 'spec.speed_rpm === 300');
+    await own.stop();
+    await page.waitForFunction(() => document.querySelector('[data-testid="connection"], #connection')?.dataset.state === 'closed', null, { timeout: 30_000 });
+    for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-transmissibility', 'outdated-time']) {
+      const text = await page.getByTestId(id).innerText();
+      assert.match(text, /^Disconnected from the server: shown here is the run at speed_rpm=300\.$/, `${id}: ${text}`);
+    }
+    for (const sel of ['#indices', '#time-panels', '#spectrum-panels', '#transmissibility-panels']) {
+      assert.equal(await page.locator(sel).evaluate((el) => el.classList.contains('outdated')), true, `${sel} dimmed`);
+    }
+    // The page's own websocket closing is not a page error.
+    assert.deepEqual(errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED/.test(e)), []);
+  } finally {
+    await own.stop();
+  }
+});

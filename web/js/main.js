@@ -160,6 +160,8 @@ function start() {
       const el = $('connection');
       el.textContent = { connecting: 'connecting…', open: 'connected', closed: 'disconnected — retrying' }[s] ?? s;
       el.dataset.state = s;
+      state.connStatus = s;
+      if (state.view) renderTruth();
     },
   });
   window.addEventListener('popstate', () => {
@@ -526,6 +528,7 @@ function onMessage(msg, text) {
       logRun(msg.id, 'acceptedAt');
       const run = new RunBuffer(msg, (state.hello?.signals ?? []).map((s) => s.name));
       state.current = run;
+      v.timePanels.setEvent(null);
       applyModel(String(msg.spec?.model ?? ''));
       v.schematic.setRun(run);
       v.spectra.setModes(run.modes, state.pinned?.modes);
@@ -561,7 +564,12 @@ function onMessage(msg, text) {
         break;
       }
       state.serverError = msg;
+      if (typeof msg.time_s === 'number' && state.current?.id === msg.id) {
+        // The run stopped here: its curves end at this instant, marked on every time panel.
+        v.timePanels.setEvent({ timeS: msg.time_s, label: `${msg.kind === 'rotor-stator-contact' ? 'contact' : msg.kind} t = ${msg.time_s.toFixed(3)} s` });
+      }
       showMessages();
+      renderTruth();
       break;
     default:
       break; // "cancelled" and anything newer need nothing here
@@ -604,6 +612,7 @@ function onResult(msg, text) {
   state.pendingId = null;
   state.serverError = null;
   showMessages();
+  renderTruth();
   v.table.render(state.lastDone, state.previousDone, pinnedEntry());
   v.spectra.setModes(run.modes, state.pinned?.modes);
   v.spectra.update(run.spectra, state.pinned?.spectra ?? null);
@@ -669,6 +678,69 @@ function renderModes(modes) {
       return tr;
     }),
   );
+}
+
+/**
+ * The settings of a run in words: its share pairs ("road_class=H, speed_rpm=1000"), or "the
+ * defaults".
+ * @param {RunBuffer} run
+ */
+function settingsText(run) {
+  const spec = schema();
+  const pairs = spec.query(spec.valuesOfSpec(run.spec));
+  return pairs ? decodeURIComponent(pairs).replaceAll('&', ', ') : 'the defaults';
+}
+
+/**
+ * Says on every index, plot and spectrum that belongs to an older run when the latest run
+ * failed or was refused, or the socket is down: those are dimmed and labelled with the
+ * settings they came from. The time panels show the failed run itself up to its failure.
+ */
+function renderTruth() {
+  const done = state.lastDone;
+  const err = state.serverError;
+  const down = state.connStatus === 'closed';
+  const reason = down
+    ? 'Disconnected from the server'
+    : err
+      ? err.kind === 'spec'
+        ? 'The last run was refused'
+        : `The last run failed (${err.kind}${typeof err.time_s === 'number' ? ` at t = ${err.time_s.toFixed(3)} s` : ''})`
+      : null;
+  const old = reason && done ? `${reason}: shown here is the run at ${settingsText(done.run)}.` : null;
+  outdated($('indices'), 'outdated-indices', old);
+  outdated($('spectrum-panels'), 'outdated-spectra', old);
+  outdated($('transmissibility-panels'), 'outdated-transmissibility', old);
+  // The time panels show state.current: the failed run itself (up to its failure), or, when a
+  // run was refused or the socket is down, the run before.
+  const cur = state.current;
+  const failedHere = !down && err && err.kind !== 'spec' && cur?.id === err.id;
+  const timeText = !reason || !cur
+    ? null
+    : failedHere
+      ? `${reason}: the curves of the run at ${settingsText(cur)} stop there.`
+      : `${reason}: shown here is the run at ${settingsText(cur)}${cur.result === null ? ' (incomplete)' : ''}.`;
+  outdated($('time-panels'), 'outdated-time', timeText);
+}
+
+/**
+ * Dims `el` and puts a label before it saying why, or removes both when `text` is null.
+ * @param {HTMLElement} el
+ * @param {string} testid
+ * @param {string | null} text
+ */
+function outdated(el, testid, text) {
+  let label = /** @type {HTMLElement | null} */ (document.querySelector(`[data-testid="${testid}"]`));
+  if (!label) {
+    label = document.createElement('p');
+    label.className = 'outdated-label';
+    label.dataset.testid = testid;
+    label.setAttribute('role', 'status');
+    el.before(label);
+  }
+  label.hidden = text === null;
+  setText(label, text ?? '');
+  el.classList.toggle('outdated', text !== null);
 }
 
 /**

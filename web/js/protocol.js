@@ -140,6 +140,7 @@
  * @property {string} [field]
  * @property {string} [value]
  * @property {string} [allowed]
+ * @property {number} [time_s] when the run failed (rotor–stator contact, non-finite state), s
  */
 
 /** @typedef {{ type: 'progress', id: number, fraction: number, sim_time_s?: number }} Progress */

@@ -35,6 +35,7 @@
  * @property {number[]} finite finite values per y series
  * @property {boolean} absent the panel is not in the shown run's model (hidden, with a note)
  * @property {boolean[]} shown per y series: drawn (false: hidden, e.g. an output the model lacks)
+ * @property {{timeS: number, label: string} | null} [event] the instant marked on a time panel (a failure)
  */
 
 /**
@@ -85,6 +86,7 @@
  * @property {string | null} messagesKey what the message box shows, as text: rebuilt only when this changes
  * @property {string | null} modesKey what the modes table shows, as text
  * @property {string | null} shownModel model of the run whose spectra the plots show
+ * @property {'connecting' | 'open' | 'closed'} connStatus the socket to the server
  * @property {boolean} gestureOpen a slider drag is in progress (one history entry per gesture)
  * @property {boolean} dirty the time panels need a redraw
  * @property {number} lastRedrawMs when the time panels were last redrawn
@@ -117,6 +119,7 @@ export const state = {
   messagesKey: null,
   modesKey: null,
   shownModel: null,
+  connStatus: 'connecting',
   gestureOpen: false,
   dirty: false,
   lastRedrawMs: -Infinity,

@@ -15,6 +15,8 @@ import { followGridWidth } from './panel-size.js';
 /** @typedef {(u: uPlot, v: number | null) => string} ValueFormat */
 
 const TIME_SIGNAL = 'time_s';
+/** Colour of a marked instant (a run's failure), apart from every series colour. */
+const EVENT_COLOR = '#b00020';
 const PLOT_HEIGHT = 170;
 const SYNC_KEY = 'hddas-time';
 
@@ -34,6 +36,8 @@ export class TimePanels {
     this.streamingDurationS = null;
     this.withPinned = false;
     this.zoomSyncing = false;
+    /** @type {{timeS: number, label: string} | null} an instant marked on every panel (a run's failure) */
+    this.event = null;
     /** @type {string[] | null} panel ids the shown run's model has (null: all) */
     this.present = null;
     this.absentBecause = '';
@@ -145,12 +149,47 @@ export class TimePanels {
       series,
       hooks: {
         setSelect: [(u) => this.propagateZoom(u)],
+        draw: [(u) => this.drawEvent(u)],
       },
     };
     /** @type {uPlot.AlignedData} */
     const empty = [[], ...series.slice(1).map(() => [])];
     const plot = new uPlot(opts, empty, el);
     return { panel, el, plot };
+  }
+
+  /**
+   * Marks an instant on every panel, e.g. the time of rotor–stator contact; null removes it.
+   * @param {{timeS: number, label: string} | null} event
+   */
+  setEvent(event) {
+    const same = JSON.stringify(event) === JSON.stringify(this.event);
+    this.event = event;
+    if (!same) for (const { plot } of this.items) plot.redraw(false, false);
+  }
+
+  /** @param {uPlot} u */
+  drawEvent(u) {
+    const e = this.event;
+    if (!e || !Number.isFinite(e.timeS)) return;
+    const x = u.valToPos(e.timeS, 'x', true);
+    if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) return;
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.strokeStyle = EVENT_COLOR;
+    ctx.fillStyle = EVENT_COLOR;
+    ctx.lineWidth = 2 * uPlot.pxRatio;
+    ctx.setLineDash([6 * uPlot.pxRatio, 3 * uPlot.pxRatio]);
+    ctx.beginPath();
+    ctx.moveTo(x, u.bbox.top);
+    ctx.lineTo(x, u.bbox.top + u.bbox.height);
+    ctx.stroke();
+    ctx.font = `${12 * uPlot.pxRatio}px sans-serif`;
+    const text = e.label;
+    const w = ctx.measureText(text).width;
+    const tx = x + 4 * uPlot.pxRatio + w > u.bbox.left + u.bbox.width ? x - 4 * uPlot.pxRatio - w : x + 4 * uPlot.pxRatio;
+    ctx.fillText(text, tx, u.bbox.top + 14 * uPlot.pxRatio);
+    ctx.restore();
   }
 
   /**
@@ -200,6 +239,7 @@ export class TimePanels {
       id: panel.id,
       absent: this.isAbsent(panel.id),
       shown: plot.series.slice(1).map((s) => s.show !== false),
+      event: this.event,
       kind: 'time',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),
