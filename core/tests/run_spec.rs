@@ -89,7 +89,7 @@ fn bad_pairs_name_the_field() {
     let err = RunSpec::from_pairs([("damping_ns_per_m", "abc")]).unwrap_err();
     assert_eq!(err.field, "damping_ns_per_m");
     assert!(err.message.contains("abc"));
-    assert_eq!(err.allowed, "a number in 200 ..= 10000 N·s/m");
+    assert_eq!(err.allowed, "a number in 200 to 10000 N·s/m");
     let err = RunSpec::from_pairs([("seed", "-3")]).unwrap_err();
     assert_eq!(err.field, "seed");
     let err = RunSpec::from_pairs([("nonsense", "1")]).unwrap_err();

@@ -100,3 +100,20 @@ fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
     assert!(pairs.contains(&("damping_ns_per_m".to_string(), "2300".to_string())), "{pairs:?}");
     assert_eq!(RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap(), spec);
 }
+
+#[test]
+fn a_link_that_gives_a_field_twice_is_refused_naming_it_while_set_pairs_let_the_later_win() {
+    let err = link("v=1&speed_rpm=300&seed=2&speed_rpm=400").unwrap_err();
+    assert_eq!(err.field, "speed_rpm");
+    assert_eq!(err.value, "300, 400");
+    assert!(err.message.contains("`speed_rpm` 2 times"), "{}", err.message);
+    // Same value twice is still two answers to one question.
+    assert_eq!(link("seed=2&seed=2").unwrap_err().field, "seed");
+    // The CLI's --set pairs: the later one wins.
+    let spec = RunSpec::from_pairs([("speed_rpm", "300"), ("speed_rpm", "400")]).unwrap();
+    assert_eq!(spec.speed_rpm, 400.0);
+    // A range reads in plain words.
+    let range = link("speed_rpm=5000").unwrap_err();
+    assert_eq!(range.allowed, "50 to 1000 rpm");
+    assert_eq!(range.message, "5000 is outside the allowed range 50 to 1000 rpm");
+}

@@ -91,9 +91,9 @@ fn modes_json_is_the_linear_model_of_the_preset() {
 #[test]
 fn refused_input_exits_2_naming_the_field() {
     for (args, field, allowed) in [
-        (&["simulate", "--damping-ns-per-m", "99999"][..], "damping_ns_per_m", "200 ..= 10000"),
+        (&["simulate", "--damping-ns-per-m", "99999"][..], "damping_ns_per_m", "200 to 10000"),
         (&["simulate", "--speed-rpm", "abc"][..], "speed_rpm", "a number"),
-        (&["modes", "--set", "vehicle.sprung_mass_kg=1e9"][..], "vehicle.sprung_mass_kg", "50 ..= 2000"),
+        (&["modes", "--set", "vehicle.sprung_mass_kg=1e9"][..], "vehicle.sprung_mass_kg", "50 to 2000"),
     ] {
         let out = hddas(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

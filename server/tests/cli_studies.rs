@@ -35,7 +35,7 @@ fn sweep_json_reports_every_grid_point_with_the_librarys_indices() {
 fn sweep_refuses_a_grid_point_out_of_range_naming_the_field() {
     let (code, _, err) = hddas(&["sweep", "--speeds-rpm", "100,5000"]);
     assert_eq!(code, 2);
-    assert!(err.contains("speed_rpm") && err.contains("50 ..= 1000"), "{err}");
+    assert!(err.contains("speed_rpm") && err.contains("50 to 1000"), "{err}");
 }
 
 #[test]

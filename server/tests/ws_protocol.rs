@@ -155,7 +155,7 @@ async fn invalid_specs_get_errors_naming_the_field() {
         next_text(&mut ws).await
     };
     assert_eq!(err["value"], "99999");
-    assert_eq!(err["allowed"], "200 ..= 10000 N·s/m");
+    assert_eq!(err["allowed"], "200 to 10000 N·s/m");
 
     send_json(&mut ws, &json!({ "type": "run", "id": 21, "spec": short_spec(2) })).await;
     let (run, _) = collect_run(&mut ws, 21).await;

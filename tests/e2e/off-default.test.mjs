@@ -237,3 +237,37 @@ test('with the socket down every index and plot says it is from the run before',
     await own.stop();
   }
 });
+
+test('link errors: a duplicated parameter is refused naming it, many bad ones make one short banner, ranges in words', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&speed_rpm=300&speed_rpm=400&seed=3`);
+  await waitForSpec(page, 'spec.seed === 3');
+  const spec = await page.evaluate(() => window.__hddas.lastSpec());
+  assert.equal(spec.speed_rpm, 500, 'neither duplicated value is run');
+  const banner = page.getByTestId('message');
+  assert.match(await banner.innerText(), /gives speed_rpm 2 times \(300, 400\); give it once/);
+  // The server refuses the same link, naming the field.
+  const api = await page.evaluate(async () => {
+    const r = await fetch('api/run?v=1&speed_rpm=300&speed_rpm=400');
+    return { status: r.status, body: await r.json() };
+  });
+  assert.equal(api.status, 400);
+  assert.equal(api.body.error.field, 'speed_rpm');
+  assert.match(api.body.error.message, /`speed_rpm` 2 times/);
+
+  const bogus = Array.from({ length: 400 }, (_, i) => `bogus_${i}=1`).join('&');
+  await page.goto(`${server.url}?v=1&${bogus}&damping_ns_per_m=99999&seed=4`);
+  await waitForSpec(page, 'spec.seed === 4');
+  const lines = await page.$$eval('[data-testid="message"] p', (ps) => ps.map((p) => p.textContent));
+  assert.ok(lines.length <= 5, `${lines.length} banner lines`);
+  assert.match(lines[0], /^401 fields of the link cannot be used: bogus_0, bogus_1, bogus_2, and 398 more\./);
+  const box = await banner.boundingBox();
+  assert.ok(box && box.height < 300, `banner height ${box?.height}`);
+
+  await page.goto(`${server.url}?v=1&speed_rpm=5000&seed=5`);
+  await waitForSpec(page, 'spec.seed === 5');
+  const range = await banner.innerText();
+  assert.match(range, /outside the allowed range 50 to 1000 rpm\./);
+  assert.doesNotMatch(range, /\.\.=|allowed:/);
+  // The one console error is the browser logging the 400 this test fetched on purpose.
+  assert.deepEqual(errors.filter((e) => !/status of 400/.test(e)), []);
+});

@@ -10,7 +10,7 @@
 
 import { Connection, socketUrl } from './connection.js';
 import { SpecSchema, sameValue } from './run-spec.js';
-import { parseLink, linkQuery, runQuery, describeLink, sameRuns } from './share-link.js';
+import { parseLink, linkQuery, runQuery, describeLink, sameRuns, allowedSuffix } from './share-link.js';
 import { RunBuffer } from './run-buffer.js';
 import { Controls } from './controls.js';
 import { TimePanels } from './time-panels.js';
@@ -454,7 +454,7 @@ function showMessages() {
   /** @type {{field: string, text: string}[]} */
   const lines = [...state.linkNotes];
   /** @param {{field?: string, message: string, allowed?: string}} e */
-  const describe = (e) => `${e.field}: ${e.message}${e.allowed ? ` (allowed: ${e.allowed})` : ''}`;
+  const describe = (e) => `${e.field}: ${e.message}${allowedSuffix({ message: e.message, allowed: e.allowed })}`;
   if (state.inputError) lines.push({ field: state.inputError.field, text: `Not applied — ${describe(state.inputError)}.` });
   if (state.serverError) {
     const e = state.serverError;

@@ -90,7 +90,7 @@ export class SpecSchema {
   }
 
   /**
-   * The allowed set or range of a field as text, e.g. "200 ..= 10000 N·s/m".
+   * The allowed set or range of a field as text, e.g. "200 to 10000 N·s/m".
    * @param {string} name
    */
   allowed(name) {
@@ -99,7 +99,7 @@ export class SpecSchema {
     if (f.type === 'choice') return `one of ${(f.options ?? []).join(', ')}`;
     if (f.type === 'boolean') return 'true or false';
     if (f.type === 'number' || f.type === 'integer') {
-      return `${f.min} ..= ${f.max}${f.unit ? ' ' + f.unit : ''}`;
+      return `${f.min} to ${f.max}${f.unit ? ' ' + f.unit : ''}`;
     }
     return 'text';
   }
@@ -160,8 +160,17 @@ export class SpecSchema {
     for (const change of this.defaultChanges(version)) {
       if (change.then !== undefined && this.fields.has(change.field)) values.set(change.field, change.then);
     }
-    for (const [name, raw] of pairs) {
-      const r = this.check(name, raw);
+    /** @type {Map<string, string[]>} every value each name is given */
+    const given = new Map();
+    for (const [name, raw] of pairs) given.set(name, [...(given.get(name) ?? []), raw]);
+    for (const [name, raws] of given) {
+      if (raws.length > 1) {
+        // Which of the values the link meant is unknown: refuse the field, naming it.
+        const list = raws.join(', ');
+        errors.push({ field: name, value: list, allowed: 'one value per field', message: `the link gives ${name} ${raws.length} times (${list}); give it once` });
+        continue;
+      }
+      const r = this.check(name, raws[0]);
       if (r.error) errors.push(r.error);
       else values.set(name, r.value);
     }

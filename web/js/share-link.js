@@ -152,12 +152,29 @@ export function describeLink(schema, link) {
         (changed.length ? `Defaults changed since: ${changed.join('; ')}.` : 'No default has changed since.'),
     });
   }
-  for (const err of link.errors) lines.push({ field: err.field, text: badPair(schema, err, 'The link') });
-  for (const err of link.pinnedErrors) {
-    lines.push({ field: `${PINNED_PARAM}.${err.field}`, text: badPair(schema, err, 'The link’s pinned run A') });
-  }
-  return lines;
+  const bad = [
+    ...link.errors.map((err) => ({ field: err.field, text: badPair(schema, err, 'The link') })),
+    ...link.pinnedErrors.map((err) => ({ field: `${PINNED_PARAM}.${err.field}`, text: badPair(schema, err, 'The link’s pinned run A') })),
+  ];
+  if (bad.length <= MAX_BAD_PAIR_LINES) return [...lines, ...bad];
+  // Many bad pairs: one summary line, then the first few, so the banner stays a few lines long.
+  const names = bad.map((b) => b.field);
+  return [
+    ...lines,
+    {
+      field: 'link',
+      text:
+        `${bad.length} fields of the link cannot be used: ${names.slice(0, SUMMARY_NAMES).join(', ')}, and ${bad.length - SUMMARY_NAMES} more. ` +
+        'They run with their defaults. The first ones:',
+    },
+    ...bad.slice(0, SUMMARY_NAMES),
+  ];
 }
+
+/** Most bad-pair lines shown one by one; more are summarised. */
+export const MAX_BAD_PAIR_LINES = 5;
+/** Bad pairs named in the summary and shown below it. */
+const SUMMARY_NAMES = 3;
 
 /**
  * @param {SpecSchema} schema
@@ -167,9 +184,17 @@ export function describeLink(schema, link) {
 function badPair(schema, e, who) {
   const def = schema.defaultOf(e.field);
   return (
-    `${who} sets ${e.field} = “${e.value}”, which cannot be used: ${e.message} (allowed: ${e.allowed}).` +
+    `${who} sets ${e.field} = “${e.value}”, which cannot be used: ${e.message}${allowedSuffix(e)}.` +
     (def !== undefined ? ` Running with the default ${valueText(schema, e.field, def)} instead.` : '')
   );
+}
+
+/**
+ * " (allowed: …)" unless the message already says it ("… outside the allowed range 50 to 1000 rpm").
+ * @param {{message: string, allowed?: string}} e
+ */
+export function allowedSuffix(e) {
+  return e.allowed && !e.message.includes(e.allowed) ? ` (allowed: ${e.allowed})` : '';
 }
 
 /**

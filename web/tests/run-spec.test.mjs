@@ -21,7 +21,7 @@ test('a link with a non-number names the field and keeps the other values', () =
   assert.equal(errors.length, 1);
   assert.equal(errors[0].field, 'damping_ns_per_m');
   assert.equal(errors[0].value, 'abc');
-  assert.equal(errors[0].allowed, '200 ..= 10000 N·s/m');
+  assert.equal(errors[0].allowed, '200 to 10000 N·s/m');
   assert.deepEqual([...values], [['speed_rpm', 700]]);
 });
 

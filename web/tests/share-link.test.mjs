@@ -142,11 +142,29 @@ test('bad pairs of B and of the pinned A are reported with their field and the r
   assert.deepEqual(lines.map((l) => l.field), ['damping_ns_per_m', 'pinned.speed_rpm']);
   assert.match(lines[0].text, /The link sets damping_ns_per_m = “abc”, which cannot be used: `abc` is not a number/);
   assert.match(lines[0].text, /Running with the default 2300 N·s\/m instead/);
-  assert.match(lines[1].text, /pinned run A sets speed_rpm = “5000”.*outside the allowed range 50 \.\.= 1000 rpm/);
+  assert.match(lines[1].text, /pinned run A sets speed_rpm = “5000”.*outside the allowed range 50 to 1000 rpm/);
 });
 
 test('a run query carries the version and never pinned', () => {
   const q = runQuery(one, new Map([['seed', 7]]));
   assert.equal(q, 'v=1&seed=7');
   assert.equal(new URLSearchParams(q).get('pinned'), null);
+});
+
+test('issue 8: a duplicated parameter is refused naming it; many bad pairs make one bounded summary', async () => {
+  const { parseLink: parse, describeLink: describe, MAX_BAD_PAIR_LINES } = await import('../js/share-link.js');
+  const s = one;
+  const dup = parse(s, '?v=1&speed_rpm=300&speed_rpm=400');
+  assert.equal(dup.values.has('speed_rpm'), false, 'neither value is used');
+  assert.equal(dup.errors.length, 1);
+  assert.equal(dup.errors[0].field, 'speed_rpm');
+  assert.match(describe(s, dup)[0].text, /gives speed_rpm 2 times \(300, 400\); give it once/);
+  const many = parse(s, '?v=1&' + Array.from({ length: 400 }, (_, i) => `bogus_${i}=1`).join('&'));
+  const lines = describe(s, many);
+  assert.ok(lines.length <= MAX_BAD_PAIR_LINES, `${lines.length} lines`);
+  assert.match(lines[0].text, /^400 fields of the link cannot be used: bogus_0, bogus_1, bogus_2, and 397 more\./);
+  // A range is said once, in plain words.
+  const range = describe(s, parse(s, '?v=1&speed_rpm=5000'))[0].text;
+  assert.match(range, /outside the allowed range 50 to 1000 rpm\./);
+  assert.doesNotMatch(range, /allowed:/);
 });

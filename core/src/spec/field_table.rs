@@ -53,12 +53,12 @@ pub struct FieldInfo {
 }
 
 impl FieldInfo {
-    /// The allowed range or set as text, e.g. `200 ..= 10000 N·s/m`.
+    /// The allowed range or set as text, e.g. `200 to 10000 N·s/m`.
     pub fn allowed(&self) -> String {
         let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
         match &self.kind {
-            FieldKind::Number { min, max } => format!("{min} ..= {max}{unit}"),
-            FieldKind::Integer { min, max } => format!("{min} ..= {max}{unit}"),
+            FieldKind::Number { min, max } => format!("{min} to {max}{unit}"),
+            FieldKind::Integer { min, max } => format!("{min} to {max}{unit}"),
             FieldKind::Choice { options, .. } => format!("one of {}", options.join(", ")),
             FieldKind::Boolean => "true or false".to_string(),
         }
@@ -217,7 +217,7 @@ mod tests {
         let c = field("damping_ns_per_m").unwrap();
         assert_eq!((c.label.as_str(), c.unit.as_str(), c.control.as_deref()), ("Damping c", "N·s/m", Some("slider")));
         assert_eq!(c.kind, FieldKind::Number { min: 200.0, max: 10_000.0 });
-        assert_eq!(c.allowed(), "200 ..= 10000 N·s/m");
+        assert_eq!(c.allowed(), "200 to 10000 N·s/m");
         let seed = field("seed").unwrap();
         assert_eq!(seed.kind, FieldKind::Integer { min: 0, max: super::super::MAX_SEED });
         assert_eq!(seed.suggestions.as_ref().unwrap().len(), 11);

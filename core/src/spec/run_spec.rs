@@ -247,8 +247,25 @@ impl RunSpec {
 
     /// Builds a spec from the pairs of a share link or query string: `v` names the version
     /// whose defaults the other pairs apply to (none: version 1, see [`super::versions`]).
+    /// Unlike [`from_pairs`](Self::from_pairs) (the CLI's `--set`, where a later pair wins), a
+    /// link that gives a field twice is refused, naming the field: which value it meant is
+    /// unknown.
     pub fn from_link_pairs<'a>(pairs: impl IntoIterator<Item = (&'a str, &'a str)>) -> Result<Self, SpecError> {
         let pairs: Vec<(&str, &str)> = pairs.into_iter().collect();
+        for (i, (name, _)) in pairs.iter().enumerate() {
+            if *name == VERSION_PARAM {
+                continue;
+            }
+            let values: Vec<&str> = pairs[i..].iter().filter(|(k, _)| k == name).map(|(_, v)| *v).collect();
+            if values.len() > 1 && !pairs[..i].iter().any(|(k, _)| k == name) {
+                return Err(SpecError::invalid(
+                    name,
+                    values.join(", "),
+                    "one value per field",
+                    format!("the link gives `{name}` {} times ({}); give it once", values.len(), values.join(", ")),
+                ));
+            }
+        }
         let mut versions = pairs.iter().filter(|(k, _)| *k == VERSION_PARAM);
         let raw = versions.next().map(|(_, v)| *v);
         if let Some((_, again)) = versions.next() {
@@ -375,7 +392,7 @@ impl RunSpec {
             return Err(SpecError::invalid(
                 "motor.coil_pitch_slots",
                 self.motor.coil_pitch_slots.to_string(),
-                format!("1 ..= motor.slots ({})", self.motor.slots),
+                format!("1 to motor.slots ({})", self.motor.slots),
                 "the coil pitch cannot exceed the number of slots",
             ));
         }
@@ -458,7 +475,7 @@ fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecErro
     }
 }
 
-/// "a number in 200 ..= 10000 N·s/m": the kind of value and, where the field has one, its range.
+/// "a number in 200 to 10000 N·s/m": the kind of value and, where the field has one, its range.
 fn allowed_text(name: &str, kind: &str) -> String {
     match field(name) {
         Some(f) if matches!(f.kind, FieldKind::Number { .. } | FieldKind::Integer { .. }) => {

@@ -8,7 +8,7 @@ pub struct SpecError {
     pub field: String,
     /// The value as given, rendered as text.
     pub value: String,
-    /// The allowed range or set, e.g. `200 ..= 10000 N·s/m`.
+    /// The allowed range or set, e.g. `200 to 10000 N·s/m`.
     pub allowed: String,
     /// A sentence for a person.
     pub message: String,
@@ -16,7 +16,7 @@ pub struct SpecError {
 
 impl SpecError {
     pub fn out_of_range(field: &str, value: f64, min: f64, max: f64, unit: &str) -> Self {
-        let allowed = format!("{min} ..= {max}{}", if unit.is_empty() { String::new() } else { format!(" {unit}") });
+        let allowed = format!("{min} to {max}{}", if unit.is_empty() { String::new() } else { format!(" {unit}") });
         let shown = if value.is_finite() { format!("{value}") } else { format!("{value} (not a finite number)") };
         Self {
             field: field.to_string(),

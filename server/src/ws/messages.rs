@@ -245,7 +245,7 @@ mod tests {
         assert_eq!(v["id"], 5);
         assert_eq!(v["kind"], "spec");
         assert_eq!(v["field"], "damping_ns_per_m");
-        assert_eq!(v["allowed"], "200 ..= 10000 N·s/m");
+        assert_eq!(v["allowed"], "200 to 10000 N·s/m");
         let contact = SimError::RotorStatorContact { time_s: 1.5, eccentricity_mm: 0.8, air_gap_mm: 0.8 };
         let v: Value = serde_json::from_str(&ServerMessage::sim_error(6, &contact).to_json()).unwrap();
         assert_eq!(v["kind"], "rotor-stator-contact");
