@@ -29,6 +29,10 @@ pub const BENCH_SPRING_STIFFNESS_N_PER_M: f64 = 18_000.0;
 pub const BENCH_SPRUNG_MASS_KG: f64 = 258.6;
 /// Bench road speed (km/h).
 pub const BENCH_SPEED_KMH: f64 = 20.0;
+/// Steps per rpm the bench preset's motor speed is rounded to (1/rpm): to 0.1 rpm, so its link
+/// reads `speed_rpm=196.5` rather than `196.4875840640683`. 196.5 rpm is 20.0024 km/h with
+/// r = 0.27 m, 0.012 % above the bench's 20 km/h.
+pub const BENCH_SPEED_STEPS_PER_RPM: f64 = 10.0;
 
 impl Preset {
     pub const ALL: [Preset; 7] = [
@@ -91,7 +95,10 @@ impl Preset {
                 spec.vehicle.air_spring_area_rate_m =
                     AirSpring::new(&spec.vehicle).area_rate_for_stiffness(BENCH_SPRING_STIFFNESS_N_PER_M);
                 spec.road_class = RoadClass::A;
-                spec.speed_rpm = spec.rpm_for_kmh(BENCH_SPEED_KMH);
+                // Dividing the whole number of steps (not multiplying by 0.1) gives the double
+                // nearest 196.5, which prints as 196.5.
+                spec.speed_rpm =
+                    (spec.rpm_for_kmh(BENCH_SPEED_KMH) * BENCH_SPEED_STEPS_PER_RPM).round() / BENCH_SPEED_STEPS_PER_RPM;
                 spec
             }
         }

@@ -110,7 +110,9 @@ fn bench_preset_matches_the_papers_test_bench() {
     spec.validate().unwrap();
     assert_eq!(spec.vehicle.sprung_mass_kg, 258.6);
     assert_eq!(spec.road_class, RoadClass::A);
-    assert!((spec.vehicle_speed_mps() * 3.6 - 20.0).abs() < 1e-9);
+    // 20 km/h, rounded to 0.1 rpm so the link prints short.
+    assert_eq!(spec.speed_rpm, 196.5);
+    assert!((spec.vehicle_speed_mps() * 3.6 - 20.0).abs() < 0.01);
     let spring = AirSpring::new(&spec.vehicle);
     assert!((spring.stiffness_n_per_m() - 18_000.0).abs() < 1e-6, "{}", spring.stiffness_n_per_m());
     // The gauge pressure carries the bench load 2534.5 N (the paper's measured initial force).

@@ -271,3 +271,21 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
   // The one console error is the browser logging the 400 this test fetched on purpose.
   assert.deepEqual(errors.filter((e) => !/status of 400/.test(e)), []);
 });
+
+test('presets keep their name when picked, and the bench preset writes a short link', async () => {
+  const { page, errors } = await openPage(browser.context, server.url);
+  await waitForSpec(page, 'spec.seed === 1');
+  const sel = page.getByTestId('preset');
+  await choose(page, 'preset', 'fig15');
+  assert.equal(await sel.inputValue(), 'fig15', 'fig15 equals the default settings and still reads fig15');
+  assert.match(await page.locator('#preset-description').innerText(), /the same settings as default/);
+  await choose(page, 'preset', 'bench');
+  assert.equal(await sel.inputValue(), 'bench');
+  const query = await page.evaluate(() => window.__hddas.query());
+  assert.match(query, /(^|&)speed_rpm=196\.5(&|$)/, query);
+  assert.equal(new URL(page.url()).searchParams.get('speed_rpm'), '196.5');
+  await choose(page, 'preset', 'default');
+  assert.equal(await sel.inputValue(), 'default');
+  assert.match(await page.locator('#preset-description').innerText(), /the same settings as fig15/);
+  assert.deepEqual(errors, []);
+});

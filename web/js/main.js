@@ -10,7 +10,7 @@
 
 import { Connection, socketUrl } from './connection.js';
 import { SpecSchema, sameValue } from './run-spec.js';
-import { parseLink, linkQuery, runQuery, describeLink, sameRuns, allowedSuffix } from './share-link.js';
+import { parseLink, linkQuery, runQuery, describeLink, sameRuns, allowedSuffix, shownPreset } from './share-link.js';
 import { RunBuffer } from './run-buffer.js';
 import { Controls } from './controls.js';
 import { TimePanels } from './time-panels.js';
@@ -242,6 +242,7 @@ function buildPage(hello, spec) {
     const p = (hello.presets ?? []).find((x) => x.name === presetSel.value);
     if (!p) return;
     const link = parseLink(spec, p.query ?? '');
+    state.pickedPreset = p.name;
     state.values = link.values;
     state.linkNotes = describeLink(spec, link);
     state.restoring = null;
@@ -385,9 +386,14 @@ function refreshSettingsView() {
   const pinned = pinnedValues();
   v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
   const pairs = spec.query(state.values);
-  const preset = (state.hello?.presets ?? []).find((p) => spec.query(parseLink(spec, p.query ?? '').values) === pairs);
+  const presets = (state.hello?.presets ?? []).map((p) => ({ ...p, pairs: spec.query(parseLink(spec, p.query ?? '').values) }));
+  const chosen = shownPreset(presets, pairs, state.pickedPreset);
+  const preset = chosen ? presets.find((p) => p.name === chosen.name) : undefined;
   setProp($as('preset', HTMLSelectElement), 'value', preset ? preset.name : '');
-  setText($('preset-description'), preset ? preset.description : '');
+  setText(
+    $('preset-description'),
+    preset ? preset.description + (chosen?.same.length ? ` (the same settings as ${chosen.same.join(', ')})` : '') : '',
+  );
   const shown = new Set(v.controls.names());
   const extra = [...state.values].filter(([k]) => !shown.has(k));
   setText(

@@ -171,6 +171,23 @@ export function describeLink(schema, link) {
   ];
 }
 
+/**
+ * Which preset the selector shows for the current settings: the one the user picked, while
+ * the settings still equal it, else the first whose settings they equal (presets with the
+ * same settings, such as fig15 and default, then show the first); and the others with the
+ * same settings, for the description.
+ * @param {{name: string, pairs: string}[]} presets each preset's share pairs, in selector order
+ * @param {string} pairs the current settings' share pairs
+ * @param {string | null} picked the name the user last picked
+ * @returns {{name: string, same: string[]} | null}
+ */
+export function shownPreset(presets, pairs, picked) {
+  const matching = presets.filter((p) => p.pairs === pairs).map((p) => p.name);
+  if (matching.length === 0) return null;
+  const name = picked !== null && matching.includes(picked) ? picked : matching[0];
+  return { name, same: matching.filter((n) => n !== name) };
+}
+
 /** Most bad-pair lines shown one by one; more are summarised. */
 export const MAX_BAD_PAIR_LINES = 5;
 /** Bad pairs named in the summary and shown below it. */

@@ -87,6 +87,7 @@
  * @property {string | null} modesKey what the modes table shows, as text
  * @property {string | null} shownModel model of the run whose spectra the plots show
  * @property {'connecting' | 'open' | 'closed'} connStatus the socket to the server
+ * @property {string | null} pickedPreset the preset the user last picked: shown while the settings equal it
  * @property {boolean} gestureOpen a slider drag is in progress (one history entry per gesture)
  * @property {boolean} dirty the time panels need a redraw
  * @property {number} lastRedrawMs when the time panels were last redrawn
@@ -120,6 +121,7 @@ export const state = {
   modesKey: null,
   shownModel: null,
   connStatus: 'connecting',
+  pickedPreset: null,
   gestureOpen: false,
   dirty: false,
   lastRedrawMs: -Infinity,

@@ -168,3 +168,13 @@ test('issue 8: a duplicated parameter is refused naming it; many bad pairs make 
   assert.match(range, /outside the allowed range 50 to 1000 rpm\./);
   assert.doesNotMatch(range, /allowed:/);
 });
+
+test('issue 8: the preset selector keeps the preset picked while the settings equal it', async () => {
+  const { shownPreset } = await import('../js/share-link.js');
+  const presets = [{ name: 'default', pairs: '' }, { name: 'bench', pairs: 'speed_rpm=196.5' }, { name: 'fig15', pairs: '' }];
+  assert.deepEqual(shownPreset(presets, '', 'fig15'), { name: 'fig15', same: ['default'] });
+  assert.deepEqual(shownPreset(presets, '', null), { name: 'default', same: ['fig15'] });
+  assert.deepEqual(shownPreset(presets, '', 'bench'), { name: 'default', same: ['fig15'] }, 'bench no longer matches');
+  assert.deepEqual(shownPreset(presets, 'speed_rpm=196.5', 'fig15'), { name: 'bench', same: [] });
+  assert.equal(shownPreset(presets, 'seed=2', 'fig15'), null);
+});
