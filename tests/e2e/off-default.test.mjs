@@ -289,3 +289,23 @@ test('presets keep their name when picked, and the bench preset writes a short l
   assert.match(await page.locator('#preset-description').innerText(), /the same settings as fig15/);
   assert.deepEqual(errors, []);
 });
+
+test('after a refused run every index and plot of the run before says so', async () => {
+  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&seed=8`);
+  await waitForSpec(page, 'spec.seed === 8');
+  // Each field is in range, but a coil pitch of 30 slots exceeds the 24 slots: the page sends
+  // it and the server refuses the run (kind "spec").
+  const sent = await page.evaluate(() => window.__hddas.lastSentId);
+  await page.evaluate(() => {
+    history.pushState(null, '', '?v=1&seed=8&motor.coil_pitch_slots=30');
+    dispatchEvent(new PopStateEvent('popstate'));
+  });
+  const error = await settled(page, sent);
+  assert.equal(error?.kind, 'spec', JSON.stringify(error));
+  assert.equal(error.field, 'motor.coil_pitch_slots');
+  for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-transmissibility', 'outdated-time']) {
+    const text = await page.getByTestId(id).innerText();
+    assert.equal(text, 'The last run was refused: shown here is the run at seed=8.', id);
+  }
+  assert.deepEqual(errors, []);
+});
