@@ -10,7 +10,7 @@
 
 import { Connection, socketUrl } from './connection.js';
 import { SpecSchema, sameValue } from './run-spec.js';
-import { parseLink, linkQuery, runQuery, describeLink, sameRuns } from './share-link.js';
+import { parseLink, linkQuery, runQuery, describeLink, sameRuns, allowedSuffix, shownPreset } from './share-link.js';
 import { RunBuffer } from './run-buffer.js';
 import { Controls } from './controls.js';
 import { TimePanels } from './time-panels.js';
@@ -19,7 +19,7 @@ import { TransmissibilityPanels, prepareTransmissibility } from './transmissibil
 import { IndexTable } from './index-table.js';
 import { Schematic } from './schematic.js';
 import { Throttle } from './throttle.js';
-import { rawNumberMembers, formatValue } from './format.js';
+import { rawNumberMembers, formatValue, modeMotionText } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
 import { setText, setProp, setAttr } from './dom-write.js';
@@ -114,6 +114,11 @@ const hook = {
   get pendingId() {
     return state.pendingId;
   },
+  get lastSentId() {
+    return state.lastSentId;
+  },
+  /** The server's refusal or failure of the last run, null after a success. */
+  serverError: () => state.serverError,
   /** @returns {import('./state.js').PlotDescription[]} */
   describePlots: () =>
     state.view
@@ -155,6 +160,8 @@ function start() {
       const el = $('connection');
       el.textContent = { connecting: 'connecting…', open: 'connected', closed: 'disconnected — retrying' }[s] ?? s;
       el.dataset.state = s;
+      state.connStatus = s;
+      if (state.view) renderTruth();
     },
   });
   window.addEventListener('popstate', () => {
@@ -235,6 +242,7 @@ function buildPage(hello, spec) {
     const p = (hello.presets ?? []).find((x) => x.name === presetSel.value);
     if (!p) return;
     const link = parseLink(spec, p.query ?? '');
+    state.pickedPreset = p.name;
     state.values = link.values;
     state.linkNotes = describeLink(spec, link);
     state.restoring = null;
@@ -378,9 +386,14 @@ function refreshSettingsView() {
   const pinned = pinnedValues();
   v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
   const pairs = spec.query(state.values);
-  const preset = (state.hello?.presets ?? []).find((p) => spec.query(parseLink(spec, p.query ?? '').values) === pairs);
+  const presets = (state.hello?.presets ?? []).map((p) => ({ ...p, pairs: spec.query(parseLink(spec, p.query ?? '').values) }));
+  const chosen = shownPreset(presets, pairs, state.pickedPreset);
+  const preset = chosen ? presets.find((p) => p.name === chosen.name) : undefined;
   setProp($as('preset', HTMLSelectElement), 'value', preset ? preset.name : '');
-  setText($('preset-description'), preset ? preset.description : '');
+  setText(
+    $('preset-description'),
+    preset ? preset.description + (chosen?.same.length ? ` (the same settings as ${chosen.same.join(', ')})` : '') : '',
+  );
   const shown = new Set(v.controls.names());
   const extra = [...state.values].filter(([k]) => !shown.has(k));
   setText(
@@ -447,7 +460,7 @@ function showMessages() {
   /** @type {{field: string, text: string}[]} */
   const lines = [...state.linkNotes];
   /** @param {{field?: string, message: string, allowed?: string}} e */
-  const describe = (e) => `${e.field}: ${e.message}${e.allowed ? ` (allowed: ${e.allowed})` : ''}`;
+  const describe = (e) => `${e.field}: ${e.message}${allowedSuffix({ message: e.message, allowed: e.allowed })}`;
   if (state.inputError) lines.push({ field: state.inputError.field, text: `Not applied — ${describe(state.inputError)}.` });
   if (state.serverError) {
     const e = state.serverError;
@@ -521,6 +534,8 @@ function onMessage(msg, text) {
       logRun(msg.id, 'acceptedAt');
       const run = new RunBuffer(msg, (state.hello?.signals ?? []).map((s) => s.name));
       state.current = run;
+      v.timePanels.setEvent(null);
+      applyModel(String(msg.spec?.model ?? ''));
       v.schematic.setRun(run);
       v.spectra.setModes(run.modes, state.pinned?.modes);
       v.transmissibility.setModes(run.modes, state.pinned?.modes);
@@ -555,7 +570,12 @@ function onMessage(msg, text) {
         break;
       }
       state.serverError = msg;
+      if (typeof msg.time_s === 'number' && state.current?.id === msg.id) {
+        // The run stopped here: its curves end at this instant, marked on every time panel.
+        v.timePanels.setEvent({ timeS: msg.time_s, label: `${msg.kind === 'rotor-stator-contact' ? 'contact' : msg.kind} t = ${msg.time_s.toFixed(3)} s` });
+      }
       showMessages();
+      renderTruth();
       break;
     default:
       break; // "cancelled" and anything newer need nothing here
@@ -598,6 +618,7 @@ function onResult(msg, text) {
   state.pendingId = null;
   state.serverError = null;
   showMessages();
+  renderTruth();
   v.table.render(state.lastDone, state.previousDone, pinnedEntry());
   v.spectra.setModes(run.modes, state.pinned?.modes);
   v.spectra.update(run.spectra, state.pinned?.spectra ?? null);
@@ -655,13 +676,77 @@ function renderModes(modes) {
       const cells = [0, 1, 2, 3].map(() => document.createElement('td'));
       cells[0].append(swatch, m.name);
       cells[1].textContent = fmt(m.natural_frequency_hz, 2);
-      cells[2].textContent = fmt(m.damped_frequency_hz, 2);
+      cells[2].textContent = modeMotionText(m);
+      cells[2].dataset.kind = m.kind ?? 'underdamped';
       cells[3].textContent = fmt(m.damping_ratio, 3);
       for (const c of cells.slice(1)) c.className = 'mono';
       tr.append(...cells);
       return tr;
     }),
   );
+}
+
+/**
+ * The settings of a run in words: its share pairs ("road_class=H, speed_rpm=1000"), or "the
+ * defaults".
+ * @param {RunBuffer} run
+ */
+function settingsText(run) {
+  const spec = schema();
+  const pairs = spec.query(spec.valuesOfSpec(run.spec));
+  return pairs ? decodeURIComponent(pairs).replaceAll('&', ', ') : 'the defaults';
+}
+
+/**
+ * Says on every index, plot and spectrum that belongs to an older run when the latest run
+ * failed or was refused, or the socket is down: those are dimmed and labelled with the
+ * settings they came from. The time panels show the failed run itself up to its failure.
+ */
+function renderTruth() {
+  const done = state.lastDone;
+  const err = state.serverError;
+  const down = state.connStatus === 'closed';
+  const reason = down
+    ? 'Disconnected from the server'
+    : err
+      ? err.kind === 'spec'
+        ? 'The last run was refused'
+        : `The last run failed (${err.kind}${typeof err.time_s === 'number' ? ` at t = ${err.time_s.toFixed(3)} s` : ''})`
+      : null;
+  const old = reason && done ? `${reason}: shown here is the run at ${settingsText(done.run)}.` : null;
+  outdated($('indices'), 'outdated-indices', old);
+  outdated($('spectrum-panels'), 'outdated-spectra', old);
+  outdated($('transmissibility-panels'), 'outdated-transmissibility', old);
+  // The time panels show state.current: the failed run itself (up to its failure), or, when a
+  // run was refused or the socket is down, the run before.
+  const cur = state.current;
+  const failedHere = !down && err && err.kind !== 'spec' && cur?.id === err.id;
+  const timeText = !reason || !cur
+    ? null
+    : failedHere
+      ? `${reason}: the curves of the run at ${settingsText(cur)} stop there.`
+      : `${reason}: shown here is the run at ${settingsText(cur)}${cur.result === null ? ' (incomplete)' : ''}.`;
+  outdated($('time-panels'), 'outdated-time', timeText);
+}
+
+/**
+ * Dims `el` and puts a label before it saying why, or removes both when `text` is null.
+ * @param {HTMLElement} el
+ * @param {string} testid
+ * @param {string | null} text
+ */
+function outdated(el, testid, text) {
+  let label = /** @type {HTMLElement | null} */ (document.querySelector(`[data-testid="${testid}"]`));
+  if (!label) {
+    label = document.createElement('p');
+    label.className = 'outdated-label';
+    label.dataset.testid = testid;
+    label.setAttribute('role', 'status');
+    el.before(label);
+  }
+  label.hidden = text === null;
+  setText(label, text ?? '');
+  el.classList.toggle('outdated', text !== null);
 }
 
 /**
@@ -691,6 +776,25 @@ function setProgress(fraction, text) {
 }
 
 // ---------------------------------------------------------------- compare
+
+/**
+ * Shows the panels of `model` only (`hello.panels.models`), and empties the spectra and
+ * responses when they belong to a run of another model.
+ * @param {string} model
+ */
+function applyModel(model) {
+  const v = view();
+  const m = state.hello?.panels.models?.[model];
+  const because = m ? `${model}: ${m.absent_because}` : model;
+  v.timePanels.setPresent(m?.time ?? null, because);
+  v.spectra.setPresent(m?.spectra ?? null, because);
+  v.transmissibility.setPresent(m?.transmissibility_outputs ?? null, because);
+  if (state.shownModel !== null && state.shownModel !== model) {
+    v.spectra.clear();
+    v.transmissibility.clear();
+  }
+  state.shownModel = model;
+}
 
 /** @returns {import('./index-table.js').IndexValues | null} */
 function pinnedEntry() {

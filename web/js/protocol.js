@@ -58,6 +58,16 @@
  * @property {PanelGroup[]} time
  * @property {PanelGroup[]} spectra
  * @property {{ inputs: TransmissibilityInput[], outputs: TransmissibilityOutput[] }} transmissibility
+ * @property {Record<string, ModelPanels>} [models] per model variant name: what it draws
+ */
+
+/**
+ * @typedef {object} ModelPanels what one model variant draws (subsets of the full lists)
+ * @property {string[]} time time-panel ids
+ * @property {string[]} spectra spectrum-panel ids
+ * @property {string[]} transmissibility_outputs output signals of the transmissibility panels
+ * @property {string[]} modes mode names
+ * @property {string} absent_because why the panels left out are not in this model
  */
 
 /** @typedef {{ name: string, label: string, unit: string }} IndexInfo */
@@ -83,8 +93,11 @@
  * @typedef {object} Mode a natural mode of the linearised model
  * @property {string} name
  * @property {number} [natural_frequency_hz]
- * @property {number} [damped_frequency_hz]
+ * @property {'underdamped' | 'overdamped'} [kind] a conjugate pair of roots, or two real roots
+ * @property {number | null} [damped_frequency_hz] Hz; null when overdamped
+ * @property {[number, number] | null} [time_constants_s] time constants of the two real roots, τ = -1/λ (s), shorter first; null when underdamped
  * @property {number} [damping_ratio]
+ * @property {string[]} [merged_with] the other modes this mode's damped motion has merged with
  */
 
 /**
@@ -127,6 +140,7 @@
  * @property {string} [field]
  * @property {string} [value]
  * @property {string} [allowed]
+ * @property {number} [time_s] when the run failed (rotor–stator contact, non-finite state), s
  */
 
 /** @typedef {{ type: 'progress', id: number, fraction: number, sim_time_s?: number }} Progress */

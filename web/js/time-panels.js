@@ -5,6 +5,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
+import { markAbsent } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
@@ -14,6 +15,8 @@ import { followGridWidth } from './panel-size.js';
 /** @typedef {(u: uPlot, v: number | null) => string} ValueFormat */
 
 const TIME_SIGNAL = 'time_s';
+/** Colour of a marked instant (a run's failure), apart from every series colour. */
+const EVENT_COLOR = '#b00020';
 const PLOT_HEIGHT = 170;
 const SYNC_KEY = 'hddas-time';
 
@@ -33,6 +36,11 @@ export class TimePanels {
     this.streamingDurationS = null;
     this.withPinned = false;
     this.zoomSyncing = false;
+    /** @type {{timeS: number, label: string} | null} an instant marked on every panel (a run's failure) */
+    this.event = null;
+    /** @type {string[] | null} panel ids the shown run's model has (null: all) */
+    this.present = null;
+    this.absentBecause = '';
     /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
@@ -45,7 +53,30 @@ export class TimePanels {
     for (const it of this.items) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
+    this.markAbsentPanels();
     this.resize();
+  }
+
+  /**
+   * Which panels the shown run's model has; the others are hidden with a note.
+   * @param {string[] | null} present panel ids (`hello.panels.models[model].time`), null: all
+   * @param {string} because why the others are not in this model
+   */
+  setPresent(present, because) {
+    this.present = present;
+    this.absentBecause = because;
+    this.markAbsentPanels();
+  }
+
+  /** @param {string} id */
+  isAbsent(id) {
+    return Array.isArray(this.present) && !this.present.includes(id);
+  }
+
+  markAbsentPanels() {
+    for (const { panel, el } of this.items) {
+      markAbsent(el, this.isAbsent(panel.id), `${panel.title}: not in this model (${this.absentBecause})`);
+    }
   }
 
   /**
@@ -118,12 +149,47 @@ export class TimePanels {
       series,
       hooks: {
         setSelect: [(u) => this.propagateZoom(u)],
+        draw: [(u) => this.drawEvent(u)],
       },
     };
     /** @type {uPlot.AlignedData} */
     const empty = [[], ...series.slice(1).map(() => [])];
     const plot = new uPlot(opts, empty, el);
     return { panel, el, plot };
+  }
+
+  /**
+   * Marks an instant on every panel, e.g. the time of rotor–stator contact; null removes it.
+   * @param {{timeS: number, label: string} | null} event
+   */
+  setEvent(event) {
+    const same = JSON.stringify(event) === JSON.stringify(this.event);
+    this.event = event;
+    if (!same) for (const { plot } of this.items) plot.redraw(false, false);
+  }
+
+  /** @param {uPlot} u */
+  drawEvent(u) {
+    const e = this.event;
+    if (!e || !Number.isFinite(e.timeS)) return;
+    const x = u.valToPos(e.timeS, 'x', true);
+    if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) return;
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.strokeStyle = EVENT_COLOR;
+    ctx.fillStyle = EVENT_COLOR;
+    ctx.lineWidth = 2 * uPlot.pxRatio;
+    ctx.setLineDash([6 * uPlot.pxRatio, 3 * uPlot.pxRatio]);
+    ctx.beginPath();
+    ctx.moveTo(x, u.bbox.top);
+    ctx.lineTo(x, u.bbox.top + u.bbox.height);
+    ctx.stroke();
+    ctx.font = `${12 * uPlot.pxRatio}px sans-serif`;
+    const text = e.label;
+    const w = ctx.measureText(text).width;
+    const tx = x + 4 * uPlot.pxRatio + w > u.bbox.left + u.bbox.width ? x - 4 * uPlot.pxRatio - w : x + 4 * uPlot.pxRatio;
+    ctx.fillText(text, tx, u.bbox.top + 14 * uPlot.pxRatio);
+    ctx.restore();
   }
 
   /**
@@ -171,6 +237,9 @@ export class TimePanels {
   describe() {
     return this.items.map(({ panel, plot }) => ({
       id: panel.id,
+      absent: this.isAbsent(panel.id),
+      shown: plot.series.slice(1).map((s) => s.show !== false),
+      event: this.event,
       kind: 'time',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),

@@ -245,7 +245,7 @@ mod tests {
         assert_eq!(v["id"], 5);
         assert_eq!(v["kind"], "spec");
         assert_eq!(v["field"], "damping_ns_per_m");
-        assert_eq!(v["allowed"], "200 ..= 10000 N·s/m");
+        assert_eq!(v["allowed"], "200 to 10000 N·s/m");
         let contact = SimError::RotorStatorContact { time_s: 1.5, eccentricity_mm: 0.8, air_gap_mm: 0.8 };
         let v: Value = serde_json::from_str(&ServerMessage::sim_error(6, &contact).to_json()).unwrap();
         assert_eq!(v["kind"], "rotor-stator-contact");
@@ -265,6 +265,14 @@ mod tests {
         assert!(v["schema"]["fields"].is_array());
         assert_eq!(v["panels"]["time"][7]["signals"].as_array().unwrap().len(), 3, "three phase currents");
         assert_eq!(v["panels"]["spectra"].as_array().unwrap().len(), crate::spectra::SPECTRUM_SIGNALS.len());
+        // Per model: the 2-DOF model has no eccentricity panel and no rotor–stator mode.
+        let two = &v["panels"]["models"]["traditional-2dof"];
+        assert!(!two["time"].as_array().unwrap().iter().any(|id| id == "eccentricity"), "{two}");
+        assert_eq!(two["modes"].as_array().unwrap().len(), 2);
+        assert_eq!(
+            v["panels"]["models"]["hdd-as"]["time"].as_array().unwrap().len(),
+            v["panels"]["time"].as_array().unwrap().len()
+        );
         assert_eq!(v["indices"][2]["name"], "sprung_accel_rms_mps2");
         assert_eq!(v["rerun"]["send"], false);
         assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
