@@ -2,23 +2,12 @@
 // panels, index rows), every plot gets data, the damping slider moves the suspension-deflection
 // RMS the way a damper does, and run A can be pinned against B.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { startServer, launchBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices, readHello, ensureArtifacts } from './harness.mjs';
+import { useServerAndBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices, readHello, ensureArtifacts } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const lab = useServerAndBrowser();
 
 /**
  * Moves a range input through intermediate values as a drag does, then releases it. The
@@ -40,7 +29,7 @@ async function dragSlider(page, testid, from, to, steps) {
 
 
 test('the page builds its controls, panels and index rows from the hello message', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   // The hello as a socket of its own gets it, not the page's copy.
   const hello = await readHello(page);
@@ -100,7 +89,7 @@ test('the page builds its controls, panels and index rows from the hello message
 });
 
 test('the page loads, every plot has data and the indices table is filled', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   const hello = await readHello(page);
   const plots = await page.evaluate(() => window.__hddas.describePlots());
@@ -155,7 +144,7 @@ test('the page loads, every plot has data and the indices table is filled', asyn
 });
 
 test('moving the damping slider from 1200 to 3600 N·s/m lowers the suspension-deflection RMS', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=1200`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&damping_ns_per_m=1200`);
   await waitForSpec(page, 'spec.damping_ns_per_m === 1200');
   const soft = Number((await readIndices(page)).suspension_deflection_rms_m);
   const sentBefore = await page.evaluate(() => window.__hddas.runLog.size);
@@ -179,7 +168,7 @@ test('moving the damping slider from 1200 to 3600 N·s/m lowers the suspension-d
 });
 
 test('a pinned run A is overlaid on run B in the plots and the table', async () => {
-  const { page, errors, indicesA: a } = await openPinnedComparison(browser.context, server.url, 1200, 3600);
+  const { page, errors, indicesA: a } = await openPinnedComparison(lab.context, lab.url, 1200, 3600);
   const b = await readIndices(page);
   const pinned = await page.$$eval('#indices td[data-testid^="pinned-"]', (tds) =>
     Object.fromEntries(tds.map((td) => [td.dataset.testid.slice('pinned-'.length), td.dataset.value])),
@@ -197,7 +186,7 @@ test('a pinned run A is overlaid on run B in the plots and the table', async () 
 });
 
 test('the time panels share their cursor, and a drag-zoom on one zooms all of them', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   const over = page.locator('#time-sprung_accel .u-over');
   const bb = await over.boundingBox();

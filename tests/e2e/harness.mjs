@@ -1,6 +1,7 @@
 // Shared by the browser tests and the latency bench: starts the real `hddas serve` on a free
 // port, launches the system Chromium headless through playwright-core, stops both.
 
+import { before, after } from 'node:test';
 import { spawn } from 'node:child_process';
 import { mkdtempSync, rmSync, existsSync, mkdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -50,6 +51,36 @@ export async function startServer({ bin = SERVER, cwd = ROOT, args = ['serve', '
       setTimeout(() => child.exitCode === null && child.kill('SIGKILL'), 5000).unref();
     });
   return { url, stop };
+}
+
+/**
+ * The server and the browser a test file shares: registers node:test `before` and `after`
+ * hooks that start them and stop them. `url` and `context` are there once `before` has run.
+ * @param {{bin?: string, cwd?: string, args?: string[]}} [options] as for `startServer`
+ */
+export function useServerAndBrowser(options) {
+  /** @type {{url: string, stop: () => Promise<void>} | null} */
+  let server = null;
+  /** @type {{context: import('playwright-core').BrowserContext, close: () => Promise<void>} | null} */
+  let browser = null;
+  before(async () => {
+    server = await startServer(options);
+    browser = await launchBrowser();
+  });
+  after(async () => {
+    await browser?.close();
+    await server?.stop();
+  });
+  return {
+    get url() {
+      if (!server) throw new Error('the server starts in before()');
+      return server.url;
+    },
+    get context() {
+      if (!browser) throw new Error('the browser starts in before()');
+      return browser.context;
+    },
+  };
 }
 
 /** Headless Chromium with a fresh profile; never downloads a browser. */

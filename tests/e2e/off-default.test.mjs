@@ -1,22 +1,11 @@
 // The dashboard a step away from the default settings (issue "The dashboard off the default
 // path"): heavy damping, every model, failed runs, a dropped socket, bad links.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, waitForSpec } from './harness.mjs';
+import { useServerAndBrowser, startServer, openPage, waitForSpec } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const lab = useServerAndBrowser();
 
 /** The modes table as {mode name: [undamped, damped motion, ζ]} texts. */
 async function readModes(page) {
@@ -26,7 +15,7 @@ async function readModes(page) {
 }
 
 test('at c = 8040 N·s/m the modes table names the overdamped and merged modes', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=8040`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&damping_ns_per_m=8040`);
   await waitForSpec(page, 'spec.damping_ns_per_m === 8040');
   const modes = await readModes(page);
   const [, hop, hopZeta] = modes['wheel hop'];
@@ -39,7 +28,7 @@ test('at c = 8040 N·s/m the modes table names the overdamped and merged modes',
   assert.ok(Object.values(modes).every(([, d]) => !/^0\.00\b/.test(d)), JSON.stringify(modes));
 
   // Back at the default damping every mode shows a plain damped frequency.
-  await page.goto(server.url);
+  await page.goto(lab.url);
   await waitForSpec(page, 'spec.damping_ns_per_m === 2300');
   const plain = await readModes(page);
   for (const [name, [, d]] of Object.entries(plain)) assert.match(d, /^\d+\.\d\d$/, `${name}: ${d}`);
@@ -89,7 +78,7 @@ async function assertShownPlotsFinite(page, where) {
 }
 
 test('every model × every preset (and a few road classes) draws without a page error', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await page.waitForFunction(() => window.__hddas?.ready && window.__hddas.runsCompleted >= 1 && !window.__hddas.busy);
   const hello = await page.evaluate(() => window.__hddas.hello());
   const models = hello.panels.models;
@@ -140,7 +129,7 @@ test('every model × every preset (and a few road classes) draws without a page 
 });
 
 test('after switching from hdd-as to traditional-2dof no plot keeps the previous model’s spectra', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForSpec(page, "spec.model === 'hdd-as'");
   const before = await page.evaluate(() => window.__hddas.plots().spectra.map((u) => u.data[1].length));
   assert.ok(before.every((n) => n > 0));
@@ -167,7 +156,7 @@ test('after switching from hdd-as to traditional-2dof no plot keeps the previous
 });
 
 test('the spectra’s log axes take zero, constant, denormal and 1e-18 data without an error', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForSpec(page, "spec.model === 'hdd-as'");
   const cases = { tiny: 1e-18, denormal: 5e-324, zero: 0, constant: 0.25 };
   for (const [name, value] of Object.entries(cases)) {
@@ -185,7 +174,7 @@ test('the spectra’s log axes take zero, constant, denormal and 1e-18 data with
 });
 
 test('after a failed run the older indices, spectra and responses say which run they are from, and the contact is marked', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&seed=7`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&seed=7`);
   await waitForSpec(page, 'spec.seed === 7');
   for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-time']) {
     assert.equal(await page.getByTestId(id).isVisible().catch(() => false), false, `${id} hidden after a good run`);
@@ -220,7 +209,7 @@ test('after a failed run the older indices, spectra and responses say which run 
 test('with the socket down every index and plot says it is from the run before', async () => {
   const own = await startServer();
   try {
-    const { page, errors } = await openPage(browser.context, `${own.url}?v=1&speed_rpm=300`);
+    const { page, errors } = await openPage(lab.context, `${own.url}?v=1&speed_rpm=300`);
     await waitForSpec(page, 'spec.speed_rpm === 300');
     await own.stop();
     await page.waitForFunction(() => document.querySelector('[data-testid="connection"], #connection')?.dataset.state === 'closed', null, { timeout: 30_000 });
@@ -239,7 +228,7 @@ test('with the socket down every index and plot says it is from the run before',
 });
 
 test('link errors: a duplicated parameter is refused naming it, many bad ones make one short banner, ranges in words', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&speed_rpm=300&speed_rpm=400&seed=3`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&speed_rpm=300&speed_rpm=400&seed=3`);
   await waitForSpec(page, 'spec.seed === 3');
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
   assert.equal(spec.speed_rpm, 500, 'neither duplicated value is run');
@@ -255,7 +244,7 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
   assert.match(api.body.error.message, /`speed_rpm` 2 times/);
 
   const bogus = Array.from({ length: 400 }, (_, i) => `bogus_${i}=1`).join('&');
-  await page.goto(`${server.url}?v=1&${bogus}&damping_ns_per_m=99999&seed=4`);
+  await page.goto(`${lab.url}?v=1&${bogus}&damping_ns_per_m=99999&seed=4`);
   await waitForSpec(page, 'spec.seed === 4');
   const lines = await page.$$eval('[data-testid="message"] p', (ps) => ps.map((p) => p.textContent));
   assert.ok(lines.length <= 5, `${lines.length} banner lines`);
@@ -263,7 +252,7 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
   const box = await banner.boundingBox();
   assert.ok(box && box.height < 300, `banner height ${box?.height}`);
 
-  await page.goto(`${server.url}?v=1&speed_rpm=5000&seed=5`);
+  await page.goto(`${lab.url}?v=1&speed_rpm=5000&seed=5`);
   await waitForSpec(page, 'spec.seed === 5');
   const range = await banner.innerText();
   assert.match(range, /outside the allowed range 50 to 1000 rpm\./);
@@ -273,7 +262,7 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
 });
 
 test('presets keep their name when picked, and the bench preset writes a short link', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForSpec(page, 'spec.seed === 1');
   const sel = page.getByTestId('preset');
   await choose(page, 'preset', 'fig15');
@@ -291,7 +280,7 @@ test('presets keep their name when picked, and the bench preset writes a short l
 });
 
 test('after a refused run every index and plot of the run before says so', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&seed=8`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&seed=8`);
   await waitForSpec(page, 'spec.seed === 8');
   // Each field is in range, but a coil pitch of 30 slots exceeds the 24 slots: the page sends
   // it and the server refuses the run (kind "spec").

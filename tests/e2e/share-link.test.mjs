@@ -3,23 +3,12 @@
 // a pinned run A travels with the link, a bad value is reported with its field named, and
 // back/forward walk through earlier settings.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices } from './harness.mjs';
+import { useServerAndBrowser, openPage, openPinnedComparison, waitForRuns, waitForSpec, readIndices } from './harness.mjs';
 import { rawNumberMembers } from '../../web/js/format.js';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const lab = useServerAndBrowser();
 
 /** The query of the page's URL as the page itself sees it. */
 function search(page) {
@@ -42,13 +31,13 @@ async function copyLink(page) {
 
 /** The six indices of the server's own run report for a query, as exact number texts. */
 async function reportIndices(query) {
-  const res = await fetch(new URL(`api/run?${query}`, server.url));
+  const res = await fetch(new URL(`api/run?${query}`, lab.url));
   assert.equal(res.status, 200, `api/run?${query}`);
   return rawNumberMembers(await res.text(), 'indices');
 }
 
 test('a copied share link opened in a new page shows the same indices to the last digit', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   await page.getByTestId('sel-seed').selectOption('3');
   await waitForSpec(page, 'spec.seed === 3');
@@ -68,7 +57,7 @@ test('a copied share link opened in a new page shows the same indices to the las
   assert.equal(url.searchParams.get('pinned'), null, 'nothing pinned, no pinned');
   assert.equal(await search(page), url.search, 'the URL bar holds the same link');
 
-  const other = await openPage(browser.context, link);
+  const other = await openPage(lab.context, link);
   await waitForRuns(other.page, 1);
   const second = await readIndices(other.page);
   assert.equal(Object.keys(first).length, 6);
@@ -81,7 +70,7 @@ test('a copied share link opened in a new page shows the same indices to the las
 });
 
 test('Copy link gives the link at once and says how to copy it when the clipboard never answers', async () => {
-  const page = await browser.context.newPage();
+  const page = await lab.context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   // A clipboard that keeps its promise pending, as headless browsers may, and notes what the
@@ -94,11 +83,11 @@ test('Copy link gives the link at once and says how to copy it when the clipboar
     Object.defineProperty(navigator, 'clipboard', { value: { writeText } });
     document.execCommand = () => false;
   });
-  await page.goto(`${server.url}?v=1&seed=5`);
+  await page.goto(`${lab.url}?v=1&seed=5`);
   await waitForRuns(page, 1);
   await page.getByTestId('copy-link').click();
   const call = await page.waitForFunction(() => window.__clipboardCall).then((h) => h.jsonValue());
-  assert.equal(call.text, `${server.url}?v=1&seed=5`);
+  assert.equal(call.text, `${lab.url}?v=1&seed=5`);
   assert.equal(call.copiedLink, call.text, 'the link is exposed before the clipboard is written');
   assert.equal(await page.getByTestId('share-url').inputValue(), call.text);
   // The page stops waiting for the clipboard and says how to copy by hand.
@@ -110,7 +99,7 @@ test('Copy link gives the link at once and says how to copy it when the clipboar
 
 test('a v=1 link reproduces its run to the last digit', async () => {
   const query = 'v=1&speed_rpm=700&damping_ns_per_m=3000&seed=3';
-  const { page, errors } = await openPage(browser.context, `${server.url}?${query}`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?${query}`);
   await waitForRuns(page, 1);
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
   assert.equal(spec.damping_ns_per_m, 3000);
@@ -128,7 +117,7 @@ test('a v=1 link reproduces its run to the last digit', async () => {
 });
 
 test('a link without v is read as version 1 and rewritten with v=1 first', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?seed=3&damping_ns_per_m=3000`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?seed=3&damping_ns_per_m=3000`);
   await waitForRuns(page, 1);
   assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=3');
   assert.equal(await page.evaluate(() => window.__hddas.lastQuery()), 'v=1&damping_ns_per_m=3000&seed=3');
@@ -139,7 +128,7 @@ test('a link without v is read as version 1 and rewritten with v=1 first', async
 });
 
 test('?v=99 opens the page with a message naming v, and runs the rest of the link', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=99&seed=3`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=99&seed=3`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible' });
   const text = await message.innerText();
@@ -153,7 +142,7 @@ test('?v=99 opens the page with a message naming v, and runs the rest of the lin
 });
 
 test('a link with pinned= opens with A pinned and the same A/B indices as the page that made it', async () => {
-  const { page, errors, indicesA } = await openPinnedComparison(browser.context, server.url, 1200, 3600);
+  const { page, errors, indicesA } = await openPinnedComparison(lab.context, lab.url, 1200, 3600);
   const b = await readIndices(page);
   const a = await readIndices(page, 'pinned');
   assert.deepEqual(a, indicesA, 'column A is the run that was pinned');
@@ -172,7 +161,7 @@ test('a link with pinned= opens with A pinned and the same A/B indices as the pa
   assert.equal(await page.getByTestId('json-link').getAttribute('href'), 'api/run?v=1&damping_ns_per_m=3600');
   await page.close();
 
-  const other = await openPage(browser.context, link);
+  const other = await openPage(lab.context, link);
   await waitForRuns(other.page, 2);
   const pinnedSpec = await other.page.evaluate(() => window.__hddas.pinnedSpec());
   assert.equal(pinnedSpec?.damping_ns_per_m, 1200, 'A is pinned');
@@ -195,7 +184,7 @@ test('a link with pinned= opens with A pinned and the same A/B indices as the pa
 });
 
 test('?damping_ns_per_m=abc opens the page with a message naming the field', async () => {
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&damping_ns_per_m=abc`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&damping_ns_per_m=abc`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible' });
   const text = await message.innerText();
@@ -214,7 +203,7 @@ test('?damping_ns_per_m=abc opens the page with a message naming the field', asy
 
 test('a value the schema allows but the server refuses shows the server error naming the field', async () => {
   // Each value is inside its own range, but e₀ may be at most a quarter of the air gap.
-  const { page, errors } = await openPage(browser.context, `${server.url}?v=1&eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible', timeout: 60_000 });
   const text = await message.innerText();
@@ -225,7 +214,7 @@ test('a value the schema allows but the server refuses shows the server error na
 });
 
 test('back and forward walk through committed settings and re-run them', async () => {
-  const { page, errors } = await openPage(browser.context, server.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   assert.equal(await search(page), '?v=1', 'the default run is ?v=1');
   const box = page.getByTestId('num-damping_ns_per_m');

@@ -3,6 +3,7 @@
 
 import { modeColor, PINNED_COLOR } from './palette.js';
 import { formatLogTick } from './format.js';
+import { PanelPresence } from './model-panels.js';
 /** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
 
 /** Height of the label strip above the plotting area (CSS px); plots add it as top padding. */
@@ -109,9 +110,8 @@ export class ModeMarkedPanels {
     /** @type {string | null} */
     this.markersKey = null;
     this.withPinned = false;
-    /** @type {string[] | null} what the shown run's model has (null: everything) */
-    this.present = null;
-    this.absentBecause = '';
+    /** What the shown run's model has. */
+    this.presence = new PanelPresence();
   }
 
   /** Empties every plot: what they showed belongs to another model than the run now shown. */

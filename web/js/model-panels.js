@@ -55,3 +55,40 @@ export function logAxisRange(dataMin, dataMax) {
   bottom = Math.max(bottom, top - MAX_LOG_DECADES);
   return [Number(`1e${bottom}`), Number(`1e${top}`)];
 }
+
+/**
+ * Which panels (or curves) of a group the shown run's model has, by id; the others are hidden
+ * with a note. Shared by the time, spectrum and transmissibility panels.
+ */
+export class PanelPresence {
+  constructor() {
+    /** @type {string[] | null} ids the shown run's model has (null: all) */
+    this.present = null;
+    /** Why the others are not in this model. */
+    this.because = '';
+  }
+
+  /**
+   * @param {string[] | null} present ids from `hello.panels.models[model]`, null: all
+   * @param {string} because why the others are not in this model
+   */
+  set(present, because) {
+    this.present = present;
+    this.because = because;
+  }
+
+  /** @param {string} id */
+  has(id) {
+    return !Array.isArray(this.present) || this.present.includes(id);
+  }
+
+  /**
+   * Marks each panel's element absent (hidden, with a note) or present.
+   * @param {{panel: {id: string, title: string}, el: HTMLElement}[]} items
+   */
+  mark(items) {
+    for (const { panel, el } of items) {
+      markAbsent(el, !this.has(panel.id), `${panel.title}: not in this model (${this.because})`);
+    }
+  }
+}

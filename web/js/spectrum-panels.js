@@ -7,7 +7,7 @@ import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels, emptyData } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
-import { markAbsent, logAxisRange } from './model-panels.js';
+import { logAxisRange } from './model-panels.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
@@ -70,20 +70,17 @@ export class SpectrumPanels extends ModeMarkedPanels {
    * @param {string} because why the others are not in this model
    */
   setPresent(present, because) {
-    this.present = present;
-    this.absentBecause = because;
+    this.presence.set(present, because);
     this.markAbsentPanels();
   }
 
   /** @param {string} id */
   isAbsent(id) {
-    return Array.isArray(this.present) && !this.present.includes(id);
+    return !this.presence.has(id);
   }
 
   markAbsentPanels() {
-    for (const { panel, el } of this.items) {
-      markAbsent(el, this.isAbsent(panel.id), `${panel.title}: not in this model (${this.absentBecause})`);
-    }
+    this.presence.mark(this.items);
   }
 
   /**

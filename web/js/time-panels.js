@@ -5,7 +5,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { displayUnit, formatValue } from './format.js';
 import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
-import { markAbsent } from './model-panels.js';
+import { PanelPresence } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
@@ -38,9 +38,8 @@ export class TimePanels {
     this.zoomSyncing = false;
     /** @type {{timeS: number, label: string} | null} an instant marked on every panel (a run's failure) */
     this.event = null;
-    /** @type {string[] | null} panel ids the shown run's model has (null: all) */
-    this.present = null;
-    this.absentBecause = '';
+    /** Which panels the shown run's model has. */
+    this.presence = new PanelPresence();
     /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
@@ -63,20 +62,17 @@ export class TimePanels {
    * @param {string} because why the others are not in this model
    */
   setPresent(present, because) {
-    this.present = present;
-    this.absentBecause = because;
+    this.presence.set(present, because);
     this.markAbsentPanels();
   }
 
   /** @param {string} id */
   isAbsent(id) {
-    return Array.isArray(this.present) && !this.present.includes(id);
+    return !this.presence.has(id);
   }
 
   markAbsentPanels() {
-    for (const { panel, el } of this.items) {
-      markAbsent(el, this.isAbsent(panel.id), `${panel.title}: not in this model (${this.absentBecause})`);
-    }
+    this.presence.mark(this.items);
   }
 
   /**

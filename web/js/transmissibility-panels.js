@@ -74,8 +74,7 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
    * @param {string} because why the others are not in this model
    */
   setPresent(present, because) {
-    this.present = present;
-    this.absentBecause = because;
+    this.presence.set(present, because);
     this.showPresentOutputs();
   }
 
@@ -83,7 +82,7 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
     const n = this.outputs.length;
     for (const { plot } of this.items) {
       this.outputs.forEach((o, i) => {
-        const show = !Array.isArray(this.present) || this.present.includes(o.signal);
+        const show = this.presence.has(o.signal);
         for (const idx of this.withPinned ? [1 + i, 1 + n + i] : [1 + i]) {
           if (plot.series[idx] && plot.series[idx].show !== show) plot.setSeries(idx, { show });
         }
