@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 
+use hddas_core::Signal;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use hddas_core::analysis::spectrum::to_db;
-use hddas_core::{RunSpec, Signal};
 use serde::Serialize;
 
 /// Lowest frequency of the transmissibility axis (Hz): well below the ≈ 1 Hz body mode, so
@@ -39,11 +39,11 @@ pub struct Transmissibility {
     pub ump: BTreeMap<String, Vec<f64>>,
 }
 
-/// The linearised model of `spec` (its own variant), with the UMP as the negative stiffness
-/// k_ump = ∂F_y/∂e at the static eccentricity, so that the curves peak at the same natural
-/// frequencies the result's `modes` list.
-pub fn linear_transmissibility(spec: &RunSpec) -> Transmissibility {
-    let model = LinearModel::for_spec(spec);
+/// The frequency responses of `model`, the run's linearised model ([`LinearModel::for_spec`]:
+/// its own variant, with the UMP as the negative stiffness k_ump = ∂F_y/∂e at the static
+/// eccentricity), so that the curves peak at the same natural frequencies the result's `modes`
+/// list; the caller builds the model once for both.
+pub fn linear_transmissibility(model: &LinearModel) -> Transmissibility {
     let frequency_hz = log_frequencies_hz(TRANSMISSIBILITY_MIN_HZ, TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_POINTS);
     let curves = |input| {
         TRANSMISSIBILITY_OUTPUTS

@@ -87,7 +87,9 @@ pub async fn run_job(slots: RunSlots, job: RunJob) {
 /// The blocking part: `accepted`, the run with its chunks, then the final message (returned).
 fn stream_run(job: RunJob) -> Option<String> {
     let RunJob { id, generation, spec, cancel, events } = job;
-    let modes = LinearModel::for_spec(&spec).modes();
+    // One linear model serves the modes sent with `accepted` and the result's transmissibility.
+    let linear = LinearModel::for_spec(&spec);
+    let modes = linear.modes();
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes);
     events.blocking_send(RunEvent { generation, frame: Frame::Text(accepted), last: false }).ok()?;
     let mut observer =
@@ -97,7 +99,7 @@ fn stream_run(job: RunJob) -> Option<String> {
         Ok(result) => {
             tracing::debug!(id, wall_time_s = result.wall_time_s, "websocket run finished");
             let spectra = run_spectra(&result.histories, spec.transient_s);
-            let transmissibility = linear_transmissibility(&spec);
+            let transmissibility = linear_transmissibility(&linear);
             Some(
                 ServerMessage::Result {
                     id,
