@@ -128,7 +128,7 @@ fn leaves_dir(root: &Path, uri_path: &str) -> bool {
     !real.starts_with(root)
 }
 
-/// Names of every embedded asset, `web/` first (for the CLI's diagnostics and the tests).
+/// Names of every embedded asset, `web/` first.
 pub fn embedded_paths() -> Vec<String> {
     PageSource::iter().chain(Vendored::iter()).map(|p| p.into_owned()).collect()
 }

@@ -10,6 +10,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::RunSpec;
+use super::spec_error::range_text;
 
 /// What values a field takes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -55,10 +56,9 @@ pub struct FieldInfo {
 impl FieldInfo {
     /// The allowed range or set as text, e.g. `200 to 10000 N·s/m`.
     pub fn allowed(&self) -> String {
-        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
         match &self.kind {
-            FieldKind::Number { min, max } => format!("{min} to {max}{unit}"),
-            FieldKind::Integer { min, max } => format!("{min} to {max}{unit}"),
+            FieldKind::Number { min, max } => range_text(min, max, &self.unit),
+            FieldKind::Integer { min, max } => range_text(min, max, &self.unit),
             FieldKind::Choice { options, .. } => format!("one of {}", options.join(", ")),
             FieldKind::Boolean => "true or false".to_string(),
         }

@@ -14,9 +14,14 @@ pub struct SpecError {
     pub message: String,
 }
 
+/// An allowed range in words, as every error and help text writes it: `200 to 10000 N·s/m`.
+pub fn range_text(min: impl std::fmt::Display, max: impl std::fmt::Display, unit: &str) -> String {
+    if unit.is_empty() { format!("{min} to {max}") } else { format!("{min} to {max} {unit}") }
+}
+
 impl SpecError {
     pub fn out_of_range(field: &str, value: f64, min: f64, max: f64, unit: &str) -> Self {
-        let allowed = format!("{min} to {max}{}", if unit.is_empty() { String::new() } else { format!(" {unit}") });
+        let allowed = range_text(min, max, unit);
         let shown = if value.is_finite() { format!("{value}") } else { format!("{value} (not a finite number)") };
         Self {
             field: field.to_string(),
