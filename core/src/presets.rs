@@ -74,12 +74,16 @@ impl Preset {
     }
 
     pub fn spec(self) -> RunSpec {
-        let base = RunSpec::default();
+        self.spec_over(RunSpec::default())
+    }
+
+    /// The preset's settings over the defaults `base` (e.g. an older run-spec version's).
+    pub fn spec_over(self, base: RunSpec) -> RunSpec {
         let corner = |rpm: f64, c: f64| RunSpec {
             speed_rpm: rpm,
             damping_ns_per_m: c,
             road_class: RoadClass::B,
-            ..RunSpec::default()
+            ..base.clone()
         };
         match self {
             Self::Default | Self::Fig15 => base,

@@ -1,7 +1,13 @@
 //! Golden runs: the same spec gives the same indices, outcome, modes and histories, bit for
 //! bit, as the code that wrote `tests/golden/runs.json`. Restructuring the solver, the analysis
 //! or the spec must not move a single bit of these; a change of physics must rewrite the file
-//! on purpose (`HDDAS_BLESS_GOLDEN=1 cargo test -p hddas-core --test golden`) and say why.
+//! on purpose and say why.
+//!
+//! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
+//! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
+//! version 1 does not have), the `v2-` cases version 2. `HDDAS_BLESS_GOLDEN=1 cargo test -p
+//! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
+//! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
 //!
 //! Histories are compared through one FNV-1a 64 hash of the f64 bit patterns per signal (the
 //! file stays small), with the first, middle and last sample kept in clear for a diagnosis.
@@ -10,22 +16,54 @@ use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::params::InverterModel;
-use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadGenerator, RunSpec};
+use hddas_core::spec::versions::defaults_of;
+use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
 use hddas_core::{Signal, simulate};
 use serde_json::{Value, json};
 
 const GOLDEN_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/runs.json");
 
-/// The cases: every model variant, road generator, inverter and longitudinal model, the
-/// bench preset and a Fig. 11 corner.
-fn cases() -> Vec<(&'static str, RunSpec)> {
-    let d = RunSpec::default;
+/// The cases, with their run-spec version: every model variant, road generator, inverter and
+/// longitudinal model, the bench preset and a Fig. 11 corner (version 1); the defaults, tyre
+/// enveloping with a tyre damper, and a harmonic road with the vehicle DOF (version 2).
+fn cases() -> Vec<(&'static str, u32, RunSpec)> {
+    let mut out: Vec<(&'static str, u32, RunSpec)> = v1_cases().into_iter().map(|(n, s)| (n, 1, s)).collect();
+    out.extend(v2_cases().into_iter().map(|(n, s)| (n, 2, s)));
+    out
+}
+
+fn v2_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(2).unwrap();
+    vec![
+        ("v2-default", d()),
+        ("v2-enveloped-class-c-tire-damper", {
+            let mut s = RunSpec { road_enveloping: RoadEnveloping::ContactAverage, road_class: RoadClass::C, ..d() };
+            s.vehicle.tire_damping_ns_per_m = 300.0;
+            s
+        }),
+        (
+            "v2-harmonic-enveloped-vehicle-dof-short-ramp",
+            RunSpec {
+                road_generator: RoadGenerator::Harmonic,
+                road_enveloping: RoadEnveloping::ContactAverage,
+                longitudinal: LongitudinalModel::VehicleDof,
+                startup_ramp_s: 0.4,
+                duration_s: 4.0,
+                transient_s: 1.0,
+                ..d()
+            },
+        ),
+    ]
+}
+
+fn v1_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(1).unwrap();
     vec![
         ("default", d()),
         ("traditional-3dof", RunSpec { model: ModelVariant::Traditional3Dof, ..d() }),
         ("traditional-2dof", RunSpec { model: ModelVariant::Traditional2Dof, ..d() }),
-        ("bench", Preset::Bench.spec()),
-        ("fig11-700rpm-1200", Preset::Fig11HighSpeedLowDamping.spec()),
+        ("bench", Preset::Bench.spec_over(d())),
+        ("fig11-700rpm-1200", Preset::Fig11HighSpeedLowDamping.spec_over(d())),
         (
             "harmonic-road-seed5-class-c-100rpm",
             RunSpec {
@@ -66,7 +104,7 @@ fn fnv1a(values: &[f64]) -> String {
     format!("{h:016x}")
 }
 
-fn record(spec: &RunSpec) -> Value {
+fn record(version: u32, spec: &RunSpec) -> Value {
     let r = simulate(spec, &mut ()).unwrap_or_else(|e| panic!("golden run failed: {e}"));
     let indices: Indices = Indices::of_run(&r);
     let modes = LinearModel::for_spec(spec).modes();
@@ -84,34 +122,80 @@ fn record(spec: &RunSpec) -> Value {
             )
         })
         .collect();
-    json!({
+    let mut out = json!({
         "spec": spec,
         "indices": indices,
         "outcome": r.outcome,
         "modes": modes,
         "sample_rate_hz": r.histories.sample_rate_hz,
         "histories": histories,
-    })
+    });
+    // Version-1 cases were written before cases carried a version: absent means 1.
+    if version != 1 {
+        out["spec_version"] = json!(version);
+    }
+    out
+}
+
+/// A case's spec as the golden file holds it, read over its version's defaults: a version-1
+/// spec written before a field existed gets the value version 1 has for it.
+fn golden_spec(case: &Value) -> Value {
+    let version = case["spec_version"].as_u64().unwrap_or(1) as u32;
+    let mut full = serde_json::to_value(defaults_of(version).unwrap()).unwrap();
+    overlay(&mut full, &case["spec"]);
+    full
+}
+
+fn overlay(base: &mut Value, top: &Value) {
+    match (base, top) {
+        (Value::Object(b), Value::Object(t)) => {
+            for (k, v) in t {
+                match b.get_mut(k) {
+                    Some(slot) => overlay(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, t) => *b = t.clone(),
+    }
 }
 
 #[test]
 fn runs_match_the_golden_file_bit_for_bit() {
-    let now: serde_json::Map<String, Value> = cases().into_iter().map(|(n, s)| (n.to_string(), record(&s))).collect();
-    let now = Value::Object(now);
-    if std::env::var_os("HDDAS_BLESS_GOLDEN").is_some() {
-        let text = serde_json::to_string_pretty(&now).unwrap() + "\n";
-        std::fs::write(GOLDEN_PATH, text).unwrap();
-        return;
-    }
+    let now: serde_json::Map<String, Value> =
+        cases().into_iter().map(|(n, v, s)| (n.to_string(), record(v, &s))).collect();
     let text = std::fs::read_to_string(GOLDEN_PATH).expect("golden file present");
-    let golden: Value = serde_json::from_str(&text).unwrap();
+    let mut golden: Value = serde_json::from_str(&text).unwrap();
+    match std::env::var("HDDAS_BLESS_GOLDEN").ok().as_deref() {
+        None => {}
+        Some("all") => return write_golden(&Value::Object(now.clone())),
+        Some(_) => {
+            // Add the new cases; the existing ones stay exactly as they were written.
+            let map = golden.as_object_mut().unwrap();
+            for (name, case) in &now {
+                if !map.contains_key(name) {
+                    map.insert(name.clone(), case.clone());
+                }
+            }
+            write_golden(&golden);
+        }
+    }
     for (name, want) in golden.as_object().unwrap() {
         let got = &now[name];
         assert!(!got.is_null(), "case {name} is in the golden file but no longer run");
-        for key in ["spec", "indices", "outcome", "modes", "sample_rate_hz", "histories"] {
+        assert_eq!(got["spec_version"], want["spec_version"], "case {name}: run-spec version");
+        assert_eq!(got["spec"], golden_spec(want), "case {name}: `spec` differs from the golden file");
+        for key in ["indices", "outcome", "modes", "sample_rate_hz", "histories"] {
             // `wall_time_s` is not recorded; everything else must match exactly.
             assert_eq!(&got[key], &want[key], "case {name}: `{key}` differs from the golden file");
         }
     }
-    assert_eq!(golden.as_object().unwrap().len(), now.as_object().unwrap().len(), "a case was added: bless it");
+    assert_eq!(golden.as_object().unwrap().len(), now.len(), "a case was added: bless it");
+}
+
+fn write_golden(value: &Value) {
+    let text = serde_json::to_string_pretty(value).unwrap() + "\n";
+    std::fs::write(GOLDEN_PATH, text).unwrap();
 }

@@ -2,13 +2,14 @@
 //! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
 //! of an older version reproduces its run bit for bit after the defaults have moved on.
 //!
-//! Two builds run this file: the normal one, and a test build whose defaults differ from
-//! version 1 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
-//! damping 2600 instead of 2300 N·s/m, version 2). In the second, the links of version 1 are
-//! read with version 1's frozen defaults and must give the golden runs' indices exactly.
+//! Two builds run this file: the normal one (version 2), and a test build whose defaults differ
+//! from version 2 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
+//! damping 2600 instead of 2300 N·s/m, version 3). In both, the links of versions 1 and 2 are
+//! read with their frozen defaults and must give the golden runs' indices exactly.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, defaults_of, known_versions};
+use hddas_core::spec::RoadEnveloping;
+use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
@@ -31,8 +32,56 @@ fn every_published_version_parses_and_is_valid() {
 
 #[test]
 fn version_one_is_the_defaults_the_golden_runs_were_made_with() {
-    let frozen: Value = serde_json::to_value(defaults_of(1).unwrap()).unwrap();
+    let mut frozen: Value = serde_json::to_value(defaults_of(1).unwrap()).unwrap();
+    // The fields added later, with the values that give version 1's behaviour...
+    let d1 = defaults_of(1).unwrap();
+    assert_eq!(d1.startup_ramp_s, 0.0, "version 1 had no start-up ramp");
+    assert_eq!(d1.road_enveloping, RoadEnveloping::None, "version 1 had no tyre enveloping");
+    // ...which today's defaults do not have, so serde's `default` alone would be wrong.
+    assert_ne!(RunSpec::default().startup_ramp_s, 0.0);
+    for (since, name, _) in added_fields() {
+        let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 1).unwrap();
+        assert!(!text.contains(&format!("\"{name}\"")), "v1.json does not name {name}");
+        assert!(since > 1);
+        frozen.as_object_mut().unwrap().remove(name);
+    }
     assert_eq!(frozen, golden()["default"]["spec"]);
+}
+
+#[test]
+fn version_two_is_the_defaults_of_the_v2_golden_runs() {
+    let frozen: Value = serde_json::to_value(defaults_of(2).unwrap()).unwrap();
+    assert_eq!(frozen, golden()["v2-default"]["spec"]);
+    assert_eq!(golden()["v2-default"]["spec_version"], 2);
+    let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 2).unwrap();
+    for (_, name, _) in added_fields() {
+        assert!(text.contains(&format!("\"{name}\"")), "v2.json names {name}");
+    }
+}
+
+/// A link of version 2 names the v2 defaults plus its pairs, in every build.
+#[test]
+fn a_version_two_link_reproduces_the_golden_run_bit_for_bit() {
+    let golden = golden();
+    let case = &golden["v2-default"];
+    let spec = link("v=2").unwrap();
+    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+    let case = &golden["v2-enveloped-class-c-tire-damper"];
+    let spec = link("v=2&road_class=C&road_enveloping=contact-average&vehicle.tire_damping_ns_per_m=300").unwrap();
+    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+}
+
+/// This build's link for a version-1 run names the ramp it did not have.
+#[test]
+fn a_version_one_run_written_as_a_current_link_keeps_its_zero_ramp() {
+    let spec = link("v=1&speed_rpm=700").unwrap();
+    let pairs = spec.to_link_pairs();
+    assert!(pairs.contains(&("startup_ramp_s".to_string(), "0".to_string())), "{pairs:?}");
+    assert_eq!(RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap(), spec);
 }
 
 #[cfg(not(feature = "altered-defaults"))]
@@ -71,6 +120,15 @@ fn unknown_or_repeated_versions_are_refused_naming_v() {
     assert!(link("v=99").unwrap_err().message.contains("newer"));
 }
 
+/// The spec as JSON without the fields added after version 1 (the golden v1 specs predate them).
+fn without_added_fields(spec: &RunSpec) -> Value {
+    let mut v = serde_json::to_value(spec).unwrap();
+    for (_, name, _) in added_fields() {
+        v.as_object_mut().unwrap().remove(name);
+    }
+    v
+}
+
 /// A link of version 1 names the v1 defaults plus its pairs, in every build.
 #[test]
 fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
@@ -78,7 +136,8 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
     let case = &golden["fig11-700rpm-1200"];
     for q in ["v=1&speed_rpm=700&damping_ns_per_m=1200", "speed_rpm=700&damping_ns_per_m=1200"] {
         let spec = link(q).unwrap();
-        assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"], "{q}");
+        assert_eq!((spec.startup_ramp_s, spec.road_enveloping), (0.0, RoadEnveloping::None), "{q}");
+        assert_eq!(without_added_fields(&spec), case["spec"], "{q}");
         let run = simulate(&spec, &mut ()).unwrap();
         assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"], "{q}");
     }
@@ -91,9 +150,10 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
 #[cfg(feature = "altered-defaults")]
 #[test]
 fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 2);
-    assert_ne!(RunSpec::default(), defaults_of(1).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(SPEC_VERSION, 3);
+    assert_ne!(RunSpec::default(), defaults_of(2).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, 2300.0);
     // The link this build writes for the golden run names the damping it no longer defaults to.
     let spec = link("v=1&speed_rpm=700").unwrap();
     let pairs = spec.to_link_pairs();

@@ -12,5 +12,7 @@ pub mod pm_field;
 pub mod quarter_car;
 pub mod road;
 pub mod speed_controller;
+pub mod startup_ramp;
+pub mod tire_enveloping;
 pub mod tire_model;
 pub mod ump_model;

@@ -176,6 +176,49 @@ impl RoadProfile {
         0.5 * (c1 + t * (2.0 * c2 + 3.0 * t * c3)) / self.spacing_m
     }
 
+    /// Running integrals of the interpolant at the grid nodes, for [`Self::integral_m2`]:
+    /// element k is ∫₀^{kΔx} q(u) du (m²), k = 0 … n for a periodic road of n samples (the last
+    /// is one period) and k = 0 … n − 1 otherwise. Summed in order, so bit-identical per road.
+    pub fn node_integrals_m2(&self) -> Vec<f64> {
+        let n = self.samples_m.len();
+        let cells = if self.periodic { n } else { n - 1 };
+        let mut out = Vec::with_capacity(cells + 1);
+        let mut sum = 0.0;
+        out.push(sum);
+        for k in 0..cells {
+            let (p, _) = self.stencil((k as f64 + 0.5) * self.spacing_m);
+            sum += self.spacing_m * cell_integral(&p, 1.0);
+            out.push(sum);
+        }
+        out
+    }
+
+    /// Q(x) = ∫₀ˣ q(u) du (m²), the exact antiderivative of [`Self::height_m`] (the Catmull–Rom
+    /// cubic integrated piece by piece, the flat extensions of a filtered-noise road included),
+    /// given `nodes` = [`Self::node_integrals_m2`] of this road.
+    pub fn integral_m2(&self, nodes: &[f64], x_m: f64) -> f64 {
+        let q = &self.samples_m;
+        let n = q.len();
+        let dx = self.spacing_m;
+        let s = x_m / dx;
+        if self.periodic {
+            let cell = crate::numeric::floor_fast(s);
+            let k = (cell as i64).rem_euclid(n as i64);
+            let periods = ((cell as i64) - k) / n as i64;
+            let (p, t) = self.stencil(x_m);
+            return periods as f64 * nodes[n] + nodes[k as usize] + dx * cell_integral(&p, t);
+        }
+        if s.is_nan() || s <= 0.0 {
+            return q[0] * x_m;
+        }
+        let last = n - 1;
+        if s >= last as f64 {
+            return nodes[last] + q[last] * (x_m - last as f64 * dx);
+        }
+        let (p, t) = self.stencil(x_m);
+        nodes[s as usize] + dx * cell_integral(&p, t)
+    }
+
     /// Grid spacing Δx (m).
     pub fn grid_spacing_m(&self) -> f64 {
         self.spacing_m
@@ -216,6 +259,16 @@ impl RoadProfile {
         let p3 = if k + 2 > last { 2.0 * q[last] - q[last - 1] } else { q[k + 2] };
         ([p0, q[k], q[k + 1], p3], t)
     }
+}
+
+/// ∫₀ᵗ of the Catmull–Rom cubic of [`RoadProfile::height_m`] over the cell coordinate (in
+/// cells): p₁t + ½(c₁t²/2 + c₂t³/3 + c₃t⁴/4); over a whole cell (−p₀ + 13p₁ + 13p₂ − p₃)/24.
+#[inline]
+fn cell_integral(p: &[f64; 4], t: f64) -> f64 {
+    let c1 = p[2] - p[0];
+    let c2 = 2.0 * p[0] - 5.0 * p[1] + 4.0 * p[2] - p[3];
+    let c3 = -p[0] + 3.0 * p[1] - 3.0 * p[2] + p[3];
+    t * (p[1] + 0.5 * t * (0.5 * c1 + t * (c2 / 3.0 + 0.25 * t * c3)))
 }
 
 /// Exact discretisation of dq/dx = −a q + b w(x), a = 2π n₀₀, b = 2π n₀ √G_d(n₀), w of one-sided

@@ -8,10 +8,12 @@ use crate::model::gap_field::MagneticForces;
 use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
 use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
+use crate::model::startup_ramp::StartupRamp;
+use crate::model::tire_enveloping::ContactPatchAverage;
 use crate::model::tire_model::TireModel;
 use crate::model::ump_model::{UmpModel, shared_ump_model};
 use crate::params::{InverterModel, VehicleParams};
-use crate::spec::{LongitudinalModel, ModelVariant, RunSpec};
+use crate::spec::{LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
 
 // State vector layout.
 pub(super) const ZS: usize = 0;
@@ -70,6 +72,12 @@ pub(super) struct Plant {
     pub(super) tire: TireModel,
     pub(super) ump: std::sync::Arc<UmpModel>,
     pub(super) road: RoadProfile,
+    /// The contact-patch average of the road, when the tyre envelopes it.
+    pub(super) enveloping: Option<ContactPatchAverage>,
+    /// The road's fade-in over the start-up window.
+    pub(super) ramp: StartupRamp,
+    /// Height (m) of the road the tyre sees at t = 0, x = 0: where the run starts at rest.
+    pub(super) start_height_m: f64,
     pub(super) controller: SpeedController,
     /// UMP uses the instantaneous eccentricity (HDD-AS) or the static one (traditional).
     pub(super) ump_feedback: bool,
@@ -104,18 +112,32 @@ impl Plant {
         let m = &spec.motor;
         // With a longitudinal DOF the vehicle can run a little faster than V_ref; leave room.
         let road_length_m = 1.1 * v * spec.duration_s + 10.0;
+        let road = RoadProfile::generate(
+            spec.road_class,
+            spec.road_generator,
+            spec.road_cutoff_cycles_per_m,
+            spec.seed,
+            road_length_m,
+        );
+        let enveloping = match spec.road_enveloping {
+            RoadEnveloping::None => None,
+            RoadEnveloping::ContactAverage => {
+                Some(ContactPatchAverage::new(&road, 2.0 * spec.vehicle.contact_half_length_m))
+            }
+        };
+        let start_height_m = match &enveloping {
+            None => road.height_m(0.0),
+            Some(e) => e.height_m(&road, 0.0),
+        };
         Self {
             spec: spec.clone(),
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
             tire: TireModel::new(&spec.vehicle),
             ump: shared_ump_model(m),
-            road: RoadProfile::generate(
-                spec.road_class,
-                spec.road_generator,
-                spec.road_cutoff_cycles_per_m,
-                spec.seed,
-                road_length_m,
-            ),
+            road,
+            enveloping,
+            ramp: StartupRamp::new(spec.startup_ramp_s),
+            start_height_m,
             controller: SpeedController {
                 kp_v_s_per_rad: m.speed_kp_v_s_per_rad,
                 ki_v_per_rad: m.speed_ki_v_per_rad,
@@ -167,7 +189,7 @@ impl Plant {
     /// balances rolling resistance and friction, the integrator holding the voltage for it.
     pub(super) fn initial_state(&self) -> State {
         let mut y = [0.0; N];
-        let q0 = self.road.height_m(0.0);
+        let q0 = self.start_height_m;
         for k in [ZS, ZST, ZR] {
             y[k] = q0;
         }
@@ -185,6 +207,20 @@ impl Plant {
         y
     }
 
+    /// Height (m) and rate of change (m/s) of the road the tyre sees at time `t_s` at distance
+    /// `x_m`, driving at `speed_mps`: the profile (or its contact-patch average), faded in over
+    /// the start-up window.
+    #[inline(always)]
+    pub(super) fn road_under_tire(&self, t_s: f64, x_m: f64, speed_mps: f64) -> (f64, f64) {
+        // The road's slope only matters through a tyre damper.
+        let damper = self.tire.vertical_damping_ns_per_m != 0.0;
+        let (height, rate) = match &self.enveloping {
+            None => (self.road.height_m(x_m), if damper { self.road.slope(x_m) * speed_mps } else { 0.0 }),
+            Some(e) => (e.height_m(&self.road, x_m), if damper { e.slope(&self.road, x_m) * speed_mps } else { 0.0 }),
+        };
+        if self.ramp.active(t_s) { self.ramp.apply(t_s, height, rate, self.start_height_m) } else { (height, rate) }
+    }
+
     /// Right-hand side dy/dt at time `t_s` under a fixed inverter mode.
     // Inlined into the four RK4 stages: as a call it returns ~300 bytes of state and
     // algebraic values through memory, which measurably slowed the inner loop.
@@ -196,9 +232,7 @@ impl Plant {
         } else {
             (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s)
         };
-        let road_m = self.road.height_m(x_m);
-        // The road's slope only matters through a tyre damper.
-        let road_rate = if self.tire.vertical_damping_ns_per_m == 0.0 { 0.0 } else { self.road.slope(x_m) * speed };
+        let (road_m, road_rate) = self.road_under_tire(t_s, x_m, speed);
         let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
 
         let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);

@@ -6,6 +6,8 @@ mod run_spec;
 mod spec_error;
 pub mod versions;
 
-pub use run_spec::{LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadGenerator, RunSpec};
+pub use run_spec::{
+    LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec,
+};
 pub use spec_error::SpecError;
 pub use versions::{SPEC_VERSION, VERSION_PARAM};

@@ -84,6 +84,17 @@ pub enum RoadGenerator {
     Flat,
 }
 
+/// How the tyre sees the road profile (tyre enveloping, `core/src/model/tire_enveloping.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum RoadEnveloping {
+    /// The tyre follows the profile point by point (run-spec version 1).
+    None,
+    /// Moving average of the profile over the contact length 2a (vehicle.contact_half_length_m):
+    /// wavelengths of the contact length and shorter are bridged, as a real tyre does.
+    ContactAverage,
+}
+
 /// Longitudinal dynamics of the vehicle (spec §5.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
@@ -127,6 +138,13 @@ pub struct RunSpec {
     /// Random seed of the road: the same seed gives the same road at every speed and step.
     #[schemars(range(min = 0, max = MAX_SEED), extend("x-unit" = "", "x-label" = "Road seed", "x-control" = "select", "x-suggestions" = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]))]
     pub seed: u64,
+    /// Tyre enveloping: the road point by point, or averaged over the tyre's contact length.
+    #[schemars(extend("x-label" = "Tyre enveloping", "x-control" = "select"))]
+    pub road_enveloping: RoadEnveloping,
+    /// Start-up window over which the road fades in (C¹ smoothstep from the flat height under the
+    /// tyre at t = 0); 0 puts the whole road on at once. At most the start-up transient.
+    #[schemars(range(min = 0.0, max = 10.0), extend("x-unit" = "s", "x-label" = "Road start-up ramp"))]
+    pub startup_ramp_s: f64,
     /// Simulated time.
     #[schemars(range(min = 0.5, max = 120.0), extend("x-unit" = "s", "x-label" = "Duration", "x-control" = "select", "x-suggestions" = [1, 2, 3, 5, 10, 20, 30, 60, 120]))]
     pub duration_s: f64,
@@ -159,6 +177,8 @@ impl Default for RunSpec {
             road_generator: RoadGenerator::FilteredNoise,
             road_cutoff_cycles_per_m: 0.011,
             seed: 1,
+            road_enveloping: DEFAULT_ROAD_ENVELOPING,
+            startup_ramp_s: DEFAULT_STARTUP_RAMP_S,
             duration_s: 10.0,
             transient_s: 2.0,
             time_step_s: 2.0e-4,
@@ -170,12 +190,20 @@ impl Default for RunSpec {
     }
 }
 
-/// Default damping (N·s/m). The test-only feature `altered-defaults` changes it, to prove that a
-/// share link of version 1 still reproduces its run once a default has moved on.
+/// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
+/// version 3 of that build), to prove that share links of versions 1 and 2 still reproduce
+/// their runs once a default has moved on.
 #[cfg(not(feature = "altered-defaults"))]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
 #[cfg(feature = "altered-defaults")]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2600.0;
+
+/// Default start-up ramp (s), since run-spec version 2 (version 1 had none: 0 s).
+pub const DEFAULT_STARTUP_RAMP_S: f64 = 1.0;
+
+/// Default tyre enveloping: none, as in version 1 (the paper's point-follower tyre; turning it
+/// on moves the tyre-load index of ISO A–B runs by 3–18 %, see `docs/parameters.md`).
+pub const DEFAULT_ROAD_ENVELOPING: RoadEnveloping = RoadEnveloping::None;
 
 /// The largest seed that survives a round trip through a JavaScript number (2^53 − 1).
 pub const MAX_SEED: u64 = (1 << 53) - 1;
@@ -358,6 +386,15 @@ impl RunSpec {
                 format!("{}", self.transient_s),
                 format!("at most duration_s − 0.5 = {} s", self.duration_s - 0.5),
                 "at least 0.5 s must remain after the transient for the indices",
+            ));
+        }
+        if self.startup_ramp_s > self.transient_s {
+            return Err(SpecError::invalid(
+                "startup_ramp_s",
+                format!("{}", self.startup_ramp_s),
+                format!("0 to transient_s ({} s)", self.transient_s),
+                "the road must be fully on before the indices window starts: the start-up ramp \
+                 cannot be longer than the start-up transient",
             ));
         }
         let ratio = 1.0 / (self.output_rate_hz * self.time_step_s);

@@ -6,23 +6,38 @@
 //!
 //! Changing a default therefore means: bump [`SPEC_VERSION`], freeze the new defaults as the
 //! next file and list it in [`PUBLISHED`]. A field added later must default to the behaviour
-//! the older versions had, because their files do not name it; a field removed or renamed
-//! needs a migration here. The test `the_current_version_is_frozen` fails until this is done.
+//! the older versions had, because their files do not name it: it is listed in
+//! [`ADDED_FIELDS`] with that value, which [`defaults_of`] puts into the older files (serde's
+//! `default` would give today's default instead). A field removed or renamed needs a migration
+//! here too. The test `the_current_version_is_frozen` fails until this is done.
+//!
+//! Version 2 added the road's start-up ramp (`startup_ramp_s`, 1 s; version 1 had none, 0 s)
+//! and tyre enveloping (`road_enveloping`, default `none` as in version 1).
+
+use serde_json::Value;
 
 use super::{RunSpec, SpecError};
 
 /// The version this build writes into every share link.
 #[cfg(not(feature = "altered-defaults"))]
-pub const SPEC_VERSION: u32 = 1;
-/// A test build whose defaults differ from version 1 (feature `altered-defaults`).
-#[cfg(feature = "altered-defaults")]
 pub const SPEC_VERSION: u32 = 2;
+/// A test build whose defaults differ from version 2 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 3;
 
 /// Query-string name of the version in a share link.
 pub const VERSION_PARAM: &str = "v";
 
 /// Every published version and its frozen defaults (JSON of the full spec), oldest first.
-pub const PUBLISHED: &[(u32, &str)] = &[(1, include_str!("../../spec-versions/v1.json"))];
+pub const PUBLISHED: &[(u32, &str)] =
+    &[(1, include_str!("../../spec-versions/v1.json")), (2, include_str!("../../spec-versions/v2.json"))];
+
+/// Fields added after version 1: (the first version that has it, its dotted name, the value
+/// that gives the behaviour of every version before). The frozen files of those versions do
+/// not name the field; [`defaults_of`] fills it in with this value.
+pub fn added_fields() -> Vec<(u32, &'static str, Value)> {
+    vec![(2, "road_enveloping", Value::from("none")), (2, "startup_ramp_s", Value::from(0.0))]
+}
 
 /// The defaults links of `version` were written against, if the version is known.
 pub fn defaults_of(version: u32) -> Option<RunSpec> {
@@ -31,7 +46,18 @@ pub fn defaults_of(version: u32) -> Option<RunSpec> {
     }
     let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == version)?;
     // The files are checked in and parsed by a test; a failure here is a build defect.
-    Some(serde_json::from_str(text).unwrap_or_else(|e| panic!("core/spec-versions/v{version}.json: {e}")))
+    let fail = |e: &dyn std::fmt::Display| -> ! { panic!("core/spec-versions/v{version}.json: {e}") };
+    let mut value: Value = serde_json::from_str(text).unwrap_or_else(|e| fail(&e));
+    let Value::Object(map) = &mut value else { fail(&"not a JSON object") };
+    for (since, name, old) in added_fields() {
+        if version < since {
+            // Top-level fields only so far; a frozen file that already names one is a defect.
+            if map.insert(name.to_string(), old).is_some() {
+                fail(&format!("names `{name}`, which version {since} added"));
+            }
+        }
+    }
+    Some(serde_json::from_value(value).unwrap_or_else(|e| fail(&e)))
 }
 
 /// Every version a link may name: the published ones and this build's.
