@@ -111,13 +111,16 @@ fn the_run_starts_at_rest_on_a_flat_road_and_the_road_enters_without_a_kink() {
 }
 
 #[test]
-fn a_start_up_ramp_longer_than_the_transient_is_refused_naming_it() {
-    let spec = RunSpec { startup_ramp_s: 2.5, ..RunSpec::default() };
-    let err = spec.validate().unwrap_err();
-    assert_eq!(err.field, "startup_ramp_s");
-    assert!(err.allowed.contains("2 s"), "{}", err.allowed);
-    let spec = RunSpec { startup_ramp_s: 11.0, transient_s: 20.0, duration_s: 30.0, ..RunSpec::default() };
-    let err = spec.validate().unwrap_err();
+fn a_start_up_ramp_ends_with_the_transient_at_the_latest() {
+    let short = RunSpec { startup_ramp_s: 0.5, transient_s: 0.5, duration_s: 2.0, ..RunSpec::default() };
+    let long = RunSpec { startup_ramp_s: 3.0, ..short.clone() };
+    long.validate().unwrap();
+    assert_eq!(long.effective_startup_ramp_s(), 0.5);
+    let (a, b) = (simulate(&short, &mut ()).unwrap(), simulate(&long, &mut ()).unwrap());
+    assert_eq!(a.outcome, b.outcome);
+    assert_eq!(Indices::of_run(&a), Indices::of_run(&b));
+    let err = RunSpec { startup_ramp_s: 11.0, transient_s: 20.0, duration_s: 30.0, ..RunSpec::default() }.validate();
+    let err = err.unwrap_err();
     assert_eq!(err.field, "startup_ramp_s");
     assert_eq!(err.allowed, "0 to 10 s");
 }

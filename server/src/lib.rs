@@ -16,6 +16,7 @@ pub mod api;
 pub mod api_error;
 pub mod app;
 pub mod cli;
+pub mod contact_map_api;
 pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]

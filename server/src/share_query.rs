@@ -9,8 +9,8 @@ use percent_encoding::{AsciiSet, NON_ALPHANUMERIC, utf8_percent_encode};
 /// that any URL parser reads the query back identically (`+` would otherwise turn into a space).
 const QUERY_ESCAPED: &AsciiSet = &NON_ALPHANUMERIC.remove(b'-').remove(b'_').remove(b'.').remove(b'~');
 
-/// `v=1&damping_ns_per_m=3600&seed=7` for a spec that differs from the defaults in those two
-/// fields; `v=1` for the default spec.
+/// `v=2&damping_ns_per_m=3600&seed=7` for a spec that differs from the defaults in those two
+/// fields; `v=2` for the default spec (2 being the current [`hddas_core::spec::SPEC_VERSION`]).
 pub fn share_query(spec: &RunSpec) -> String {
     spec.to_link_pairs()
         .iter()
@@ -43,7 +43,7 @@ mod tests {
     fn changed_fields_round_trip_through_from_link_pairs() {
         let spec = RunSpec { damping_ns_per_m: 3600.0, seed: 7, ..RunSpec::default() };
         let q = share_query(&spec);
-        assert!(q.starts_with("v=1&"), "{q}");
+        assert!(q.starts_with(&format!("v={}&", hddas_core::spec::SPEC_VERSION)), "{q}");
         assert!(q.contains("damping_ns_per_m=3600"), "{q}");
         assert!(q.contains("seed=7"), "{q}");
         let pairs: Vec<(&str, &str)> = q.split('&').filter_map(|p| p.split_once('=')).collect();

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 
+use crate::contact_map_api::ContactMapCache;
 use crate::run_slots::RunSlots;
 use crate::same_origin::AllowedHosts;
 use crate::ws::messages::{RerunCapabilities, hello_message};
@@ -31,6 +32,8 @@ pub struct AppState {
     pub shutdown: CancellationToken,
     /// The open websocket sessions, which shutdown waits for (their close frames included).
     pub sessions: TaskTracker,
+    /// Contact maps computed so far (`GET /api/contact-map`).
+    pub contact_maps: Arc<ContactMapCache>,
 }
 
 impl AppState {
@@ -47,6 +50,7 @@ impl AppState {
             bound,
             shutdown,
             sessions: TaskTracker::new(),
+            contact_maps: Arc::default(),
         }
     }
 

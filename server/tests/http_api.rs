@@ -31,7 +31,7 @@ async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
         assert_eq!(entry["name"], preset.name());
         let query = entry["query"].as_str().unwrap();
         let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-        assert!(query.starts_with("v=1"), "{query}");
+        assert!(query.starts_with(&format!("v={}", hddas_core::spec::SPEC_VERSION)), "{query}");
         assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
         // Same text parsed the same way (serde_json's float parsing is not the point here).
         let expected: serde_json::Value =

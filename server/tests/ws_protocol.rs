@@ -41,7 +41,7 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     let mut names: Vec<&str> = pairs.iter().map(|(k, _)| *k).collect();
     names.sort_unstable();
     assert_eq!(names, ["damping_ns_per_m", "duration_s", "seed", "transient_s", "v"], "{query}");
-    assert_eq!(pairs[0], ("v", "1"), "the version comes first");
+    assert_eq!(pairs[0], ("v", hddas_core::spec::SPEC_VERSION.to_string().as_str()), "the version comes first");
     assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec, "the share query reproduces the spec");
     let total = accepted["total_samples"].as_u64().unwrap() as usize;
     assert_eq!(total, direct.histories.len());

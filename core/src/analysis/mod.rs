@@ -1,5 +1,6 @@
 //! Post-processing of runs and of the linearised model.
 
+pub mod contact_map;
 pub mod indices;
 pub mod linear_model;
 pub mod spectrum;

@@ -60,9 +60,14 @@ pub fn compare_models(base: &RunSpec) -> Result<ModelComparison, SimError> {
 
 /// Runs every spec and keeps its indices, spread over the available cores; results in input order.
 pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
+    run_each(specs, |spec| simulate(spec, &mut ()).map(|r| Indices::of_run(&r)))
+}
+
+/// `job` on every spec, spread over the available cores; results in input order.
+pub fn run_each<T: Send>(specs: &[RunSpec], job: impl Fn(&RunSpec) -> T + Sync) -> Vec<T> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(specs.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut slots: Vec<Option<Result<Indices, SimError>>> = vec![None; specs.len()];
+    let mut slots: Vec<Option<T>> = (0..specs.len()).map(|_| None).collect();
     let done = std::sync::Mutex::new(&mut slots);
     std::thread::scope(|scope| {
         for _ in 0..workers {
@@ -70,7 +75,7 @@ pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
                 loop {
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(spec) = specs.get(k) else { break };
-                    let result = simulate(spec, &mut ()).map(|r| Indices::of_run(&r));
+                    let result = job(spec);
                     done.lock().expect("no worker panics while holding the lock")[k] = Some(result);
                 }
             });

@@ -136,7 +136,7 @@ impl Plant {
             ump: shared_ump_model(m),
             road,
             enveloping,
-            ramp: StartupRamp::new(spec.startup_ramp_s),
+            ramp: StartupRamp::new(spec.effective_startup_ramp_s()),
             start_height_m,
             controller: SpeedController {
                 kp_v_s_per_rad: m.speed_kp_v_s_per_rad,

@@ -142,7 +142,8 @@ pub struct RunSpec {
     #[schemars(extend("x-label" = "Tyre enveloping", "x-control" = "select"))]
     pub road_enveloping: RoadEnveloping,
     /// Start-up window over which the road fades in (C¹ smoothstep from the flat height under the
-    /// tyre at t = 0); 0 puts the whole road on at once. At most the start-up transient.
+    /// tyre at t = 0); 0 puts the whole road on at once. It ends at the latest when the start-up
+    /// transient does, so the indices always see the whole road.
     #[schemars(range(min = 0.0, max = 10.0), extend("x-unit" = "s", "x-label" = "Road start-up ramp"))]
     pub startup_ramp_s: f64,
     /// Simulated time.
@@ -212,6 +213,11 @@ pub const MAX_SEED: u64 = (1 << 53) - 1;
 pub const MAX_SPEC_BYTES: usize = 64 * 1024;
 
 impl RunSpec {
+    /// The start-up window the run uses (s): `startup_ramp_s`, at most `transient_s`.
+    pub fn effective_startup_ramp_s(&self) -> f64 {
+        self.startup_ramp_s.min(self.transient_s)
+    }
+
     /// Vehicle speed v = ω r (m/s) that corresponds to `speed_rpm`.
     pub fn vehicle_speed_mps(&self) -> f64 {
         self.speed_rpm * std::f64::consts::PI / 30.0 * self.vehicle.rolling_radius_m
@@ -386,15 +392,6 @@ impl RunSpec {
                 format!("{}", self.transient_s),
                 format!("at most duration_s − 0.5 = {} s", self.duration_s - 0.5),
                 "at least 0.5 s must remain after the transient for the indices",
-            ));
-        }
-        if self.startup_ramp_s > self.transient_s {
-            return Err(SpecError::invalid(
-                "startup_ramp_s",
-                format!("{}", self.startup_ramp_s),
-                format!("0 to transient_s ({} s)", self.transient_s),
-                "the road must be fully on before the indices window starts: the start-up ramp \
-                 cannot be longer than the start-up transient",
             ));
         }
         let ratio = 1.0 / (self.output_rate_hz * self.time_step_s);

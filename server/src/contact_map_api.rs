@@ -1,0 +1,106 @@
+//! `GET /api/contact-map?<a run's share query>`: which speed × road class combinations touch
+//! the stator at the run's other settings (`hddas_core::analysis::contact_map`).
+//!
+//! The map depends on the spec without its speed and road class, so it is cached under that
+//! key: moving the speed or the road class (the map's own axes) is answered from the cache. A
+//! sweep runs its cells one after another in at most half of the server's run slots (at least
+//! one), each cell taking a slot like any run, so that the runs of the page that asked keep
+//! the other slots and wait at most one cell for theirs. Concurrent requests for one key share
+//! one sweep; a client that goes away cancels the cell in flight.
+
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use axum::Json;
+use axum::extract::State;
+use hddas_core::RunSpec;
+use hddas_core::analysis::contact_map::{ContactCell, assemble, contact_map_base, contact_map_specs, run_cell};
+use serde_json::{Value, json};
+use tokio::sync::OnceCell;
+
+use crate::api_error::ApiError;
+use crate::run_slots::{CancelObserver, RunSlots, run_in_slot};
+use crate::share_query::share_query;
+use crate::spec_query::SpecQuery;
+use crate::state::AppState;
+
+/// Maps kept (least recently asked for first out).
+pub const CACHED_MAPS: usize = 32;
+
+/// The cache of computed maps, by the JSON of [`contact_map_base`].
+#[derive(Default)]
+pub struct ContactMapCache {
+    entries: Mutex<VecDeque<(String, Arc<OnceCell<Arc<Value>>>)>>,
+}
+
+impl ContactMapCache {
+    /// The cell of `key`, made empty when new; moves it to the back (most recent).
+    fn slot(&self, key: &str) -> Arc<OnceCell<Arc<Value>>> {
+        // A poisoned lock only means a panic elsewhere while holding it; the list is still valid.
+        let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        let cell = match entries.iter().position(|(k, _)| k == key) {
+            Some(i) => entries.remove(i).map(|(_, c)| c).unwrap_or_default(),
+            None => Arc::new(OnceCell::new()),
+        };
+        entries.push_back((key.to_string(), cell.clone()));
+        while entries.len() > CACHED_MAPS {
+            entries.pop_front();
+        }
+        cell
+    }
+}
+
+/// `GET /api/contact-map?<pairs>`: the map of the run the pairs name, as JSON: `speeds_rpm`,
+/// `road_classes`, `cells` (each with `speed_rpm`, `road_class`, `contact_time_s` or null,
+/// `error`), `duration_s` of each cell, `held_fixed` (the spec and its share `query`), `runs`,
+/// `wall_time_s` of the sweep and whether this answer came from the cache (`cached`).
+pub async fn contact_map(State(state): State<AppState>, SpecQuery(spec): SpecQuery) -> Result<Json<Value>, ApiError> {
+    let base = contact_map_base(&spec);
+    base.validate()?;
+    let key = serde_json::to_string(&base).expect("spec serialises");
+    let slot = state.contact_maps.slot(&key);
+    let mut computed = false;
+    let map = slot
+        .get_or_try_init(|| {
+            computed = true;
+            sweep(state.run_slots.clone(), base)
+        })
+        .await?;
+    let mut out = (**map).clone();
+    out["cached"] = Value::Bool(!computed);
+    Ok(Json(out))
+}
+
+async fn sweep(slots: RunSlots, base: RunSpec) -> Result<Arc<Value>, ApiError> {
+    let started = Instant::now();
+    let specs = Arc::new(contact_map_specs(&base));
+    let lanes = (slots.size() / 2).max(1);
+    let next = Arc::new(AtomicUsize::new(0));
+    let lane = |slots: RunSlots, specs: Arc<Vec<RunSpec>>, next: Arc<AtomicUsize>| async move {
+        let mut done: Vec<(usize, ContactCell)> = Vec::new();
+        loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let Some(spec) = specs.get(k).cloned() else { break };
+            let cell = run_in_slot(&slots, move |cancel| run_cell(&spec, &mut CancelObserver(cancel))).await??;
+            done.push((k, cell));
+        }
+        Ok::<_, ApiError>(done)
+    };
+    let results =
+        futures_util::future::join_all((0..lanes).map(|_| lane(slots.clone(), specs.clone(), next.clone()))).await;
+    let mut cells: Vec<(usize, ContactCell)> = Vec::with_capacity(specs.len());
+    for r in results {
+        cells.extend(r?);
+    }
+    cells.sort_by_key(|(k, _)| *k);
+    let map = assemble(&base, cells.into_iter().map(|(_, c)| c).collect());
+    let mut value = serde_json::to_value(&map).expect("map serialises");
+    value["held_fixed"] =
+        json!({ "spec": map.held_fixed, "query": share_query(&map.held_fixed), "varied": ["speed_rpm", "road_class"] });
+    value["runs"] = json!(specs.len());
+    value["wall_time_s"] = json!(started.elapsed().as_secs_f64());
+    tracing::debug!(runs = specs.len(), wall_time_s = started.elapsed().as_secs_f64(), "contact map");
+    Ok(Arc::new(value))
+}
