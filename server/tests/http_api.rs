@@ -72,7 +72,9 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
     let raw = res.text();
     let report = res.json();
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-    let spec = RunSpec::from_pairs(pairs).unwrap();
+    // A query without `v` is a version-1 link (no start-up ramp).
+    let spec = RunSpec::from_link_pairs(pairs).unwrap();
+    assert_eq!(spec.startup_ramp_s, 0.0);
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
     for (name, value) in Indices::of_run(&direct).entries() {
