@@ -22,6 +22,7 @@ import { Throttle } from './throttle.js';
 import { rawNumberMembers, formatValue, modeMotionText } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
+import { ContactMap, MAP_AXES } from './contact-map.js';
 import { setText, setProp, setAttr } from './dom-write.js';
 import { state } from './state.js';
 
@@ -68,6 +69,9 @@ function $as(id, type) {
 
 /** @param {string} id */
 const $ = (id) => $as(id, HTMLElement);
+
+/** The speed × road class contact map next to the controls (built with the page). @type {ContactMap | null} */
+let contactMap = null;
 
 /** @returns {View} */
 function view() {
@@ -137,6 +141,7 @@ const hook = {
   lastSpec: () => state.lastDone?.run.spec ?? null,
   lastQuery: () => state.lastDone?.run.query ?? null,
   pinnedSpec: () => state.pinned?.spec ?? null,
+  contactMap: () => contactMap?.describe() ?? null,
 };
 Object.assign(window, { __hddas: hook });
 
@@ -265,6 +270,7 @@ function buildPage(hello, spec) {
   const speed = $as('anim-speed', HTMLSelectElement);
   speed.addEventListener('change', () => schematic.setSpeed(Number(speed.value)));
   schematic.setSpeed(Number(speed.value));
+  contactMap = new ContactMap($('contact-map'), $('contact-map-status'));
   requestAnimationFrame(redrawLoop);
   return v;
 }
@@ -385,6 +391,8 @@ function refreshSettingsView() {
   setAttr($('json-link'), 'href', `api/run?${q}`);
   const pinned = pinnedValues();
   v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
+  const others = new Map([...state.values].filter(([k]) => !MAP_AXES.includes(k)));
+  contactMap?.show(runQuery(spec, others), spec.numberOf(state.values, 'speed_rpm', NaN), String(spec.valueOf(state.values, 'road_class') ?? ''));
   const pairs = spec.query(state.values);
   const presets = (state.hello?.presets ?? []).map((p) => ({ ...p, pairs: spec.query(parseLink(spec, p.query ?? '').values) }));
   const chosen = shownPreset(presets, pairs, state.pickedPreset);

@@ -1,0 +1,97 @@
+// Rough roads: the contact map next to the controls shows which speed × road class
+// combinations touch the stator at the current settings, frames the current cell, follows the
+// speed and road class without a new sweep, and asks for a new map when another setting changes.
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { useServerAndBrowser, openPage, waitForRuns } from './harness.mjs';
+
+const lab = useServerAndBrowser();
+
+/** Waits until the page shows a map for its current settings and returns its description. */
+async function waitForMap(page, minFetches = 1) {
+  const handle = await page.waitForFunction(
+    (n) => {
+      const m = window.__hddas.contactMap();
+      return m && !m.pending && m.fetches >= n && document.querySelector('[data-testid="contact-map-grid"]') ? m : null;
+    },
+    minFetches,
+    { timeout: 120_000 },
+  );
+  return handle.jsonValue();
+}
+
+/** The framed cell: [speed, class, touches]. */
+function currentCell(page) {
+  return page.$$eval('#contact-map td.current', (tds) => tds.map((td) => [td.dataset.speed, td.dataset.class, td.dataset.contact]));
+}
+
+test('the contact map appears, marks rough roads as touching and frames the current cell', async () => {
+  const { page, errors } = await openPage(lab.context, lab.url);
+  await waitForRuns(page, 1);
+  const map = await waitForMap(page);
+  const grid = page.getByTestId('contact-map-grid');
+  assert.equal(await grid.isVisible(), true);
+  assert.equal(map.map.cells.length, map.map.speeds_rpm.length * 8);
+  // Axes with units: speeds in rpm down the side, ISO classes across.
+  assert.equal(await page.locator('#contact-map th').first().innerText(), 'rpm');
+  assert.match(await page.locator('#contact-map caption').innerText(), /road class \(ISO 8608\)/);
+  // Road H touches at every speed at the defaults; road A at none.
+  const h = await page.$$eval('#contact-map td[data-class="H"]', (tds) => tds.map((td) => td.dataset.contact));
+  assert.ok(h.length > 0 && h.every((c) => c === 'true'), `H: ${h}`);
+  const a = await page.$$eval('#contact-map td[data-class="A"]', (tds) => tds.map((td) => td.dataset.contact));
+  assert.ok(a.every((c) => c === 'false'), `A: ${a}`);
+  const touching = page.locator('#contact-map td[data-class="H"][data-speed="500"]');
+  assert.equal(await touching.innerText(), '✕');
+  assert.match(await touching.getAttribute('title'), /touches the stator at t = \d\.\d{3} s/);
+  // The default run: 500 rpm, class B, framed, and clear.
+  assert.deepEqual(await currentCell(page), [['500', 'B', 'false']]);
+  const label = await page.getByTestId('contact-map').getAttribute('aria-label');
+  assert.match(label, /touches the stator in \d+ of 56 combinations/);
+  assert.match(label, /Current cell, 500 rpm and class B: no contact/);
+
+  // Speed and class move the frame, from the same map.
+  // (Road H's run itself fails with the contact the map predicts; the map does not wait for it.)
+  await page.getByTestId('sel-road_class').selectOption('H');
+  const speed = page.getByTestId('num-speed_rpm');
+  await speed.fill('680');
+  await speed.press('Enter');
+  await page.waitForFunction(() => document.querySelector('#contact-map td.current')?.dataset.class === 'H' && document.querySelector('#contact-map td.current')?.dataset.speed === '700');
+  assert.deepEqual(await currentCell(page), [['700', 'H', 'true']]);
+  assert.match(await page.getByTestId('contact-map').getAttribute('aria-label'), /Current cell, 700 rpm and class H: touches at t = /);
+  assert.equal((await page.evaluate(() => window.__hddas.contactMap())).fetches, 1, 'no new sweep for speed or class');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('changing another setting asks for a new map, which the server computes anew', async () => {
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=2&road_class=D&speed_rpm=100`);
+  const first = await waitForMap(page);
+  assert.doesNotMatch(first.query, /road_class|speed_rpm/, 'the map is asked for without the speed and road class');
+  const box = page.getByTestId('num-damping_ns_per_m');
+  await box.fill('9000');
+  await box.press('Enter');
+  const second = await waitForMap(page, 2);
+  assert.match(second.query, /damping_ns_per_m=9000/);
+  assert.equal(second.map.held_fixed.spec.damping_ns_per_m, 9000);
+  assert.notDeepEqual(second.map.cells, first.map.cells, 'a stiffer damper changes where the rotor touches');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the map is readable at 414 px: no horizontal scrolling, every cell at least 20 px wide', async () => {
+  const page = await lab.context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.setViewportSize({ width: 414, height: 900 });
+  await page.goto(lab.url);
+  await waitForMap(page);
+  const widths = await page.$$eval('#contact-map td', (tds) => tds.map((td) => td.getBoundingClientRect().width));
+  assert.ok(Math.min(...widths) >= 20, `narrowest cell ${Math.min(...widths)} px`);
+  const box = await page.getByTestId('contact-map').boundingBox();
+  assert.ok(box && box.x >= 0 && box.x + box.width <= 414, JSON.stringify(box));
+  const sw = await page.evaluate(() => document.querySelector('#contact-map').scrollWidth - document.querySelector('#contact-map').clientWidth);
+  assert.ok(sw <= 0, `the map scrolls sideways by ${sw} px`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
