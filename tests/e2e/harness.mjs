@@ -157,7 +157,9 @@ export async function waitForSpec(page, predicate, timeoutMs = 120_000) {
  * @returns {Promise<{page: import('playwright-core').Page, errors: string[], indicesA: Record<string, string>}>}
  */
 export async function openPinnedComparison(context, url, a, b) {
-  const opened = await openPage(context, `${url}?v=1&damping_ns_per_m=${a}`);
+  // Written in the server's current run-spec version, as the page writes its links.
+  const version = (await (await fetch(new URL('api/schema', url))).json())['x-version'];
+  const opened = await openPage(context, `${url}?v=${version}&damping_ns_per_m=${a}`);
   await waitForSpec(opened.page, `spec.damping_ns_per_m === ${a}`);
   const indicesA = await readIndices(opened.page);
   await opened.page.getByTestId('pin').click();

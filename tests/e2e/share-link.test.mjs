@@ -1,5 +1,6 @@
 // Share links: a copied link reproduces the run to the last digit, every link carries the
-// run-spec version first, a link without one is version 1, an unknown version is reported,
+// run-spec version first (the server's current one, from its schema), a link of version 1 or
+// without one runs version 1's run and is rewritten in the current version, an unknown version is reported,
 // a pinned run A travels with the link, a bad value is reported with its field named, and
 // back/forward walk through earlier settings.
 
@@ -9,6 +10,17 @@ import { useServerAndBrowser, openPage, openPinnedComparison, waitForRuns, waitF
 import { rawNumberMembers } from '../../web/js/format.js';
 
 const lab = useServerAndBrowser();
+
+/** The run-spec version the server writes (its schema's `x-version`). */
+let currentVersion = null;
+async function current() {
+  if (currentVersion === null) {
+    const res = await fetch(new URL('api/schema', lab.url));
+    currentVersion = (await res.json())['x-version'];
+    assert.ok(Number.isInteger(currentVersion) && currentVersion >= 1, String(currentVersion));
+  }
+  return currentVersion;
+}
 
 /** The query of the page's URL as the page itself sees it. */
 function search(page) {
@@ -50,7 +62,7 @@ test('a copied share link opened in a new page shows the same indices to the las
   const link = await copyLink(page);
   assert.equal(link, await page.getByTestId('share-url').inputValue());
   const url = new URL(link);
-  assert.equal(url.search.split('&')[0], '?v=1', 'the version comes first');
+  assert.equal(url.search.split('&')[0], `?v=${await current()}`, 'the version comes first');
   assert.equal(url.searchParams.get('seed'), '3');
   assert.equal(Number(url.searchParams.get('speed_rpm')), 700);
   assert.equal(url.searchParams.get('damping_ns_per_m'), null, 'defaults are left out of the link');
@@ -83,11 +95,12 @@ test('Copy link gives the link at once and says how to copy it when the clipboar
     Object.defineProperty(navigator, 'clipboard', { value: { writeText } });
     document.execCommand = () => false;
   });
-  await page.goto(`${lab.url}?v=1&seed=5`);
+  const v = await current();
+  await page.goto(`${lab.url}?v=${v}&seed=5`);
   await waitForRuns(page, 1);
   await page.getByTestId('copy-link').click();
   const call = await page.waitForFunction(() => window.__clipboardCall).then((h) => h.jsonValue());
-  assert.equal(call.text, `${lab.url}?v=1&seed=5`);
+  assert.equal(call.text, `${lab.url}?v=${v}&seed=5`);
   assert.equal(call.copiedLink, call.text, 'the link is exposed before the clipboard is written');
   assert.equal(await page.getByTestId('share-url').inputValue(), call.text);
   // The page stops waiting for the clipboard and says how to copy by hand.
@@ -97,8 +110,8 @@ test('Copy link gives the link at once and says how to copy it when the clipboar
   await page.close();
 });
 
-test('a v=1 link reproduces its run to the last digit', async () => {
-  const query = 'v=1&speed_rpm=700&damping_ns_per_m=3000&seed=3';
+test('a link of the current version reproduces its run to the last digit', async () => {
+  const query = `v=${await current()}&speed_rpm=700&damping_ns_per_m=3000&seed=3`;
   const { page, errors } = await openPage(lab.context, `${lab.url}?${query}`);
   await waitForRuns(page, 1);
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
@@ -116,15 +129,27 @@ test('a v=1 link reproduces its run to the last digit', async () => {
   await page.close();
 });
 
-test('a link without v is read as version 1 and rewritten with v=1 first', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?seed=3&damping_ns_per_m=3000`);
-  await waitForRuns(page, 1);
-  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=3');
-  assert.equal(await page.evaluate(() => window.__hddas.lastQuery()), 'v=1&damping_ns_per_m=3000&seed=3');
-  assert.deepEqual(await readIndices(page), await reportIndices('v=1&damping_ns_per_m=3000&seed=3'));
-  assert.equal(await page.getByTestId('message').isHidden(), true);
-  assert.deepEqual(errors, []);
-  await page.close();
+test('a v=1 link, and one without v, run version 1’s run to the last digit in the current version’s words', async () => {
+  const v = await current();
+  // Version 2 added the road's start-up ramp (1 s); a version-1 link has none.
+  const rewritten = v === 1 ? '?v=1&damping_ns_per_m=3000&seed=3' : `?v=${v}&damping_ns_per_m=3000&seed=3&startup_ramp_s=0`;
+  for (const query of ['v=1&damping_ns_per_m=3000&seed=3', 'seed=3&damping_ns_per_m=3000']) {
+    const { page, errors } = await openPage(lab.context, `${lab.url}?${query}`);
+    await waitForRuns(page, 1);
+    assert.equal(await search(page), rewritten, query);
+    assert.equal(`?${await page.evaluate(() => window.__hddas.lastQuery())}`, rewritten, 'the server writes the same link');
+    assert.equal((await page.evaluate(() => window.__hddas.lastSpec())).startup_ramp_s, 0);
+    const indices = await readIndices(page);
+    assert.deepEqual(indices, await reportIndices('v=1&damping_ns_per_m=3000&seed=3'), query);
+    assert.deepEqual(indices, await reportIndices(rewritten.slice(1)), 'the rewritten link names the same run');
+    if (v !== 1) {
+      const text = await page.getByTestId('message').innerText();
+      assert.match(text, /made with version 1 of the run settings/);
+      assert.match(text, /startup_ramp_s: 0 s → 1 s/);
+    }
+    assert.deepEqual(errors, []);
+    await page.close();
+  }
 });
 
 test('?v=99 opens the page with a message naming v, and runs the rest of the link', async () => {
@@ -152,13 +177,14 @@ test('a link with pinned= opens with A pinned and the same A/B indices as the pa
 
   const link = await copyLink(page);
   const url = new URL(link);
-  assert.equal(url.search.split('&')[0], '?v=1');
+  const v = await current();
+  assert.equal(url.search.split('&')[0], `?v=${v}`);
   assert.equal(url.searchParams.get('pinned'), 'damping_ns_per_m=1200', 'A travels as its own encoded pairs');
   assert.equal(url.searchParams.get('damping_ns_per_m'), '3600');
   assert.equal(await search(page), url.search, 'the URL bar holds the pinned A too');
   // The CSV and JSON links name run B alone, with the version.
-  assert.equal(await page.getByTestId('csv-link').getAttribute('href'), 'api/run.csv?v=1&damping_ns_per_m=3600');
-  assert.equal(await page.getByTestId('json-link').getAttribute('href'), 'api/run?v=1&damping_ns_per_m=3600');
+  assert.equal(await page.getByTestId('csv-link').getAttribute('href'), `api/run.csv?v=${v}&damping_ns_per_m=3600`);
+  assert.equal(await page.getByTestId('json-link').getAttribute('href'), `api/run?v=${v}&damping_ns_per_m=3600`);
   await page.close();
 
   const other = await openPage(lab.context, link);
@@ -184,7 +210,7 @@ test('a link with pinned= opens with A pinned and the same A/B indices as the pa
 });
 
 test('?damping_ns_per_m=abc opens the page with a message naming the field', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&damping_ns_per_m=abc`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&damping_ns_per_m=abc`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible' });
   const text = await message.innerText();
@@ -203,7 +229,7 @@ test('?damping_ns_per_m=abc opens the page with a message naming the field', asy
 
 test('a value the schema allows but the server refuses shows the server error naming the field', async () => {
   // Each value is inside its own range, but e₀ may be at most a quarter of the air gap.
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&eccentricity_mm=0.5&motor.air_gap_m=0.0005`);
   const message = page.getByTestId('message');
   await message.waitFor({ state: 'visible', timeout: 60_000 });
   const text = await message.innerText();
@@ -216,7 +242,8 @@ test('a value the schema allows but the server refuses shows the server error na
 test('back and forward walk through committed settings and re-run them', async () => {
   const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
-  assert.equal(await search(page), '?v=1', 'the default run is ?v=1');
+  const v = await current();
+  assert.equal(await search(page), `?v=${v}`, 'the default run is the version alone');
   const box = page.getByTestId('num-damping_ns_per_m');
   await box.fill('3000');
   await box.press('Enter');
@@ -227,19 +254,19 @@ test('back and forward walk through committed settings and re-run them', async (
 
   await page.goBack();
   await waitForSpec(page, 'spec.seed === 1 && spec.damping_ns_per_m === 3000');
-  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000');
+  assert.equal(await search(page), `?v=${v}&damping_ns_per_m=3000`);
   assert.equal(await page.getByTestId('sel-seed').inputValue(), '1');
   assert.deepEqual(await readIndices(page), at3000, 'the earlier run is reproduced exactly');
 
   await page.goBack();
   await waitForSpec(page, 'spec.damping_ns_per_m === 2300');
-  assert.equal(await search(page), '?v=1');
+  assert.equal(await search(page), `?v=${v}`);
 
   await page.goForward();
   await page.goForward();
   await waitForSpec(page, 'spec.seed === 4 && spec.damping_ns_per_m === 3000');
   assert.equal(await page.getByTestId('sel-seed').inputValue(), '4');
-  assert.equal(await search(page), '?v=1&damping_ns_per_m=3000&seed=4');
+  assert.equal(await search(page), `?v=${v}&damping_ns_per_m=3000&seed=4`);
   assert.deepEqual(errors, []);
   await page.close();
 });

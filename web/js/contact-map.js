@@ -116,9 +116,19 @@ export class ContactMap {
       this.inFlight?.abort();
       this.root.classList.add('stale');
       setText(this.status, this.map ? 'Updating for the new settings…' : 'Computing which roads and speeds touch…');
-      this.timer = setTimeout(() => this.load(query), this.map ? this.debounceMs : 0);
+      // Also the first map waits: settings the server refuses are told by the run's refusal
+      // (see `refused`) within milliseconds, and then no map is asked for.
+      this.timer = setTimeout(() => this.load(query), this.debounceMs);
     }
     this.highlight();
+  }
+
+  /** The server refused the run of the current settings: no map for them. */
+  refused() {
+    clearTimeout(this.timer);
+    this.inFlight?.abort();
+    this.root.classList.add('stale');
+    setText(this.status, 'No contact map: the server refused these settings (see the message above).');
   }
 
   /** @param {string} query */

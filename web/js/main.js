@@ -578,6 +578,7 @@ function onMessage(msg, text) {
         break;
       }
       state.serverError = msg;
+      if (msg.kind === 'spec') contactMap?.refused();
       if (typeof msg.time_s === 'number' && state.current?.id === msg.id) {
         // The run stopped here: its curves end at this instant, marked on every time panel.
         v.timePanels.setEvent({ timeS: msg.time_s, label: `${msg.kind === 'rotor-stator-contact' ? 'contact' : msg.kind} t = ${msg.time_s.toFixed(3)} s` });

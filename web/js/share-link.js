@@ -6,7 +6,8 @@
 //
 //   ?v=1&damping_ns_per_m=3600&seed=7&pinned=damping_ns_per_m%3D1200
 //
-// A link without `v` was made before versions existed: it is version 1. A link of an older
+// A link without `v` was made before versions existed: it is version 1 (the bare address, with
+// no pairs at all, is today's defaults). A link of an older
 // version is read against that version's defaults, so it names the run it named when it was
 // made; the page says which version it came from and which defaults changed since. A link of
 // a version this server does not know is read as the current version, and the page says so.
@@ -45,7 +46,9 @@ export function parseLink(schema, search) {
   const params = new URLSearchParams(search.startsWith('?') ? search.slice(1) : search);
   const versionText = params.get(VERSION_PARAM);
   const known = schema.knownVersions();
-  let version = UNVERSIONED;
+  // A link without `v` was made before versions existed; an empty query is no link at all
+  // (the page opened at its bare address) and means today's defaults.
+  let version = [...params.keys()].length === 0 ? schema.version : UNVERSIONED;
   /** @type {SpecError | null} */
   let versionError = null;
   if (versionText !== null) {

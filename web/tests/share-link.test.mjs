@@ -178,3 +178,10 @@ test('issue 8: the preset selector keeps the preset picked while the settings eq
   assert.deepEqual(shownPreset(presets, 'speed_rpm=196.5', 'fig15'), { name: 'bench', same: [] });
   assert.equal(shownPreset(presets, 'seed=2', 'fig15'), null);
 });
+
+test('the bare address is today’s defaults; pairs without v are version 1', () => {
+  assert.equal(parseLink(two, '').version, 2);
+  assert.equal(parseLink(two, '?').version, 2);
+  assert.equal(linkQuery(two, parseLink(two, '').values, null), 'v=2');
+  assert.equal(parseLink(two, '?seed=3').version, 1);
+});
