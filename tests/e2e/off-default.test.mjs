@@ -7,6 +7,12 @@ import { useServerAndBrowser, startServer, openPage, waitForSpec } from './harne
 
 const lab = useServerAndBrowser();
 
+/** The run-spec version the server writes (its schema's `x-version`): the links below are in it. */
+async function current() {
+  const res = await fetch(new URL('api/schema', lab.url));
+  return (await res.json())['x-version'];
+}
+
 /** The modes table as {mode name: [undamped, damped motion, ζ]} texts. */
 async function readModes(page) {
   return page.$$eval('#modes tbody tr', (trs) =>
@@ -15,7 +21,7 @@ async function readModes(page) {
 }
 
 test('at c = 8040 N·s/m the modes table names the overdamped and merged modes', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&damping_ns_per_m=8040`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&damping_ns_per_m=8040`);
   await waitForSpec(page, 'spec.damping_ns_per_m === 8040');
   const modes = await readModes(page);
   const [, hop, hopZeta] = modes['wheel hop'];
@@ -174,7 +180,7 @@ test('the spectra’s log axes take zero, constant, denormal and 1e-18 data with
 });
 
 test('after a failed run the older indices, spectra and responses say which run they are from, and the contact is marked', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&seed=7`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&seed=7`);
   await waitForSpec(page, 'spec.seed === 7');
   for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-time']) {
     assert.equal(await page.getByTestId(id).isVisible().catch(() => false), false, `${id} hidden after a good run`);
@@ -209,7 +215,7 @@ test('after a failed run the older indices, spectra and responses say which run 
 test('with the socket down every index and plot says it is from the run before', async () => {
   const own = await startServer();
   try {
-    const { page, errors } = await openPage(lab.context, `${own.url}?v=1&speed_rpm=300`);
+    const { page, errors } = await openPage(lab.context, `${own.url}?v=${await current()}&speed_rpm=300`);
     await waitForSpec(page, 'spec.speed_rpm === 300');
     await own.stop();
     await page.waitForFunction(() => document.querySelector('[data-testid="connection"], #connection')?.dataset.state === 'closed', null, { timeout: 30_000 });
@@ -228,7 +234,7 @@ test('with the socket down every index and plot says it is from the run before',
 });
 
 test('link errors: a duplicated parameter is refused naming it, many bad ones make one short banner, ranges in words', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&speed_rpm=300&speed_rpm=400&seed=3`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&speed_rpm=300&speed_rpm=400&seed=3`);
   await waitForSpec(page, 'spec.seed === 3');
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
   assert.equal(spec.speed_rpm, 500, 'neither duplicated value is run');
@@ -244,7 +250,7 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
   assert.match(api.body.error.message, /`speed_rpm` 2 times/);
 
   const bogus = Array.from({ length: 400 }, (_, i) => `bogus_${i}=1`).join('&');
-  await page.goto(`${lab.url}?v=1&${bogus}&damping_ns_per_m=99999&seed=4`);
+  await page.goto(`${lab.url}?v=${await current()}&${bogus}&damping_ns_per_m=99999&seed=4`);
   await waitForSpec(page, 'spec.seed === 4');
   const lines = await page.$$eval('[data-testid="message"] p', (ps) => ps.map((p) => p.textContent));
   assert.ok(lines.length <= 5, `${lines.length} banner lines`);
@@ -252,7 +258,7 @@ test('link errors: a duplicated parameter is refused naming it, many bad ones ma
   const box = await banner.boundingBox();
   assert.ok(box && box.height < 300, `banner height ${box?.height}`);
 
-  await page.goto(`${lab.url}?v=1&speed_rpm=5000&seed=5`);
+  await page.goto(`${lab.url}?v=${await current()}&speed_rpm=5000&seed=5`);
   await waitForSpec(page, 'spec.seed === 5');
   const range = await banner.innerText();
   assert.match(range, /outside the allowed range 50 to 1000 rpm\./);
@@ -280,15 +286,15 @@ test('presets keep their name when picked, and the bench preset writes a short l
 });
 
 test('after a refused run every index and plot of the run before says so', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=1&seed=8`);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await current()}&seed=8`);
   await waitForSpec(page, 'spec.seed === 8');
   // Each field is in range, but a coil pitch of 30 slots exceeds the 24 slots: the page sends
   // it and the server refuses the run (kind "spec").
   const sent = await page.evaluate(() => window.__hddas.lastSentId);
-  await page.evaluate(() => {
-    history.pushState(null, '', '?v=1&seed=8&motor.coil_pitch_slots=30');
+  await page.evaluate((v) => {
+    history.pushState(null, '', `?v=${v}&seed=8&motor.coil_pitch_slots=30`);
     dispatchEvent(new PopStateEvent('popstate'));
-  });
+  }, await current());
   const error = await settled(page, sent);
   assert.equal(error?.kind, 'spec', JSON.stringify(error));
   assert.equal(error.field, 'motor.coil_pitch_slots');
