@@ -45,8 +45,8 @@ fn the_map_does_not_depend_on_the_speed_or_road_class_of_the_run() {
     assert_eq!(a, b);
     let c = contact_map_base(&RunSpec { damping_ns_per_m: 5000.0, ..RunSpec::default() });
     assert_ne!(a, c);
-    // A long run is swept over its first 5 s, with its ramp and transient fitted.
+    // A long run is swept over its first 10 s, with its ramp and transient fitted.
     let long = contact_map_base(&RunSpec { duration_s: 60.0, transient_s: 10.0, ..RunSpec::default() });
-    assert_eq!((long.duration_s, long.transient_s, long.effective_startup_ramp_s()), (5.0, 4.5, 1.0));
+    assert_eq!((long.duration_s, long.transient_s, long.effective_startup_ramp_s()), (10.0, 9.5, 1.0));
     long.validate().unwrap();
 }

@@ -18,7 +18,7 @@ use crate::spec::{RoadClass, RunSpec};
 pub const CONTACT_MAP_SPEEDS_RPM: [f64; 7] = [50.0, 100.0, 200.0, 300.0, 500.0, 700.0, 1000.0];
 
 /// Longest simulated time of one cell (s).
-pub const MAX_SWEEP_DURATION_S: f64 = 5.0;
+pub const MAX_SWEEP_DURATION_S: f64 = 10.0;
 
 /// One cell of the map.
 #[derive(Debug, Clone, PartialEq, Serialize)]
