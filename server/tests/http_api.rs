@@ -31,7 +31,7 @@ async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
         assert_eq!(entry["name"], preset.name());
         let query = entry["query"].as_str().unwrap();
         let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-        assert!(query.starts_with("v=1"), "{query}");
+        assert!(query.starts_with(&format!("v={}", hddas_core::spec::SPEC_VERSION)), "{query}");
         assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
         // Same text parsed the same way (serde_json's float parsing is not the point here).
         let expected: serde_json::Value =
@@ -72,7 +72,9 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
     let raw = res.text();
     let report = res.json();
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-    let spec = RunSpec::from_pairs(pairs).unwrap();
+    // A query without `v` is a version-1 link (no start-up ramp).
+    let spec = RunSpec::from_link_pairs(pairs).unwrap();
+    assert_eq!(spec.startup_ramp_s, 0.0);
     let direct = simulate(&spec, &mut ()).unwrap();
     assert_eq!(report["spec"], serde_json::to_value(&spec).unwrap());
     for (name, value) in Indices::of_run(&direct).entries() {
