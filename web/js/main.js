@@ -714,7 +714,8 @@ function settingsText(run) {
 function renderTruth() {
   const done = state.lastDone;
   const err = state.serverError;
-  const down = state.connStatus === 'closed';
+  // Down until the socket is open again: while it reconnects ('connecting') it is still down.
+  const down = state.connStatus !== 'open';
   const reason = down
     ? 'Disconnected from the server'
     : err
