@@ -217,6 +217,11 @@ test('with the socket down every index and plot says it is from the run before',
   try {
     const { page, errors } = await openPage(lab.context, `${own.url}?v=${await current()}&speed_rpm=300`);
     await waitForSpec(page, 'spec.speed_rpm === 300');
+    // Let the contact map's sweep finish first: stopping the server under it answers 503.
+    await page.waitForFunction(() => {
+      const m = window.__hddas.contactMap();
+      return m !== null && !m.pending && m.fetches >= 1;
+    });
     await own.stop();
     await page.waitForFunction(() => document.querySelector('[data-testid="connection"], #connection')?.dataset.state === 'closed', null, { timeout: 30_000 });
     for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-transmissibility', 'outdated-time']) {
