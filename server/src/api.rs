@@ -1,16 +1,21 @@
 //! The JSON and CSV endpoints under `/api`.
 
-use axum::Json;
+use std::ops::ControlFlow;
+
 use axum::extract::State;
-use axum::http::header;
-use axum::response::IntoResponse;
-use hddas_core::{Preset, RunResult, RunSpec, simulate};
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::Response;
+use axum::{Extension, Json};
+use hddas_core::{Preset, RunObserver, RunSpec, SignalChunk, simulate};
 use serde::Serialize;
 use serde_json::Value;
+use tokio::time::Instant;
 
 use crate::api_error::ApiError;
+use crate::connections::Connection;
+use crate::downloads::{MaybeGzip, accepts_gzip, body_channel, csv_header, csv_rows};
 use crate::report::RunReport;
-use crate::run_slots::{CancelObserver, run_in_slot};
+use crate::run_slots::{Admission, CancelFlag, CancelObserver, run_in_slot};
 use crate::share_query::share_query;
 use crate::spec_query::SpecQuery;
 use crate::state::AppState;
@@ -45,30 +50,114 @@ pub async fn presets() -> Json<Vec<PresetEntry>> {
     Json(Preset::ALL.into_iter().map(PresetEntry::new).collect())
 }
 
-/// Runs a spec to the end in a run slot; dropping the future (client gone) cancels it.
-async fn run_to_end(state: &AppState, spec: RunSpec) -> Result<RunResult, ApiError> {
-    let result = run_in_slot(&state.run_slots, move |cancel| simulate(&spec, &mut CancelObserver(cancel))).await??;
-    Ok(result)
+/// Checks `spec` against the server's budget and admits its run for `connection`'s client.
+pub fn admit(state: &AppState, spec: &RunSpec, connection: Option<&Connection>) -> Result<Admission, ApiError> {
+    state.limits.budget().check(spec)?;
+    Ok(state.run_slots.admit(connection.map(Connection::client))?)
 }
 
-/// `GET /api/run?<pairs>`: runs the spec and answers its [`RunReport`].
-pub async fn run(State(state): State<AppState>, SpecQuery(spec): SpecQuery) -> Result<Json<RunReport>, ApiError> {
-    let result = run_to_end(&state, spec).await?;
-    Ok(Json(RunReport::new(&result)))
+/// `GET /api/run?<pairs>`: runs the spec and answers its [`RunReport`] (built in the run's
+/// slot). Answers 503 `deadline` if the run has not finished within the run deadline; a client
+/// that goes away cancels it.
+pub async fn run(
+    State(state): State<AppState>,
+    connection: Option<Extension<Connection>>,
+    SpecQuery(spec): SpecQuery,
+) -> Result<Json<RunReport>, ApiError> {
+    let admission = admit(&state, &spec, connection.as_deref())?;
+    let seconds = state.limits.run_deadline_s;
+    let job = run_in_slot(&state.run_slots, admission, move |cancel| {
+        simulate(&spec, &mut CancelObserver(cancel)).map(|result| RunReport::new(&result))
+    });
+    let report = tokio::time::timeout(state.limits.run_deadline(), job)
+        .await
+        .map_err(|_| ApiError::Deadline { seconds })???;
+    Ok(Json(report))
 }
 
-/// `GET /api/run.csv?<pairs>`: runs the spec and answers its time histories as CSV, one
-/// column per signal (names with units), one row per recorded sample.
-pub async fn run_csv(State(state): State<AppState>, SpecQuery(spec): SpecQuery) -> Result<impl IntoResponse, ApiError> {
-    let result = run_to_end(&state, spec).await?;
-    let mut body = Vec::new();
-    // Writing into a Vec cannot fail.
-    let _ = result.histories.write_csv(&mut body);
-    Ok((
-        [
-            (header::CONTENT_TYPE, "text/csv; charset=utf-8"),
-            (header::CONTENT_DISPOSITION, "attachment; filename=\"hddas-run.csv\""),
-        ],
-        body,
-    ))
+/// `GET /api/run.csv?<pairs>`: runs the spec and streams its time histories as CSV, one
+/// column per signal (names with units), one row per recorded sample, written (and
+/// gzip-compressed, when accepted) on the run's thread as the run goes (see [`crate::downloads`]).
+pub async fn run_csv(
+    State(state): State<AppState>,
+    connection: Option<Extension<Connection>>,
+    headers: HeaderMap,
+    SpecQuery(spec): SpecQuery,
+) -> Result<Response, ApiError> {
+    let admission = admit(&state, &spec, connection.as_deref())?;
+    let gzip = accepts_gzip(&headers);
+    let deadline = Instant::now() + state.limits.run_deadline();
+    let (writer, reader) = body_channel(deadline);
+    let seconds = state.limits.run_deadline_s;
+    let reader_gone = writer.reader_gone();
+    spawn_producer(&state, admission, reader_gone, move |cancel| {
+        write_csv(&spec, &cancel, (deadline, seconds), MaybeGzip::new(writer, gzip))
+    });
+    let headers = vec![
+        (header::CONTENT_TYPE, HeaderValue::from_static("text/csv; charset=utf-8")),
+        (header::CONTENT_DISPOSITION, HeaderValue::from_static("attachment; filename=\"hddas-run.csv\"")),
+    ];
+    Ok(reader.into_response(headers, gzip, connection.map(|c| c.0), state.limits.run_deadline_s).await)
+}
+
+/// Runs `job` in a slot on its own task, so that it outlives the handler that answers with its
+/// body; it leaves the queue (or is cancelled) as soon as the body's reader is gone.
+/// (`reader_gone` is the body writer's [`crate::downloads::BodyWriter::reader_gone`].)
+pub fn spawn_producer<F>(
+    state: &AppState,
+    admission: Admission,
+    reader_gone: impl Future<Output = ()> + Send + 'static,
+    job: F,
+) where
+    F: FnOnce(CancelFlag) + Send + 'static,
+{
+    let slots = state.run_slots.clone();
+    tokio::spawn(async move {
+        tokio::select! {
+            _ = run_in_slot(&slots, admission, job) => {}
+            () = reader_gone => {}
+        }
+    });
+}
+
+/// The CSV job, on the run's thread: header, rows as the chunks come, the end; a run error
+/// before the first bytes becomes the error response, after them a cut-off body.
+fn write_csv(spec: &RunSpec, cancel: &CancelFlag, deadline: (Instant, f64), mut out: MaybeGzip) {
+    if csv_header(&mut out).is_err() {
+        return;
+    }
+    let mut observer = CsvObserver { out: &mut out, cancel, deadline, stopped: None };
+    let outcome = simulate(spec, &mut observer);
+    let stopped = observer.stopped;
+    match (outcome, stopped) {
+        (Ok(_), _) => {
+            let _ = out.finish();
+        }
+        (Err(_), Some(why)) => out.fail(why),
+        (Err(err), None) => out.fail(ApiError::from(err)),
+    }
+}
+
+/// Writes each chunk's rows; stops the run when cancelled, past the deadline or when the
+/// client stopped reading.
+struct CsvObserver<'a> {
+    out: &'a mut MaybeGzip,
+    cancel: &'a CancelFlag,
+    /// The deadline and its length in seconds (for the error).
+    deadline: (Instant, f64),
+    /// Why the observer stopped the run, if it did for a reason of its own.
+    stopped: Option<ApiError>,
+}
+
+impl RunObserver for CsvObserver<'_> {
+    fn on_chunk(&mut self, chunk: &SignalChunk, _fraction_done: f64) -> ControlFlow<()> {
+        if self.cancel.is_cancelled() {
+            return ControlFlow::Break(());
+        }
+        if Instant::now() >= self.deadline.0 || csv_rows(chunk, self.out).is_err() {
+            self.stopped = Some(ApiError::Deadline { seconds: self.deadline.1 });
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
 }

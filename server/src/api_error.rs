@@ -1,12 +1,13 @@
 //! Errors of the JSON endpoints, each with its status code and JSON body.
 
 use axum::Json;
-use axum::http::StatusCode;
+use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use hddas_core::spec::BudgetError;
 use hddas_core::{SimError, SpecError};
 use serde_json::{Value, json};
 
-use crate::run_slots::JobPanicked;
+use crate::run_slots::{JobPanicked, RunRefused};
 
 /// Why an HTTP request produced no result. Renders as `{"error": {...}}`.
 #[derive(Debug, thiserror::Error)]
@@ -14,6 +15,23 @@ pub enum ApiError {
     /// The run spec (or query string) was refused: 400 with field, value, allowed, message.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// The spec is valid but costs more than this server's budget: 400 `over-budget` with the
+    /// limit, the fields that make it costly, the cost and the budget.
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
+    /// The client has its share of runs (429 `too-many-runs`) or the queue is full (503 `busy`).
+    #[error(transparent)]
+    Refused(#[from] RunRefused),
+    /// Every websocket the server allows is open: 503 `too-many-sockets`.
+    #[error(
+        "the server has {limit} websockets open, the most it allows (hddas serve --max-sockets); try again shortly"
+    )]
+    TooManySockets { limit: usize },
+    /// The run did not finish within the server's whole-run deadline: 503 `deadline`.
+    #[error(
+        "the run did not finish within {seconds} s, the longest this server gives one request (hddas serve --run-deadline-s)"
+    )]
+    Deadline { seconds: f64 },
     /// The run started but did not finish (contact, non-finite state): 422; cancelled by the
     /// server's shutdown: 503.
     #[error(transparent)]
@@ -33,9 +51,13 @@ impl From<SimError> for ApiError {
 }
 
 impl ApiError {
-    fn status(&self) -> StatusCode {
+    pub fn status(&self) -> StatusCode {
         match self {
-            Self::Spec(_) => StatusCode::BAD_REQUEST,
+            Self::Spec(_) | Self::Budget(_) => StatusCode::BAD_REQUEST,
+            Self::Refused(RunRefused::ClientLimit { .. }) => StatusCode::TOO_MANY_REQUESTS,
+            Self::Refused(RunRefused::QueueFull { .. }) | Self::Deadline { .. } | Self::TooManySockets { .. } => {
+                StatusCode::SERVICE_UNAVAILABLE
+            }
             // Only a shutting-down server cancels an HTTP run whose client is still there.
             Self::Sim(SimError::Cancelled { .. }) => StatusCode::SERVICE_UNAVAILABLE,
             Self::Sim(_) => StatusCode::UNPROCESSABLE_ENTITY,
@@ -47,6 +69,14 @@ impl ApiError {
     pub fn body(&self) -> Value {
         match self {
             Self::Spec(e) => spec_error_json(e),
+            Self::Budget(e) => budget_error_json(e),
+            Self::Refused(e) => refused_json(e),
+            Self::TooManySockets { limit } => {
+                json!({ "kind": "too-many-sockets", "limit": limit, "message": self.to_string() })
+            }
+            Self::Deadline { seconds } => {
+                json!({ "kind": "deadline", "seconds": seconds, "message": self.to_string() })
+            }
             Self::Sim(e) => sim_error_json(e),
             Self::Internal(e) => json!({ "kind": "internal", "message": e.to_string() }),
         }
@@ -57,6 +87,29 @@ impl ApiError {
 /// one form both the HTTP endpoints and the websocket send.
 pub fn spec_error_json(err: &SpecError) -> Value {
     sim_error_json(&SimError::Spec(err.clone()))
+}
+
+/// An over-budget spec as JSON: `kind: "over-budget"` with `limit` (`run-cost`,
+/// `output-samples`, `duration`), `fields`, `cost`, `budget`, `unit` and `message`.
+pub fn budget_error_json(err: &BudgetError) -> Value {
+    let mut v = serde_json::to_value(err).unwrap_or_else(|_| json!({ "message": err.to_string() }));
+    if let Value::Object(map) = &mut v {
+        map.insert("kind".into(), "over-budget".into());
+    }
+    v
+}
+
+/// A refused run as JSON: `kind: "too-many-runs"` with `limit`, or `kind: "busy"` with `slots`
+/// and `queue`.
+pub fn refused_json(err: &RunRefused) -> Value {
+    match err {
+        RunRefused::ClientLimit { limit } => {
+            json!({ "kind": "too-many-runs", "limit": limit, "message": err.to_string() })
+        }
+        RunRefused::QueueFull { slots, queue } => {
+            json!({ "kind": "busy", "slots": slots, "queue": queue, "message": err.to_string() })
+        }
+    }
 }
 
 /// A [`SimError`] as JSON: its serde form (`kind` plus its fields) with a `message` added.
@@ -70,6 +123,10 @@ pub fn sim_error_json(err: &SimError) -> Value {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        (self.status(), Json(json!({ "error": self.body() }))).into_response()
+        let mut response = (self.status(), Json(json!({ "error": self.body() }))).into_response();
+        if matches!(self, Self::Refused(_) | Self::Deadline { .. } | Self::TooManySockets { .. }) {
+            response.headers_mut().insert(header::RETRY_AFTER, header::HeaderValue::from_static("1"));
+        }
+        response
     }
 }

@@ -47,8 +47,6 @@ pub fn router(state: AppState) -> Router {
         .route("/api/schema", get(api::schema))
         .route("/api/presets", get(api::presets))
         .route("/api/run", get(api::run))
-        .route("/api/run.csv", get(api::run_csv))
-        .merge(rerun_routes())
         // Runs are cheap to repeat and their results are not worth caching by proxies.
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, HeaderValue::from_static("no-store")));
     let page = Router::new().merge(api);
@@ -69,8 +67,11 @@ pub fn router(state: AppState) -> Router {
     let page = page
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, cache_control_for))
         // Compression wraps everything above; the websocket is added after it so that the
-        // upgrade response is left alone.
+        // upgrade response is left alone, and the downloads, which compress on their run's
+        // thread (inside the run-slot accounting, see `downloads`), and set their own headers.
         .layer(CompressionLayer::new().gzip(true))
+        .route("/api/run.csv", get(api::run_csv))
+        .merge(rerun_routes())
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))
         // In front of every route, the websocket included: the Host / Origin checks...
@@ -101,15 +102,17 @@ fn rerun_routes() -> Router<AppState> {
 
 /// Serves the dashboard on `listener` until the process ends.
 pub async fn serve(listener: TcpListener, state: AppState) -> std::io::Result<()> {
-    axum::serve(listener, router(state)).await
+    serve_with_shutdown(listener, state, std::future::pending()).await
 }
 
 /// [`serve`] that stops accepting when `shutdown` completes and returns once open
-/// connections have closed.
+/// connections have closed. Connections are capped and time out as `state.limits` says
+/// (see [`crate::connections`]).
 pub async fn serve_with_shutdown(
     listener: TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, router(state)).with_graceful_shutdown(shutdown).await
+    let (max_connections, header_timeout) = (state.limits.max_connections, state.limits.header_timeout());
+    crate::connections::serve_connections(listener, router(state), max_connections, header_timeout, shutdown).await
 }

@@ -6,7 +6,11 @@
 //! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
 //! - [`same_origin`]: the `Host`, `Origin` and `Sec-Fetch-Site` checks in front of every route;
-//! - [`run_slots`]: the server-wide limit on concurrent runs and the blocking-thread bridge;
+//! - [`limits`]: every limit of the server (`hddas serve` flags) and its cost budget;
+//! - [`run_slots`]: the run accounting (slots, queue with places, per-client shares) and the
+//!   blocking-thread bridge;
+//! - [`connections`]: the accept loop (connection cap, header-read timeout, graceful stop);
+//! - [`downloads`]: bodies streamed from the run's thread with back-pressure and a deadline;
 //! - [`report`], [`spectra`], [`transmissibility`], [`share_query`]: the payloads shared by the CLI, the
 //!   HTTP endpoints and the websocket (modes come straight from `LinearModel::for_spec`).
 //!
@@ -16,6 +20,9 @@ pub mod api;
 pub mod api_error;
 pub mod app;
 pub mod cli;
+pub mod connections;
+pub mod downloads;
+pub mod limits;
 pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]
@@ -36,4 +43,4 @@ pub use app::{router, serve, serve_with_shutdown};
 pub use state::AppState;
 
 /// Version of the dashboard protocol this server speaks (`docs/protocol.md`).
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;

@@ -77,6 +77,8 @@ pub enum RecordingError {
     RunCount(usize),
     #[error("Rerun SDK: {0}")]
     Sdk(String),
+    #[error("could not write the recording: {0}")]
+    Write(String),
     #[error("could not send the recording to the Rerun viewer at {url}: {reason} (is `rerun` running there?)")]
     Viewer { url: String, reason: String },
 }
@@ -100,13 +102,46 @@ pub fn rrd_bytes(runs: &[RunToRecord<'_>]) -> Result<Vec<u8>, RecordingError> {
     storage.drain_as_bytes().map_err(sdk)
 }
 
+/// How long encoding one part of a streamed recording may take.
+const PART_FLUSH_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// Writes the recording of `runs` to `out` as it is logged: each part (the properties, each
+/// signal's column, the spectra and texts) is encoded and handed to `out` as soon as it is
+/// logged, so the encoded recording is never held whole in memory (only the run's histories
+/// are). The parts are RRD streams one after the other, which the viewer and the SDK read as
+/// one recording (as they read `.rrd` files concatenated with `cat`).
+pub fn stream_rrd(runs: &[RunToRecord<'_>], out: &mut dyn std::io::Write) -> Result<(), RecordingError> {
+    let rec = builder(runs, false)?.buffered().map_err(sdk)?;
+    let storage = rec.binary_stream();
+    let mut drain = || -> Result<(), RecordingError> {
+        storage.flush(PART_FLUSH_TIMEOUT).map_err(sdk)?;
+        if let Some(bytes) = storage.read() {
+            out.write_all(&bytes).map_err(|e| RecordingError::Write(e.to_string()))?;
+        }
+        Ok(())
+    };
+    log_runs_in_parts(&rec, runs, &mut drain)
+}
+
 /// Streams the recording of `runs` to a viewer listening at `address` (see
 /// [`viewer_url`] for the accepted forms) and waits until it has been delivered.
+pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), RecordingError> {
+    send_to_connected(runs, connect_viewer(address)?)
+}
+
+/// A connection to a viewer, made and confirmed by [`connect_viewer`].
+pub struct ViewerConnection {
+    sink: rerun::sink::GrpcSink,
+    url: String,
+}
+
+/// Connects to the viewer at `address` and waits (at most [`VIEWER_CONNECT_TIMEOUT`]) until it
+/// answers. This only waits, so the server does it before the run takes a slot.
 ///
 /// The connection is made, and confirmed, before anything is logged: the SDK retries an
 /// unreachable address for ever and its send queue is bounded, so logging into a sink that
 /// never connects would block instead of failing.
-pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), RecordingError> {
+pub fn connect_viewer(address: &str) -> Result<ViewerConnection, RecordingError> {
     use rerun::external::re_uri::ProxyUri;
     use rerun::sink::{GrpcSink, GrpcSinkConnectionState};
 
@@ -127,6 +162,13 @@ pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), Rec
             GrpcSinkConnectionState::Connecting { .. } => std::thread::sleep(Duration::from_millis(20)),
         }
     }
+    Ok(ViewerConnection { sink, url })
+}
+
+/// Logs the recording of `runs` into a connected viewer and waits until it has been delivered.
+pub fn send_to_connected(runs: &[RunToRecord<'_>], viewer: ViewerConnection) -> Result<(), RecordingError> {
+    let ViewerConnection { sink, url } = viewer;
+    let viewer_error = |reason: String| RecordingError::Viewer { url: url.clone(), reason };
     // A fresh recording id per send: sending the same run twice must not append its samples
     // a second time to the recording the viewer already holds.
     let rec = builder(runs, true)?.set_sinks((sink,)).map_err(|e| viewer_error(e.to_string()))?;
@@ -172,17 +214,26 @@ pub fn recording_name(runs: &[RunToRecord<'_>]) -> String {
 /// File-name stem of the recording, e.g. `hddas_hdd-as_500rpm_c2300_e0.1mm_s1` (and
 /// `…_vs_…` for a pair); only `[A-Za-z0-9._-]`.
 pub fn recording_slug(runs: &[RunToRecord<'_>]) -> String {
-    let one = |r: &RunToRecord<'_>| {
-        let s = &r.result.spec;
+    slug_of_specs(&runs.iter().map(|r| &r.result.spec).collect::<Vec<_>>())
+}
+
+/// [`recording_slug`] from the specs alone (known before the runs are).
+fn slug_of_specs(specs: &[&hddas_core::RunSpec]) -> String {
+    let one = |s: &&hddas_core::RunSpec| {
         format!("{}_{}rpm_c{}_e{}mm_s{}", s.model.name(), s.speed_rpm, s.damping_ns_per_m, s.eccentricity_mm, s.seed)
     };
-    let text = format!("hddas_{}", runs.iter().map(one).collect::<Vec<_>>().join("_vs_"));
+    let text = format!("hddas_{}", specs.iter().map(one).collect::<Vec<_>>().join("_vs_"));
     text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') { c } else { '_' }).collect()
 }
 
 /// Suggested download file name (`<slug>.rrd`).
 pub fn rrd_filename(runs: &[RunToRecord<'_>]) -> String {
     format!("{}.rrd", recording_slug(runs))
+}
+
+/// [`rrd_filename`] from the specs alone, for the response headers sent before the runs end.
+pub fn rrd_filename_of_specs(specs: &[&hddas_core::RunSpec]) -> String {
+    format!("{}.rrd", slug_of_specs(specs))
 }
 
 /// Recording id: the slug plus a hash of the share queries, so that the same run always has
@@ -219,6 +270,15 @@ fn builder(runs: &[RunToRecord<'_>], unique_id: bool) -> Result<RecordingStreamB
 }
 
 fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), RecordingError> {
+    log_runs_in_parts(rec, runs, &mut || Ok(()))
+}
+
+/// [`log_runs`], calling `part_done` after each part (the properties, each signal, the rest).
+fn log_runs_in_parts(
+    rec: &RecordingStream,
+    runs: &[RunToRecord<'_>],
+    part_done: &mut dyn FnMut() -> Result<(), RecordingError>,
+) -> Result<(), RecordingError> {
     // The builder's name reaches neither file nor viewer in 0.36.3 (no properties chunk is
     // written), so the name and the share links go in as explicit properties.
     rec.send_recording_name(recording_name(runs)).map_err(sdk)?;
@@ -229,9 +289,10 @@ fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), Recor
     for (k, run) in runs.iter().enumerate() {
         // One run: the viewer picks a colour per series. A pair: one colour per run.
         let colour = (runs.len() > 1).then(|| RUN_COLOURS[k]);
-        log_run(rec, prefix(k, runs.len()), colour, run).map_err(sdk)?;
+        part_done()?;
+        log_run(rec, prefix(k, runs.len()), colour, run, part_done).map_err(sdk)?;
     }
-    Ok(())
+    part_done()
 }
 
 /// Path of a signal's spectrum, `/spectra/<signal name>`.
@@ -257,6 +318,7 @@ fn log_run(
     prefix: &str,
     colour: Option<[u8; 3]>,
     run: &RunToRecord<'_>,
+    part_done: &mut dyn FnMut() -> Result<(), RecordingError>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let colour = colour.map(|[r, g, b]| rerun::Color::from_rgb(r, g, b));
     let result = run.result;
@@ -275,6 +337,7 @@ fn log_run(
             [time.clone()],
             rerun::Scalars::new(h.column(signal).iter().copied()).columns_of_unit_batches()?,
         )?;
+        part_done()?;
     }
 
     let transient_s = result.spec.transient_s;

@@ -45,25 +45,35 @@ pub use handlers::{run_rrd, send_to_viewer};
 
 #[cfg(feature = "rerun")]
 mod handlers {
-    use axum::Json;
+    use std::ops::ControlFlow;
+
     use axum::extract::{Query, State};
-    use axum::http::{StatusCode, header};
+    use axum::http::{HeaderValue, StatusCode, header};
     use axum::response::{IntoResponse, Response};
-    use hddas_core::{RunResult, RunSpec, SimError, simulate};
+    use axum::{Extension, Json};
+    use hddas_core::spec::RunCost;
+    use hddas_core::{RunObserver, RunResult, RunSpec, SignalChunk, SimError, simulate};
     use serde_json::{Value, json};
+    use tokio::time::Instant;
 
     use super::specs_from_pairs;
     use crate::api_error::ApiError;
+    use crate::connections::Connection;
+    use crate::downloads::{MaybeGzip, body_channel};
     use crate::recording::{self, RecordingError, RunToRecord};
-    use crate::run_slots::{CancelFlag, CancelObserver, run_in_slot};
+    use crate::run_slots::{Admission, CancelFlag, run_in_slot};
     use crate::state::AppState;
 
     /// Why a Rerun request failed: the run's own errors, or the recording's.
+    #[derive(Debug, thiserror::Error)]
     pub enum RerunApiError {
+        #[error(transparent)]
         Run(ApiError),
         /// The server was started without `--rerun-viewer`: 404.
+        #[error("this server was started without --rerun-viewer ADDR")]
         NoViewer,
         /// Writing or sending the recording failed: 502 for an unreachable viewer, else 500.
+        #[error(transparent)]
         Recording(RecordingError),
     }
 
@@ -74,7 +84,19 @@ mod handlers {
             }
         })+ };
     }
-    from_run_error!(hddas_core::SpecError, SimError, crate::run_slots::JobPanicked);
+    from_run_error!(
+        hddas_core::SpecError,
+        SimError,
+        crate::run_slots::JobPanicked,
+        hddas_core::spec::BudgetError,
+        crate::run_slots::RunRefused
+    );
+
+    impl From<ApiError> for RerunApiError {
+        fn from(e: ApiError) -> Self {
+            Self::Run(e)
+        }
+    }
 
     impl IntoResponse for RerunApiError {
         fn into_response(self) -> Response {
@@ -96,8 +118,50 @@ mod handlers {
         }
     }
 
-    fn run_all(specs: &[RunSpec], cancel: &CancelFlag) -> Result<Vec<RunResult>, SimError> {
-        specs.iter().map(|s| simulate(s, &mut CancelObserver(cancel.clone()))).collect()
+    /// Checks the request's runs together against the budget (their compute and samples add
+    /// up) and admits them, as one run of the client's share.
+    fn admit(state: &AppState, specs: &[RunSpec], connection: Option<&Connection>) -> Result<Admission, RerunApiError> {
+        let cost = specs.iter().map(RunSpec::cost).reduce(RunCost::plus).expect("a request has run A");
+        let costliest = specs.iter().max_by_key(|s| s.cost().compute_steps()).expect("a request has run A");
+        state.limits.budget().check_cost(&cost, costliest)?;
+        Ok(state.run_slots.admit(connection.map(Connection::client))?)
+    }
+
+    /// Stops a run when cancelled or past the deadline.
+    struct DeadlineObserver<'a> {
+        cancel: &'a CancelFlag,
+        deadline: Instant,
+        timed_out: bool,
+    }
+
+    impl RunObserver for DeadlineObserver<'_> {
+        fn on_chunk(&mut self, _chunk: &SignalChunk, _fraction_done: f64) -> ControlFlow<()> {
+            self.timed_out = Instant::now() >= self.deadline;
+            if self.timed_out || self.cancel.is_cancelled() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        }
+    }
+
+    fn run_all(
+        specs: &[RunSpec],
+        cancel: &CancelFlag,
+        deadline: (Instant, f64),
+    ) -> Result<Vec<RunResult>, RerunApiError> {
+        specs
+            .iter()
+            .map(|s| {
+                let mut observer = DeadlineObserver { cancel, deadline: deadline.0, timed_out: false };
+                simulate(s, &mut observer).map_err(|e| match e {
+                    SimError::Cancelled { .. } if observer.timed_out => {
+                        ApiError::Deadline { seconds: deadline.1 }.into()
+                    }
+                    other => other.into(),
+                })
+            })
+            .collect()
     }
 
     fn labelled(results: &[RunResult]) -> Vec<RunToRecord<'_>> {
@@ -107,55 +171,77 @@ mod handlers {
         }
     }
 
-    /// Runs the spec(s) in one slot, then hands the results to `record` on the same thread
-    /// (writing a recording is CPU work too, and must not block the async runtime).
-    async fn run_and_record<T, F>(state: &AppState, pairs: &[(String, String)], record: F) -> Result<T, RerunApiError>
-    where
-        T: Send + 'static,
-        F: FnOnce(&[RunToRecord<'_>]) -> Result<T, RecordingError> + Send + 'static,
-    {
+    /// The specs of the request: run A and, with `vs`, run B.
+    fn request_specs(pairs: &[(String, String)]) -> Result<Vec<RunSpec>, RerunApiError> {
         let (a, b) = specs_from_pairs(pairs)?;
-        let specs: Vec<RunSpec> = std::iter::once(a).chain(b).collect();
-        run_in_slot(&state.run_slots, move |cancel| {
-            let results = run_all(&specs, &cancel).map_err(RerunApiError::from)?;
-            record(&labelled(&results)).map_err(RerunApiError::Recording)
-        })
-        .await?
+        Ok(std::iter::once(a).chain(b).collect())
     }
 
-    /// `GET /api/run.rrd?<query A>[&vs=<query B>]`: the recording as an `.rrd` download.
+    /// `GET /api/run.rrd?<query A>[&vs=<query B>]`: the recording as an `.rrd` download,
+    /// streamed as it is encoded on the run's thread (see [`recording::stream_rrd`] and
+    /// [`crate::downloads`]).
     pub async fn run_rrd(
         State(state): State<AppState>,
+        connection: Option<Extension<Connection>>,
         Query(pairs): Query<Vec<(String, String)>>,
     ) -> Result<Response, RerunApiError> {
-        let (bytes, filename) =
-            run_and_record(&state, &pairs, |runs| Ok((recording::rrd_bytes(runs)?, recording::rrd_filename(runs))))
-                .await?;
-        Ok((
-            [
-                (header::CONTENT_TYPE, "application/octet-stream".to_string()),
-                (header::CONTENT_DISPOSITION, format!("attachment; filename=\"{filename}\"")),
-            ],
-            bytes,
-        )
-            .into_response())
+        let specs = request_specs(&pairs)?;
+        let admission = admit(&state, &specs, connection.as_deref())?;
+        let filename = recording::rrd_filename_of_specs(&specs.iter().collect::<Vec<_>>());
+        let seconds = state.limits.run_deadline_s;
+        let deadline = Instant::now() + state.limits.run_deadline();
+        let (writer, reader) = body_channel(deadline);
+        let reader_gone = writer.reader_gone();
+        crate::api::spawn_producer(&state, admission, reader_gone, move |cancel| {
+            let mut out = MaybeGzip::new(writer, false);
+            let results = match run_all(&specs, &cancel, (deadline, seconds)) {
+                Ok(results) => results,
+                Err(e) => return out.fail(e),
+            };
+            match recording::stream_rrd(&labelled(&results), &mut out) {
+                Ok(()) => {
+                    let _ = out.finish();
+                }
+                Err(e) => out.fail(RerunApiError::Recording(e)),
+            }
+        });
+        let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{filename}\""))
+            .unwrap_or_else(|_| HeaderValue::from_static("attachment"));
+        let headers = vec![
+            (header::CONTENT_TYPE, HeaderValue::from_static("application/octet-stream")),
+            (header::CONTENT_DISPOSITION, disposition),
+        ];
+        Ok(reader.into_response(headers, false, connection.map(|c| c.0), seconds).await)
     }
 
     /// `POST /api/rerun/send?<query A>[&vs=<query B>]`: streams the recording to the viewer
-    /// given with `--rerun-viewer`; answers `{"sent": true, "viewer", "recording"}`.
+    /// given with `--rerun-viewer`; answers `{"sent": true, "viewer", "recording"}`. The
+    /// viewer is reached before the run takes a slot (waiting on an unreachable viewer holds
+    /// none); the request counts in its client's share meanwhile.
     pub async fn send_to_viewer(
         State(state): State<AppState>,
+        connection: Option<Extension<Connection>>,
         Query(pairs): Query<Vec<(String, String)>>,
     ) -> Result<Json<Value>, RerunApiError> {
         let Some(url) = state.rerun_viewer.clone() else {
             return Err(RerunApiError::NoViewer);
         };
-        let target = url.clone();
-        let name = run_and_record(&state, &pairs, move |runs| {
-            recording::send_to_viewer(runs, &target)?;
-            Ok(recording::recording_name(runs))
-        })
-        .await?;
+        let specs = request_specs(&pairs)?;
+        let admission = admit(&state, &specs, connection.as_deref())?;
+        let seconds = state.limits.run_deadline_s;
+        let deadline = Instant::now() + state.limits.run_deadline();
+        let address = url.clone();
+        let viewer = tokio::task::spawn_blocking(move || recording::connect_viewer(&address))
+            .await
+            .map_err(|_| ApiError::Internal(crate::run_slots::JobPanicked))?
+            .map_err(RerunApiError::Recording)?;
+        let job = run_in_slot(&state.run_slots, admission, move |cancel| {
+            let results = run_all(&specs, &cancel, (deadline, seconds))?;
+            let runs = labelled(&results);
+            recording::send_to_connected(&runs, viewer).map_err(RerunApiError::Recording)?;
+            Ok::<_, RerunApiError>(recording::recording_name(&runs))
+        });
+        let name = tokio::time::timeout_at(deadline, job).await.map_err(|_| ApiError::Deadline { seconds })???;
         Ok(Json(json!({ "sent": true, "viewer": recording::viewer_url(&url), "recording": name })))
     }
 }

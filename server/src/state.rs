@@ -7,6 +7,9 @@ use std::sync::Arc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 
+use tokio::sync::Semaphore;
+
+use crate::limits::ServerLimits;
 use crate::run_slots::RunSlots;
 use crate::same_origin::AllowedHosts;
 use crate::ws::messages::{RerunCapabilities, hello_message};
@@ -16,8 +19,12 @@ use crate::ws::messages::{RerunCapabilities, hello_message};
 pub struct AppState {
     /// Directory whose files are served in front of the embedded front end (`--static-dir`).
     pub static_dir: Option<PathBuf>,
-    /// Server-wide limit on runs computing at the same time.
+    /// The run accounting: slots, queue and per-client shares (from `limits`).
     pub run_slots: RunSlots,
+    /// Every limit the server holds its clients to (`hddas serve` flags).
+    pub limits: Arc<ServerLimits>,
+    /// Open websockets (`limits.max_sockets` permits).
+    pub sockets: Arc<Semaphore>,
     /// The `hello` message, identical for every connection, serialised once.
     pub hello_json: Arc<str>,
     /// Address of the Rerun viewer that `POST /api/rerun/send` streams to (`--rerun-viewer`).
@@ -35,12 +42,16 @@ pub struct AppState {
 
 impl AppState {
     /// State of a server listening on `bound`, serving the embedded front end with at most
-    /// `max_concurrent_runs` runs at a time and answering to the loopback names and `bound`.
+    /// `max_concurrent_runs` runs at a time, the other limits at their defaults, and answering
+    /// to the loopback names and `bound`.
     pub fn new(bound: SocketAddr, max_concurrent_runs: usize) -> Self {
+        let limits = ServerLimits { max_runs: Some(max_concurrent_runs), ..ServerLimits::default() };
         let shutdown = CancellationToken::new();
         Self {
             static_dir: None,
-            run_slots: RunSlots::new(max_concurrent_runs, shutdown.clone()),
+            run_slots: run_slots_for(&limits, &shutdown),
+            sockets: Arc::new(Semaphore::new(limits.max_sockets)),
+            limits: Arc::new(limits),
             hello_json: hello_message(RerunCapabilities::new(false)).into(),
             rerun_viewer: None,
             allowed_hosts: Arc::new(AllowedHosts::for_bound(bound, &[])),
@@ -48,6 +59,14 @@ impl AppState {
             shutdown,
             sessions: TaskTracker::new(),
         }
+    }
+
+    /// Holds clients to `limits` (its `max_runs` included) instead of the defaults.
+    pub fn with_limits(mut self, limits: ServerLimits) -> Self {
+        self.run_slots = run_slots_for(&limits, &self.shutdown);
+        self.sockets = Arc::new(Semaphore::new(limits.max_sockets));
+        self.limits = Arc::new(limits);
+        self
     }
 
     /// Also answers to each of `names` (`NAME` or `NAME:PORT`, from `--allow-host`).
@@ -74,4 +93,8 @@ impl AppState {
     pub fn with_default_slots(bound: SocketAddr) -> Self {
         Self::new(bound, RunSlots::default_size())
     }
+}
+
+fn run_slots_for(limits: &ServerLimits, shutdown: &CancellationToken) -> RunSlots {
+    RunSlots::with_limits(limits.runs(), limits.max_queue, limits.max_client_runs, shutdown.clone())
 }

@@ -15,7 +15,8 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 
-/// A run that is certainly still computing seconds after it starts (tens of millions of steps).
+/// A run that is certainly still computing seconds after it starts (tens of millions of steps;
+/// over the default run-cost budget, which [`ServeProcess`] raises).
 fn costly_spec() -> serde_json::Value {
     json!({ "duration_s": 60, "time_step_s": 1e-6 })
 }
@@ -56,7 +57,7 @@ impl ServeProcess {
     fn start() -> Self {
         use std::os::unix::process::CommandExt;
         let mut child = Command::new(env!("CARGO_BIN_EXE_hddas"))
-            .args(["serve", "--port", "0"])
+            .args(["serve", "--port", "0", "--max-run-cost", "1000000000"])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .process_group(0)

@@ -24,7 +24,7 @@ fn long_spec() -> Value {
 async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     let addr = start_server().await;
     let (mut ws, hello) = connect(addr).await;
-    assert_eq!(hello["protocol"], 2);
+    assert_eq!(hello["protocol"], 3);
     assert_eq!(hello["signals"].as_array().unwrap().len(), Signal::ALL.len());
 
     send_json(&mut ws, &json!({ "type": "run", "id": 1, "spec": short_spec(3) })).await;

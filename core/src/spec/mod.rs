@@ -1,11 +1,13 @@
 //! The run spec: one serde type that describes a run completely, shared by the CLI, the
-//! websocket protocol and share links.
+//! websocket protocol and share links; and what a run costs.
 
 pub mod field_table;
+pub mod run_cost;
 mod run_spec;
 mod spec_error;
 pub mod versions;
 
+pub use run_cost::{BudgetError, BudgetLimit, CostBudget, RunCost};
 pub use run_spec::{LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadGenerator, RunSpec};
 pub use spec_error::SpecError;
 pub use versions::{SPEC_VERSION, VERSION_PARAM};

@@ -214,6 +214,11 @@ impl RunSpec {
         (self.duration_s / self.time_step_s).round() as usize
     }
 
+    /// What the run costs in compute and output (see [`super::run_cost`]).
+    pub fn cost(&self) -> super::RunCost {
+        super::RunCost::of(self)
+    }
+
     /// Parses a JSON run spec. Missing fields take their defaults; unknown fields, wrong
     /// types and out-of-range values are refused with the field named.
     pub fn from_json_str(text: &str) -> Result<Self, SpecError> {

@@ -8,6 +8,7 @@ use clap::Args;
 use tokio::net::TcpListener;
 
 use super::CliError;
+use crate::limits::ServerLimits;
 use crate::state::AppState;
 use crate::static_files::check_static_dir;
 
@@ -33,6 +34,10 @@ pub struct ServeArgs {
     /// protection); the loopback names and the bound address are always allowed. Repeatable.
     #[arg(long, value_name = "NAME", action = clap::ArgAction::Append)]
     pub allow_host: Vec<String>,
+    /// What one client and all of them together may ask of the server (the CLI's own
+    /// commands run any spec the field table accepts).
+    #[command(flatten)]
+    pub limits: ServerLimits,
 }
 
 /// Log filter when `RUST_LOG` is not set: warnings, and the server's own notices.
@@ -51,6 +56,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.static_dir {
         check_static_dir(dir).map_err(CliError::Usage)?;
     }
+    args.limits.check().map_err(CliError::Usage)?;
     if args.rerun_viewer.is_some() && !cfg!(feature = "rerun") {
         return Err(CliError::Usage(
             "this hddas was built without the `rerun` feature, so --rerun-viewer is not available; \
@@ -78,7 +84,19 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
             Some(dir) => println!("serving {} in front of the built-in page (Ctrl-C to stop)", dir.display()),
             None => println!("serving the built-in page (Ctrl-C to stop)"),
         }
-        let mut state = AppState::with_default_slots(addr).with_allowed_hosts(&args.allow_host);
+        let limits = &args.limits;
+        println!(
+            "limits: {} runs at once, {} per client, {} waiting; a run at most {} solver steps, {} samples per signal, \
+             {} s long (hddas serve --help lists them all)",
+            limits.runs(),
+            limits.max_client_runs,
+            limits.max_queue,
+            limits.max_run_cost,
+            limits.max_output_samples,
+            limits.max_duration_s
+        );
+        let mut state =
+            AppState::new(addr, limits.runs()).with_limits(limits.clone()).with_allowed_hosts(&args.allow_host);
         if let Some(dir) = &args.static_dir {
             state = state.with_static_dir(dir);
         }

@@ -56,6 +56,15 @@ impl ClientMessage {
     }
 }
 
+impl ClientMessage {
+    /// The run id the message names.
+    pub fn id(&self) -> u32 {
+        match self {
+            Self::Run { id, .. } | Self::Cancel { id } => *id,
+        }
+    }
+}
+
 impl ProtocolError {
     pub fn binary_not_expected() -> Self {
         Self { id: None, message: "binary messages are not part of the client protocol".into() }
@@ -123,6 +132,12 @@ pub enum ServerMessage<'a> {
         n_signals: usize,
         modes: &'a [Mode],
     },
+    /// The run waits for a run slot: `position` 1 is next. Sent when it starts waiting and
+    /// each time it moves up; `accepted` follows once it has a slot.
+    Queued {
+        id: u32,
+        position: usize,
+    },
     Progress {
         id: u32,
         fraction: f64,
@@ -172,6 +187,21 @@ impl ServerMessage<'_> {
 
     pub fn protocol_error(err: &ProtocolError) -> Self {
         Self::Error { id: err.id, detail: json!({ "kind": "protocol", "message": err.message }) }
+    }
+
+    /// A refusal or failure of the server's own (budget, share of runs, queue, deadline) with
+    /// the same body as the HTTP error.
+    pub fn api_error(id: u32, err: &crate::api_error::ApiError) -> Self {
+        Self::Error { id: Some(id), detail: err.body() }
+    }
+
+    /// A message over the socket's message rate, not acted on.
+    pub fn rate_limited(id: Option<u32>, per_second: f64) -> Self {
+        let message = format!(
+            "more than {per_second} messages per second on this socket (hddas serve --max-messages-per-s); \
+             this one was not acted on"
+        );
+        Self::Error { id, detail: json!({ "kind": "rate-limited", "limit_per_s": per_second, "message": message }) }
     }
 
     pub fn internal_error(id: u32, message: &str) -> Self {
@@ -257,7 +287,7 @@ mod tests {
     fn hello_lists_every_signal_and_preset() {
         let v: Value = serde_json::from_str(&hello_message(RerunCapabilities::new(false))).unwrap();
         assert_eq!(v["type"], "hello");
-        assert_eq!(v["protocol"], 2);
+        assert_eq!(v["protocol"], 3);
         assert_eq!(v["signals"].as_array().unwrap().len(), Signal::ALL.len());
         assert_eq!(v["signals"][0]["name"], Signal::ALL[0].name());
         assert_eq!(v["signals"][5]["label"], "Body acceleration");

@@ -5,10 +5,13 @@ pub mod messages;
 pub mod run_job;
 pub mod session;
 
+use axum::Extension;
 use axum::extract::State;
 use axum::extract::ws::WebSocketUpgrade;
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 
+use crate::api_error::ApiError;
+use crate::connections::Connection;
 use crate::state::AppState;
 
 /// Largest client message the protocol accepts (bytes); longer ones get a protocol error.
@@ -20,10 +23,26 @@ pub const MAX_CLIENT_MESSAGE_BYTES: usize = hddas_core::spec::MAX_SPEC_BYTES;
 pub const MAX_BUFFERED_MESSAGE_BYTES: usize = 1 << 20;
 
 /// Upgrades the connection and runs a [`session::Session`] on it, tracked in
-/// `state.sessions` so that shutdown can wait for it to close.
-pub async fn upgrade(ws: WebSocketUpgrade, State(state): State<AppState>) -> Response {
+/// `state.sessions` so that shutdown can wait for it to close. Over `limits.max_sockets` open
+/// sockets the upgrade is answered 503 `too-many-sockets`. The socket keeps its connection
+/// counted under the connection cap while it lives.
+pub async fn upgrade(
+    ws: WebSocketUpgrade,
+    State(state): State<AppState>,
+    connection: Option<Extension<Connection>>,
+) -> Response {
+    let Ok(socket_permit) = state.sockets.clone().try_acquire_owned() else {
+        return ApiError::TooManySockets { limit: state.limits.max_sockets }.into_response();
+    };
+    let client = connection.as_ref().map(|c| c.client());
+    let held = connection.map(|c| c.hold());
     let sessions = state.sessions.clone();
-    ws.max_message_size(MAX_BUFFERED_MESSAGE_BYTES)
-        .max_frame_size(MAX_BUFFERED_MESSAGE_BYTES)
-        .on_upgrade(move |socket| sessions.track_future(session::run_session(socket, state)))
+    ws.max_message_size(MAX_BUFFERED_MESSAGE_BYTES).max_frame_size(MAX_BUFFERED_MESSAGE_BYTES).on_upgrade(
+        move |socket| {
+            sessions.track_future(async move {
+                session::run_session(socket, state, client).await;
+                drop((socket_permit, held));
+            })
+        },
+    )
 }

@@ -7,11 +7,14 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::solver::{SimOptions, simulate_with};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError};
+use tokio::runtime::Handle;
 use tokio::sync::mpsc;
+use tokio::time::Instant;
 
 use super::chunk_frame::encode_chunk;
 use super::messages::ServerMessage;
-use crate::run_slots::{CancelFlag, RunSlots};
+use crate::api_error::ApiError;
+use crate::run_slots::{Admission, CancelFlag};
 use crate::spectra::run_spectra;
 use crate::transmissibility::linear_transmissibility;
 
@@ -47,6 +50,12 @@ pub struct RunJob {
     pub spec: RunSpec,
     pub cancel: CancelFlag,
     pub events: mpsc::Sender<RunEvent>,
+    /// The run's place in the server's accounting, admitted by the session.
+    pub admission: Admission,
+    /// The whole run, from its request to its last frame, ends by then (`--run-deadline-s`).
+    pub deadline: Instant,
+    /// The deadline's length, for the error that reports it.
+    pub deadline_s: f64,
 }
 
 /// Recorded samples the solver hands out for `spec`: one at the start of every
@@ -60,21 +69,34 @@ pub fn chunk_samples(spec: &RunSpec) -> usize {
     ((spec.output_rate_hz * CHUNK_SPAN_S).round() as usize).max(1)
 }
 
-/// Runs `job` to its end. Sends nothing if the run was cancelled (the session has already
-/// said so) or the session is gone.
-pub async fn run_job(slots: RunSlots, job: RunJob) {
-    let events = job.events.clone();
-    let (id, generation) = (job.id, job.generation);
-    let permit = tokio::select! {
-        permit = slots.acquire() => permit,
-        _ = events.closed() => return,
+/// Runs `job` to its end: waits for its slot (telling the page its place in the queue), then
+/// computes it on a blocking thread. Sends nothing more once the run is cancelled (the session
+/// has already said so; a cancelled run leaves the queue at once) or the session is gone.
+pub async fn run_job(job: RunJob) {
+    let RunJob { id, generation, spec, cancel, events, admission, deadline, deadline_s } = job;
+    let tell_place = |position| {
+        // Advisory: a full queue of frames just skips an update.
+        let text = ServerMessage::Queued { id, position }.to_json();
+        let _ = events.try_send(RunEvent { generation, frame: Frame::Text(text), last: false });
     };
-    if job.cancel.is_cancelled() {
+    let permit = tokio::select! {
+        permit = admission.slot(tell_place) => permit,
+        () = cancel.cancelled() => return,
+        () = events.closed() => return,
+        () = tokio::time::sleep_until(deadline) => {
+            let text = ServerMessage::api_error(id, &ApiError::Deadline { seconds: deadline_s }).to_json();
+            let _ = events.send(RunEvent { generation, frame: Frame::Text(text), last: true }).await;
+            return;
+        }
+    };
+    if cancel.is_cancelled() {
         return;
     }
+    let stream = RunStream { id, generation, spec, cancel, events: events.clone(), deadline, deadline_s };
+    let runtime = Handle::current();
     let handle = tokio::task::spawn_blocking(move || {
         let _permit = permit;
-        stream_run(job)
+        stream_run(stream, &runtime)
     });
     let last = match handle.await {
         Ok(Some(text)) => text,
@@ -84,16 +106,35 @@ pub async fn run_job(slots: RunSlots, job: RunJob) {
     let _ = events.send(RunEvent { generation, frame: Frame::Text(last), last: true }).await;
 }
 
+/// What the blocking part of a run needs.
+struct RunStream {
+    id: u32,
+    generation: u64,
+    spec: RunSpec,
+    cancel: CancelFlag,
+    events: mpsc::Sender<RunEvent>,
+    deadline: Instant,
+    deadline_s: f64,
+}
+
 /// The blocking part: `accepted`, the run with its chunks, then the final message (returned).
-fn stream_run(job: RunJob) -> Option<String> {
-    let RunJob { id, generation, spec, cancel, events } = job;
+fn stream_run(job: RunStream, runtime: &Handle) -> Option<String> {
+    let RunStream { id, generation, spec, cancel, events, deadline, deadline_s } = job;
+    let mut observer = StreamObserver {
+        id,
+        generation,
+        cancel: &cancel,
+        events: &events,
+        next_progress: PROGRESS_STEP,
+        deadline,
+        runtime,
+        timed_out: false,
+    };
     // One linear model serves the modes sent with `accepted` and the result's transmissibility.
     let linear = LinearModel::for_spec(&spec);
     let modes = linear.modes();
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes);
-    events.blocking_send(RunEvent { generation, frame: Frame::Text(accepted), last: false }).ok()?;
-    let mut observer =
-        StreamObserver { id, generation, cancel: &cancel, events: &events, next_progress: PROGRESS_STEP };
+    observer.send(Frame::Text(accepted)).continue_value()?;
     let options = SimOptions { chunk_samples: chunk_samples(&spec) };
     match simulate_with(&spec, options, &mut observer) {
         Ok(result) => {
@@ -113,6 +154,10 @@ fn stream_run(job: RunJob) -> Option<String> {
                 .to_json(),
             )
         }
+        Err(SimError::Cancelled { .. }) if observer.timed_out => {
+            tracing::debug!(id, "websocket run stopped at its deadline");
+            Some(ServerMessage::api_error(id, &ApiError::Deadline { seconds: deadline_s }).to_json())
+        }
         Err(SimError::Cancelled { .. }) => None,
         Err(err) => {
             tracing::debug!(id, error = %err, "websocket run failed");
@@ -129,15 +174,25 @@ struct StreamObserver<'a> {
     cancel: &'a CancelFlag,
     events: &'a mpsc::Sender<RunEvent>,
     next_progress: f64,
+    deadline: Instant,
+    runtime: &'a Handle,
+    /// The run was stopped at its deadline (a slow reader or a slow run).
+    timed_out: bool,
 }
 
 impl StreamObserver<'_> {
-    fn send(&self, frame: Frame) -> ControlFlow<()> {
-        // Blocking on a full queue is the back-pressure that keeps a slow client from
-        // making the server buffer a whole run.
-        match self.events.blocking_send(RunEvent { generation: self.generation, frame, last: false }) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(_) => ControlFlow::Break(()),
+    fn send(&mut self, frame: Frame) -> ControlFlow<()> {
+        // Waiting on a full queue is the back-pressure that keeps a slow client from making
+        // the server buffer a whole run; it ends at the run's deadline.
+        let event = RunEvent { generation: self.generation, frame, last: false };
+        let sent = self.runtime.block_on(tokio::time::timeout_at(self.deadline, self.events.send(event)));
+        match sent {
+            Ok(Ok(())) => ControlFlow::Continue(()),
+            Ok(Err(_)) => ControlFlow::Break(()),
+            Err(_) => {
+                self.timed_out = true;
+                ControlFlow::Break(())
+            }
         }
     }
 }
@@ -145,6 +200,10 @@ impl StreamObserver<'_> {
 impl RunObserver for StreamObserver<'_> {
     fn on_chunk(&mut self, chunk: &SignalChunk, fraction_done: f64) -> ControlFlow<()> {
         if self.cancel.is_cancelled() {
+            return ControlFlow::Break(());
+        }
+        if Instant::now() >= self.deadline {
+            self.timed_out = true;
             return ControlFlow::Break(());
         }
         self.send(Frame::Binary(encode_chunk(self.id, chunk)))?;

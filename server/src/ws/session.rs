@@ -1,6 +1,7 @@
 //! One websocket connection: reads client messages, starts and cancels runs, forwards the
 //! frames of the run in flight.
 
+use std::net::IpAddr;
 use std::time::Duration;
 
 use axum::extract::ws::{CloseFrame, Message, WebSocket, close_code};
@@ -8,10 +9,12 @@ use futures_util::SinkExt;
 use hddas_core::RunSpec;
 use serde_json::json;
 use tokio::sync::mpsc;
+use tokio::time::Instant;
 
 use super::messages::{ClientMessage, ProtocolError, ServerMessage};
 use super::run_job::{Frame, RunEvent, RunJob, run_job};
-use crate::run_slots::CancelFlag;
+use crate::api_error::ApiError;
+use crate::run_slots::{Admission, CancelFlag};
 use crate::state::AppState;
 
 /// Frames queued between a run's thread and the socket.
@@ -34,17 +37,47 @@ struct InFlight {
     cancel: CancelFlag,
 }
 
+/// A token bucket: `rate` messages per second, bursts of up to twice that.
+struct MessageRate {
+    rate: f64,
+    tokens: f64,
+    last: Instant,
+}
+
+impl MessageRate {
+    fn new(rate: f64) -> Self {
+        Self { rate, tokens: 2.0 * rate, last: Instant::now() }
+    }
+
+    /// Whether one more message is within the rate (and counts it).
+    fn take(&mut self) -> bool {
+        let now = Instant::now();
+        self.tokens = (self.tokens + self.rate * (now - self.last).as_secs_f64()).min(2.0 * self.rate);
+        self.last = now;
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
 /// The state of one connection.
 pub struct Session {
     state: AppState,
     events: mpsc::Sender<RunEvent>,
     current: Option<InFlight>,
     next_generation: u64,
+    /// The client its runs are counted for (none without the accept loop, e.g. in unit tests).
+    client: Option<IpAddr>,
+    rate: MessageRate,
 }
 
 impl Session {
-    fn new(state: AppState, events: mpsc::Sender<RunEvent>) -> Self {
-        Self { state, events, current: None, next_generation: 0 }
+    fn new(state: AppState, events: mpsc::Sender<RunEvent>, client: Option<IpAddr>) -> Self {
+        let rate = MessageRate::new(state.limits.max_messages_per_s);
+        Self { state, events, current: None, next_generation: 0, client, rate }
     }
 
     /// Cancels the run in flight, returning its `cancelled` message.
@@ -56,6 +89,10 @@ impl Session {
 
     /// Handles one text message; returns the replies to send now.
     fn on_text(&mut self, text: &str) -> Vec<Message> {
+        if !self.rate.take() {
+            let id = ClientMessage::parse(text).ok().map(|m| m.id());
+            return vec![Message::text(ServerMessage::rate_limited(id, self.rate.rate).to_json())];
+        }
         match ClientMessage::parse(text) {
             Err(err) => vec![Message::text(ServerMessage::protocol_error(&err).to_json())],
             Ok(ClientMessage::Cancel { id }) => match &self.current {
@@ -69,20 +106,39 @@ impl Session {
                 let mut replies: Vec<Message> = self.cancel_current().into_iter().collect();
                 match RunSpec::from_json_value(spec.unwrap_or_else(|| json!({}))) {
                     Err(err) => replies.push(Message::text(ServerMessage::spec_error(id, &err).to_json())),
-                    Ok(spec) => self.start(id, spec),
+                    Ok(spec) => match self.admit(&spec) {
+                        Err(err) => replies.push(Message::text(ServerMessage::api_error(id, &err).to_json())),
+                        Ok(admission) => self.start(id, spec, admission),
+                    },
                 }
                 replies
             }
         }
     }
 
-    fn start(&mut self, id: u32, spec: RunSpec) {
+    /// Checks `spec` against the server's budget and admits its run for this socket's client.
+    fn admit(&self, spec: &RunSpec) -> Result<Admission, ApiError> {
+        self.state.limits.budget().check(spec)?;
+        Ok(self.state.run_slots.admit(self.client)?)
+    }
+
+    fn start(&mut self, id: u32, spec: RunSpec, admission: Admission) {
         let generation = self.next_generation;
         self.next_generation += 1;
         let cancel = self.state.run_slots.cancel_flag();
         self.current = Some(InFlight { id, generation, cancel: cancel.clone() });
-        let job = RunJob { id, generation, spec, cancel, events: self.events.clone() };
-        tokio::spawn(run_job(self.state.run_slots.clone(), job));
+        let limits = &self.state.limits;
+        let job = RunJob {
+            id,
+            generation,
+            spec,
+            cancel,
+            events: self.events.clone(),
+            admission,
+            deadline: Instant::now() + limits.run_deadline(),
+            deadline_s: limits.run_deadline_s,
+        };
+        tokio::spawn(run_job(job));
     }
 
     /// A frame from a run: forwarded only if that run is still the one in flight.
@@ -113,17 +169,25 @@ impl Drop for Session {
 /// Serves one connection until the client closes it, stops reading, or the server shuts down.
 /// A client's close frame is answered with one (the close handshake); at shutdown the
 /// server sends `1001 server shutting down` and waits briefly for the answer.
-pub async fn run_session(mut socket: WebSocket, state: AppState) {
+///
+/// Every `limits.ping_interval` the server pings; a peer that has sent nothing (not even the
+/// answering pong) for two intervals is dead and its socket is dropped.
+pub async fn run_session(mut socket: WebSocket, state: AppState, client: Option<IpAddr>) {
     let (events_tx, mut events_rx) = mpsc::channel(EVENT_QUEUE);
     let hello = Message::text(state.hello_json.to_string());
     let shutdown = state.shutdown.clone();
-    let mut session = Session::new(state, events_tx);
+    let ping_interval = state.limits.ping_interval();
+    let mut session = Session::new(state, events_tx, client);
     if !send(&mut socket, hello).await {
         return;
     }
+    let mut ping = tokio::time::interval_at(Instant::now() + ping_interval, ping_interval);
+    let mut last_heard = Instant::now();
     loop {
         let replies = tokio::select! {
-            incoming = socket.recv() => match incoming {
+            incoming = socket.recv() => {
+                last_heard = Instant::now();
+                match incoming {
                 Some(Ok(Message::Text(text))) => session.on_text(text.as_str()),
                 Some(Ok(Message::Binary(_))) => {
                     vec![Message::text(ServerMessage::protocol_error(&ProtocolError::binary_not_expected()).to_json())]
@@ -136,8 +200,15 @@ pub async fn run_session(mut socket: WebSocket, state: AppState) {
                     return;
                 }
                 Some(Err(_)) | None => return,
-            },
+            }},
             Some(event) = events_rx.recv() => session.on_event(event).into_iter().collect(),
+            _ = ping.tick() => {
+                if last_heard.elapsed() >= 2 * ping_interval {
+                    tracing::debug!("websocket peer silent for two ping intervals: dropped");
+                    return;
+                }
+                vec![Message::Ping(Vec::new().into())]
+            }
             () = shutdown.cancelled() => {
                 drop(session);
                 close_going_away(&mut socket).await;

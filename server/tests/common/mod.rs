@@ -267,3 +267,75 @@ fn dechunk(mut data: &[u8]) -> Vec<u8> {
         data = &data[size + 2..];
     }
 }
+
+/// A TCP connection to `addr` from the loopback address `127.0.0.<n>`, so that a test can play
+/// several clients (the server counts runs per client IP address).
+pub async fn tcp_from(addr: SocketAddr, n: u8) -> TcpStream {
+    let socket = tokio::net::TcpSocket::new_v4().unwrap();
+    socket.bind(SocketAddr::from(([127, 0, 0, n], 0))).unwrap();
+    socket.connect(addr).await.unwrap()
+}
+
+/// [`connect`] from `127.0.0.<n>`.
+pub async fn connect_from(addr: SocketAddr, n: u8) -> (WebSocketStream<TcpStream>, Value) {
+    let stream = tcp_from(addr, n).await;
+    let (mut ws, _) = tokio_tungstenite::client_async(format!("ws://{addr}/ws"), stream).await.unwrap();
+    let hello = loop {
+        match tokio::time::timeout(FRAME_WAIT, ws.next()).await.expect("no hello").expect("closed").unwrap() {
+            Message::Text(t) => break serde_json::from_str::<Value>(t.as_str()).unwrap(),
+            _ => continue,
+        }
+    };
+    assert_eq!(hello["type"], "hello");
+    (ws, hello)
+}
+
+/// The next JSON text message (skipping chunks and pings), or `None` when the socket ends.
+pub async fn next_json<S>(ws: &mut WebSocketStream<S>) -> Option<Value>
+where
+    S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin,
+{
+    loop {
+        match tokio::time::timeout(FRAME_WAIT, ws.next()).await.expect("server went silent")? {
+            Ok(Message::Text(t)) => return Some(serde_json::from_str(t.as_str()).unwrap()),
+            Ok(Message::Close(_)) | Err(_) => return None,
+            Ok(_) => continue,
+        }
+    }
+}
+
+/// `GET path` over `stream` (with `Host: addr`), read to the end.
+pub async fn http_get_over(mut stream: TcpStream, addr: SocketAddr, path: &str) -> HttpResponse {
+    let request = format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut raw = Vec::new();
+    tokio::time::timeout(FRAME_WAIT, stream.read_to_end(&mut raw)).await.expect("no HTTP response").unwrap();
+    parse_http(&raw)
+}
+
+/// Parses a whole HTTP/1.1 response (body de-chunked).
+pub fn parse_http(raw: &[u8]) -> HttpResponse {
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("no header end");
+    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
+    let mut lines = head.split("\r\n");
+    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    let headers: Vec<(String, String)> =
+        lines.filter_map(|l| l.split_once(':')).map(|(k, v)| (k.trim().to_string(), v.trim().to_string())).collect();
+    let mut body = raw[split + 4..].to_vec();
+    let chunked = headers.iter().any(|(k, v)| k.eq_ignore_ascii_case("transfer-encoding") && v.contains("chunked"));
+    if chunked {
+        body = dechunk(&body);
+    }
+    HttpResponse { status, headers, body }
+}
+
+/// A memory figure of process `pid` in kB from `/proc/<pid>/status`: `VmRSS` (now) or `VmHWM`
+/// (peak).
+pub fn proc_status_kb(pid: u32, key: &str) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':'))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap_or(0)
+}

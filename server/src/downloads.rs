@@ -1,0 +1,316 @@
+//! Download bodies streamed as the run produces them: the run's thread writes (and, when the
+//! client accepts it, gzip-compresses) the body into a bounded channel that the response
+//! reads, so memory per download is bounded ([`PIECES_IN_FLIGHT`] × [`PIECE_BYTES`]) and a
+//! client that reads slowly slows its own run down (back-pressure). The whole response has a
+//! deadline: past it, the run stops, its slot is freed and the connection is cut off, so a
+//! client that reads slowly or not at all holds neither memory nor a slot for long.
+
+use std::io::{self, Write};
+
+use axum::body::Body;
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use bytes::Bytes;
+use flate2::Compression;
+use flate2::write::GzEncoder;
+use hddas_core::{Signal, SignalChunk};
+use tokio::sync::mpsc;
+use tokio::time::Instant;
+use tokio_util::sync::CancellationToken;
+
+use crate::api_error::ApiError;
+use crate::connections::Connection;
+
+/// Bytes the run's thread writes before handing them to the response.
+pub const PIECE_BYTES: usize = 64 * 1024;
+
+/// Pieces that may wait between the run's thread and the socket.
+pub const PIECES_IN_FLIGHT: usize = 4;
+
+/// What the run's thread hands to the response: bytes, or the error response of why it stopped.
+enum Piece {
+    Bytes(Bytes),
+    Failed(Response),
+}
+
+/// The writing end, used on the run's thread (blocking). Buffers [`PIECE_BYTES`], then waits
+/// for room in the channel until the deadline.
+pub struct BodyWriter {
+    tx: mpsc::Sender<Piece>,
+    buf: Vec<u8>,
+    deadline: Instant,
+    runtime: tokio::runtime::Handle,
+    /// Set by [`MaybeGzip::fail`]: nothing more is sent.
+    failed: bool,
+}
+
+/// The reading end: turned into the response once the first bytes (or a failure) arrive.
+pub struct BodyReader {
+    rx: mpsc::Receiver<Piece>,
+    deadline: Instant,
+}
+
+/// A body channel whose writer gives up at `deadline`. Must be called inside the runtime.
+pub fn body_channel(deadline: Instant) -> (BodyWriter, BodyReader) {
+    let (tx, rx) = mpsc::channel(PIECES_IN_FLIGHT);
+    let writer = BodyWriter {
+        tx,
+        buf: Vec::with_capacity(PIECE_BYTES),
+        deadline,
+        runtime: tokio::runtime::Handle::current(),
+        failed: false,
+    };
+    (writer, BodyReader { rx, deadline })
+}
+
+fn gone() -> io::Error {
+    io::Error::new(io::ErrorKind::BrokenPipe, "the client stopped reading or went away")
+}
+
+impl BodyWriter {
+    fn send(&self, piece: Piece) -> io::Result<()> {
+        let deadline = self.deadline;
+        self.runtime
+            .block_on(async { tokio::time::timeout_at(deadline, self.tx.send(piece)).await })
+            .map_err(|_| io::Error::new(io::ErrorKind::TimedOut, "the download passed its deadline"))?
+            .map_err(|_| gone())
+    }
+}
+
+impl BodyWriter {
+    /// Completes when the reading end is gone (the response was dropped: client gone).
+    pub fn reader_gone(&self) -> impl std::future::Future<Output = ()> + Send + 'static {
+        let tx = self.tx.clone();
+        async move { tx.closed().await }
+    }
+}
+
+impl Write for BodyWriter {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        if self.failed {
+            return Err(gone());
+        }
+        self.buf.extend_from_slice(data);
+        if self.buf.len() >= PIECE_BYTES {
+            self.flush()?;
+        }
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        if self.buf.is_empty() || self.failed {
+            return Ok(());
+        }
+        let piece = Bytes::from(std::mem::replace(&mut self.buf, Vec::with_capacity(PIECE_BYTES)));
+        self.send(Piece::Bytes(piece))
+    }
+}
+
+impl Drop for BodyWriter {
+    /// Whatever is left is sent when the writer is dropped (the body's end).
+    fn drop(&mut self) {
+        let _ = self.flush();
+    }
+}
+
+/// The body written through `gzip` when the client accepts it, else as is.
+pub enum MaybeGzip {
+    Plain(BodyWriter),
+    Gzip(GzEncoder<BodyWriter>),
+}
+
+impl MaybeGzip {
+    pub fn new(writer: BodyWriter, gzip: bool) -> Self {
+        // Level 1: a CSV still shrinks about fivefold, at a fraction of the default level's CPU.
+        if gzip { Self::Gzip(GzEncoder::new(writer, Compression::fast())) } else { Self::Plain(writer) }
+    }
+
+    /// Writes the end of the stream (gzip trailer) and sends what is left.
+    pub fn finish(self) -> io::Result<()> {
+        let mut writer = match self {
+            Self::Plain(w) => w,
+            Self::Gzip(gz) => gz.finish()?,
+        };
+        writer.flush()
+    }
+
+    /// Ends the body with a failure, dropping what was not sent yet: before the first bytes
+    /// it becomes the error response; after them the connection is cut off (the client sees a
+    /// truncated body, never a complete-looking one).
+    pub fn fail(mut self, err: impl IntoResponse + std::fmt::Display) {
+        tracing::debug!(error = %err, "download failed");
+        let w = match &mut self {
+            Self::Plain(w) => w,
+            Self::Gzip(gz) => gz.get_mut(),
+        };
+        w.failed = true;
+        let (tx, deadline, runtime) = (w.tx.clone(), w.deadline, w.runtime.clone());
+        drop(self);
+        let _ = runtime
+            .block_on(async { tokio::time::timeout_at(deadline, tx.send(Piece::Failed(err.into_response()))).await });
+    }
+}
+
+impl Write for MaybeGzip {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        match self {
+            Self::Plain(w) => w.write(data),
+            Self::Gzip(gz) => gz.write(data),
+        }
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        // Only the end of the body flushes: a gzip flush per piece would cost compression.
+        Ok(())
+    }
+}
+
+/// Whether the request's `Accept-Encoding` accepts gzip (`gzip` or `*`, with a non-zero q).
+pub fn accepts_gzip(headers: &HeaderMap) -> bool {
+    headers.get_all(header::ACCEPT_ENCODING).iter().filter_map(|v| v.to_str().ok()).flat_map(|v| v.split(',')).any(
+        |item| {
+            let mut parts = item.split(';');
+            let coding = parts.next().unwrap_or("").trim();
+            let q = parts
+                .filter_map(|p| p.trim().strip_prefix("q="))
+                .find_map(|q| q.trim().parse::<f32>().ok())
+                .unwrap_or(1.0);
+            (coding.eq_ignore_ascii_case("gzip") || coding == "*") && q > 0.0
+        },
+    )
+}
+
+impl BodyReader {
+    /// Waits (until the deadline) for the first piece: a failure before any byte becomes the
+    /// error response (503 `deadline` if none came in time); otherwise the response streams
+    /// the rest. `connection` is cut off if the
+    /// body is still being sent at the deadline.
+    pub async fn into_response(
+        mut self,
+        headers: Vec<(header::HeaderName, HeaderValue)>,
+        gzip: bool,
+        connection: Option<Connection>,
+        seconds: f64,
+    ) -> Response {
+        let first = match tokio::time::timeout_at(self.deadline, self.rx.recv()).await {
+            Err(_) => return ApiError::Deadline { seconds }.into_response(),
+            Ok(None) => Bytes::new(),
+            Ok(Some(Piece::Failed(err))) => return err,
+            Ok(Some(Piece::Bytes(bytes))) => bytes,
+        };
+        // The watchdog: cuts the connection at the deadline unless the body has been sent
+        // (the stream, dropped by hyper at its end, cancels it).
+        let sent = CancellationToken::new();
+        if let Some(connection) = connection {
+            let (sent, deadline) = (sent.clone(), self.deadline);
+            tokio::spawn(async move {
+                tokio::select! {
+                    () = tokio::time::sleep_until(deadline) => {
+                        tracing::debug!(remote = %connection.remote, "download cut off at its deadline");
+                        connection.abort();
+                    }
+                    () = sent.cancelled() => {}
+                }
+            });
+        }
+        let state = (Some(first), self.rx, sent.drop_guard(), self.deadline);
+        let stream = futures_util::stream::unfold(state, |(first, mut rx, guard, deadline)| async move {
+            if let Some(bytes) = first {
+                return Some((Ok(bytes), (None, rx, guard, deadline)));
+            }
+            match tokio::time::timeout_at(deadline, rx.recv()).await {
+                Ok(Some(Piece::Bytes(bytes))) => Some((Ok(bytes), (None, rx, guard, deadline))),
+                Ok(None) => None,
+                Ok(Some(Piece::Failed(_))) => {
+                    Some((Err(io::Error::other("the run failed")), (None, closed(), guard, deadline)))
+                }
+                Err(_) => {
+                    Some((Err(io::Error::new(io::ErrorKind::TimedOut, "deadline")), (None, closed(), guard, deadline)))
+                }
+            }
+        });
+        let mut response = Body::from_stream(stream).into_response();
+        let h = response.headers_mut();
+        for (name, value) in headers {
+            h.insert(name, value);
+        }
+        if gzip {
+            h.insert(header::CONTENT_ENCODING, HeaderValue::from_static("gzip"));
+        }
+        h.insert(header::VARY, HeaderValue::from_static("accept-encoding"));
+        // Runs are cheap to repeat and their results are not worth caching by proxies.
+        h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+        response
+    }
+}
+
+/// A receiver that yields nothing more (the stream ends after an error).
+fn closed() -> mpsc::Receiver<Piece> {
+    mpsc::channel(1).1
+}
+
+/// The CSV header line: the signal names.
+pub fn csv_header(w: &mut impl Write) -> io::Result<()> {
+    let header: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
+    writeln!(w, "{}", header.join(","))
+}
+
+/// One CSV line per sample of `chunk`, columns in signal order, as
+/// `TimeHistories::write_csv` writes them.
+pub fn csv_rows(chunk: &SignalChunk, w: &mut impl Write) -> io::Result<()> {
+    use std::fmt::Write as _;
+    let mut line = String::new();
+    for k in 0..chunk.len() {
+        line.clear();
+        for (j, col) in chunk.columns.iter().enumerate() {
+            if j > 0 {
+                line.push(',');
+            }
+            let _ = write!(line, "{}", col[k]);
+        }
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use hddas_core::solver::{SimOptions, simulate_with};
+    use hddas_core::{RunObserver, RunSpec};
+
+    use super::*;
+
+    struct Rows(Vec<u8>);
+    impl RunObserver for Rows {
+        fn on_chunk(&mut self, chunk: &SignalChunk, _: f64) -> std::ops::ControlFlow<()> {
+            csv_rows(chunk, &mut self.0).unwrap();
+            std::ops::ControlFlow::Continue(())
+        }
+    }
+
+    #[test]
+    fn streamed_rows_are_the_histories_csv() {
+        let spec = RunSpec { duration_s: 1.0, transient_s: 0.0, ..RunSpec::default() };
+        let mut rows = Rows(Vec::new());
+        csv_header(&mut rows.0).unwrap();
+        let result = simulate_with(&spec, SimOptions { chunk_samples: 77 }, &mut rows).unwrap();
+        let mut whole = Vec::new();
+        result.histories.write_csv(&mut whole).unwrap();
+        assert_eq!(rows.0, whole);
+    }
+
+    #[test]
+    fn gzip_is_accepted_as_browsers_and_curl_ask_for_it() {
+        let ask = |v: &str| {
+            let mut h = HeaderMap::new();
+            h.insert(header::ACCEPT_ENCODING, HeaderValue::from_str(v).unwrap());
+            accepts_gzip(&h)
+        };
+        assert!(ask("gzip, deflate, br"));
+        assert!(ask("br;q=1.0, gzip;q=0.8"));
+        assert!(ask("*"));
+        assert!(!ask("gzip;q=0"));
+        assert!(!ask("identity"));
+        assert!(!accepts_gzip(&HeaderMap::new()));
+    }
+}
