@@ -87,7 +87,7 @@ pub async fn run_csv(
     let admission = admit(&state, &spec, connection.as_deref())?;
     let gzip = accepts_gzip(&headers);
     let deadline = Instant::now() + state.limits.run_deadline();
-    let (writer, reader) = body_channel(deadline);
+    let (writer, reader) = body_channel(deadline, state.limits.stall_timeout());
     let seconds = state.limits.run_deadline_s;
     let reader_gone = writer.reader_gone();
     spawn_producer(&state, admission, reader_gone, move |cancel| {

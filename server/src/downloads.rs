@@ -2,10 +2,12 @@
 //! client accepts it, gzip-compresses) the body into a bounded channel that the response
 //! reads, so memory per download is bounded ([`PIECES_IN_FLIGHT`] × [`PIECE_BYTES`]) and a
 //! client that reads slowly slows its own run down (back-pressure). The whole response has a
-//! deadline: past it, the run stops, its slot is freed and the connection is cut off, so a
-//! client that reads slowly or not at all holds neither memory nor a slot for long.
+//! deadline, and a client that takes nothing for the stall timeout is treated as past it: the
+//! run stops, its slot is freed and the connection is cut off, so a client that reads slowly
+//! or not at all holds neither memory nor a slot for long.
 
 use std::io::{self, Write};
+use std::time::Duration;
 
 use axum::body::Body;
 use axum::http::{HeaderMap, HeaderValue, header};
@@ -39,28 +41,38 @@ pub struct BodyWriter {
     tx: mpsc::Sender<Piece>,
     buf: Vec<u8>,
     deadline: Instant,
+    /// Longest wait for room in the channel (a client that reads nothing).
+    stall: Duration,
     runtime: tokio::runtime::Handle,
     /// Set by [`MaybeGzip::fail`]: nothing more is sent.
     failed: bool,
+    /// Shared with the reader: the body failed, so its end is an error, never a complete body
+    /// (for when the failure itself finds no room in the channel), and the connection is cut.
+    broken: CancellationToken,
 }
 
 /// The reading end: turned into the response once the first bytes (or a failure) arrive.
 pub struct BodyReader {
     rx: mpsc::Receiver<Piece>,
     deadline: Instant,
+    broken: CancellationToken,
 }
 
-/// A body channel whose writer gives up at `deadline`. Must be called inside the runtime.
-pub fn body_channel(deadline: Instant) -> (BodyWriter, BodyReader) {
+/// A body channel whose writer gives up at `deadline`, or when the client has taken nothing
+/// for `stall`. Must be called inside the runtime.
+pub fn body_channel(deadline: Instant, stall: Duration) -> (BodyWriter, BodyReader) {
     let (tx, rx) = mpsc::channel(PIECES_IN_FLIGHT);
     let writer = BodyWriter {
         tx,
         buf: Vec::with_capacity(PIECE_BYTES),
         deadline,
+        stall,
         runtime: tokio::runtime::Handle::current(),
         failed: false,
+        broken: CancellationToken::new(),
     };
-    (writer, BodyReader { rx, deadline })
+    let broken = writer.broken.clone();
+    (writer, BodyReader { rx, deadline, broken })
 }
 
 fn gone() -> io::Error {
@@ -69,7 +81,7 @@ fn gone() -> io::Error {
 
 impl BodyWriter {
     fn send(&self, piece: Piece) -> io::Result<()> {
-        let deadline = self.deadline;
+        let deadline = self.deadline.min(Instant::now() + self.stall);
         self.runtime
             .block_on(async { tokio::time::timeout_at(deadline, self.tx.send(piece)).await })
             .map_err(|_| io::Error::new(io::ErrorKind::TimedOut, "the download passed its deadline"))?
@@ -200,31 +212,42 @@ impl BodyReader {
         // The watchdog: cuts the connection at the deadline unless the body has been sent
         // (the stream, dropped by hyper at its end, cancels it).
         let sent = CancellationToken::new();
+        // It also cuts the connection as soon as the body fails (a stalled client included:
+        // hyper, blocked writing to it, would not read the failure from the body).
         if let Some(connection) = connection {
-            let (sent, deadline) = (sent.clone(), self.deadline);
+            let (sent, broken, deadline) = (sent.clone(), self.broken.clone(), self.deadline);
             tokio::spawn(async move {
                 tokio::select! {
                     () = tokio::time::sleep_until(deadline) => {
                         tracing::debug!(remote = %connection.remote, "download cut off at its deadline");
                         connection.abort();
                     }
+                    () = broken.cancelled() => connection.abort(),
                     () = sent.cancelled() => {}
                 }
             });
         }
         let state = (Some(first), self.rx, sent.drop_guard(), self.deadline);
-        let stream = futures_util::stream::unfold(state, |(first, mut rx, guard, deadline)| async move {
-            if let Some(bytes) = first {
-                return Some((Ok(bytes), (None, rx, guard, deadline)));
-            }
-            match tokio::time::timeout_at(deadline, rx.recv()).await {
-                Ok(Some(Piece::Bytes(bytes))) => Some((Ok(bytes), (None, rx, guard, deadline))),
-                Ok(None) => None,
-                Ok(Some(Piece::Failed(_))) => {
-                    Some((Err(io::Error::other("the run failed")), (None, closed(), guard, deadline)))
+        let broken = self.broken;
+        let stream = futures_util::stream::unfold(state, move |(first, mut rx, guard, deadline)| {
+            let broken = broken.clone();
+            async move {
+                if let Some(bytes) = first {
+                    return Some((Ok(bytes), (None, rx, guard, deadline)));
                 }
-                Err(_) => {
-                    Some((Err(io::Error::new(io::ErrorKind::TimedOut, "deadline")), (None, closed(), guard, deadline)))
+                match tokio::time::timeout_at(deadline, rx.recv()).await {
+                    Ok(Some(Piece::Bytes(bytes))) => Some((Ok(bytes), (None, rx, guard, deadline))),
+                    Ok(None) if broken.is_cancelled() => {
+                        Some((Err(io::Error::other("the run failed")), (None, closed(), guard, deadline)))
+                    }
+                    Ok(None) => None,
+                    Ok(Some(Piece::Failed(_))) => {
+                        Some((Err(io::Error::other("the run failed")), (None, closed(), guard, deadline)))
+                    }
+                    Err(_) => Some((
+                        Err(io::Error::new(io::ErrorKind::TimedOut, "deadline")),
+                        (None, closed(), guard, deadline),
+                    )),
                 }
             }
         });

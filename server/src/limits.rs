@@ -33,9 +33,13 @@ pub struct ServerLimits {
     /// sockets and downloads; more are refused (HTTP 429)
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub max_client_runs: usize,
+    /// Runs one client may have computing at once, so that one client never takes every
+    /// slot: its further runs wait while others' runs pass [default: half the runs, at least 1]
+    #[arg(long, value_name = "N")]
+    pub max_client_slots: Option<usize>,
     /// Runs that may wait for a free slot, all clients together; a waiting run is told its
     /// place, one more is refused (HTTP 503) until the queue moves
-    #[arg(long, value_name = "N", default_value_t = 32)]
+    #[arg(long, value_name = "N", default_value_t = 64)]
     pub max_queue: usize,
     /// Messages a websocket may send per second (a burst of twice as many is allowed); the
     /// messages over it are answered with an error and not acted on
@@ -45,6 +49,10 @@ pub struct ServerLimits {
     /// a run still unfinished then (a slow reader) is stopped and its slot freed
     #[arg(long, value_name = "S", default_value_t = 120.0)]
     pub run_deadline_s: f64,
+    /// Longest a client may accept no bytes of its download, or no frame of its socket, before
+    /// it is cut off and its run stopped (s)
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub stall_timeout_s: f64,
     /// Time a client has to send a request's headers, and the longest an idle keep-alive
     /// connection is kept (s)
     #[arg(long, value_name = "S", default_value_t = 10.0)]
@@ -70,9 +78,11 @@ impl Default for ServerLimits {
             max_duration_s: 120.0,
             max_runs: None,
             max_client_runs: 4,
-            max_queue: 32,
+            max_client_slots: None,
+            max_queue: 64,
             max_messages_per_s: 40.0,
             run_deadline_s: 120.0,
+            stall_timeout_s: 10.0,
             header_timeout_s: 10.0,
             ping_interval_s: 20.0,
             max_connections: 768,
@@ -96,8 +106,17 @@ impl ServerLimits {
         self.max_runs.unwrap_or_else(RunSlots::default_size).max(1)
     }
 
+    /// Runs one client may compute at once.
+    pub fn client_slots(&self) -> usize {
+        self.max_client_slots.unwrap_or(self.runs() / 2).clamp(1, self.runs())
+    }
+
     pub fn run_deadline(&self) -> Duration {
         secs(self.run_deadline_s)
+    }
+
+    pub fn stall_timeout(&self) -> Duration {
+        secs(self.stall_timeout_s)
     }
 
     pub fn header_timeout(&self) -> Duration {
@@ -114,6 +133,7 @@ impl ServerLimits {
             ("--max-duration-s", self.max_duration_s),
             ("--max-messages-per-s", self.max_messages_per_s),
             ("--run-deadline-s", self.run_deadline_s),
+            ("--stall-timeout-s", self.stall_timeout_s),
             ("--header-timeout-s", self.header_timeout_s),
             ("--ping-interval-s", self.ping_interval_s),
         ];

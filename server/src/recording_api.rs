@@ -190,7 +190,7 @@ mod handlers {
         let filename = recording::rrd_filename_of_specs(&specs.iter().collect::<Vec<_>>());
         let seconds = state.limits.run_deadline_s;
         let deadline = Instant::now() + state.limits.run_deadline();
-        let (writer, reader) = body_channel(deadline);
+        let (writer, reader) = body_channel(deadline, state.limits.stall_timeout());
         let reader_gone = writer.reader_gone();
         crate::api::spawn_producer(&state, admission, reader_gone, move |cancel| {
             let mut out = MaybeGzip::new(writer, false);

@@ -12,6 +12,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::net::IpAddr;
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use hddas_core::{RunObserver, SignalChunk};
@@ -31,6 +32,8 @@ struct Inner {
     size: usize,
     max_queue: usize,
     max_client_runs: usize,
+    /// Runs one client may compute at once, so that one client never takes every slot.
+    max_client_slots: usize,
     book: Mutex<Book>,
     /// Bumped whenever a waiting run leaves the queue, so the others can tell their new place.
     moved: watch::Sender<u64>,
@@ -41,8 +44,8 @@ struct Book {
     next_ticket: u64,
     /// Tickets of the runs waiting for a slot, in arrival order.
     waiting: BTreeSet<u64>,
-    /// Runs computing or waiting, per client.
-    per_client: HashMap<IpAddr, usize>,
+    /// Runs computing or waiting, per client, and the client's share of the slots.
+    per_client: HashMap<IpAddr, (usize, Arc<Semaphore>)>,
 }
 
 /// Why a run was refused before it waited for anything.
@@ -66,17 +69,25 @@ impl RunSlots {
     /// `size` slots (at least one), no queue bound and no per-client bound; runs are cancelled
     /// when `shutdown` is.
     pub fn new(size: usize, shutdown: CancellationToken) -> Self {
-        Self::with_limits(size, usize::MAX, usize::MAX, shutdown)
+        Self::with_limits(size, usize::MAX, usize::MAX, size, shutdown)
     }
 
-    /// `size` slots, at most `max_queue` runs waiting and `max_client_runs` per client.
-    pub fn with_limits(size: usize, max_queue: usize, max_client_runs: usize, shutdown: CancellationToken) -> Self {
+    /// `size` slots, at most `max_queue` runs waiting, `max_client_runs` per client computing or
+    /// waiting, of which at most `max_client_slots` computing.
+    pub fn with_limits(
+        size: usize,
+        max_queue: usize,
+        max_client_runs: usize,
+        max_client_slots: usize,
+        shutdown: CancellationToken,
+    ) -> Self {
         let size = size.max(1);
         let inner = Inner {
             semaphore: Arc::new(Semaphore::new(size)),
             size,
             max_queue,
             max_client_runs: max_client_runs.max(1),
+            max_client_slots: max_client_slots.clamp(1, size),
             book: Mutex::new(Book::default()),
             moved: watch::Sender::new(0),
         };
@@ -117,96 +128,90 @@ impl RunSlots {
     pub fn admit(&self, client: Option<IpAddr>) -> Result<Admission, RunRefused> {
         let mut book = self.book();
         if let Some(ip) = client {
-            let n = book.per_client.get(&ip).copied().unwrap_or(0);
+            let n = book.per_client.get(&ip).map_or(0, |(n, _)| *n);
             if n >= self.inner.max_client_runs {
                 return Err(RunRefused::ClientLimit { limit: self.inner.max_client_runs });
             }
         }
+        let client_slots = client.map(|ip| {
+            let share = self.inner.max_client_slots;
+            book.per_client.entry(ip).or_insert_with(|| (0, Arc::new(Semaphore::new(share)))).1.clone()
+        });
         // `try_acquire` fails while others wait: a free slot goes to the queue first.
-        let (permit, ticket) = match self.inner.semaphore.clone().try_acquire_owned() {
-            Ok(permit) => (Some(permit), None),
-            Err(_) if book.waiting.len() >= self.inner.max_queue => {
+        let own = match &client_slots {
+            Some(share) => share.clone().try_acquire_owned().ok().map(Some),
+            None => Some(None),
+        };
+        let slot = own.and_then(|own| Some((own, self.inner.semaphore.clone().try_acquire_owned().ok()?)));
+        let (permit, ticket) = match slot {
+            Some(permit) => (Some(permit), None),
+            None if book.waiting.len() >= self.inner.max_queue => {
+                if let Some(ip) = client
+                    && book.per_client.get(&ip).is_some_and(|(n, _)| *n == 0)
+                {
+                    book.per_client.remove(&ip);
+                }
                 return Err(RunRefused::QueueFull { slots: self.inner.size, queue: book.waiting.len() });
             }
-            Err(_) => {
+            None => {
                 let ticket = book.next_ticket;
                 book.next_ticket += 1;
                 book.waiting.insert(ticket);
                 (None, Some(ticket))
             }
         };
-        if let Some(ip) = client {
-            *book.per_client.entry(ip).or_insert(0) += 1;
+        if let Some(ip) = client
+            && let Some((n, _)) = book.per_client.get_mut(&ip)
+        {
+            *n += 1;
         }
-        Ok(Admission { slots: self.clone(), client, ticket, permit })
+        Ok(Admission { seat: self.seat(client, client_slots, ticket), permit })
+    }
+
+    fn seat(&self, client: Option<IpAddr>, client_slots: Option<Arc<Semaphore>>, ticket: Option<u64>) -> Arc<Seat> {
+        let ticket = Mutex::new(ticket);
+        Arc::new(Seat { slots: self.clone(), client, client_slots, ticket, counted: AtomicBool::new(true) })
     }
 
     /// Waits for a free slot, not counted per client and never refused (tests, tools).
     pub async fn acquire(&self) -> RunPermit {
-        let admission = Admission { slots: self.clone(), client: None, ticket: None, permit: None };
+        let admission = Admission { seat: self.seat(None, None, None), permit: None };
         admission.slot(|_| {}).await
     }
 }
 
-/// A run admitted to the accounting: counted for its client until dropped, and waiting in the
-/// queue until [`Admission::slot`] returns.
-pub struct Admission {
+/// A run's place in the accounting, shared by its [`Admission`] and its [`Withdrawal`].
+struct Seat {
     slots: RunSlots,
     client: Option<IpAddr>,
-    ticket: Option<u64>,
-    permit: Option<OwnedSemaphorePermit>,
+    /// The client's share of the slots (`max_client_slots` permits).
+    client_slots: Option<Arc<Semaphore>>,
+    /// The run's ticket while it waits for a slot.
+    ticket: Mutex<Option<u64>>,
+    /// Whether the run still counts in its client's share.
+    counted: AtomicBool,
 }
 
-impl Admission {
-    /// The run's place in the queue (1 = next), or `None` if it does not wait.
-    pub fn place(&self) -> Option<usize> {
-        let ticket = self.ticket?;
-        Some(self.slots.book().waiting.range(..ticket).count() + 1)
+impl Seat {
+    fn ticket(&self) -> MutexGuard<'_, Option<u64>> {
+        self.ticket.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Waits for the slot, calling `on_place` with the run's place in the queue when it starts
-    /// waiting and each time it moves up. Dropping the future leaves the queue.
-    pub async fn slot(mut self, mut on_place: impl FnMut(usize)) -> RunPermit {
-        if let Some(permit) = self.permit.take() {
-            return RunPermit { _permit: permit, _admission: self };
-        }
-        let mut moved = self.slots.inner.moved.subscribe();
-        let acquire = self.slots.inner.semaphore.clone().acquire_owned();
-        let mut acquire = std::pin::pin!(acquire);
-        let mut told = None;
-        loop {
-            if let Some(place) = self.place()
-                && told != Some(place)
-            {
-                told = Some(place);
-                on_place(place);
-            }
-            tokio::select! {
-                permit = &mut acquire => {
-                    // The semaphore is never closed.
-                    let permit = permit.expect("run semaphore is never closed");
-                    self.leave_queue();
-                    return RunPermit { _permit: permit, _admission: self };
-                }
-                changed = moved.changed() => if changed.is_err() { std::future::pending::<()>().await },
-            }
-        }
-    }
-
-    fn leave_queue(&mut self) {
-        if let Some(ticket) = self.ticket.take() {
+    fn leave_queue(&self) {
+        if let Some(ticket) = self.ticket().take() {
             self.slots.book().waiting.remove(&ticket);
             self.slots.inner.moved.send_modify(|n| *n = n.wrapping_add(1));
         }
     }
-}
 
-impl Drop for Admission {
-    fn drop(&mut self) {
+    /// Leaves the queue and the client's share (once; later calls do nothing).
+    fn release(&self) {
         self.leave_queue();
-        if let Some(ip) = self.client {
+        if let Some(ip) = self.client
+            && self.counted.swap(false, Ordering::AcqRel)
+        {
             let mut book = self.slots.book();
-            if let Some(n) = book.per_client.get_mut(&ip) {
+            if let Some((n, _)) = book.per_client.get_mut(&ip) {
                 *n -= 1;
                 if *n == 0 {
                     book.per_client.remove(&ip);
@@ -216,8 +221,95 @@ impl Drop for Admission {
     }
 }
 
+/// Takes a run out of the accounting at once, from outside the task that waits or computes it:
+/// a superseded websocket run leaves the queue and its client's share the moment it is
+/// cancelled, not when its task next runs (its thread, if it computes, stops within a chunk).
+pub struct Withdrawal(Arc<Seat>);
+
+impl Withdrawal {
+    pub fn withdraw(&self) {
+        self.0.release();
+    }
+}
+
+/// A run admitted to the accounting: counted for its client until dropped, and waiting in the
+/// queue until [`Admission::slot`] returns.
+pub struct Admission {
+    seat: Arc<Seat>,
+    /// The client's share and the slot, when they were free at once.
+    permit: Option<(Option<OwnedSemaphorePermit>, OwnedSemaphorePermit)>,
+}
+
+impl Admission {
+    /// The run's place in the queue (1 = next), or `None` if it does not wait.
+    pub fn place(&self) -> Option<usize> {
+        let ticket = (*self.seat.ticket())?;
+        Some(self.seat.slots.book().waiting.range(..ticket).count() + 1)
+    }
+
+    /// A handle that takes this run out of the accounting from elsewhere.
+    pub fn withdrawal(&self) -> Withdrawal {
+        Withdrawal(self.seat.clone())
+    }
+
+    /// Waits for the slot, calling `on_place` with the run's place in the queue when it starts
+    /// waiting and each time it moves up. Dropping the future leaves the queue.
+    pub async fn slot(mut self, mut on_place: impl FnMut(usize)) -> RunPermit {
+        if let Some((own, permit)) = self.permit.take() {
+            return RunPermit { _own: own, _permit: permit, _admission: self };
+        }
+        let mut moved = self.seat.slots.inner.moved.subscribe();
+        let mut told = None;
+        let mut tell = |admission: &Admission| {
+            if let Some(place) = admission.place()
+                && told != Some(place)
+            {
+                told = Some(place);
+                on_place(place);
+            }
+        };
+        // First the client's share (a client computing its share already lets others pass)…
+        let own = match self.seat.client_slots.clone() {
+            None => None,
+            Some(share) => {
+                let acquire = share.acquire_owned();
+                let mut acquire = std::pin::pin!(acquire);
+                loop {
+                    tell(&self);
+                    tokio::select! {
+                        permit = &mut acquire => break Some(permit.expect("a client's share is never closed")),
+                        changed = moved.changed() => if changed.is_err() { std::future::pending::<()>().await },
+                    }
+                }
+            }
+        };
+        // …then a slot, in arrival order.
+        let acquire = self.seat.slots.inner.semaphore.clone().acquire_owned();
+        let mut acquire = std::pin::pin!(acquire);
+        loop {
+            tell(&self);
+            tokio::select! {
+                permit = &mut acquire => {
+                    // The semaphore is never closed.
+                    let permit = permit.expect("run semaphore is never closed");
+                    self.seat.leave_queue();
+                    return RunPermit { _own: own, _permit: permit, _admission: self };
+                }
+                changed = moved.changed() => if changed.is_err() { std::future::pending::<()>().await },
+            }
+        }
+    }
+}
+
+impl Drop for Admission {
+    fn drop(&mut self) {
+        self.seat.release();
+    }
+}
+
 /// A run's slot: held by the thread that computes the run, released when dropped.
 pub struct RunPermit {
+    _own: Option<OwnedSemaphorePermit>,
     _permit: OwnedSemaphorePermit,
     _admission: Admission,
 }
@@ -295,7 +387,7 @@ mod tests {
 
     #[tokio::test]
     async fn the_queue_is_bounded_and_tells_each_waiter_its_place() {
-        let slots = RunSlots::with_limits(1, 2, 10, CancellationToken::new());
+        let slots = RunSlots::with_limits(1, 2, 10, 1, CancellationToken::new());
         let running = slots.admit(ip(1)).unwrap();
         assert_eq!(running.place(), None, "a free slot is taken at once");
         let first = slots.admit(ip(2)).unwrap();
@@ -315,7 +407,7 @@ mod tests {
 
     #[tokio::test]
     async fn a_client_has_at_most_its_share() {
-        let slots = RunSlots::with_limits(4, 10, 2, CancellationToken::new());
+        let slots = RunSlots::with_limits(4, 10, 2, 2, CancellationToken::new());
         let a = slots.admit(ip(1)).unwrap();
         let _b = slots.admit(ip(1)).unwrap();
         assert_eq!(slots.admit(ip(1)).err(), Some(RunRefused::ClientLimit { limit: 2 }));
@@ -326,8 +418,20 @@ mod tests {
     }
 
     #[tokio::test]
+    async fn a_client_computing_its_share_lets_others_pass() {
+        let slots = RunSlots::with_limits(2, 10, 10, 1, CancellationToken::new());
+        let _first = slots.admit(ip(1)).unwrap().slot(|_| {}).await;
+        let second = slots.admit(ip(1)).unwrap();
+        assert_eq!(second.place(), Some(1), "a client's second run waits although a slot is free");
+        let other = slots.admit(ip(2)).unwrap();
+        assert_eq!(other.place(), None, "another client takes the free slot at once");
+        let _other = other.slot(|_| {}).await;
+        assert_eq!(slots.running(), 2);
+    }
+
+    #[tokio::test]
     async fn a_waiter_that_gives_up_leaves_the_queue() {
-        let slots = RunSlots::with_limits(1, 1, 10, CancellationToken::new());
+        let slots = RunSlots::with_limits(1, 1, 10, 1, CancellationToken::new());
         let _running = slots.admit(None).unwrap().slot(|_| {}).await;
         let waiting = slots.admit(None).unwrap();
         let wait = tokio::spawn(waiting.slot(|_| {}));

@@ -96,5 +96,11 @@ impl AppState {
 }
 
 fn run_slots_for(limits: &ServerLimits, shutdown: &CancellationToken) -> RunSlots {
-    RunSlots::with_limits(limits.runs(), limits.max_queue, limits.max_client_runs, shutdown.clone())
+    RunSlots::with_limits(
+        limits.runs(),
+        limits.max_queue,
+        limits.max_client_runs,
+        limits.client_slots(),
+        shutdown.clone(),
+    )
 }

@@ -100,7 +100,7 @@ async fn second_run_cancels_the_first() {
             Frame::Chunk(c) => (c.id as u64, "chunk".to_string()),
             Frame::Text(v, _) => (v["id"].as_u64().unwrap(), v["type"].as_str().unwrap().to_string()),
         };
-        let done = id == 2 && kind != "chunk" && kind != "progress" && kind != "accepted";
+        let done = id == 2 && !matches!(kind.as_str(), "chunk" | "progress" | "accepted" | "queued");
         seen.push((id, kind));
         if done {
             break;
@@ -246,7 +246,13 @@ async fn a_full_spec_from_the_page_arrives_bit_exact() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn many_sessions_queue_for_the_run_slots_and_all_finish() {
-    let addr = start_server_with_slots(2).await;
+    // Six sessions of one client (127.0.0.1): its share raised to all of them and both slots.
+    let limits = hddas_server::limits::ServerLimits {
+        max_client_runs: 10,
+        max_client_slots: Some(2),
+        ..hddas_server::limits::ServerLimits::default()
+    };
+    let addr = start_server_with_state(|addr| hddas_server::AppState::new(addr, 2).with_limits(limits)).await;
     let mut sockets = Vec::new();
     for k in 0..6u32 {
         let (mut ws, _) = connect(addr).await;
@@ -260,6 +266,9 @@ async fn many_sessions_queue_for_the_run_slots_and_all_finish() {
     for (k, ws) in sockets.iter_mut().enumerate() {
         let (run, _) = collect_run(ws, k as u32).await;
         assert_eq!(run.last.unwrap()["type"], "result", "session {k}");
+        // Places only count down: the queue moves in arrival order.
+        let places: Vec<u64> = run.queued.iter().map(|q| q["position"].as_u64().unwrap()).collect();
+        assert!(places.windows(2).all(|w| w[1] < w[0]) && places.iter().all(|&p| p >= 1), "{places:?}");
         let total = run.accepted.unwrap()["total_samples"].as_u64().unwrap();
         assert_eq!(run.chunks.iter().map(|c| c.n_samples as u64).sum::<u64>(), total);
     }

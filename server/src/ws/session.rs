@@ -14,15 +14,11 @@ use tokio::time::Instant;
 use super::messages::{ClientMessage, ProtocolError, ServerMessage};
 use super::run_job::{Frame, RunEvent, RunJob, run_job};
 use crate::api_error::ApiError;
-use crate::run_slots::{Admission, CancelFlag};
+use crate::run_slots::{Admission, CancelFlag, Withdrawal};
 use crate::state::AppState;
 
 /// Frames queued between a run's thread and the socket.
 const EVENT_QUEUE: usize = 32;
-
-/// A client that takes longer than this to accept one frame is dropped, which cancels its
-/// run and frees its run slot for others.
-pub const SEND_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Reason sent with the 1001 (going away) close frame when the server shuts down.
 pub const SHUTDOWN_REASON: &str = "server shutting down";
@@ -35,6 +31,15 @@ struct InFlight {
     id: u32,
     generation: u64,
     cancel: CancelFlag,
+    /// Takes the run out of the queue and its client's share the moment it is cancelled.
+    withdrawal: Withdrawal,
+}
+
+impl InFlight {
+    fn cancel(&self) {
+        self.cancel.cancel();
+        self.withdrawal.withdraw();
+    }
 }
 
 /// A token bucket: `rate` messages per second, bursts of up to twice that.
@@ -83,7 +88,7 @@ impl Session {
     /// Cancels the run in flight, returning its `cancelled` message.
     fn cancel_current(&mut self) -> Option<Message> {
         let run = self.current.take()?;
-        run.cancel.cancel();
+        run.cancel();
         Some(Message::text(ServerMessage::Cancelled { id: run.id }.to_json()))
     }
 
@@ -126,7 +131,8 @@ impl Session {
         let generation = self.next_generation;
         self.next_generation += 1;
         let cancel = self.state.run_slots.cancel_flag();
-        self.current = Some(InFlight { id, generation, cancel: cancel.clone() });
+        let withdrawal = admission.withdrawal();
+        self.current = Some(InFlight { id, generation, cancel: cancel.clone(), withdrawal });
         let limits = &self.state.limits;
         let job = RunJob {
             id,
@@ -161,7 +167,7 @@ impl Drop for Session {
     /// A closed socket cancels its run.
     fn drop(&mut self) {
         if let Some(run) = self.current.take() {
-            run.cancel.cancel();
+            run.cancel();
         }
     }
 }
@@ -177,8 +183,9 @@ pub async fn run_session(mut socket: WebSocket, state: AppState, client: Option<
     let hello = Message::text(state.hello_json.to_string());
     let shutdown = state.shutdown.clone();
     let ping_interval = state.limits.ping_interval();
+    let stall = state.limits.stall_timeout();
     let mut session = Session::new(state, events_tx, client);
-    if !send(&mut socket, hello).await {
+    if !send(&mut socket, hello, stall).await {
         return;
     }
     let mut ping = tokio::time::interval_at(Instant::now() + ping_interval, ping_interval);
@@ -211,12 +218,12 @@ pub async fn run_session(mut socket: WebSocket, state: AppState, client: Option<
             }
             () = shutdown.cancelled() => {
                 drop(session);
-                close_going_away(&mut socket).await;
+                close_going_away(&mut socket, stall).await;
                 return;
             }
         };
         for reply in replies {
-            if !send(&mut socket, reply).await {
+            if !send(&mut socket, reply, stall).await {
                 return;
             }
         }
@@ -224,9 +231,9 @@ pub async fn run_session(mut socket: WebSocket, state: AppState, client: Option<
 }
 
 /// Sends `1001 server shutting down` and waits up to [`CLOSE_WAIT`] for the peer's close.
-async fn close_going_away(socket: &mut WebSocket) {
+async fn close_going_away(socket: &mut WebSocket, stall: Duration) {
     let frame = CloseFrame { code: close_code::AWAY, reason: SHUTDOWN_REASON.into() };
-    if !send(socket, Message::Close(Some(frame))).await {
+    if !send(socket, Message::Close(Some(frame)), stall.min(CLOSE_WAIT)).await {
         return;
     }
     let _ = tokio::time::timeout(CLOSE_WAIT, async {
@@ -239,7 +246,8 @@ async fn close_going_away(socket: &mut WebSocket) {
     .await;
 }
 
-/// Sends one message; false if the socket is gone or too slow.
-async fn send(socket: &mut WebSocket, message: Message) -> bool {
-    matches!(tokio::time::timeout(SEND_TIMEOUT, socket.send(message)).await, Ok(Ok(())))
+/// Sends one message; false if the socket is gone or has accepted nothing for `stall`
+/// (`--stall-timeout-s`): the session then ends, which cancels its run and frees its slot.
+async fn send(socket: &mut WebSocket, message: Message, stall: Duration) -> bool {
+    matches!(tokio::time::timeout(stall, socket.send(message)).await, Ok(Ok(())))
 }

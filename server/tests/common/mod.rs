@@ -140,6 +140,8 @@ pub async fn next_text(ws: &mut Ws) -> Value {
 #[derive(Debug, Default)]
 pub struct RunFrames {
     pub accepted: Option<Value>,
+    /// `queued` messages (the run waited for a slot), all before `accepted`.
+    pub queued: Vec<Value>,
     pub chunks: Vec<Chunk>,
     pub progress: Vec<Value>,
     pub last: Option<Value>,
@@ -167,6 +169,10 @@ async fn collect_run_from(ws: &mut Ws, id: u32, mut run: RunFrames) -> (RunFrame
             }
             Frame::Text(v, raw) if v["id"] == id => match v["type"].as_str().unwrap() {
                 "accepted" => run.accepted = Some(v),
+                "queued" => {
+                    assert!(run.accepted.is_none(), "run {id} queued after its accepted message");
+                    run.queued.push(v)
+                }
                 "progress" => {
                     assert!(run.accepted.is_some(), "progress of run {id} before its accepted message");
                     run.progress.push(v)
