@@ -264,7 +264,7 @@ impl RunSpec {
             let values: Vec<&str> = pairs[i..].iter().filter(|(k, _)| k == name).map(|(_, v)| *v).collect();
             if values.len() > 1 && !pairs[..i].iter().any(|(k, _)| k == name) {
                 return Err(SpecError::invalid(
-                    name,
+                    shown_name(name),
                     values.join(", "),
                     "one value per field",
                     format!("the link gives `{name}` {} times ({}); give it once", values.len(), values.join(", ")),
@@ -293,7 +293,7 @@ impl RunSpec {
         let mut root = serde_json::to_value(base).expect("spec serialises");
         for (name, raw) in pairs {
             let slot = lookup_mut(&mut root, name).ok_or_else(|| {
-                SpecError::invalid(name, raw, "a field of the run spec", format!("unknown field `{name}`"))
+                SpecError::invalid(shown_name(name), raw, "a field of the run spec", format!("unknown field `{name}`"))
             })?;
             *slot = typed_value(name, raw, slot)?;
         }
@@ -432,6 +432,11 @@ fn path_error(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {
         None => text,
     };
     SpecError::invalid(&field, "", "see the field's type in the schema", message)
+}
+
+/// A parameter name as an error names it: an empty one (`=x` in a link) as `(empty name)`.
+fn shown_name(name: &str) -> &str {
+    if name.is_empty() { "(empty name)" } else { name }
 }
 
 fn lookup<'a>(root: &'a Value, dotted: &str) -> Option<&'a Value> {
