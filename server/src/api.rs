@@ -129,6 +129,7 @@ fn write_csv(spec: &RunSpec, cancel: &CancelFlag, deadline: (Instant, f64), mut 
     let mut observer = CsvObserver { out: &mut out, cancel, deadline, stopped: None };
     let outcome = simulate(spec, &mut observer);
     let stopped = observer.stopped;
+    tracing::trace!(ok = outcome.is_ok(), stopped = stopped.is_some(), "csv run ended");
     match (outcome, stopped) {
         (Ok(_), _) => {
             let _ = out.finish();

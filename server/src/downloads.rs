@@ -156,10 +156,12 @@ impl MaybeGzip {
             Self::Gzip(gz) => gz.get_mut(),
         };
         w.failed = true;
-        let (tx, deadline, runtime) = (w.tx.clone(), w.deadline, w.runtime.clone());
+        w.broken.cancel();
+        let tx = w.tx.clone();
         drop(self);
-        let _ = runtime
-            .block_on(async { tokio::time::timeout_at(deadline, tx.send(Piece::Failed(err.into_response()))).await });
+        // Never waits: a reader that takes nothing gets the failure as the end of its body
+        // (`broken`), and the watchdog cuts its connection.
+        let _ = tx.try_send(Piece::Failed(err.into_response()));
     }
 }
 

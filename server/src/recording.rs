@@ -270,7 +270,7 @@ fn builder(runs: &[RunToRecord<'_>], unique_id: bool) -> Result<RecordingStreamB
 }
 
 fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), RecordingError> {
-    log_runs_in_parts(rec, runs, &mut || Ok(()))
+    log_runs_in_parts(rec, runs, &mut || Ok::<(), RecordingError>(()))
 }
 
 /// [`log_runs`], calling `part_done` after each part (the properties, each signal, the rest).

@@ -154,11 +154,13 @@ mod handlers {
             .iter()
             .map(|s| {
                 let mut observer = DeadlineObserver { cancel, deadline: deadline.0, timed_out: false };
-                simulate(s, &mut observer).map_err(|e| match e {
-                    SimError::Cancelled { .. } if observer.timed_out => {
-                        ApiError::Deadline { seconds: deadline.1 }.into()
+                simulate(s, &mut observer).map_err(|e| -> RerunApiError {
+                    match e {
+                        SimError::Cancelled { .. } if observer.timed_out => {
+                            ApiError::Deadline { seconds: deadline.1 }.into()
+                        }
+                        other => other.into(),
                     }
-                    other => other.into(),
                 })
             })
             .collect()

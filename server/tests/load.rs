@@ -23,7 +23,7 @@ use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
 /// The bound on the server's peak resident memory under this load (kB).
-const RSS_BOUND_KB: u64 = 400 * 1024;
+const RSS_BOUND_KB: u64 = 200 * 1024;
 
 const DRAGGERS: usize = 50;
 const IDLE_SOCKETS: usize = 200;
@@ -65,7 +65,7 @@ impl ServeProcess {
 
 impl Drop for ServeProcess {
     fn drop(&mut self) {
-        let _ = Command::new("kill").args(["-KILL", &format!("-{}", self.child.id())]).status();
+        let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.child.id())]).status();
         let _ = self.child.wait();
     }
 }

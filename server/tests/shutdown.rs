@@ -97,7 +97,7 @@ impl ServeProcess {
 impl Drop for ServeProcess {
     fn drop(&mut self) {
         if self.child.try_wait().ok().flatten().is_none() {
-            let _ = Command::new("kill").args(["-KILL", &format!("-{}", self.child.id())]).status();
+            let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.child.id())]).status();
             let _ = self.child.wait();
         }
     }

@@ -544,6 +544,9 @@ function onMessage(msg, text) {
       state.dirty = true;
       break;
     }
+    case 'queued':
+      setProgress(0, `queued (place ${msg.position})`);
+      break;
     case 'progress':
       if (state.current?.id === msg.id && state.current.result === null) {
         setProgress(msg.fraction, `t = ${Number(msg.sim_time_s ?? 0).toFixed(2)} s`);

@@ -147,6 +147,8 @@
 
 /** @typedef {{ type: 'cancelled', id: number }} Cancelled */
 
-/** @typedef {Accepted | Progress | Result | ServerError | Cancelled} RunMessage */
+/** @typedef {{ type: 'queued', id: number, position: number }} Queued the run waits for a run slot; 1 is next */
+
+/** @typedef {Accepted | Queued | Progress | Result | ServerError | Cancelled} RunMessage */
 
 export {};

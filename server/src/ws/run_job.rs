@@ -92,6 +92,7 @@ pub async fn run_job(job: RunJob) {
     if cancel.is_cancelled() {
         return;
     }
+    tracing::trace!(id, "websocket run has its slot");
     let stream = RunStream { id, generation, spec, cancel, events: events.clone(), deadline, deadline_s };
     let runtime = Handle::current();
     let handle = tokio::task::spawn_blocking(move || {
