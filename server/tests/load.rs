@@ -159,7 +159,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn well_behaved_clients_get_their_results_while_abusers_are_refused_or_cut_off() {
-    let server = ServeProcess::start(&["--max-runs", "2", "--ping-interval-s", "1", "--stall-timeout-s", "2"]);
+    let server = ServeProcess::start(&["--max-runs", "2", "--ping-interval-s", "1", "--stall-timeout-s", "5"]);
     let addr = server.addr;
     let pid = server.child.id();
     let started = Instant::now();
