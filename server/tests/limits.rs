@@ -211,3 +211,29 @@ async fn messages_over_the_rate_are_answered_and_not_acted_on() {
     send(&mut ws, json!({ "type": "run", "id": 77, "spec": { "duration_s": 1, "transient_s": 0.25 } })).await;
     assert_eq!(next_about(&mut ws, 77).await["type"], "accepted");
 }
+
+#[tokio::test]
+async fn a_socket_run_past_the_whole_run_deadline_is_stopped_and_frees_its_slot() {
+    let (addr, state) = server(roomy(ServerLimits { run_deadline_s: 1.0, ..ServerLimits::default() })).await;
+    let (mut ws, _) = connect_from(addr, 2).await;
+    send(&mut ws, json!({ "type": "run", "id": 1, "spec": long_run() })).await;
+    assert_eq!(next_about(&mut ws, 1).await["type"], "accepted");
+    let started = std::time::Instant::now();
+    let last = loop {
+        let v = next_about(&mut ws, 1).await;
+        if v["type"] != "progress" {
+            break v;
+        }
+    };
+    assert_eq!((last["type"].as_str(), last["kind"].as_str()), (Some("error"), Some("deadline")), "{last}");
+    assert_eq!(last["seconds"], 1.0);
+    assert!(started.elapsed() < Duration::from_secs(3), "{:?}", started.elapsed());
+    let freed = std::time::Instant::now();
+    while state.run_slots.running() > 0 {
+        assert!(freed.elapsed() < Duration::from_secs(2), "the slot was not freed");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // The socket stays usable.
+    send(&mut ws, json!({ "type": "run", "id": 2, "spec": { "duration_s": 1, "transient_s": 0.25 } })).await;
+    assert_eq!(next_about(&mut ws, 2).await["type"], "accepted");
+}
