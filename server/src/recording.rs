@@ -102,25 +102,34 @@ pub fn rrd_bytes(runs: &[RunToRecord<'_>]) -> Result<Vec<u8>, RecordingError> {
     storage.drain_as_bytes().map_err(sdk)
 }
 
-/// How long encoding one part of a streamed recording may take.
-const PART_FLUSH_TIMEOUT: Duration = Duration::from_secs(30);
-
-/// Writes the recording of `runs` to `out` as it is logged: each part (the properties, each
-/// signal's column, the spectra and texts) is encoded and handed to `out` as soon as it is
-/// logged, so the encoded recording is never held whole in memory (only the run's histories
-/// are). The parts are RRD streams one after the other, which the viewer and the SDK read as
-/// one recording (as they read `.rrd` files concatenated with `cat`).
+/// Writes the recording of `runs` to `out` without holding it in memory: the SDK encodes it to a
+/// scratch file (as [`save_rrd`] does), which is then copied to `out` piece by piece, so a
+/// download's memory is its run's histories and the copy's buffer, and a slow reader slows the
+/// copy down. The scratch file is removed when done. (The SDK's in-memory stream parts are each a
+/// complete `.rrd` with its own footer, which readers do not take concatenated.)
 pub fn stream_rrd(runs: &[RunToRecord<'_>], out: &mut dyn std::io::Write) -> Result<(), RecordingError> {
-    let rec = builder(runs, false)?.buffered().map_err(sdk)?;
-    let storage = rec.binary_stream();
-    let mut drain = || -> Result<(), RecordingError> {
-        storage.flush(PART_FLUSH_TIMEOUT).map_err(sdk)?;
-        if let Some(bytes) = storage.read() {
-            out.write_all(&bytes).map_err(|e| RecordingError::Write(e.to_string()))?;
-        }
-        Ok(())
-    };
-    log_runs_in_parts(&rec, runs, &mut drain)
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("hddas-download-{}-{n}.rrd", std::process::id()));
+    let scratch = ScratchFile(path);
+    let rec = builder(runs, false)?.save(&scratch.0).map_err(sdk)?;
+    log_runs(&rec, runs)?;
+    rec.flush_blocking().map_err(sdk)?;
+    // Swapping the file sink out drops it, which ends the stream and writes the footer.
+    rec.disconnect();
+    let write_error = |e: std::io::Error| RecordingError::Write(e.to_string());
+    let mut file = std::fs::File::open(&scratch.0).map_err(write_error)?;
+    std::io::copy(&mut file, out).map_err(write_error)?;
+    Ok(())
+}
+
+/// A file removed when dropped.
+struct ScratchFile(std::path::PathBuf);
+
+impl Drop for ScratchFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }
 
 /// Streams the recording of `runs` to a viewer listening at `address` (see
@@ -270,15 +279,6 @@ fn builder(runs: &[RunToRecord<'_>], unique_id: bool) -> Result<RecordingStreamB
 }
 
 fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), RecordingError> {
-    log_runs_in_parts(rec, runs, &mut || Ok::<(), RecordingError>(()))
-}
-
-/// [`log_runs`], calling `part_done` after each part (the properties, each signal, the rest).
-fn log_runs_in_parts(
-    rec: &RecordingStream,
-    runs: &[RunToRecord<'_>],
-    part_done: &mut dyn FnMut() -> Result<(), RecordingError>,
-) -> Result<(), RecordingError> {
     // The builder's name reaches neither file nor viewer in 0.36.3 (no properties chunk is
     // written), so the name and the share links go in as explicit properties.
     rec.send_recording_name(recording_name(runs)).map_err(sdk)?;
@@ -289,10 +289,9 @@ fn log_runs_in_parts(
     for (k, run) in runs.iter().enumerate() {
         // One run: the viewer picks a colour per series. A pair: one colour per run.
         let colour = (runs.len() > 1).then(|| RUN_COLOURS[k]);
-        part_done()?;
-        log_run(rec, prefix(k, runs.len()), colour, run, part_done).map_err(sdk)?;
+        log_run(rec, prefix(k, runs.len()), colour, run).map_err(sdk)?;
     }
-    part_done()
+    Ok(())
 }
 
 /// Path of a signal's spectrum, `/spectra/<signal name>`.
@@ -318,7 +317,6 @@ fn log_run(
     prefix: &str,
     colour: Option<[u8; 3]>,
     run: &RunToRecord<'_>,
-    part_done: &mut dyn FnMut() -> Result<(), RecordingError>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let colour = colour.map(|[r, g, b]| rerun::Color::from_rgb(r, g, b));
     let result = run.result;
@@ -337,7 +335,6 @@ fn log_run(
             [time.clone()],
             rerun::Scalars::new(h.column(signal).iter().copied()).columns_of_unit_batches()?,
         )?;
-        part_done()?;
     }
 
     let transient_s = result.spec.transient_s;
