@@ -62,21 +62,36 @@ async fn over_the_connection_cap_a_connection_is_answered_503_and_closed() {
     for _ in 0..3 {
         open.push(TcpStream::connect(addr).await.unwrap());
     }
-    // Let the server accept them before the one over the cap.
-    tokio::time::sleep(Duration::from_millis(100)).await;
+    // Connections are accepted in order: the fourth is over the cap.
     let res = http_get(addr, "/api/presets", &[]).await;
     assert_eq!(res.status, 503);
     assert_eq!(res.json()["error"]["kind"], "too-many-connections");
     assert!(res.json()["error"]["message"].as_str().unwrap().contains("--max-connections"));
     // A websocket counts as a connection for its whole life.
     open.pop();
-    tokio::time::sleep(Duration::from_millis(100)).await;
-    let (ws, _) = connect(addr).await;
+    let ws = until_ok("a socket in the freed place", || async {
+        tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.ok().map(|(ws, _)| ws)
+    })
+    .await;
     assert_eq!(http_get(addr, "/api/presets", &[]).await.status, 503);
     drop(ws);
     drop(open);
-    tokio::time::sleep(Duration::from_millis(200)).await;
-    assert_eq!(http_get(addr, "/api/presets", &[]).await.status, 200);
+    until_ok("a request once the connections closed", || async {
+        (http_get(addr, "/api/presets", &[]).await.status == 200).then_some(())
+    })
+    .await;
+}
+
+/// Retries `attempt` every 20 ms until it gives a value, for at most 5 s.
+async fn until_ok<T, F: std::future::Future<Output = Option<T>>>(what: &str, mut attempt: impl FnMut() -> F) -> T {
+    let started = Instant::now();
+    loop {
+        if let Some(v) = attempt().await {
+            return v;
+        }
+        assert!(started.elapsed() < Duration::from_secs(5), "{what}: not within 5 s");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
 }
 
 #[tokio::test]
@@ -93,8 +108,10 @@ async fn over_the_socket_cap_an_upgrade_is_answered_503() {
         other => panic!("expected a 503 refusal, got {:?}", other.map(|_| ())),
     }
     drop(_a);
-    tokio::time::sleep(Duration::from_millis(200)).await;
-    let (_c, _) = connect(addr).await;
+    until_ok("a socket in the freed place", || async {
+        tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await.ok().map(|(ws, _)| ws)
+    })
+    .await;
 }
 
 #[tokio::test]

@@ -154,11 +154,9 @@ async fn a_client_has_its_share_of_runs_over_all_its_sockets_and_downloads() {
     let (mut other, _) = connect_from(addr, 7).await;
     send(&mut other, json!({ "type": "run", "id": 9 })).await;
     assert_eq!(next_about(&mut other, 9).await["type"], "queued");
-    // A finished (here: cancelled) run gives the client its share back, once its thread has
-    // stopped (within a chunk).
+    // A finished (here: cancelled) run gives the client its share back at once.
     send(&mut one, json!({ "type": "cancel", "id": 1 })).await;
     assert_eq!(next_about(&mut one, 1).await["type"], "cancelled");
-    tokio::time::sleep(Duration::from_millis(500)).await;
     send(&mut three, json!({ "type": "run", "id": 4 })).await;
     assert_ne!(next_about(&mut three, 4).await["kind"], "too-many-runs");
 }
@@ -182,7 +180,7 @@ async fn superseded_runs_never_pile_up_while_the_slots_are_busy() {
             break;
         }
     }
-    tokio::time::sleep(Duration::from_millis(100)).await;
+    // Each superseded run left the queue when it was cancelled, before the next was admitted.
     assert_eq!(state.run_slots.waiting(), 1, "one waiting run per socket");
     send(&mut busy, json!({ "type": "cancel", "id": 1 })).await;
     assert_eq!(next_about(&mut dragger, 3009).await["type"], "accepted");
