@@ -77,6 +77,8 @@ pub enum RecordingError {
     RunCount(usize),
     #[error("Rerun SDK: {0}")]
     Sdk(String),
+    #[error("could not write the recording: {0}")]
+    Write(String),
     #[error("could not send the recording to the Rerun viewer at {url}: {reason} (is `rerun` running there?)")]
     Viewer { url: String, reason: String },
 }
@@ -100,13 +102,55 @@ pub fn rrd_bytes(runs: &[RunToRecord<'_>]) -> Result<Vec<u8>, RecordingError> {
     storage.drain_as_bytes().map_err(sdk)
 }
 
+/// Writes the recording of `runs` to `out` without holding it in memory: the SDK encodes it to a
+/// scratch file (as [`save_rrd`] does), which is then copied to `out` piece by piece, so a
+/// download's memory is its run's histories and the copy's buffer, and a slow reader slows the
+/// copy down. The scratch file is removed when done. (The SDK's in-memory stream parts are each a
+/// complete `.rrd` with its own footer, which readers do not take concatenated.)
+pub fn stream_rrd(runs: &[RunToRecord<'_>], out: &mut dyn std::io::Write) -> Result<(), RecordingError> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = std::env::temp_dir().join(format!("hddas-download-{}-{n}.rrd", std::process::id()));
+    let scratch = ScratchFile(path);
+    let rec = builder(runs, false)?.save(&scratch.0).map_err(sdk)?;
+    log_runs(&rec, runs)?;
+    rec.flush_blocking().map_err(sdk)?;
+    // Swapping the file sink out drops it, which ends the stream and writes the footer.
+    rec.disconnect();
+    let write_error = |e: std::io::Error| RecordingError::Write(e.to_string());
+    let mut file = std::fs::File::open(&scratch.0).map_err(write_error)?;
+    std::io::copy(&mut file, out).map_err(write_error)?;
+    Ok(())
+}
+
+/// A file removed when dropped.
+struct ScratchFile(std::path::PathBuf);
+
+impl Drop for ScratchFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
 /// Streams the recording of `runs` to a viewer listening at `address` (see
 /// [`viewer_url`] for the accepted forms) and waits until it has been delivered.
+pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), RecordingError> {
+    send_to_connected(runs, connect_viewer(address)?)
+}
+
+/// A connection to a viewer, made and confirmed by [`connect_viewer`].
+pub struct ViewerConnection {
+    sink: rerun::sink::GrpcSink,
+    url: String,
+}
+
+/// Connects to the viewer at `address` and waits (at most [`VIEWER_CONNECT_TIMEOUT`]) until it
+/// answers. This only waits, so the server does it before the run takes a slot.
 ///
 /// The connection is made, and confirmed, before anything is logged: the SDK retries an
 /// unreachable address for ever and its send queue is bounded, so logging into a sink that
 /// never connects would block instead of failing.
-pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), RecordingError> {
+pub fn connect_viewer(address: &str) -> Result<ViewerConnection, RecordingError> {
     use rerun::external::re_uri::ProxyUri;
     use rerun::sink::{GrpcSink, GrpcSinkConnectionState};
 
@@ -127,6 +171,13 @@ pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), Rec
             GrpcSinkConnectionState::Connecting { .. } => std::thread::sleep(Duration::from_millis(20)),
         }
     }
+    Ok(ViewerConnection { sink, url })
+}
+
+/// Logs the recording of `runs` into a connected viewer and waits until it has been delivered.
+pub fn send_to_connected(runs: &[RunToRecord<'_>], viewer: ViewerConnection) -> Result<(), RecordingError> {
+    let ViewerConnection { sink, url } = viewer;
+    let viewer_error = |reason: String| RecordingError::Viewer { url: url.clone(), reason };
     // A fresh recording id per send: sending the same run twice must not append its samples
     // a second time to the recording the viewer already holds.
     let rec = builder(runs, true)?.set_sinks((sink,)).map_err(|e| viewer_error(e.to_string()))?;
@@ -172,17 +223,26 @@ pub fn recording_name(runs: &[RunToRecord<'_>]) -> String {
 /// File-name stem of the recording, e.g. `hddas_hdd-as_500rpm_c2300_e0.1mm_s1` (and
 /// `…_vs_…` for a pair); only `[A-Za-z0-9._-]`.
 pub fn recording_slug(runs: &[RunToRecord<'_>]) -> String {
-    let one = |r: &RunToRecord<'_>| {
-        let s = &r.result.spec;
+    slug_of_specs(&runs.iter().map(|r| &r.result.spec).collect::<Vec<_>>())
+}
+
+/// [`recording_slug`] from the specs alone (known before the runs are).
+fn slug_of_specs(specs: &[&hddas_core::RunSpec]) -> String {
+    let one = |s: &&hddas_core::RunSpec| {
         format!("{}_{}rpm_c{}_e{}mm_s{}", s.model.name(), s.speed_rpm, s.damping_ns_per_m, s.eccentricity_mm, s.seed)
     };
-    let text = format!("hddas_{}", runs.iter().map(one).collect::<Vec<_>>().join("_vs_"));
+    let text = format!("hddas_{}", specs.iter().map(one).collect::<Vec<_>>().join("_vs_"));
     text.chars().map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') { c } else { '_' }).collect()
 }
 
 /// Suggested download file name (`<slug>.rrd`).
 pub fn rrd_filename(runs: &[RunToRecord<'_>]) -> String {
     format!("{}.rrd", recording_slug(runs))
+}
+
+/// [`rrd_filename`] from the specs alone, for the response headers sent before the runs end.
+pub fn rrd_filename_of_specs(specs: &[&hddas_core::RunSpec]) -> String {
+    format!("{}.rrd", slug_of_specs(specs))
 }
 
 /// Recording id: the slug plus a hash of the share queries, so that the same run always has
