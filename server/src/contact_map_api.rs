@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use axum::Extension;
 use axum::Json;
 use axum::extract::State;
 use hddas_core::RunSpec;
@@ -20,8 +21,10 @@ use hddas_core::analysis::contact_map::{ContactCell, assemble, contact_map_base,
 use serde_json::{Value, json};
 use tokio::sync::OnceCell;
 
+use crate::api::admit;
 use crate::api_error::ApiError;
-use crate::run_slots::{CancelObserver, RunSlots, run_in_slot};
+use crate::connections::Connection;
+use crate::run_slots::{CancelObserver, run_in_slot};
 use crate::share_query::share_query;
 use crate::spec_query::SpecQuery;
 use crate::state::AppState;
@@ -56,7 +59,11 @@ impl ContactMapCache {
 /// `road_classes`, `cells` (each with `speed_rpm`, `road_class`, `contact_time_s` or null,
 /// `error`), `duration_s` of each cell, `held_fixed` (the spec and its share `query`), `runs`,
 /// `wall_time_s` of the sweep and whether this answer came from the cache (`cached`).
-pub async fn contact_map(State(state): State<AppState>, SpecQuery(spec): SpecQuery) -> Result<Json<Value>, ApiError> {
+pub async fn contact_map(
+    State(state): State<AppState>,
+    connection: Option<Extension<Connection>>,
+    SpecQuery(spec): SpecQuery,
+) -> Result<Json<Value>, ApiError> {
     let base = contact_map_base(&spec);
     base.validate()?;
     let key = serde_json::to_string(&base).expect("spec serialises");
@@ -65,7 +72,7 @@ pub async fn contact_map(State(state): State<AppState>, SpecQuery(spec): SpecQue
     let map = slot
         .get_or_try_init(|| {
             computed = true;
-            sweep(state.run_slots.clone(), base)
+            sweep(state.clone(), connection.map(|Extension(c)| c), base)
         })
         .await?;
     let mut out = (**map).clone();
@@ -73,23 +80,30 @@ pub async fn contact_map(State(state): State<AppState>, SpecQuery(spec): SpecQue
     Ok(Json(out))
 }
 
-async fn sweep(slots: RunSlots, base: RunSpec) -> Result<Arc<Value>, ApiError> {
+/// Every cell is admitted like any run (the server's budget, the client's share, the queue).
+async fn sweep(state: AppState, connection: Option<Connection>, base: RunSpec) -> Result<Arc<Value>, ApiError> {
+    let slots = state.run_slots.clone();
     let started = Instant::now();
     let specs = Arc::new(contact_map_specs(&base));
     let lanes = (slots.size() / 2).max(1);
     let next = Arc::new(AtomicUsize::new(0));
-    let lane = |slots: RunSlots, specs: Arc<Vec<RunSpec>>, next: Arc<AtomicUsize>| async move {
+    let lane = |state: AppState, connection: Option<Connection>, specs: Arc<Vec<RunSpec>>, next: Arc<AtomicUsize>| async move {
         let mut done: Vec<(usize, ContactCell)> = Vec::new();
         loop {
             let k = next.fetch_add(1, Ordering::Relaxed);
             let Some(spec) = specs.get(k).cloned() else { break };
-            let cell = run_in_slot(&slots, move |cancel| run_cell(&spec, &mut CancelObserver(cancel))).await??;
+            let admission = admit(&state, &spec, connection.as_ref())?;
+            let cell =
+                run_in_slot(&state.run_slots, admission, move |cancel| run_cell(&spec, &mut CancelObserver(cancel)))
+                    .await??;
             done.push((k, cell));
         }
         Ok::<_, ApiError>(done)
     };
-    let results =
-        futures_util::future::join_all((0..lanes).map(|_| lane(slots.clone(), specs.clone(), next.clone()))).await;
+    let results = futures_util::future::join_all(
+        (0..lanes).map(|_| lane(state.clone(), connection.clone(), specs.clone(), next.clone())),
+    )
+    .await;
     let mut cells: Vec<(usize, ContactCell)> = Vec::with_capacity(specs.len());
     for r in results {
         cells.extend(r?);
