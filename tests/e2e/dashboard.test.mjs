@@ -37,23 +37,24 @@ test('the page builds its controls, panels and index rows from the hello message
   const titles = (id) => page.$$eval(`#${id} .u-title`, (els) => els.map((e) => e.textContent));
   assert.deepEqual(await titles('time-panels'), hello.panels.time.map((p) => p.title));
   assert.deepEqual(await titles('spectrum-panels'), hello.panels.spectra.map((p) => `${p.title} — amplitude spectrum`));
+  // One group per transmissibility input, one plot per output in it, titled with the output's label.
+  const { inputs, outputs } = hello.panels.transmissibility;
+  const signalLabel = (name) => hello.signals.find((s) => s.name === name)?.label ?? name;
   assert.deepEqual(
-    await titles('transmissibility-panels'),
-    hello.panels.transmissibility.inputs.map((p) => `${p.title} — linearised model`),
+    await page.$$eval('#transmissibility-panels .group-title', (els) => els.map((e) => e.textContent)),
+    inputs.map((p) => `${p.title} — linearised model`),
   );
-  // Each time panel draws the signals the server groups into it, under their labels.
+  assert.deepEqual(await titles('transmissibility-panels'), inputs.flatMap(() => outputs.map((o) => signalLabel(o.signal))));
+  // Each time panel draws the signals the server groups into it, under their labels and units.
   const plots = await page.evaluate(() => window.__hddas.describePlots());
   const currents = hello.panels.time.find((p) => p.signals.length > 1);
   if (currents) {
     const shown = plots.find((p) => p.kind === 'time' && p.id === currents.id);
-    const label = (name) => hello.signals.find((s) => s.name === name)?.label ?? name;
-    assert.deepEqual(shown.series.slice(1), currents.signals.map(label), `${currents.id} legend`);
+    const unit = (name) => hello.signals.find((s) => s.name === name)?.unit;
+    assert.deepEqual(shown.series.slice(1), currents.signals.map((n) => `${signalLabel(n)} (${unit(n)})`), `${currents.id} legend`);
   }
-  const outputs = plots.find((p) => p.kind === 'transmissibility').series.slice(1);
-  assert.deepEqual(
-    outputs.map((s) => s.replace(/ \(.*\)$/, '')),
-    hello.panels.transmissibility.outputs.map((o) => o.label),
-  );
+  const responses = plots.filter((p) => p.kind === 'transmissibility').map((p) => p.series[1].replace(/ \(.*\)$/, ''));
+  assert.deepEqual(responses, inputs.flatMap(() => outputs.map((o) => signalLabel(o.signal))));
   // One row per index, in the server's order, with its label.
   const rows = await page.$$eval('#indices tbody tr', (trs) => trs.map((tr) => [tr.dataset.index, tr.querySelector('td').textContent]));
   assert.deepEqual(rows, hello.indices.map((ix) => [ix.name, ix.label]));
@@ -107,13 +108,14 @@ test('the page loads, every plot has data and the indices table is filled', asyn
     assert.ok(p.lengths[0] > 10, `${p.id}: spectrum has ${p.lengths[0]} bins`);
     assert.ok(p.finite[0] > p.lengths[0] / 2, `${p.id}: most amplitudes plotted (${p.finite[0]})`);
   }
-  // Road and UMP transmissibility of the linearised model: 200 frequencies, four outputs, all
-  // finite for the HDD-AS model (its eccentricity responds to both inputs).
+  // Road and UMP transmissibility of the linearised model: 200 frequencies, one plot per input
+  // and output, all finite for the HDD-AS model (its eccentricity responds to both inputs).
   const trans = plots.filter((p) => p.kind === 'transmissibility');
-  assert.deepEqual(trans.map((p) => p.id).sort(), ['transmissibility-road', 'transmissibility-ump']);
+  const { inputs, outputs } = hello.panels.transmissibility;
+  assert.deepEqual(trans.map((p) => p.id), inputs.flatMap((i) => outputs.map((o) => `transmissibility-${i.id}-${o.signal}`)));
   for (const p of trans) {
-    assert.deepEqual(p.lengths, [200, 200, 200, 200, 200], `${p.id}: lengths ${p.lengths}`);
-    assert.deepEqual(p.finite, [200, 200, 200, 200], `${p.id}: finite ${p.finite}`);
+    assert.deepEqual(p.lengths, [200, 200], `${p.id}: lengths ${p.lengths}`);
+    assert.deepEqual(p.finite, [200], `${p.id}: finite ${p.finite}`);
   }
   // The total matches the run's duration at its output rate.
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
@@ -192,15 +194,22 @@ test('the time panels share their cursor, and a drag-zoom on one zooms all of th
   const bb = await over.boundingBox();
   const y = bb.y + bb.height / 2;
 
+  // Each panel's own view: the whole run, or the last few periods of a fast periodic one.
+  const home = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
   await page.mouse.move(bb.x + bb.width * 0.25, y);
-  // The hovered panel's cursor and the ones it syncs are placed as the browser handles the move.
+  // The hovered panel's cursor and the ones it syncs are placed as the browser handles the
+  // move; a panel whose view does not reach that time has no cursor.
   const cursorTimes = await page
     .waitForFunction(() => {
-      const times = window.__hddas.plots().time.map((u) => (u.cursor.idx == null ? null : u.data[0][u.cursor.idx]));
-      return times[0] !== null && times.every((t) => t !== null) ? times : null;
+      const plots = window.__hddas.plots().time;
+      const t = plots[0].cursor.idx == null ? null : plots[0].data[0][plots[0].cursor.idx];
+      if (t === null) return null;
+      const inView = plots.filter((u) => u.scales.x.min <= t && t <= u.scales.x.max);
+      const times = inView.map((u) => (u.cursor.idx == null ? null : u.data[0][u.cursor.idx]));
+      return times.every((x) => x !== null) ? times : null;
     })
     .then((h) => h.jsonValue());
-  assert.ok(cursorTimes.every((t) => t === cursorTimes[0]), `one time under the cursor everywhere: ${cursorTimes}`);
+  assert.ok(cursorTimes.length >= 2 && cursorTimes.every((t) => t === cursorTimes[0]), `one time under the cursor everywhere: ${cursorTimes}`);
 
   const spec = await page.evaluate(() => window.__hddas.lastSpec());
   await page.mouse.down();
@@ -218,13 +227,14 @@ test('the time panels share their cursor, and a drag-zoom on one zooms all of th
     assert.ok(Math.abs(min - min0) < 1e-9 && Math.abs(max - max0) < 1e-9, `all panels at ${min0}..${max0}: ${min}..${max}`);
   }
 
+  // A double-click brings every panel back to its own view.
   await page.mouse.dblclick(bb.x + bb.width * 0.5, y);
   await page.waitForFunction(
-    (d) => window.__hddas.plots().time.every((u) => u.scales.x.min <= 1e-9 && u.scales.x.max > 0.99 * d),
-    spec.duration_s,
+    (home) => window.__hddas.plots().time.every((u, i) => Math.abs(u.scales.x.min - home[i][0]) < 1e-9 && Math.abs(u.scales.x.max - home[i][1]) < 1e-9),
+    home,
   );
   const reset = await page.evaluate(() => window.__hddas.plots().time.map((u) => [u.scales.x.min, u.scales.x.max]));
-  for (const [min, max] of reset) assert.ok(min <= 1e-9 && max > 0.99 * spec.duration_s, `reset to ${min}..${max}`);
+  assert.ok(reset.filter(([min, max]) => min <= 1e-9 && max > 0.99 * spec.duration_s).length >= reset.length - 1, `reset to ${JSON.stringify(reset)}`);
   assert.deepEqual(errors, []);
   await page.close();
 });

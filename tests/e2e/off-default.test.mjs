@@ -98,14 +98,15 @@ test('every model × every preset (and a few road classes) draws without a page 
       const plots = await assertShownPlotsFinite(page, `${preset}/${model}`);
       const absent = plots.filter((p) => p.absent).map((p) => `${p.kind}:${p.id}`).sort();
       if (model === 'traditional-2dof') {
-        // The eccentricity and UMP panels are hidden and say why; the other panels draw.
-        assert.deepEqual(absent, ['spectrum:eccentricity_m', 'spectrum:ump_fy_n', 'time:eccentricity', 'time:ump'], `${preset}`);
+        // The eccentricity and UMP panels (and the eccentricity's responses) are hidden and say
+        // why; the other panels draw.
+        const eccResponses = hello.panels.transmissibility.inputs.map((i) => `transmissibility:transmissibility-${i.id}-eccentricity_m`);
+        assert.deepEqual(absent, ['spectrum:eccentricity_m', 'spectrum:ump_fy_n', 'time:eccentricity', 'time:ump', ...eccResponses].sort(), `${preset}`);
         assert.equal(await page.getByTestId('time-eccentricity').getByTestId('absent-note').isVisible(), true);
         assert.match(await page.getByTestId('spectrum-eccentricity_m').innerText(), /not in this model/);
         assert.equal(await page.locator('#spectrum-eccentricity_m .uplot').isVisible(), false);
-        const responses = plots.filter((p) => p.kind === 'transmissibility');
-        const ecc = hello.panels.transmissibility.outputs.findIndex((o) => o.signal === 'eccentricity_m');
-        for (const r of responses) assert.equal(r.shown[ecc], false, `${r.id}: the eccentricity response is hidden`);
+        assert.match(await page.getByTestId('transmissibility-road-eccentricity_m').innerText(), /not in this model/);
+        assert.equal(await page.locator('#transmissibility-road-eccentricity_m .uplot').isVisible(), false);
         // No rotor–stator row and no rotor–stator marker: the model has no such mode.
         const modes = await page.$$eval('#modes tbody tr', (trs) => trs.map((tr) => tr.dataset.mode));
         assert.deepEqual(modes, two.modes);

@@ -94,6 +94,89 @@ export function displayUnit(unit) {
 }
 
 /**
+ * A curve's legend label: the signal's human label and its display unit, e.g. "Body
+ * acceleration (m/s²)", "Suspension deflection, run A (mm)". The label and unit come from
+ * `hello.signals`; the signal's name stands in only when the server gave no label.
+ * @param {{label?: string, unit?: string} | undefined} info the signal's entry in `hello.signals`
+ * @param {string} name the signal's name
+ * @param {string} [run] which run the curve is ("this run", "run A"), empty for none
+ */
+export function seriesLabel(info, name, run = '') {
+  const unit = displayUnit(info?.unit).unit;
+  return `${info?.label ?? name}${run ? `, ${run}` : ''}${unit ? ` (${unit})` : ''}`;
+}
+
+/**
+ * Root mean square of `y` from index `from` on, about zero (what the indices call RMS); NaN for
+ * no samples.
+ * @param {ArrayLike<number> | null | undefined} y
+ * @param {number} [from]
+ */
+export function rmsFrom(y, from = 0) {
+  if (!y) return NaN;
+  const start = Math.max(0, Math.min(y.length, Math.floor(from)));
+  let ss = 0;
+  let n = 0;
+  for (let i = start; i < y.length; i++) {
+    const v = y[i];
+    if (Number.isFinite(v)) {
+      ss += v * v;
+      n++;
+    }
+  }
+  return n > 0 ? Math.sqrt(ss / n) : NaN;
+}
+
+/**
+ * "RMS 3.214 mm" in the display unit.
+ * @param {number} rms in the signal's SI unit
+ * @param {{factor: number, unit: string}} disp from displayUnit
+ */
+export function describeRms(rms, disp) {
+  const unit = disp.unit && disp.unit !== '–' ? ` ${disp.unit}` : '';
+  return Number.isFinite(rms) ? `RMS ${formatValue(rms * disp.factor)}${unit}` : 'RMS not available';
+}
+
+/**
+ * Units a result's outcome member names end in (`eccentricity_max_abs_m`, `copper_loss_j`), as
+ * the server's naming convention writes them, with the unit's symbol.
+ * @type {[string, string][]}
+ */
+const NAME_UNITS = [
+  ['_mps2', 'm/s²'],
+  ['_mps', 'm/s'],
+  ['_rpm', 'rpm'],
+  ['_nm', 'N·m'],
+  ['_hz', 'Hz'],
+  ['_m', 'm'],
+  ['_n', 'N'],
+  ['_j', 'J'],
+  ['_w', 'W'],
+  ['_s', 's'],
+  ['_a', 'A'],
+  ['_v', 'V'],
+];
+
+/**
+ * A row of the run-outcome table in words: the member's name as a label with its display unit,
+ * and its value in that unit ("Eccentricity max abs", "mm", "1.039"). The server sends these
+ * members without labels; their names carry the unit as a suffix.
+ * @param {string} key e.g. `eccentricity_max_abs_m`
+ * @param {unknown} value
+ * @returns {{label: string, unit: string, text: string}}
+ */
+export function outcomeRow(key, value) {
+  const suffix = NAME_UNITS.find(([s]) => key.endsWith(s));
+  const stem = suffix ? key.slice(0, -suffix[0].length) : key;
+  const disp = displayUnit(suffix?.[1]);
+  const words = stem.replace(/_/g, ' ');
+  const label = words.charAt(0).toUpperCase() + words.slice(1);
+  const text =
+    typeof value === 'number' ? formatValue(value * disp.factor, 6) : typeof value === 'boolean' ? (value ? 'yes' : 'no') : JSON.stringify(value);
+  return { label, unit: suffix ? disp.unit : '', text };
+}
+
+/**
  * What a damped mode does, for the modes table: its damped frequency in Hz ("1.07"), or
  * "overdamped (τ₁ = 0.0040 s, τ₂ = 0.40 s)" when its roots are real (it has no damped
  * frequency), then "· merged with wheel hop" when its motion has merged with other modes.

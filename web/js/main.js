@@ -19,7 +19,7 @@ import { TransmissibilityPanels, prepareTransmissibility } from './transmissibil
 import { IndexTable } from './index-table.js';
 import { Schematic } from './schematic.js';
 import { Throttle } from './throttle.js';
-import { rawNumberMembers, formatValue, modeMotionText } from './format.js';
+import { rawNumberMembers, formatValue, modeMotionText, outcomeRow } from './format.js';
 import { modeClass } from './palette.js';
 import { RerunButtons } from './rerun-buttons.js';
 import { setText, setProp, setAttr } from './dom-write.js';
@@ -37,6 +37,16 @@ import { state } from './state.js';
 
 /** Shortest gap between two runs sent while a slider is dragged (ms). */
 const DRAG_INTERVAL_MS = 120;
+/** Shortest gap between two updates of a gesture's history entry (ms); its end writes the last. */
+const DRAG_URL_INTERVAL_MS = 1000;
+/** Longest wait of a history write for the run it belongs to be drawn (ms). */
+const URL_WRITE_WAIT_MS = 1000;
+/**
+ * Shortest gap between two redraws of the spectra and responses during a gesture (ms). Their
+ * sixteen plots cost more to draw than the nine time panels; during a drag they follow at this
+ * pace (the time panels at every run), the gesture's last run is drawn in full.
+ */
+const GESTURE_FREQUENCY_INTERVAL_MS = 400;
 /**
  * Shortest gap between two redraws of the time panels while a run streams in (ms). The gap
  * also grows with what a redraw costs (STREAM_REDRAW_DUTY): chunks and the result are handled
@@ -44,6 +54,8 @@ const DRAG_INTERVAL_MS = 120;
  * so busy that a run the server computes in 40 ms was plotted in full only ~450 ms later.
  */
 const STREAM_REDRAW_INTERVAL_MS = 60;
+/** A run streams in over the run before only once it has taken this long (ms); see redrawDue. */
+const STREAM_SHOW_AFTER_MS = 250;
 /** Largest share of the main thread that streaming redraws may take (their script part). */
 const STREAM_REDRAW_DUTY = 0.15;
 /**
@@ -105,14 +117,19 @@ const hook = {
     return state.counters.stats;
   },
   /**
-   * A run is in flight, a link's run A is still to be pinned, or the time panels have not
-   * drawn the latest data yet (they redraw on the next animation frame).
+   * A run is in flight, a link's run A is still to be pinned, the plots have not drawn the
+   * latest data yet (the time panels redraw on the next animation frame, the spectra and
+   * responses on the frames after), or the URL is still to be written.
    */
   get busy() {
-    return state.pendingId !== null || state.restoring !== null || state.dirty;
+    return state.pendingId !== null || state.restoring !== null || state.dirty || state.frequencyPending !== null || state.urlPending !== null;
   },
   get pendingId() {
     return state.pendingId;
+  },
+  /** A slider gesture (a drag, or a run of key presses) is open: its history entry is not final. */
+  get gestureOpen() {
+    return state.gestureOpen;
   },
   get lastSentId() {
     return state.lastSentId;
@@ -161,11 +178,15 @@ function start() {
       el.textContent = { connecting: 'connecting…', open: 'connected', closed: 'disconnected — retrying' }[s] ?? s;
       el.dataset.state = s;
       state.connStatus = s;
+      // A run cut off by the socket is drawn as far as it came, not over the run before.
+      state.dirty = true;
       if (state.view) renderTruth();
     },
   });
   window.addEventListener('popstate', () => {
     if (!state.view) return;
+    // The entry walked to is what the page shows now, not a write still waiting.
+    state.urlPending = null;
     loadFromLocation();
     startRuns();
   });
@@ -210,19 +231,22 @@ function buildPage(hello, spec) {
   schematic.onTime = (t, avail, total) => setText($('anim-time'), `t = ${t.toFixed(2)} s / ${total.toFixed(1)} s`);
   /** @type {View} */
   const v = {
-    controls: new Controls($('controls'), spec, onControl, (error) => {
-      state.inputError = error;
-      showMessages();
-    }),
+    controls: new Controls(
+      $('controls'),
+      spec,
+      onControl,
+      (error) => {
+        state.inputError = error;
+        showMessages();
+      },
+      $('advanced'),
+    ),
     timePanels: new TimePanels($('time-panels'), signals, panels.time ?? []),
     spectra: new SpectrumPanels($('spectrum-panels'), signals, panels.spectra ?? []),
     transmissibility: new TransmissibilityPanels($('transmissibility-panels'), signals, panels.transmissibility ?? { inputs: [], outputs: [] }),
     table: new IndexTable($as('indices', HTMLTableElement), hello.indices ?? []),
     schematic,
-    throttle: new Throttle(DRAG_INTERVAL_MS, () => {
-      commitUrl(false);
-      sendRun({ committed: false });
-    }),
+    throttle: new Throttle(DRAG_INTERVAL_MS, sendDragRun),
     rerun: new RerunButtons(hello.rerun, {
       link: $as('rrd-link', HTMLAnchorElement),
       send: $as('rerun-send', HTMLButtonElement),
@@ -256,12 +280,16 @@ function buildPage(hello, spec) {
   $('pin').addEventListener('click', pin);
   $('unpin').addEventListener('click', unpin);
   $('copy-link').addEventListener('click', copyLink);
-  const play = $('anim-play');
-  play.addEventListener('click', () => {
-    const playing = !schematic.playing;
-    schematic.setPlaying(playing);
-    play.textContent = playing ? 'Pause' : 'Play';
+  const yLock = $as('y-lock', HTMLInputElement);
+  yLock.addEventListener('change', () => {
+    v.timePanels.setYLock(yLock.checked);
+    v.spectra.setYLock(yLock.checked);
+    v.transmissibility.setYLock(yLock.checked);
   });
+  const play = $('anim-play');
+  play.textContent = schematic.playing ? 'Pause' : 'Play';
+  schematic.onPlaying = (playing) => (play.textContent = playing ? 'Pause' : 'Play');
+  play.addEventListener('click', () => schematic.setPlaying(!schematic.playing));
   const speed = $as('anim-speed', HTMLSelectElement);
   speed.addEventListener('change', () => schematic.setSpeed(Number(speed.value)));
   schematic.setSpeed(Number(speed.value));
@@ -280,6 +308,7 @@ function loadFromLocation() {
   state.inputError = null;
   state.serverError = null;
   state.gestureOpen = false;
+  state.gestureEntry = false;
   if (link.pinned === null) {
     state.restoring = null;
     if (state.pinned) unpin();
@@ -313,19 +342,24 @@ function onControl(name, value, phase) {
   state.serverError = null;
   if (phase === 'drag') {
     v.controls.echo(name, value, state.values);
-    // One history entry per gesture; later positions update it at the pace of the runs
-    // (browsers throttle pages that rewrite history on every input event).
-    if (!state.gestureOpen) commitUrl(true);
     state.gestureOpen = true;
-    refreshSettingsView();
-    showMessages();
+    // The run first: writing history costs Chromium ~15 ms (more with a long history).
     v.throttle.push();
-  } else {
-    commitUrl(!state.gestureOpen);
-    state.gestureOpen = false;
-    v.controls.setValues(state.values);
+    // One history entry per gesture, pushed at its first position that changes the link;
+    // later positions update it at most once a second (sendDragRun), the release last.
+    if (!state.gestureEntry && location.search !== `?${linkQuery(schema(), state.values, pinnedValues())}`) {
+      state.gestureEntry = true;
+      state.gestureUrlAt = performance.now();
+      commitUrlSoon(true);
+    }
     refreshSettingsView();
     showMessages();
+  } else {
+    const inGesture = state.gestureOpen;
+    const entry = state.gestureEntry;
+    state.gestureOpen = false;
+    state.gestureEntry = false;
+    state.dragWaiting = false;
     v.throttle.cancel();
     // The release of a drag often repeats the value already sent; re-run only what is new.
     const q = schema().query(state.values);
@@ -338,6 +372,10 @@ function onControl(name, value, phase) {
       state.committedIds.add(lastId);
       if (state.lastDone?.run.id === lastId) state.baseline = state.lastDone;
     }
+    commitUrlSoon(!inGesture || !entry);
+    v.controls.setValues(state.values);
+    refreshSettingsView();
+    showMessages();
   }
 }
 
@@ -359,17 +397,48 @@ function pinnedValues() {
 /**
  * Puts the share link in the URL: a new history entry, or an update of the current one.
  * @param {boolean} push
+ * @returns {boolean} whether a new entry was pushed
  */
 function commitUrl(push) {
+  // A write still waiting is folded into this one (a push stays a push).
+  if (state.urlPending) push = push || state.urlPending.push;
+  state.urlPending = null;
   const spec = schema();
   const q = `?${linkQuery(spec, state.values, pinnedValues())}`;
-  if (location.search === q) return;
+  if (location.search === q) return false;
   // The same runs written differently (an old form of the link) are replaced, not pushed.
   const shown = parseLink(spec, location.search);
   const showsSame =
     !shown.versionError && shown.errors.length === 0 && sameRuns(spec, shown, { ...shown, values: state.values, pinned: pinnedValues() });
-  if (push && !showsSame) history.pushState({ q }, '', q);
-  else history.replaceState({ q }, '', q);
+  if (push && !showsSame) {
+    history.pushState({ q }, '', q);
+    return true;
+  }
+  history.replaceState({ q }, '', q);
+  return false;
+}
+
+/**
+ * Puts the share link in the URL once the run it starts has been drawn (or within
+ * URL_WRITE_WAIT_MS): Chromium takes 10–30 ms for a history write, which in the input handler
+ * delayed the run's first messages by as much. Later calls fold into the waiting write.
+ * @param {boolean} push a new history entry (else an update of the current one)
+ */
+function commitUrlSoon(push) {
+  state.urlPending = { push: push || (state.urlPending?.push ?? false) };
+  clearTimeout(urlTimer);
+  // Nothing to run or draw (a release that repeats the last run, a lost socket): write now.
+  if (state.pendingId === null && state.frequencyPending === null && !state.dirty) flushUrl();
+  else urlTimer = setTimeout(flushUrl, URL_WRITE_WAIT_MS);
+}
+
+/** @type {ReturnType<typeof setTimeout> | undefined} */
+let urlTimer;
+
+/** Writes the waiting share link, if any. */
+function flushUrl() {
+  clearTimeout(urlTimer);
+  if (state.urlPending) commitUrl(state.urlPending.push);
 }
 
 function shareUrl() {
@@ -386,7 +455,7 @@ function refreshSettingsView() {
   const pinned = pinnedValues();
   v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
   const pairs = spec.query(state.values);
-  const presets = (state.hello?.presets ?? []).map((p) => ({ ...p, pairs: spec.query(parseLink(spec, p.query ?? '').values) }));
+  const presets = presetPairs(spec);
   const chosen = shownPreset(presets, pairs, state.pickedPreset);
   const preset = chosen ? presets.find((p) => p.name === chosen.name) : undefined;
   setProp($as('preset', HTMLSelectElement), 'value', preset ? preset.name : '');
@@ -402,6 +471,18 @@ function refreshSettingsView() {
       ? 'Also set by the link: ' + extra.map(([k, value]) => `${spec.field(k)?.label ?? k} = ${value}${unitSuffix(k)}`).join(', ')
       : '',
   );
+}
+
+/** @type {(import('./protocol.js').Preset & {pairs: string})[] | null} the presets with their share pairs, read once */
+let presetsRead = null;
+
+/**
+ * The presets with their share pairs (refreshSettingsView runs on every input event of a drag).
+ * @param {SpecSchema} spec
+ */
+function presetPairs(spec) {
+  presetsRead ??= (state.hello?.presets ?? []).map((p) => ({ ...p, pairs: spec.query(parseLink(spec, p.query ?? '').values) }));
+  return presetsRead;
 }
 
 /** @param {string} field */
@@ -487,6 +568,36 @@ function showMessages() {
 
 // ---------------------------------------------------------------- runs
 
+/**
+ * A run of a gesture in progress (a drag, or keys held on a slider). While the gesture's
+ * previous run is still computing it waits for it, then runs the settings as they are then: a
+ * run superseded before its result would never be drawn, so a server slower than the drag
+ * would leave the panels on the run before the gesture until its end.
+ */
+function sendDragRun() {
+  const pending = state.pendingId;
+  if (pending !== null && state.gestureOpen && !state.committedIds.has(pending) && state.restoring === null) {
+    state.dragWaiting = true;
+  } else {
+    state.dragWaiting = false;
+    sendRun({ committed: false });
+  }
+  // The gesture's history entry follows (the first run of a gesture is sent before it exists),
+  // at most once a second: Chromium takes ~15–30 ms per history write.
+  const now = performance.now();
+  if (state.gestureEntry && now - state.gestureUrlAt >= DRAG_URL_INTERVAL_MS) {
+    state.gestureUrlAt = now;
+    commitUrlSoon(false);
+  }
+}
+
+/** After a run ends (result or error): the gesture's next run, if one is waiting for it. */
+function sendWaitingDragRun() {
+  if (!state.dragWaiting) return;
+  state.dragWaiting = false;
+  if (state.gestureOpen) sendRun({ committed: false });
+}
+
 /** Runs what the URL asks for: the link's run A first when it pins one, else run B. */
 function startRuns() {
   if (state.restoring) sendRun({ restore: true });
@@ -519,7 +630,8 @@ function sendRun({ committed = true, restore = false } = {}) {
   }
   conn.send({ type: 'run', id, spec: spec.toSpecJson(values) });
   setProgress(0, restore ? 'queued (run A of the link)' : 'queued');
-  setStale(true);
+  // The runs of a gesture follow each other too fast to dim and undim the plots for each.
+  if (committed) setStale(true);
 }
 
 /**
@@ -536,9 +648,14 @@ function onMessage(msg, text) {
       state.current = run;
       v.timePanels.setEvent(null);
       applyModel(String(msg.spec?.model ?? ''));
-      v.schematic.setRun(run);
-      v.spectra.setModes(run.modes, state.pinned?.modes);
-      v.transmissibility.setModes(run.modes, state.pinned?.modes);
+      // Like the plots, the schematic keeps playing the last complete run until this one is done.
+      if (!state.lastDone) v.schematic.setRun(run);
+      // The markers stay with the spectra they mark (drawFrequencyPanels), unless the spectra
+      // were just emptied for another model.
+      if (!state.lastDone || state.lastDone.run.spec?.model !== run.spec?.model) {
+        v.spectra.setModes(run.modes, state.pinned?.modes);
+        v.transmissibility.setModes(run.modes, state.pinned?.modes);
+      }
       renderModes(run.modes);
       setProgress(0, 'running');
       state.dirty = true;
@@ -576,6 +693,8 @@ function onMessage(msg, text) {
       }
       showMessages();
       renderTruth();
+      sendWaitingDragRun();
+      flushUrl();
       break;
     default:
       break; // "cancelled" and anything newer need nothing here
@@ -620,13 +739,13 @@ function onResult(msg, text) {
   showMessages();
   renderTruth();
   v.table.render(state.lastDone, state.previousDone, pinnedEntry());
-  v.spectra.setModes(run.modes, state.pinned?.modes);
-  v.spectra.update(run.spectra, state.pinned?.spectra ?? null);
-  v.transmissibility.setModes(run.modes, state.pinned?.modes);
-  v.transmissibility.update(run.transmissibility, state.pinned?.transmissibility ?? null);
-  setStale(false);
+  $('indices').classList.remove('stale');
+  // The spectra and responses are drawn on the frames after the time panels, one group per
+  // frame (redrawLoop): drawn in this task with the time panels, their sixteen plots made one
+  // long task per run that cost several display frames in a row while a slider is dragged.
+  state.frequencyPending = 'spectra';
   renderModes(run.modes);
-  v.schematic.refreshGains();
+  v.schematic.setRun(run);
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
   $('run-info').textContent = runInfo(run);
   state.dirty = true;
@@ -638,6 +757,7 @@ function onResult(msg, text) {
     pin();
     sendRun();
   }
+  sendWaitingDragRun();
 }
 
 /** @param {RunBuffer} run */
@@ -647,13 +767,18 @@ function runInfo(run) {
   body?.replaceChildren(
     ...Object.entries(o && typeof o === 'object' ? o : {}).map(([k, v]) => {
       const tr = document.createElement('tr');
+      tr.dataset.key = k;
+      const row = outcomeRow(k, v);
       const name = document.createElement('td');
-      name.textContent = k;
+      name.textContent = row.label;
+      name.title = k;
+      const unit = document.createElement('td');
+      unit.textContent = row.unit;
       const value = document.createElement('td');
       value.className = 'mono value';
-      value.textContent = typeof v === 'number' ? formatValue(v, 6) : JSON.stringify(v);
+      value.textContent = row.text;
       if (typeof v === 'number') value.title = String(v);
-      tr.append(name, value);
+      tr.append(name, unit, value);
       return tr;
     }),
   );
@@ -811,7 +936,7 @@ function pin() {
   v.timePanels.build(true);
   v.spectra.build(true);
   v.spectra.setModes(state.current?.modes, done.modes);
-  v.spectra.update(state.current?.spectra ?? done.spectra, done.spectra);
+  v.spectra.update(state.current?.spectra ?? done.spectra, done.spectra, { current: state.current?.spectra ? state.current : done, pinned: done });
   v.transmissibility.build(true);
   v.transmissibility.setModes(state.current?.modes, done.modes);
   v.transmissibility.update(state.current?.transmissibility ?? done.transmissibility, done.transmissibility);
@@ -830,7 +955,7 @@ function unpin() {
   v.timePanels.build(false);
   v.spectra.build(false);
   v.spectra.setModes(state.current?.modes, null);
-  if (state.lastDone) v.spectra.update(state.lastDone.run.spectra, null);
+  if (state.lastDone) v.spectra.update(state.lastDone.run.spectra, null, { current: state.lastDone.run });
   v.transmissibility.build(false);
   v.transmissibility.setModes(state.current?.modes, null);
   if (state.lastDone) v.transmissibility.update(state.lastDone.run.transmissibility, null);
@@ -848,37 +973,125 @@ function unpin() {
 function redrawLoop(nowMs) {
   const run = state.current;
   const v = state.view;
-  if (v && state.dirty && run && redrawDue(run, nowMs)) {
-    state.lastRedrawMs = nowMs;
+  if (v && run && !supersededRun(run)) catchUp(v);
+  if (v && state.dirty && run && supersededRun(run)) {
+    // A run replaced by a newer one before its result: the panels keep what they show.
     state.dirty = false;
-    if (run.received > 0) state.drawnRunId = run.id;
-    const t0 = performance.now();
-    v.timePanels.update(run, state.pinned);
-    // uPlot draws in a microtask queued by setData; this one runs after those.
-    queueMicrotask(() => {
-      const dt = performance.now() - t0;
-      state.redrawCostMs = state.redrawCostMs > 0 ? 0.7 * state.redrawCostMs + 0.3 * dt : dt;
-      state.counters.stats.redraws += 1;
-      state.counters.stats.redrawMsTotal += dt;
-      state.counters.stats.redrawMsMax = Math.max(state.counters.stats.redrawMsMax, dt);
-    });
-    if (run.received > 0) logRun(run.id, 'firstPlottedAt');
-    if (run.result) logRun(run.id, 'fullPlottedAt');
+  } else if (v && state.dirty && run && redrawDue(run, nowMs)) {
+    drawTimePanels(v, run, nowMs);
+  } else if (v && state.frequencyPending !== null && (!state.gestureOpen || nowMs - state.frequencyDrawnMs >= GESTURE_FREQUENCY_INTERVAL_MS)) {
+    drawFrequencyPanels(v, nowMs);
   }
   requestAnimationFrame(redrawLoop);
 }
 
 /**
+ * Plots left out during a gesture (off screen) are drawn once it ends, or when they come into
+ * view.
+ * @param {View} v
+ */
+function catchUp(v) {
+  const time = state.gestureOpen ? v.timePanels.behindInView() : v.timePanels.anyBehind();
+  if (time) state.dirty = true;
+  const freq = state.gestureOpen
+    ? v.spectra.behindInView() || v.transmissibility.behindInView()
+    : v.spectra.anyBehind() || v.transmissibility.anyBehind();
+  if (freq && state.frequencyPending === null && state.lastDone) state.frequencyPending = 'spectra';
+}
+
+/**
+ * The spectra (then, on the next frame, the responses) of the last completed run.
+ * @param {View} v
+ * @param {number} nowMs the animation frame's time
+ */
+function drawFrequencyPanels(v, nowMs) {
+  const done = state.lastDone?.run;
+  const pinned = state.pinned;
+  if (!done) {
+    state.frequencyPending = null;
+    return;
+  }
+  if (state.frequencyPending === 'spectra') {
+    v.spectra.setModes(done.modes, pinned?.modes);
+    v.spectra.update(done.spectra, pinned?.spectra ?? null, { current: done, pinned }, state.gestureOpen);
+    v.spectra.setStale(false);
+    state.frequencyPending = 'transmissibility';
+  } else {
+    v.transmissibility.setModes(done.modes, pinned?.modes);
+    v.transmissibility.update(done.transmissibility, pinned?.transmissibility ?? null, state.gestureOpen);
+    v.transmissibility.setStale(false);
+    state.frequencyPending = null;
+    state.frequencyDrawnMs = nowMs;
+    flushUrl();
+    logRun(done.id, 'allPlottedAt');
+  }
+}
+
+/**
+ * @param {View} v
+ * @param {RunBuffer} run
+ * @param {number} nowMs the animation frame's time
+ */
+function drawTimePanels(v, run, nowMs) {
+  state.lastRedrawMs = nowMs;
+  state.dirty = false;
+  if (run.received > 0) state.drawnRunId = run.id;
+  const t0 = performance.now();
+  // During a gesture only the panels on screen follow each run (the others catch up after).
+  v.timePanels.update(run, state.pinned, underlayFor(run), state.gestureOpen);
+  // uPlot draws in a microtask queued by setData; this one runs after those.
+  queueMicrotask(() => {
+    const dt = performance.now() - t0;
+    state.redrawCostMs = state.redrawCostMs > 0 ? 0.7 * state.redrawCostMs + 0.3 * dt : dt;
+    state.counters.stats.redraws += 1;
+    state.counters.stats.redrawMsTotal += dt;
+    state.counters.stats.redrawMsMax = Math.max(state.counters.stats.redrawMsMax, dt);
+  });
+  if (run.received > 0) logRun(run.id, 'firstPlottedAt');
+  if (run.result) logRun(run.id, 'fullPlottedAt');
+}
+
+/**
+ * Whether `run` was replaced by a newer run before it finished (not failed, not cut off): it
+ * is never drawn as it stands, the newer run will be.
+ * @param {RunBuffer} run
+ */
+function supersededRun(run) {
+  if (run.result !== null || state.pendingId === null || state.pendingId === run.id) return false;
+  return state.serverError?.id !== run.id && state.connStatus === 'open';
+}
+
+/**
+ * The complete run a streaming run is drawn over (time-panels.js): the last completed one,
+ * while the new run is in flight on an open socket. A run that failed or was cut off is drawn
+ * alone, as far as it came.
+ * @param {RunBuffer} run
+ * @returns {RunBuffer | null}
+ */
+function underlayFor(run) {
+  if (run.result !== null || state.pendingId !== run.id || state.connStatus !== 'open') return null;
+  const done = state.lastDone?.run ?? null;
+  return done && done !== run ? done : null;
+}
+
+/**
  * A finished run, and the first data of a new one, are drawn on the next frame; while a run
  * streams in, redraws are spaced so that they leave the thread free for the socket. While a
- * slider is dragged the runs follow each other quickly and each one's result is drawn, so
- * their first chunks wait for the spacing too rather than blanking the last full plot.
+ * slider is dragged (or stepped with keys) the runs follow each other quickly: each one is
+ * drawn once, complete, and the panels keep the last complete run until then.
  * @param {RunBuffer} run
  * @param {number} nowMs
  */
 function redrawDue(run, nowMs) {
   if (run.result !== null) return true;
-  if (run.id !== state.drawnRunId && !state.gestureOpen) return true;
+  // A run no longer in flight (failed, cut off): drawn at once, as far as it came.
+  if (state.pendingId !== run.id) return true;
+  if (state.gestureOpen && state.lastDone) return false;
+  // Over a complete run, a new one is drawn streaming only once it takes long: a quick run's
+  // result comes sooner when no frame is spent on its first chunks (the main thread reads the
+  // socket's messages between frames), and its frames would show little more than the run before.
+  if (underlayFor(run) && (run.received === 0 || performance.now() - run.startedAtMs < STREAM_SHOW_AFTER_MS)) return false;
+  if (run.id !== state.drawnRunId) return true;
   const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, state.redrawCostMs / STREAM_REDRAW_DUTY);
   return nowMs - state.lastRedrawMs >= gap;
 }

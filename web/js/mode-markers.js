@@ -4,12 +4,77 @@
 import { modeColor, PINNED_COLOR } from './palette.js';
 import { formatLogTick } from './format.js';
 import { PanelPresence } from './model-panels.js';
+import { InView } from './in-view.js';
 /** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
 
 /** Height of the label strip above the plotting area (CSS px); plots add it as top padding. */
 export const LABEL_STRIP_PX = 26;
 
 /** @typedef {import('./protocol.js').Mode} Mode */
+
+/**
+ * A natural-frequency label to place above a plot: its full and short texts, its line's x.
+ * @typedef {{text: string, short: string, x: number, color: string}} MarkerLabel
+ */
+/**
+ * A label as placed: its text, its box [x0, x1] (CSS px), its row (0 on top).
+ * @typedef {{text: string, x0: number, x1: number, row: number, color: string}} PlacedLabel
+ */
+
+/** Rows of labels in the strip above the plotting area. */
+export const LABEL_ROWS = 2;
+/** Least room between two labels in one row (CSS px). */
+export const LABEL_GAP_PX = 6;
+
+/**
+ * Places labels so that none overlaps another: each, from left to right, goes in the first row
+ * where its text, centred on its line (kept inside the strip), clears the labels already there;
+ * if the full text fits nowhere its short form is tried; a label that fits in neither form is
+ * left out (the plot's tooltip lists every label then).
+ * @param {MarkerLabel[]} labels
+ * @param {(text: string) => number} measure text width (CSS px)
+ * @param {number} left strip's left edge (CSS px)
+ * @param {number} right strip's right edge (CSS px)
+ * @param {number} [rows]
+ * @param {number} [gap]
+ * @returns {{placed: PlacedLabel[], leftOut: MarkerLabel[]}}
+ */
+export function layoutLabels(labels, measure, left, right, rows = LABEL_ROWS, gap = LABEL_GAP_PX) {
+  /** @type {PlacedLabel[]} */
+  const placed = [];
+  /** @type {MarkerLabel[]} */
+  const leftOut = [];
+  for (const l of [...labels].sort((a, b) => a.x - b.x)) {
+    let done = false;
+    for (const text of l.short && l.short !== l.text ? [l.text, l.short] : [l.text]) {
+      const w = measure(text);
+      if (w > right - left) continue;
+      const x0 = Math.min(Math.max(left, l.x - w / 2), right - w);
+      const x1 = x0 + w;
+      for (let row = 0; row < rows && !done; row++) {
+        const clear = placed.every((p) => p.row !== row || x1 + gap <= p.x0 || x0 >= p.x1 + gap);
+        if (clear) {
+          placed.push({ text, x0, x1, row, color: l.color });
+          done = true;
+        }
+      }
+      if (done) break;
+    }
+    if (!done) leftOut.push(l);
+  }
+  return { placed, leftOut };
+}
+
+/** @type {WeakMap<uPlot, {placed: PlacedLabel[], leftOut: string}>} the labels each plot drew last */
+const drawnLabels = new WeakMap();
+
+/**
+ * The natural-frequency labels a plot drew last (for tests and the text alternative).
+ * @param {uPlot} plot
+ */
+export function modeLabelsOf(plot) {
+  return drawnLabels.get(plot) ?? { placed: [], leftOut: '' };
+}
 
 /**
  * @param {() => {modes: Mode[], pinnedModes: Mode[]}} source the modes to draw, read on every redraw
@@ -28,7 +93,7 @@ export function modeMarkersPlugin(source) {
           ctx.beginPath();
           ctx.rect(left, top, width, height);
           ctx.clip();
-          /** @type {{x: number, color: string, row: number, text: string}[]} */
+          /** @type {MarkerLabel[]} */
           const labels = [];
           const xMin = u.scales.x.min ?? -Infinity;
           const xMax = u.scales.x.max ?? Infinity;
@@ -36,9 +101,9 @@ export function modeMarkersPlugin(source) {
            * @param {Mode} mode
            * @param {string} color
            * @param {number[]} dash
-           * @param {number | null} labelRow
+           * @param {boolean} labelled
            */
-          const draw = (mode, color, dash, labelRow) => {
+          const draw = (mode, color, dash, labelled) => {
             const f = modeFrequency(mode);
             if (f === undefined || !(f > 0) || f < xMin || f > xMax) return;
             const x = Math.round(u.valToPos(f, 'x', true)) + 0.5;
@@ -49,24 +114,32 @@ export function modeMarkersPlugin(source) {
             ctx.moveTo(x, top);
             ctx.lineTo(x, top + height);
             ctx.stroke();
-            if (labelRow !== null) labels.push({ x, color, row: labelRow, text: `${mode.name} ${f.toFixed(f < 10 ? 2 : 1)} Hz` });
+            const hz = `${f.toFixed(f < 10 ? 2 : 1)} Hz`;
+            if (labelled) labels.push({ x: x / px, color, text: `${mode.name} ${hz}`, short: hz });
           };
-          (pinnedModes ?? []).forEach((m) => draw(m, PINNED_COLOR, [2, 3], null));
-          (modes ?? []).forEach((m, i) => draw(m, modeColor(m.name), [6, 3], i % 2));
+          (pinnedModes ?? []).forEach((m) => draw(m, PINNED_COLOR, [2, 3], false));
+          (modes ?? []).forEach((m) => draw(m, modeColor(m.name), [6, 3], true));
           ctx.restore();
-          // Labels sit in the strip above the plotting area (the plot's top padding), in two
-          // staggered rows so that neighbouring modes do not collide; they never cover data.
+          // Labels sit in the strip above the plotting area (the plot's top padding), laid out
+          // so that they never overlap each other and never cover data.
           ctx.save();
           ctx.setLineDash([]);
           ctx.font = `${11 * px}px system-ui, sans-serif`;
           ctx.textBaseline = 'top';
-          for (const l of labels) {
-            const w = ctx.measureText(l.text).width;
-            const tx = Math.min(Math.max(left, l.x - w / 2), left + width - w);
+          ctx.textAlign = 'left';
+          const { placed, leftOut } = layoutLabels(labels, (t) => ctx.measureText(t).width / px, left / px, (left + width) / px);
+          for (const l of placed) {
             ctx.fillStyle = l.color;
-            ctx.fillText(l.text, tx, top - LABEL_STRIP_PX * px + (1 + 12 * l.row) * px);
+            ctx.fillText(l.text, l.x0 * px, top - LABEL_STRIP_PX * px + (1 + 12 * l.row) * px);
           }
           ctx.restore();
+          const shortened = placed.some((p) => !labels.some((l) => l.text === p.text));
+          const tip = leftOut.length || shortened ? `Natural frequencies: ${labels.map((l) => l.text).join(', ')}` : '';
+          drawnLabels.set(u, { placed, leftOut: leftOut.map((l) => l.text).join(', ') });
+          if ((u.root.getAttribute('title') ?? '') !== tip) {
+            if (tip) u.root.setAttribute('title', tip);
+            else u.root.removeAttribute('title');
+          }
         },
       ],
     },
@@ -101,7 +174,7 @@ export class ModeMarkedPanels {
   /** @param {HTMLElement} grid */
   constructor(grid) {
     this.grid = grid;
-    /** @type {{el: HTMLElement, plot: uPlot}[]} */
+    /** @type {{panel: {id: string, title: string}, el: HTMLElement, plot: uPlot}[]} */
     this.items = [];
     /** @type {Mode[]} */
     this.modes = [];
@@ -112,6 +185,73 @@ export class ModeMarkedPanels {
     this.withPinned = false;
     /** What the shown run's model has. */
     this.presence = new PanelPresence();
+    /** @type {Map<string, [number, number]>} locked y ranges per panel id; empty when the axes are free */
+    this.lockedY = new Map();
+    this.yLocked = false;
+    /** Which plots are on screen; `behind` holds those left out of the last update. */
+    this.inView = new InView();
+    /** @type {Set<Element>} */
+    this.behind = new Set();
+  }
+
+  /**
+   * Starts watching whether the plots are on screen (after a build).
+   * @param {{el: HTMLElement}[]} old the plots replaced
+   */
+  watchPlots(old) {
+    for (const it of old) this.inView.forget(it.el);
+    this.behind.clear();
+    for (const it of this.items) this.inView.watch(it.el);
+  }
+
+  /**
+   * Whether an update should draw this plot now: always, or with `onlyInView` (a gesture) only
+   * when it is on screen; a plot left out is `behind` until it is drawn.
+   * @param {HTMLElement} el
+   * @param {boolean} onlyInView
+   */
+  drawsNow(el, onlyInView) {
+    if (onlyInView && !this.inView.has(el)) {
+      this.behind.add(el);
+      return false;
+    }
+    this.behind.delete(el);
+    return true;
+  }
+
+  /** Whether a plot left out of the last update is on screen now. */
+  behindInView() {
+    for (const el of this.behind) if (this.inView.has(el)) return true;
+    return false;
+  }
+
+  /** Whether any plot was left out of the last update. */
+  anyBehind() {
+    return this.behind.size > 0;
+  }
+
+  /**
+   * Makes a plot's y-axis follow the lock: a locked axis keeps its range across runs.
+   * @param {string} id the panel's id
+   * @param {uPlot} plot
+   */
+  lockable(id, plot) {
+    const auto = plot.scales.y.range;
+    if (typeof auto === 'function') plot.scales.y.range = (u, min, max, key) => this.lockedY.get(id) ?? auto(u, min, max, key);
+  }
+
+  /**
+   * Locks every plot's y-axis at its current range (true), or frees them (false).
+   * @param {boolean} locked
+   */
+  setYLock(locked) {
+    this.yLocked = locked;
+    this.lockedY.clear();
+    for (const it of this.items) {
+      const { min, max } = it.plot.scales.y;
+      if (locked && typeof min === 'number' && typeof max === 'number' && max > min) this.lockedY.set(it.panel.id, [min, max]);
+      if (!locked && it.plot.data[0].length > 0) it.plot.setData(it.plot.data);
+    }
   }
 
   /** Empties every plot: what they showed belongs to another model than the run now shown. */

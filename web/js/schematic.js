@@ -65,7 +65,11 @@ export class Schematic {
     this.pxPerM = RIM_R / geometry.rollingRadiusM;
     /** @type {RunBuffer | null} */
     this.run = null;
-    this.playing = true;
+    // Under prefers-reduced-motion the drawing stands still (on the run's first instant) until
+    // the user presses Play; it stops again when the preference is turned on.
+    const reduce = typeof matchMedia === 'function' ? matchMedia('(prefers-reduced-motion: reduce)') : null;
+    this.playing = !reduce?.matches;
+    reduce?.addEventListener('change', () => this.setPlaying(!reduce.matches));
     this.speed = 0.25;
     this.tSim = 0;
     this.angle = 0;
@@ -84,6 +88,8 @@ export class Schematic {
     this.onScale = null;
     /** @type {((tSim: number, availableS: number, totalS: number) => void) | null} told on every frame */
     this.onTime = null;
+    /** @type {((playing: boolean) => void) | null} told when playing starts or stops */
+    this.onPlaying = null;
     const loop = (/** @type {number} */ ms) => {
       this.frame(ms);
       requestAnimationFrame(loop);
@@ -252,6 +258,7 @@ export class Schematic {
   /** @param {boolean} p */
   setPlaying(p) {
     this.playing = p;
+    this.onPlaying?.(p);
   }
 
   /** @param {number} s playback speed (simulated seconds per second) */

@@ -2,10 +2,10 @@
 // Amplitude spectra on log–log axes, with the model's natural frequencies marked.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { displayUnit, formatValue, formatLogTick } from './format.js';
-import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
+import { displayUnit, formatValue, formatLogTick, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, emptyData } from './mode-markers.js';
+import { ModeMarkedPanels, emptyData, modeLabelsOf } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
 import { logAxisRange } from './model-panels.js';
 
@@ -13,6 +13,7 @@ import { logAxisRange } from './model-panels.js';
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
 /** @typedef {{x: number[], cols: Record<string, (number | null)[]>}} PreparedSpectra */
 /** @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot}} Item */
+/** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 
 const PLOT_HEIGHT = 215;
 
@@ -57,9 +58,11 @@ export class SpectrumPanels extends ModeMarkedPanels {
   build(withPinned) {
     this.withPinned = withPinned;
     this.markersKey = null;
-    for (const it of this.items) it.plot.destroy();
+    const old = this.items;
+    for (const it of old) it.plot.destroy();
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
+    this.watchPlots(old);
     this.markAbsentPanels();
     this.resize();
   }
@@ -92,43 +95,52 @@ export class SpectrumPanels extends ModeMarkedPanels {
     el.className = 'panel';
     el.id = `spectrum-${panel.id}`;
     el.dataset.testid = `spectrum-${panel.id}`;
+    el.setAttribute('role', 'group');
+    el.setAttribute('aria-label', `${panel.title} — amplitude spectrum`);
     this.grid.appendChild(el);
     const disp = displayUnit(this.meta.get(panel.signals[0])?.unit);
     /** @type {(u: uPlot, v: number | null) => string} */
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
-    const single = panel.signals.length === 1;
-    const label = (/** @type {string} */ name) => this.meta.get(name)?.label ?? name;
+    const colors = plotColors(panel.signals.length);
+    const drawn = drawnCurves(panel.signals.length, this.withPinned);
+    const label = (/** @type {string} */ name, /** @type {string} */ run) => {
+      const info = this.meta.get(name);
+      return seriesLabel({ ...info, label: `${info?.label ?? name} amplitude` }, name, run);
+    };
     /** @type {uPlot.Series[]} */
     const series = [{ label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) }];
     panel.signals.forEach((name, i) => {
       series.push({
-        label: single ? (this.withPinned ? 'this run' : 'amplitude') : label(name),
-        stroke: SERIES_COLORS[i % SERIES_COLORS.length],
+        label: label(name, this.withPinned ? 'this run' : ''),
+        stroke: colors.current[i],
         // 1 px: rasterised as a hairline at a device pixel ratio of 1 (see time-panels.js).
         width: 1,
         value: valueFmt,
         points: { show: false },
+        show: drawn.current[i],
       });
     });
     if (this.withPinned) {
-      for (const name of panel.signals) {
+      panel.signals.forEach((name, i) => {
         series.push({
-          label: single ? 'A' : `${label(name)} (A)`,
-          stroke: PINNED_COLOR,
+          label: label(name, 'run A'),
+          stroke: colors.pinned,
           dash: PINNED_DASH,
           width: 1,
           value: valueFmt,
           points: { show: false },
+          show: drawn.pinned[i],
         });
-      }
+      });
     }
     const opts = this.frequencyPlotOptions(el, {
       title: `${panel.title} — amplitude spectrum`,
       height: PLOT_HEIGHT,
       series,
       // Whole decades around the data: uPlot's own log range cannot take zero, constant or
-      // denormal data (a 2-DOF eccentricity spectrum of 1e-18 froze the page).
-      yScale: { distr: 3, log: 10, range: (u, min, max) => logAxisRange(min, max) },
+      // denormal data (a 2-DOF eccentricity spectrum of 1e-18 froze the page). A locked axis
+      // keeps its range across runs.
+      yScale: { distr: 3, log: 10, range: (u, min, max) => this.lockedY.get(panel.id) ?? logAxisRange(min, max) },
       yAxis: {
         label: `amplitude (${disp.unit})`,
         labelSize: 16,
@@ -140,19 +152,26 @@ export class SpectrumPanels extends ModeMarkedPanels {
       },
     });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
+    plot.ctx.canvas.setAttribute('role', 'img');
+    plot.ctx.canvas.setAttribute('aria-label', `${panel.title} — amplitude spectrum: no run yet.`);
     return { panel, el, plot };
   }
 
   /**
    * @param {PreparedSpectra | null} current prepared spectra of the current run
    * @param {PreparedSpectra | null} pinned prepared spectra of the pinned run
+   * @param {{current?: RunBuffer | null, pinned?: RunBuffer | null}} [runs] the runs themselves,
+   *   for the RMS in each plot's text alternative
+   * @param {boolean} [onlyInView] redraw only the plots on screen (during a gesture)
    */
-  update(current, pinned) {
+  update(current, pinned, runs = {}, onlyInView = false) {
     if (!current) return;
     const empty = () => /** @type {null[]} */ (new Array(current.x.length).fill(null));
-    for (const { panel, plot } of this.items) {
+    for (const { panel, plot, el } of this.items) {
+      if (!this.drawsNow(el, onlyInView)) continue;
       if (this.isAbsent(panel.id)) {
         plot.setData(emptyData(plot));
+        plot.ctx.canvas.setAttribute('aria-label', `${panel.title} — amplitude spectrum: not in this model.`);
         continue;
       }
       /** @type {[number[], ...(number | null)[][]]} */
@@ -162,7 +181,38 @@ export class SpectrumPanels extends ModeMarkedPanels {
         for (const name of panel.signals) data.push(pinned ? alignSpectrum(pinned, name, current.x) : empty());
       }
       plot.setData(data);
+      plot.ctx.canvas.setAttribute('aria-label', this.summary(panel, current, pinned, runs));
     }
+  }
+
+  /**
+   * What a spectrum plot shows, in words: the signal, the time-domain RMS of the part the
+   * spectrum is computed over, the highest peak.
+   * @param {PanelGroup} panel
+   * @param {PreparedSpectra} current
+   * @param {PreparedSpectra | null} pinned
+   * @param {{current?: RunBuffer | null, pinned?: RunBuffer | null}} runs
+   */
+  summary(panel, current, pinned, runs) {
+    const name = panel.signals[0];
+    const disp = displayUnit(this.meta.get(name)?.unit);
+    const unit = disp.unit && disp.unit !== '–' ? ` ${disp.unit}` : '';
+    const rmsOf = (/** @type {RunBuffer | null | undefined} */ run) => {
+      if (!run) return 'RMS not available';
+      const t = run.spec?.transient_s;
+      const from = typeof t === 'number' && t > 0 ? Math.round(t * run.sampleRateHz) : 0;
+      return describeRms(rmsFrom(run.column(name), from), disp);
+    };
+    const peak = (/** @type {PreparedSpectra} */ s) => {
+      const y = s.cols[name] ?? [];
+      let k = -1;
+      for (let i = 0; i < y.length; i++) if (y[i] != null && (k < 0 || /** @type {number} */ (y[i]) > /** @type {number} */ (y[k]))) k = i;
+      return k < 0 ? 'no peak' : `highest peak ${formatValue(/** @type {number} */ (y[k]) * disp.factor)}${unit} at ${formatValue(s.x[k])} Hz`;
+    };
+    const span = current.x.length ? `, ${formatValue(current.x[0])} to ${formatValue(current.x[current.x.length - 1])} Hz` : '';
+    let text = `${panel.title} — amplitude spectrum after the start-up transient${span}. This run: ${rmsOf(runs.current)} in time, ${peak(current)}.`;
+    if (this.withPinned && pinned) text += ` Run A: ${rmsOf(runs.pinned)}, ${peak(pinned)}.`;
+    return text;
   }
 
   /** @returns {import('./state.js').PlotDescription[]} */
@@ -176,6 +226,11 @@ export class SpectrumPanels extends ModeMarkedPanels {
       series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
       finite: plot.data.slice(1).map(countFinite),
+      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
+      colors: plot.series.slice(1).map((s, i) => String(typeof s.stroke === 'function' ? s.stroke(plot, i + 1) : (s.stroke ?? ''))),
+      yRange: /** @type {[number, number]} */ ([plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN]),
+      modeLabels: modeLabelsOf(plot).placed,
+      modeLabelsLeftOut: modeLabelsOf(plot).leftOut,
     }));
   }
 

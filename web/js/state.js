@@ -36,6 +36,12 @@
  * @property {boolean} absent the panel is not in the shown run's model (hidden, with a note)
  * @property {boolean[]} shown per y series: drawn (false: hidden, e.g. an output the model lacks)
  * @property {{timeS: number, label: string} | null} [event] the instant marked on a time panel (a failure)
+ * @property {string} [aria] the plot's text alternative (what it shows, the RMS of each curve)
+ * @property {string[]} [colors] stroke colour per y series
+ * @property {[number, number]} [yRange] the y scale's range
+ * @property {[number, number]} [xRange] the x scale's range
+ * @property {import('./mode-markers.js').PlacedLabel[]} [modeLabels] the natural-frequency labels as laid out (CSS px)
+ * @property {string} [modeLabelsLeftOut] the labels left out for lack of room (in the plot's tooltip)
  */
 
 /**
@@ -89,7 +95,13 @@
  * @property {'connecting' | 'open' | 'closed'} connStatus the socket to the server
  * @property {string | null} pickedPreset the preset the user last picked: shown while the settings equal it
  * @property {boolean} gestureOpen a slider drag is in progress (one history entry per gesture)
+ * @property {boolean} dragWaiting the gesture's next run waits for its previous one to end
+ * @property {boolean} gestureEntry the open gesture's history entry is pushed (or waits in urlPending)
+ * @property {number} gestureUrlAt when the open gesture's history entry was last written
+ * @property {{push: boolean} | null} urlPending a write of the share link into the URL that waits for its run to be drawn
  * @property {boolean} dirty the time panels need a redraw
+ * @property {'spectra' | 'transmissibility' | null} frequencyPending the last run's spectra and responses still to draw (one group per frame)
+ * @property {number} frequencyDrawnMs when the spectra and responses were last drawn
  * @property {number} lastRedrawMs when the time panels were last redrawn
  * @property {number} redrawCostMs script time of a time-panel redraw (ms), smoothed; sets the streaming redraw gap
  * @property {number | null} drawnRunId run whose samples the time panels last showed: a new run's first chunk is drawn at once
@@ -123,7 +135,13 @@ export const state = {
   connStatus: 'connecting',
   pickedPreset: null,
   gestureOpen: false,
+  dragWaiting: false,
+  gestureEntry: false,
+  gestureUrlAt: -Infinity,
+  urlPending: null,
   dirty: false,
+  frequencyPending: null,
+  frequencyDrawnMs: -Infinity,
   lastRedrawMs: -Infinity,
   redrawCostMs: 0,
   drawnRunId: null,

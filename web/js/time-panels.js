@@ -1,24 +1,39 @@
 // @ts-check
 // Time-history panels: one uPlot per quantity, a shared cursor, zoom applied to all of them,
 // the current run (B) in colour and the pinned run (A) in grey dashes.
+//
+// A panel never shows a blank or half-drawn run while a new one streams in: the last complete
+// run stays drawn, and the new run's samples replace it from the start as they arrive (a
+// composite of the two on the same time grid). The y-axes can be locked, so that a smaller
+// amplitude looks smaller. A panel whose signal is a fast periodic waveform (the phase currents)
+// opens on its last few periods, where the waveform can be read; the full run is a solid band.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { displayUnit, formatValue } from './format.js';
-import { SERIES_COLORS, PINNED_COLOR, PINNED_DASH } from './palette.js';
+import { displayUnit, formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
 import { PanelPresence } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
+import { periodicPeriod } from './waveform.js';
+import { InView } from './in-view.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
-/** @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot}} Item */
+/**
+ * A panel; `behind` when it was left out of the last update (off screen during a gesture), and
+ * `described` what its text alternative describes.
+ * @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot, note: HTMLElement, behind: boolean, described: string | null}} Item
+ */
 /** @typedef {(u: uPlot, v: number | null) => string} ValueFormat */
+/** @typedef {[number, number]} Range */
 
 const TIME_SIGNAL = 'time_s';
 /** Colour of a marked instant (a run's failure), apart from every series colour. */
 const EVENT_COLOR = '#b00020';
 const PLOT_HEIGHT = 170;
 const SYNC_KEY = 'hddas-time';
+/** Periods a fast periodic panel opens on. */
+export const WINDOW_PERIODS = 4;
 
 export class TimePanels {
   /**
@@ -40,6 +55,17 @@ export class TimePanels {
     this.event = null;
     /** Which panels the shown run's model has. */
     this.presence = new PanelPresence();
+    /** @type {Map<string, Range>} locked y ranges per panel id; empty when the axes are free */
+    this.lockedY = new Map();
+    this.yLocked = false;
+    /** @type {Map<string, {range: Range, periodS: number}>} the default x window of a fast periodic panel */
+    this.windows = new Map();
+    /** Which panels are on screen. */
+    this.inView = new InView();
+    /** @type {number | null} the run whose periods set the windows */
+    this.windowRunId = null;
+    /** @type {Map<string, Float64Array>} reused buffers of the composite frames */
+    this.scratch = new Map();
     /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
@@ -49,9 +75,13 @@ export class TimePanels {
   /** @param {boolean} withPinned whether the panels draw a pinned run A too */
   build(withPinned) {
     this.withPinned = withPinned;
-    for (const it of this.items) it.plot.destroy();
+    for (const it of this.items) {
+      this.inView.forget(it.el);
+      it.plot.destroy();
+    }
     this.grid.replaceChildren();
     this.items = this.panels.map((p) => this.buildPanel(p));
+    for (const it of this.items) this.inView.watch(it.el);
     this.markAbsentPanels();
     this.resize();
   }
@@ -75,6 +105,11 @@ export class TimePanels {
     this.presence.mark(this.items);
   }
 
+  /** @param {string} name */
+  unitOf(name) {
+    return displayUnit(this.meta.get(name)?.unit);
+  }
+
   /**
    * @param {PanelGroup} panel
    * @returns {Item}
@@ -84,37 +119,42 @@ export class TimePanels {
     el.className = 'panel';
     el.dataset.testid = `time-${panel.id}`;
     el.id = `time-${panel.id}`;
+    el.setAttribute('role', 'group');
+    el.setAttribute('aria-label', panel.title);
     this.grid.appendChild(el);
-    const disp = displayUnit(this.meta.get(panel.signals[0])?.unit);
+    const disp = this.unitOf(panel.signals[0]);
     /** @type {ValueFormat} */
     const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
     /** @type {uPlot.Series[]} */
     const series = [{ label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) }];
-    const single = panel.signals.length === 1;
-    const label = (/** @type {string} */ name) => (single ? name : this.meta.get(name)?.label ?? name);
+    const colors = plotColors(panel.signals.length);
+    const drawn = drawnCurves(panel.signals.length, this.withPinned);
+    const label = (/** @type {string} */ name, /** @type {string} */ run) => seriesLabel(this.meta.get(name), name, run);
     panel.signals.forEach((name, i) => {
       series.push({
-        label: single && this.withPinned ? 'this run' : label(name),
-        stroke: SERIES_COLORS[i % SERIES_COLORS.length],
+        label: label(name, this.withPinned ? 'this run' : ''),
+        stroke: colors.current[i],
         // 1 px: at a device pixel ratio of 1 the browser strokes it as a hairline, far cheaper
         // to rasterise than a wider line through thousands of points.
         width: 1,
         value: valueFmt,
         points: { show: false },
+        show: drawn.current[i],
         // Whole-pixel x positions let uPlot merge the samples that fall in one pixel column
         // into their min and max (it decimates only then): a 10 s run is ~20 samples a pixel.
         pxAlign: 1,
       });
     });
     if (this.withPinned) {
-      panel.signals.forEach((name) => {
+      panel.signals.forEach((name, i) => {
         series.push({
-          label: single ? 'A (pinned)' : `${label(name)} (A)`,
-          stroke: PINNED_COLOR,
+          label: label(name, 'run A'),
+          stroke: colors.pinned,
           dash: PINNED_DASH,
           width: 1,
           value: valueFmt,
           points: { show: false },
+          show: drawn.pinned[i],
           pxAlign: 1,
         });
       });
@@ -129,7 +169,7 @@ export class TimePanels {
       scales: {
         x: {
           time: false,
-          range: (u, min, max) => (this.streamingDurationS ? [0, this.streamingDurationS] : [min, max]),
+          range: (u, min, max) => this.xRange(panel.id, u, min, max),
         },
       },
       axes: [
@@ -151,7 +191,51 @@ export class TimePanels {
     /** @type {uPlot.AlignedData} */
     const empty = [[], ...series.slice(1).map(() => [])];
     const plot = new uPlot(opts, empty, el);
-    return { panel, el, plot };
+    // A locked axis keeps its range across runs; a free one ranges on the data as uPlot does.
+    const auto = plot.scales.y.range;
+    if (typeof auto === 'function') {
+      plot.scales.y.range = (u, min, max, key) => this.lockedY.get(panel.id) ?? auto(u, min, max, key);
+    }
+    plot.ctx.canvas.setAttribute('role', 'img');
+    plot.ctx.canvas.setAttribute('aria-label', `${panel.title}: no run yet.`);
+    const note = document.createElement('p');
+    note.className = 'hint window-note';
+    note.dataset.testid = `window-note-${panel.id}`;
+    note.hidden = true;
+    el.appendChild(note);
+    return { panel, el, plot, note, behind: false, described: null };
+  }
+
+  /**
+   * x range of a panel: the whole run while one streams in; when uPlot ranges on the data (a
+   * new run, a double-click), a periodic panel's default window, else the data's; a zoom's
+   * range as asked (uPlot passes a zoom through here too).
+   * @param {string} id
+   * @param {uPlot} u
+   * @param {number} min
+   * @param {number} max
+   * @returns {Range}
+   */
+  xRange(id, u, min, max) {
+    if (this.streamingDurationS) return [0, this.streamingDurationS];
+    const x = u.data[0];
+    const wholeData = x.length > 0 && min === x[0] && max === x[x.length - 1];
+    return (wholeData && this.windows.get(id)?.range) || [min, max];
+  }
+
+  /**
+   * Locks every panel's y-axis at its current range (true), or frees them (false).
+   * @param {boolean} locked
+   */
+  setYLock(locked) {
+    this.yLocked = locked;
+    this.lockedY.clear();
+    for (const { panel, plot } of this.items) {
+      const { min, max } = plot.scales.y;
+      if (locked && typeof min === 'number' && typeof max === 'number' && max > min) this.lockedY.set(panel.id, [min, max]);
+      // Re-range now: a freed axis fits the data again.
+      if (!locked && plot.data[0].length > 0) plot.setData(plot.data);
+    }
   }
 
   /**
@@ -205,25 +289,130 @@ export class TimePanels {
   }
 
   /**
-   * Redraws every panel from the filled part of the current run and the pinned run.
+   * Redraws every panel. A run still streaming in is drawn over `underlay` (the last complete
+   * run) when both are on the same time grid: the new samples from the start, the complete
+   * run's after them, so that no frame is blank or half-drawn. Without an underlay the filled
+   * part is drawn (the first run, or a failed run's curves up to its failure).
    * @param {RunBuffer | null} current
    * @param {RunBuffer | null} pinned
+   * @param {RunBuffer | null} [underlay] a complete run to draw under a streaming `current`
+   * @param {boolean} [onlyInView] redraw only the panels on screen (during a gesture); the
+   *   others are `behind` until an update that draws them
    */
-  update(current, pinned) {
+  update(current, pinned, underlay = null, onlyInView = false) {
     if (!current) return;
     const streaming = current.result === null;
-    this.streamingDurationS = streaming ? current.durationS : null;
-    const x = current.column(TIME_SIGNAL) ?? syntheticTime(current);
+    const base = streaming && underlay && underlay !== current && sameGrid(underlay, current) ? underlay : null;
+    this.streamingDurationS = streaming && !base ? current.durationS : null;
+    const shown = base ?? current;
+    const x = shown.column(TIME_SIGNAL) ?? syntheticTime(shown);
     const n = x.length;
-    for (const { panel, plot } of this.items) {
+    if (!streaming && this.windowRunId !== current.id) this.chooseWindows(current);
+    // The labels follow what is drawn: a complete run, or a run drawn as far as it came (the
+    // first one, a failed one); a run streaming over the one before keeps that one's.
+    const drawnKey = streaming ? (base ? null : `${current.id}:${current.received}`) : String(current.id);
+    for (const item of this.items) {
+      const { panel, plot } = item;
+      if (onlyInView && !this.inView.has(item.el)) {
+        item.behind = true;
+        continue;
+      }
+      item.behind = false;
       /** @type {[Float64Array, ...(Float64Array | (number | null)[])[]]} */
       const data = [x];
-      for (const name of panel.signals) data.push(current.column(name) ?? new Float64Array(n));
+      for (const name of panel.signals) {
+        data.push(base ? this.composite(name, current, base) : current.column(name) ?? new Float64Array(n));
+      }
       if (this.withPinned) {
-        for (const name of panel.signals) data.push(pinned ? alignPinned(pinned, name, n, current.sampleRateHz) : nulls(n));
+        for (const name of panel.signals) data.push(pinned ? alignPinned(pinned, name, n, shown.sampleRateHz) : nulls(n));
       }
       plot.setData(data);
+      if (drawnKey !== null && item.described !== drawnKey) {
+        item.described = drawnKey;
+        this.describePlot(item, current, pinned, streaming);
+      }
     }
+  }
+
+  /** Whether a panel left out of the last update is on screen now. */
+  behindInView() {
+    return this.items.some((it) => it.behind && this.inView.has(it.el));
+  }
+
+  /** Whether any panel was left out of the last update. */
+  anyBehind() {
+    return this.items.some((it) => it.behind);
+  }
+
+  /**
+   * The samples of `name`: `current`'s as far as they came, `base`'s after them.
+   * @param {string} name
+   * @param {RunBuffer} current
+   * @param {RunBuffer} base
+   */
+  composite(name, current, base) {
+    const full = base.column(name);
+    const fresh = current.column(name);
+    if (!full) return fresh ?? new Float64Array(0);
+    let out = this.scratch.get(name);
+    if (!out || out.length !== full.length) this.scratch.set(name, (out = new Float64Array(full.length)));
+    out.set(full);
+    if (fresh) out.set(fresh.subarray(0, Math.min(fresh.length, out.length)));
+    return out;
+  }
+
+  /**
+   * Opens each panel whose signal is a fast periodic waveform on its last WINDOW_PERIODS periods.
+   * @param {RunBuffer} run a complete run
+   */
+  chooseWindows(run) {
+    this.windowRunId = run.id;
+    this.windows.clear();
+    const t = run.column(TIME_SIGNAL) ?? syntheticTime(run);
+    for (const { panel, plot, note } of this.items) {
+      const col = run.column(panel.signals[0]);
+      const period = col ? periodicPeriod(col, run.sampleRateHz) : null;
+      const widthPx = Math.max(200, plot.bbox.width / (uPlot.pxRatio || 1) || plot.width);
+      const runS = t.length > 1 ? t[t.length - 1] - t[0] : 0;
+      // The waveform is unreadable when more than one period falls on each 4 px of the plot.
+      const dense = period !== null && runS / period > widthPx / 4;
+      note.hidden = !dense;
+      if (!dense || period === null) continue;
+      const end = t[t.length - 1];
+      const start = Math.max(t[0], end - WINDOW_PERIODS * period);
+      this.windows.set(panel.id, { range: [start, end], periodS: period });
+      note.textContent =
+        `Opens on the last ${WINDOW_PERIODS} periods (${formatValue(period * 1e3, 3)} ms each) of ${Math.round(runS / period)}: ` +
+        'zoom on any time panel to see another part, double-click to come back here.';
+    }
+  }
+
+  /**
+   * A plot's text alternative: what it shows and the RMS of each drawn curve.
+   * @param {Item} item
+   * @param {RunBuffer} run
+   * @param {RunBuffer | null} pinned
+   * @param {boolean} partial the run is drawn as far as it came
+   */
+  describePlot({ panel, plot }, run, pinned, partial) {
+    const fromS = transientOf(run);
+    const drawn = drawnCurves(panel.signals.length, this.withPinned);
+    /** @type {string[]} */
+    const parts = [];
+    panel.signals.forEach((name, i) => {
+      if (!drawn.current[i]) return;
+      const label = this.meta.get(name)?.label ?? name;
+      parts.push(`${label}: ${describeRms(rmsFrom(run.column(name), Math.round(fromS * run.sampleRateHz)), this.unitOf(name))}`);
+      if (pinned && drawn.pinned[i]) {
+        const a = rmsFrom(pinned.column(name), Math.round(transientOf(pinned) * pinned.sampleRateHz));
+        parts.push(`run A: ${describeRms(a, this.unitOf(name))}`);
+      }
+    });
+    const window = this.windows.get(panel.id);
+    const span = window ? `, showing ${window.range[0].toFixed(3)} to ${window.range[1].toFixed(3)} s` : '';
+    const upTo = partial ? ` This run up to t = ${((run.received - 1) / run.sampleRateHz).toFixed(3)} s only.` : '';
+    const text = `${panel.title} over time${span}.${upTo} ${parts.join('; ')} (RMS after the ${formatValue(fromS)} s start-up).`;
+    plot.ctx.canvas.setAttribute('aria-label', text);
   }
 
   /**
@@ -241,12 +430,34 @@ export class TimePanels {
       series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
       finite: plot.data.slice(1).map((d) => countFinite(d)),
+      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
+      colors: plot.series.slice(1).map((s) => (typeof s.stroke === 'function' ? String(s.stroke(plot, 1)) : String(s.stroke ?? ''))),
+      yRange: [plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN],
+      xRange: [plot.scales.x.min ?? NaN, plot.scales.x.max ?? NaN],
     }));
   }
 
   plots() {
     return this.items.map((it) => it.plot);
   }
+}
+
+/**
+ * Whether two runs sample the same time grid (then one's samples can stand in for the other's).
+ * @param {RunBuffer} a
+ * @param {RunBuffer} b
+ */
+function sameGrid(a, b) {
+  return a.sampleRateHz === b.sampleRateHz && a.totalSamples === b.totalSamples && a.received === a.totalSamples;
+}
+
+/**
+ * The start-up transient the indices leave out (s), from the run's spec; 0 when it has none.
+ * @param {RunBuffer} run
+ */
+function transientOf(run) {
+  const t = run.spec?.transient_s;
+  return typeof t === 'number' && t > 0 && t < run.durationS ? t : 0;
 }
 
 /** @param {number} v */

@@ -1,13 +1,17 @@
 // @ts-check
 // Transmissibility of the linearised model (frequency response magnitude in dB) from the road
-// and from the UMP pair to the four vertical outputs, with the natural frequencies marked.
+// and from the UMP pair to the vertical outputs, with the natural frequencies marked: one group
+// per input (`hello.panels.transmissibility.inputs`), one plot per output in it, each on its own
+// dB axis (dB re 1 output unit per input unit), with run A dashed on it. One curve of a run per
+// plot keeps every curve apart from A at ≥ 3:1 contrast (palette.js) and every axis in one unit.
 
 import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue } from './format.js';
-import { SERIES_COLORS, PINNED_DASH } from './palette.js';
+import { plotColors, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels } from './mode-markers.js';
+import { ModeMarkedPanels, modeLabelsOf } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
+import { markAbsent } from './model-panels.js';
 
 /** @typedef {import('./protocol.js').TransmissibilityInput} Input */
 /** @typedef {import('./protocol.js').TransmissibilityOutput} Output */
@@ -16,9 +20,9 @@ import { countFinite } from './time-panels.js';
  * Columns per input id, then per output signal; gaps where the response is −∞ dB.
  * @typedef {{x: number[], cols: Record<string, Record<string, (number | null)[]>>}} PreparedTransmissibility
  */
-/** @typedef {{panel: Input, el: HTMLElement, plot: uPlot}} Item */
+/** @typedef {{panel: {id: string, title: string}, input: Input, output: Output, el: HTMLElement, plot: uPlot}} Item */
 
-const PLOT_HEIGHT = 260;
+const PLOT_HEIGHT = 190;
 
 /**
  * A result's transmissibility as plot columns; −∞ dB (an identically zero response) as gaps.
@@ -42,8 +46,8 @@ export function prepareTransmissibility(t) {
 export class TransmissibilityPanels extends ModeMarkedPanels {
   /**
    * @param {HTMLElement} grid
-   * @param {SignalInfo[]} signals `hello.signals`: the outputs' units
-   * @param {{inputs: Input[], outputs: Output[]}} layout `hello.panels.transmissibility`: one panel per input
+   * @param {SignalInfo[]} signals `hello.signals`: the outputs' labels and units
+   * @param {{inputs: Input[], outputs: Output[]}} layout `hello.panels.transmissibility`
    */
   constructor(grid, signals, layout) {
     super(grid);
@@ -60,16 +64,31 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
   build(withPinned) {
     this.withPinned = withPinned;
     this.markersKey = null;
-    for (const it of this.items) it.plot.destroy();
+    const old = this.items;
+    for (const it of old) it.plot.destroy();
     this.grid.replaceChildren();
-    this.items = this.inputs.map((p) => this.buildPanel(p));
+    this.items = [];
+    for (const input of this.inputs) {
+      const group = document.createElement('section');
+      group.className = 'panel-group';
+      group.id = `transmissibility-${input.id}`;
+      group.dataset.testid = `transmissibility-${input.id}`;
+      const head = document.createElement('h3');
+      head.className = 'group-title';
+      head.textContent = `${input.title} — linearised model`;
+      const plots = document.createElement('div');
+      plots.className = 'panel-grid group-plots';
+      group.append(head, plots);
+      this.grid.appendChild(group);
+      for (const output of this.outputs) this.items.push(this.buildPanel(plots, input, output));
+    }
+    this.watchPlots(old);
     this.showPresentOutputs();
     this.resize();
   }
 
   /**
-   * Which outputs the shown run's model has; the others' curves are hidden and their legend
-   * entries say "not in this model".
+   * Which outputs the shown run's model has; the plots of the others are hidden with a note.
    * @param {string[] | null} present output signals (`hello.panels.models[model].transmissibility_outputs`), null: all
    * @param {string} because why the others are not in this model
    */
@@ -79,87 +98,115 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
   }
 
   showPresentOutputs() {
-    const n = this.outputs.length;
-    for (const { plot } of this.items) {
-      this.outputs.forEach((o, i) => {
-        const show = this.presence.has(o.signal);
-        for (const idx of this.withPinned ? [1 + i, 1 + n + i] : [1 + i]) {
-          if (plot.series[idx] && plot.series[idx].show !== show) plot.setSeries(idx, { show });
-        }
-        const legend = plot.root.querySelectorAll('.u-legend .u-series')[1 + i];
-        const label = legend?.querySelector('.u-label');
-        if (label) label.textContent = show ? o.label : `${o.label} (not in this model)`;
-      });
+    for (const { panel, output, el } of this.items) {
+      markAbsent(el, !this.presence.has(output.signal), `${panel.title}: not in this model (${this.presence.because})`);
     }
   }
 
   /**
-   * @param {Input} panel
+   * The signal's human label ("Suspension deflection"), from `hello.signals`.
+   * @param {Output} output
+   */
+  outputLabel(output) {
+    return this.meta.get(output.signal)?.label ?? output.label;
+  }
+
+  /**
+   * "dB re 1 m/m": the reference of an output's response to an input.
+   * @param {Input} input
+   * @param {Output} output
+   */
+  reference(input, output) {
+    const unit = this.meta.get(output.signal)?.unit ?? '1';
+    return `dB re 1 ${unit}/${input.per_unit}`;
+  }
+
+  /**
+   * @param {HTMLElement} parent
+   * @param {Input} input
+   * @param {Output} output
    * @returns {Item}
    */
-  buildPanel(panel) {
+  buildPanel(parent, input, output) {
+    const id = `${input.id}-${output.signal}`;
+    const title = this.outputLabel(output);
     const el = document.createElement('div');
     el.className = 'panel';
-    el.id = `transmissibility-${panel.id}`;
-    el.dataset.testid = `transmissibility-${panel.id}`;
-    this.grid.appendChild(el);
+    el.id = `transmissibility-${id}`;
+    el.dataset.testid = `transmissibility-${id}`;
+    el.setAttribute('role', 'group');
+    el.setAttribute('aria-label', `${input.title}: ${title}`);
+    parent.appendChild(el);
+    const ref = this.reference(input, output);
     /** @type {(u: uPlot, v: number | null) => string} */
     const dbFmt = (u, v) => (v == null ? '—' : `${v.toFixed(1)} dB`);
+    const colors = plotColors(1);
     /** @type {uPlot.Series[]} */
-    const series = [{ label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) }];
-    const color = (/** @type {number} */ i) => SERIES_COLORS[i % SERIES_COLORS.length];
-    this.outputs.forEach((o, i) => {
-      const unit = this.meta.get(o.signal)?.unit ?? '1';
-      series.push({ label: `${o.label} (${unit}/${panel.per_unit})`, stroke: color(i), width: 1.5, value: dbFmt, points: { show: false } });
-    });
+    const series = [
+      { label: 'f (Hz)', value: (u, v) => (v == null ? '—' : formatValue(v)) },
+      { label: `${this.outputLabel(output)}${this.withPinned ? ', this run' : ''} (${ref})`, stroke: colors.current[0], width: 1.5, value: dbFmt, points: { show: false } },
+    ];
     if (this.withPinned) {
-      // A keeps each output's colour, dashed, so that four pairs stay tellable apart.
-      this.outputs.forEach((o, i) => {
-        series.push({ label: `A ${o.label}`, stroke: color(i), dash: PINNED_DASH, width: 1, alpha: 0.8, value: dbFmt, points: { show: false } });
-      });
+      series.push({ label: `${this.outputLabel(output)}, run A (${ref})`, stroke: colors.pinned, dash: PINNED_DASH, width: 1.5, value: dbFmt, points: { show: false } });
     }
     const opts = this.frequencyPlotOptions(el, {
-      title: `${panel.title} — linearised model`,
+      title,
       height: PLOT_HEIGHT,
       series,
       yScale: { auto: true },
-      yAxis: { label: `dB re 1 (output unit)/${panel.per_unit} of input`, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
+      yAxis: { label: ref, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
     });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
-    return { panel, el, plot };
+    this.lockable(id, plot);
+    plot.ctx.canvas.setAttribute('role', 'img');
+    plot.ctx.canvas.setAttribute('aria-label', `${title}: no run yet.`);
+    return { panel: { id, title }, input, output, el, plot };
   }
 
   /**
    * @param {PreparedTransmissibility | null} current prepared transmissibility of the current run
    * @param {PreparedTransmissibility | null} pinned the same for the pinned run
+   * @param {boolean} [onlyInView] redraw only the plots on screen (during a gesture)
    */
-  update(current, pinned) {
+  update(current, pinned, onlyInView = false) {
     if (!current) return;
     const n = current.x.length;
     const empty = () => /** @type {null[]} */ (new Array(n).fill(null));
-    for (const { panel, plot } of this.items) {
+    // Both runs use the same fixed frequency axis, so A's values line up point for point.
+    const same = !!pinned && pinned.x.length === n && pinned.x[0] === current.x[0] && pinned.x[n - 1] === current.x[n - 1];
+    for (const { panel, input, output, plot, el } of this.items) {
+      if (!this.drawsNow(el, onlyInView)) continue;
+      const b = current.cols[input.id]?.[output.signal] ?? empty();
       /** @type {[number[], ...(number | null)[][]]} */
-      const data = [current.x, ...this.outputs.map((o) => current.cols[panel.id]?.[o.signal] ?? empty())];
-      if (this.withPinned) {
-        // Both runs use the same fixed frequency axis, so A's values line up point for point.
-        const same = pinned && pinned.x.length === n && pinned.x[0] === current.x[0] && pinned.x[n - 1] === current.x[n - 1];
-        for (const o of this.outputs) data.push(same ? (pinned.cols[panel.id]?.[o.signal] ?? empty()) : empty());
-      }
+      const data = [current.x, b];
+      const a = same && pinned ? (pinned.cols[input.id]?.[output.signal] ?? empty()) : empty();
+      if (this.withPinned) data.push(a);
       plot.setData(data);
+      const summary = this.presence.has(output.signal)
+        ? `${input.title}: ${panel.title}, frequency response of the linearised model (${this.reference(input, output)}). ` +
+          `This run: ${peakText(current.x, b)}${this.withPinned ? `; run A: ${peakText(current.x, a)}` : ''}. ` +
+          'An RMS is not defined for a frequency response.'
+        : `${panel.title}: not in this model.`;
+      plot.ctx.canvas.setAttribute('aria-label', summary);
     }
   }
 
   /** @returns {import('./state.js').PlotDescription[]} */
   describe() {
-    return this.items.map(({ panel, plot }) => ({
+    return this.items.map(({ panel, output, plot }) => ({
       id: `transmissibility-${panel.id}`,
-      absent: false,
+      absent: !this.presence.has(output.signal),
       shown: plot.series.slice(1).map((s) => s.show !== false),
       kind: 'transmissibility',
       title: panel.title,
       series: plot.series.map((s) => String(s.label ?? '')),
       lengths: plot.data.map((d) => d.length),
       finite: plot.data.slice(1).map(countFinite),
+      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
+      colors: plot.series.slice(1).map((s, i) => String(typeof s.stroke === 'function' ? s.stroke(plot, i + 1) : (s.stroke ?? ''))),
+      yRange: /** @type {[number, number]} */ ([plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN]),
+      modeLabels: modeLabelsOf(plot).placed,
+      modeLabelsLeftOut: modeLabelsOf(plot).leftOut,
     }));
   }
 
@@ -168,3 +215,16 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
   }
 }
 
+/**
+ * "peak 12.3 dB at 1.07 Hz" of a response.
+ * @param {number[]} x
+ * @param {(number | null)[]} y
+ */
+function peakText(x, y) {
+  let k = -1;
+  for (let i = 0; i < y.length; i++) {
+    const v = y[i];
+    if (v != null && (k < 0 || v > /** @type {number} */ (y[k]))) k = i;
+  }
+  return k < 0 ? 'no response' : `peak ${/** @type {number} */ (y[k]).toFixed(1)} dB at ${formatValue(x[k])} Hz`;
+}
