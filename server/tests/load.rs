@@ -7,9 +7,7 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
 use std::net::SocketAddr;
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -32,43 +30,6 @@ const DRAG_RUNS: u32 = 100;
 const DRAG_PERIOD: Duration = Duration::from_millis(50);
 /// Runs each dragger then makes one after the other, each waited for.
 const SETTLED_RUNS: u32 = 2;
-
-/// `hddas serve` in its own process group with the given flags, killed with its group when
-/// dropped.
-struct ServeProcess {
-    child: Child,
-    addr: SocketAddr,
-}
-
-impl ServeProcess {
-    fn start(flags: &[&str]) -> Self {
-        use std::os::unix::process::CommandExt;
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hddas"))
-            .args(["serve", "--port", "0"])
-            .args(flags)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .process_group(0)
-            .spawn()
-            .expect("hddas starts");
-        let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
-        let addr = loop {
-            let line = lines.next().expect("hddas printed its address").unwrap();
-            if let Some(rest) = line.split("http://").nth(1) {
-                break rest.trim_end_matches('/').parse().unwrap();
-            }
-        };
-        std::thread::spawn(move || lines.for_each(drop));
-        Self { child, addr }
-    }
-}
-
-impl Drop for ServeProcess {
-    fn drop(&mut self) {
-        let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.child.id())]).status();
-        let _ = self.child.wait();
-    }
-}
 
 /// A websocket handshake over a raw stream that then never reads nor answers a ping.
 async fn idle_socket(addr: SocketAddr, n: usize) -> TcpStream {

@@ -3,9 +3,6 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
-use std::net::SocketAddr;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::*;
@@ -47,62 +44,6 @@ async fn a_client_close_is_answered_with_a_close() {
     assert!(ws.next().await.is_none());
 }
 
-/// `hddas serve --port 0` in its own process group, killed (with its group) when dropped.
-struct ServeProcess {
-    child: Child,
-    addr: SocketAddr,
-}
-
-impl ServeProcess {
-    fn start() -> Self {
-        use std::os::unix::process::CommandExt;
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hddas"))
-            .args(["serve", "--port", "0", "--max-run-cost", "1000000000"])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .process_group(0)
-            .spawn()
-            .expect("hddas starts");
-        let stdout = child.stdout.take().unwrap();
-        let mut lines = BufReader::new(stdout).lines();
-        let addr = loop {
-            let line = lines.next().expect("hddas printed its address").unwrap();
-            if let Some(rest) = line.split("http://").nth(1) {
-                break rest.trim_end_matches('/').parse().unwrap();
-            }
-        };
-        // Keep reading so the server never blocks on a full pipe.
-        std::thread::spawn(move || lines.for_each(drop));
-        Self { child, addr }
-    }
-
-    fn signal(&self, name: &str) {
-        let status = Command::new("kill").args([&format!("-{name}"), &self.child.id().to_string()]).status().unwrap();
-        assert!(status.success());
-    }
-
-    /// The exit status, if the process ends within `limit`.
-    fn wait_for(&mut self, limit: Duration) -> Option<std::process::ExitStatus> {
-        let started = Instant::now();
-        while started.elapsed() < limit {
-            if let Some(status) = self.child.try_wait().unwrap() {
-                return Some(status);
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        None
-    }
-}
-
-impl Drop for ServeProcess {
-    fn drop(&mut self) {
-        if self.child.try_wait().ok().flatten().is_none() {
-            let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", self.child.id())]).status();
-            let _ = self.child.wait();
-        }
-    }
-}
-
 /// Starts a websocket run and an HTTP run on `server` and waits until the websocket run streams.
 async fn busy_client(server: &ServeProcess) -> (Ws, tokio::task::JoinHandle<Vec<u8>>) {
     let (mut ws, _) = connect(server.addr).await;
@@ -128,7 +69,7 @@ async fn busy_client(server: &ServeProcess) -> (Ws, tokio::task::JoinHandle<Vec<
 }
 
 async fn shuts_down_cleanly_on(signal: &str) {
-    let mut server = ServeProcess::start();
+    let mut server = ServeProcess::start(&["--max-run-cost", "1000000000"]);
     let (mut ws, http) = busy_client(&server).await;
     let sent = Instant::now();
     server.signal(signal);

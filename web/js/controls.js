@@ -122,22 +122,31 @@ export class Controls {
     });
     range.addEventListener('blur', () => this.endKeyGesture(name, fromRange));
     const commitBox = () => {
-      const r = this.schema.check(name, box.value);
-      if (r.error) {
-        box.classList.add('invalid');
-        this.onInvalid(r.error, name);
-        return;
-      }
-      box.classList.remove('invalid');
-      this.onInvalid(null, name);
-      range.value = String(r.value);
-      this.onChange(name, r.value, 'commit');
+      const value = this.checkBox(box, name, box.value);
+      if (value === null) return;
+      range.value = String(value);
+      this.onChange(name, value, 'commit');
     };
     box.addEventListener('change', commitBox);
     box.addEventListener('keydown', (e) => {
       if (e.key === 'Enter') commitBox();
     });
     this.inputs.set(name, { kind: 'slider', field: f, range, box });
+  }
+
+  /**
+   * Checks what was typed into `box` for field `name`: the value, or null after marking the
+   * box invalid and reporting the error (which also clears an earlier one on success).
+   * @param {HTMLInputElement} box
+   * @param {string} name
+   * @param {string} text
+   * @returns {SpecValue | null}
+   */
+  checkBox(box, name, text) {
+    const r = this.schema.check(name, text);
+    box.classList.toggle('invalid', r.error !== undefined);
+    this.onInvalid(r.error ?? null, name);
+    return r.error === undefined ? r.value : null;
   }
 
   /**
@@ -265,15 +274,8 @@ export class Controls {
     group.appendChild(wrap);
     box.setAttribute('aria-label', `${f.label ?? name}${unit ? ` (${unit})` : ''}, ${range.textContent}`);
     const commit = () => {
-      const r = this.schema.check(name, box.value === '' ? String(f.default) : box.value);
-      if (r.error) {
-        box.classList.add('invalid');
-        this.onInvalid(r.error, name);
-        return;
-      }
-      box.classList.remove('invalid');
-      this.onInvalid(null, name);
-      this.onChange(name, r.value, 'commit');
+      const value = this.checkBox(box, name, box.value === '' ? String(f.default) : box.value);
+      if (value !== null) this.onChange(name, value, 'commit');
     };
     box.addEventListener('change', commit);
     box.addEventListener('keydown', (e) => {

@@ -3,6 +3,10 @@
 
 #![allow(dead_code)]
 
+mod serve_process;
+#[allow(unused_imports)]
+pub use serve_process::ServeProcess;
+
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -245,18 +249,7 @@ pub async fn http_request(
     stream.write_all(request.as_bytes()).await.unwrap();
     let mut raw = Vec::new();
     tokio::time::timeout(FRAME_WAIT, stream.read_to_end(&mut raw)).await.expect("no HTTP response").unwrap();
-    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("no header end");
-    let head = String::from_utf8(raw[..split].to_vec()).unwrap();
-    let mut lines = head.split("\r\n");
-    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
-    let headers: Vec<(String, String)> =
-        lines.filter_map(|l| l.split_once(':')).map(|(k, v)| (k.trim().to_string(), v.trim().to_string())).collect();
-    let mut body = raw[split + 4..].to_vec();
-    let chunked = headers.iter().any(|(k, v)| k.eq_ignore_ascii_case("transfer-encoding") && v.contains("chunked"));
-    if chunked {
-        body = dechunk(&body);
-    }
-    HttpResponse { status, headers, body }
+    parse_http(&raw)
 }
 
 fn dechunk(mut data: &[u8]) -> Vec<u8> {
