@@ -95,3 +95,53 @@ test('the map is readable at 414 px: no horizontal scrolling, every cell at leas
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+/**
+ * Opens `query` and waits until its run has ended, by a result or a failure: the failure (or
+ * null) and whether a result of these settings arrived.
+ */
+async function outcomeOf(query) {
+  const { page, errors } = await openPage(lab.context, `${lab.url}?${query}`);
+  const handle = await page.waitForFunction(
+    () => {
+      const h = window.__hddas;
+      if (!h || h.busy || h.pendingId !== null) return null;
+      const err = h.serverError();
+      if (err) return { error: { kind: err.kind, time_s: err.time_s ?? null }, query: h.query() };
+      return h.lastResult() ? { error: null, query: h.query() } : null;
+    },
+    null,
+    { timeout: 120_000, polling: 50 },
+  );
+  const out = await handle.jsonValue();
+  await page.close();
+  return { ...out, errors };
+}
+
+test('start-up: road H at 50 rpm touched from the initial step in version 1; version 2 fades the road in', async () => {
+  const rough = 'road_class=H&speed_rpm=50&eccentricity_mm=0&damping_ns_per_m=10000';
+  const v1 = await outcomeOf(`v=1&${rough}`);
+  assert.equal(v1.error?.kind, 'rotor-stator-contact', JSON.stringify(v1));
+  assert.ok(v1.error.time_s < 0.02, `version 1 touched at ${v1.error.time_s} s`);
+  assert.match(v1.query, /startup_ramp_s=0/, 'a version-1 link keeps its run: no start-up ramp');
+  const v2 = await outcomeOf(`v=2&${rough}`);
+  if (v2.error) {
+    // Road H is rough enough to touch by driving on it, but not in the start-up's first moments.
+    assert.equal(v2.error.kind, 'rotor-stator-contact', JSON.stringify(v2));
+    assert.ok(v2.error.time_s > 0.2, `version 2 touched at ${v2.error.time_s} s`);
+  }
+  assert.doesNotMatch(v2.query, /startup_ramp_s/, 'the 1 s ramp is version 2’s default');
+  assert.deepEqual([...v1.errors, ...v2.errors], []);
+});
+
+test('tyre enveloping, chosen in the page, smooths what the tyre cannot follow', async () => {
+  const rough = 'v=2&road_class=E&speed_rpm=50&eccentricity_mm=0&damping_ns_per_m=10000';
+  const plain = await outcomeOf(rough);
+  assert.equal(plain.error?.kind, 'rotor-stator-contact', `without enveloping road E touches: ${JSON.stringify(plain)}`);
+  const enveloped = await outcomeOf(`${rough}&road_enveloping=contact-average`);
+  assert.ok(
+    enveloped.error === null || enveloped.error.time_s > plain.error.time_s,
+    `with enveloping: ${JSON.stringify(enveloped.error)}, without: ${JSON.stringify(plain.error)}`,
+  );
+  assert.deepEqual([...plain.errors, ...enveloped.errors], []);
+});
