@@ -387,7 +387,7 @@ impl RunSpec {
             return Err(SpecError::invalid(
                 "transient_s",
                 format!("{}", self.transient_s),
-                format!("0 ..< duration_s ({} s)", self.duration_s),
+                format!("0 s up to (not including) duration_s, {} s", self.duration_s),
                 "the transient window must be shorter than the run",
             ));
         }
