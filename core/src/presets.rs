@@ -34,6 +34,17 @@ pub const BENCH_SPEED_KMH: f64 = 20.0;
 /// r = 0.27 m, 0.012 % above the bench's 20 km/h.
 pub const BENCH_SPEED_STEPS_PER_RPM: f64 = 10.0;
 
+/// Significant digits the bench preset's air-spring area rate α (m) is rounded to, so that its
+/// link stays short.
+pub const BENCH_AREA_RATE_DIGITS: i32 = 6;
+
+/// `x` rounded to `digits` significant digits (through its decimal text, so the result is
+/// the double nearest the rounded decimal and prints as it).
+fn round_to_significant_digits(x: f64, digits: i32) -> f64 {
+    let text = format!("{:.*e}", (digits - 1).max(0) as usize, x);
+    text.parse().unwrap_or(x)
+}
+
 impl Preset {
     pub const ALL: [Preset; 7] = [
         Self::Default,
@@ -96,8 +107,11 @@ impl Preset {
                 spec.vehicle.sprung_mass_kg = BENCH_SPRUNG_MASS_KG;
                 // The paper re-solves one air-spring parameter so that the initial stiffness
                 // equals the bench coil spring; we keep V₀ and β and re-solve α (spec §4 (a)).
-                spec.vehicle.air_spring_area_rate_m =
-                    AirSpring::new(&spec.vehicle).area_rate_for_stiffness(BENCH_SPRING_STIFFNESS_N_PER_M);
+                // Rounded to six significant digits so that the preset prints short in a link
+                // (`0.0123457`, not 17 digits); the stiffness then differs from 18 000 N/m by
+                // about a millionth of itself (tested).
+                let alpha = AirSpring::new(&spec.vehicle).area_rate_for_stiffness(BENCH_SPRING_STIFFNESS_N_PER_M);
+                spec.vehicle.air_spring_area_rate_m = round_to_significant_digits(alpha, BENCH_AREA_RATE_DIGITS);
                 spec.road_class = RoadClass::A;
                 // Dividing the whole number of steps (not multiplying by 0.1) gives the double
                 // nearest 196.5, which prints as 196.5.

@@ -114,7 +114,10 @@ fn bench_preset_matches_the_papers_test_bench() {
     assert_eq!(spec.speed_rpm, 196.5);
     assert!((spec.vehicle_speed_mps() * 3.6 - 20.0).abs() < 0.01);
     let spring = AirSpring::new(&spec.vehicle);
-    assert!((spring.stiffness_n_per_m() - 18_000.0).abs() < 1e-6, "{}", spring.stiffness_n_per_m());
+    // α is rounded to six significant digits so the link prints short: k within 1e-5 of itself.
+    assert!((spring.stiffness_n_per_m() - 18_000.0).abs() < 1e-5 * 18_000.0, "{}", spring.stiffness_n_per_m());
+    let alpha = spec.vehicle.air_spring_area_rate_m.to_string();
+    assert!(alpha.trim_start_matches(['-', '0', '.']).len() <= 6, "α prints as {alpha}");
     // The gauge pressure carries the bench load 2534.5 N (the paper's measured initial force).
     assert!((spring.force_n(0.0) - 2534.5).abs() < 1.0);
     // And the adjusted α is what the closed form gives.

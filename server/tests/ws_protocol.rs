@@ -224,9 +224,11 @@ async fn closing_a_socket_mid_run_cancels_it_without_disturbing_others() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_spec_from_the_page_arrives_bit_exact() {
-    // The bench preset has a re-solved air-spring rate whose shortest decimal form needs
-    // correctly rounded parsing to come back as the same f64.
-    let spec = hddas_core::Preset::Bench.spec();
+    // An air-spring rate whose shortest decimal form has 17 digits (the bench preset's
+    // re-solved value before it was rounded) needs correctly rounded parsing to come back as
+    // the same f64.
+    let mut spec = hddas_core::Preset::Bench.spec();
+    spec.vehicle.air_spring_area_rate_m = 0.022032470760926175;
     let addr = start_server().await;
     let (mut ws, _) = connect(addr).await;
     let text = format!(r#"{{"type":"run","id":3,"spec":{}}}"#, serde_json::to_string(&spec).unwrap());

@@ -285,6 +285,8 @@ test('presets keep their name when picked, and the bench preset writes a short l
   const query = await page.evaluate(() => window.__hddas.query());
   assert.match(query, /(^|&)speed_rpm=196\.5(&|$)/, query);
   assert.equal(new URL(page.url()).searchParams.get('speed_rpm'), '196.5');
+  // The re-solved air-spring rate is rounded to six significant digits.
+  assert.match(query, /(^|&)vehicle\.air_spring_area_rate_m=0\.0220325(&|$)/, query);
   await choose(page, 'preset', 'default');
   assert.equal(await sel.inputValue(), 'default');
   assert.match(await page.locator('#preset-description').innerText(), /the same settings as fig15/);
