@@ -3,6 +3,7 @@
 pub mod contact_map;
 pub mod indices;
 pub mod linear_model;
+pub mod shard;
 pub mod spectrum;
 pub mod studies;
 pub mod transmissibility;

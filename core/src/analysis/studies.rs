@@ -20,10 +20,23 @@ pub struct SweepPoint {
 
 /// Runs `base` at every (speed, damping) pair, speeds outer, dampings inner.
 pub fn speed_damping_sweep(base: &RunSpec, speeds_rpm: &[f64], dampings_ns_per_m: &[f64]) -> Vec<SweepPoint> {
-    let specs: Vec<RunSpec> = speeds_rpm
+    let cells: Vec<usize> = (0..speeds_rpm.len() * dampings_ns_per_m.len()).collect();
+    speed_damping_cells(base, speeds_rpm, dampings_ns_per_m, &cells)
+}
+
+/// Runs only the given cells of the speed × damping grid (cell i is speed i / D, damping i mod D
+/// for D dampings), in the order given: one shard of [`speed_damping_sweep`], with the same
+/// result for each cell.
+pub fn speed_damping_cells(
+    base: &RunSpec,
+    speeds_rpm: &[f64],
+    dampings_ns_per_m: &[f64],
+    cells: &[usize],
+) -> Vec<SweepPoint> {
+    let d = dampings_ns_per_m.len();
+    let specs: Vec<RunSpec> = cells
         .iter()
-        .flat_map(|&n| dampings_ns_per_m.iter().map(move |&c| (n, c)))
-        .map(|(n, c)| RunSpec { speed_rpm: n, damping_ns_per_m: c, ..base.clone() })
+        .map(|&i| RunSpec { speed_rpm: speeds_rpm[i / d], damping_ns_per_m: dampings_ns_per_m[i % d], ..base.clone() })
         .collect();
     let results = run_all(&specs);
     specs

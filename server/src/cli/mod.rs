@@ -1,12 +1,17 @@
-//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`.
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`, `merge`.
 
 mod cli_error;
+mod compare_cmd;
+mod merge_cmd;
 mod modes_cmd;
 mod progress;
 mod serve_cmd;
+mod shard_file;
 mod simulate_cmd;
 mod spec_args;
-mod study_cmd;
+mod study_figure;
+mod study_output;
+mod sweep_cmd;
 mod transmissibility_cmd;
 
 use std::process::ExitCode;
@@ -14,11 +19,13 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub use cli_error::CliError;
+pub use compare_cmd::CompareArgs;
+pub use merge_cmd::MergeArgs;
 pub use modes_cmd::ModesArgs;
 pub use serve_cmd::ServeArgs;
 pub use simulate_cmd::SimulateArgs;
 pub use spec_args::SpecArgs;
-pub use study_cmd::{CompareArgs, SweepArgs};
+pub use sweep_cmd::SweepArgs;
 pub use transmissibility_cmd::TransmissibilityArgs;
 
 /// HDD-AS Lab: a hub direct-drive electric wheel with air suspension, simulated.
@@ -48,6 +55,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// Transmissibility of the responses to road or UMP, from a run and from the linear model (Figs. 15–16).
     Transmissibility(TransmissibilityArgs),
+    /// Combine the shard files of one study (`--shard K/N`) into its tables and figure.
+    Merge(MergeArgs),
 }
 
 /// Parses the arguments, runs the command, and turns its error into a message and an exit
@@ -59,9 +68,10 @@ pub fn main() -> ExitCode {
         Some(Command::Serve(args)) => serve_cmd::run(&args),
         Some(Command::Simulate(args)) => simulate_cmd::run(&args),
         Some(Command::Modes(args)) => modes_cmd::run(&args),
-        Some(Command::Sweep(args)) => study_cmd::run_sweep(&args),
-        Some(Command::Compare(args)) => study_cmd::run_compare(&args),
+        Some(Command::Sweep(args)) => sweep_cmd::run(&args),
+        Some(Command::Compare(args)) => compare_cmd::run(&args),
         Some(Command::Transmissibility(args)) => transmissibility_cmd::run(&args),
+        Some(Command::Merge(args)) => merge_cmd::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

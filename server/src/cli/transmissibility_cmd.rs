@@ -9,7 +9,10 @@ use hddas_core::analysis::spectrum::to_db;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
 use serde_json::json;
 
+use super::study_figure::{Guide, Panel, Series, render};
+use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
+use crate::share_query::share_query;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum InputArg {
@@ -42,6 +45,8 @@ pub struct TransmissibilityArgs {
     /// Print everything as JSON.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub out: OutputArgs,
 }
 
 const RESPONSES: [(Signal, FrfOutput); 4] = [
@@ -86,12 +91,40 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
             rows.push((signal.name(), f, run_db, coherence, to_db(lin[k].norm())));
         }
     }
+    let list_json: Vec<_> = rows
+        .iter()
+        .map(|(s, f, r, c, l)| json!({ "response": s, "frequency_hz": f, "run_db": r, "coherence": c, "linear_db": l }))
+        .collect();
+    let query = share_query(&spec);
+    let report = json!({
+        "study": "transmissibility",
+        "spec": spec,
+        "query": query,
+        "input": format!("{:?}", excitation),
+        "estimator": format!("{:?}", estimator),
+        "segment_s": args.segment_s,
+        "rows": list_json,
+    });
+    let csv = || {
+        let mut text = csv_preamble(
+            "transmissibility",
+            &query,
+            &[
+                ("input", format!("{excitation:?}")),
+                ("estimator", format!("{estimator:?}")),
+                ("segment_s", args.segment_s.to_string()),
+                ("frequencies_hz", list(&args.frequencies_hz)),
+            ],
+        );
+        text.push_str("response,frequency_hz,run_db,coherence,linear_db\n");
+        for (s, f, r, c, l) in &rows {
+            text.push_str(&format!("{s},{f},{},{},{}\n", cell(Some(*r)), cell(Some(*c)), cell(Some(*l))));
+        }
+        text
+    };
+    let svg = || figure(&run, &linear, excitation, frf_input, estimator, args.segment_s);
+    write_outputs(&args.out, csv, &report, svg)?;
     if args.json {
-        let list: Vec<_> = rows
-            .iter()
-            .map(|(s, f, r, c, l)| json!({ "response": s, "frequency_hz": f, "run_db": r, "coherence": c, "linear_db": l }))
-            .collect();
-        let report = json!({ "spec": spec, "input": format!("{:?}", excitation), "estimator": format!("{:?}", estimator), "rows": list });
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
@@ -105,4 +138,60 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         println!("{s:<28} {f:>9.2} {r:>10.2} {c:>10.3} {l:>10.2}");
     }
     Ok(())
+}
+
+/// Frequency range of the figure (Hz): body bounce to past the wheel-hop and rotor modes.
+const FIGURE_RANGE_HZ: (f64, f64) = (0.5, 100.0);
+/// Points of the linear FRF curve in the figure (log-spaced over the range).
+const FIGURE_FRF_POINTS: usize = 300;
+
+/// One panel per response: the run's estimate (dB, its bins inside the range) and the linear
+/// FRF (dB) against log₁₀ of frequency, the linear model's natural frequencies as guides.
+fn figure(
+    run: &hddas_core::RunResult,
+    linear: &LinearModel,
+    excitation: Excitation,
+    frf_input: FrfInput,
+    estimator: Estimator,
+    segment_s: f64,
+) -> Result<String, CliError> {
+    let (lo, hi) = FIGURE_RANGE_HZ;
+    let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
+    let guides: Vec<Guide> = linear
+        .modes()
+        .iter()
+        .filter(|m| m.natural_frequency_hz >= lo && m.natural_frequency_hz <= hi)
+        .map(|m| Guide {
+            vertical: true,
+            at: m.natural_frequency_hz.log10(),
+            label: format!("{} {:.2} Hz", m.name, m.natural_frequency_hz),
+        })
+        .collect();
+    let panels = RESPONSES
+        .iter()
+        .map(|&(signal, output)| {
+            let est = run_transmissibility(run, excitation, signal, estimator, segment_s);
+            let run_points = est
+                .frequency_hz
+                .iter()
+                .zip(&est.magnitude)
+                .filter(|(f, m)| **f >= lo && **f <= hi && **m > 0.0)
+                .map(|(f, m)| (f.log10(), to_db(*m)))
+                .collect();
+            let lin = linear.frequency_response(frf_input, output, &grid);
+            let lin_points = grid.iter().zip(&lin).map(|(f, h)| (f.log10(), to_db(h.norm()))).collect();
+            Panel {
+                title: format!("{} ({})", signal.label(), signal.unit()),
+                x_label: "log₁₀ frequency (log₁₀ Hz)".into(),
+                y_label: "transmissibility (dB)".into(),
+                series: vec![
+                    Series { name: format!("run ({estimator:?})"), points: run_points },
+                    Series { name: "linear model FRF".into(), points: lin_points },
+                ],
+                marks: Vec::new(),
+                guides: guides.clone(),
+            }
+        })
+        .collect::<Vec<_>>();
+    render(&panels, 2)
 }

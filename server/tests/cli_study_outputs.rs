@@ -1,0 +1,254 @@
+//! The studies' files (`--csv`, `--json-out`, `--svg`) and the shard/merge round trip, from the
+//! real `hddas` binary.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn hddas(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// A fresh empty directory for one test's files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hddas-study-outputs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn path(dir: &Path, file: &str) -> String {
+    dir.join(file).to_string_lossy().into_owned()
+}
+
+fn read(p: &str) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p}: {e}"))
+}
+
+/// The data series of a study figure: its 2 px polylines (axes, guides and legend keys are 1 px).
+fn series_count(svg: &str) -> usize {
+    let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
+    doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
+}
+
+fn texts_starting(svg: &str, prefix: &str) -> usize {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text") && n.text().is_some_and(|t| t.trim_start().starts_with(prefix)))
+        .count()
+}
+
+/// A small grid where some cells' rotors touch the stator (rough road C, e₀ = 0.5 mm): the
+/// high-speed cells stop, the low-speed ones finish.
+const GRID: [&str; 10] = [
+    "--speeds-rpm",
+    "100,200,1000",
+    "--dampings-ns-per-m",
+    "1200,3600",
+    "--duration-s",
+    "3",
+    "--eccentricity-mm",
+    "0.5",
+    "--road-class",
+    "C",
+];
+
+#[test]
+fn sweep_writes_its_csv_json_and_the_papers_figure() {
+    let dir = scratch("sweep");
+    let (csv, json, svg) = (path(&dir, "s.csv"), path(&dir, "s.json"), path(&dir, "s.svg"));
+    let mut args = vec!["sweep"];
+    args.extend(GRID);
+    args.extend(["--csv", &csv, "--json-out", &json, "--svg", &svg]);
+    let (code, _, err) = hddas(&args);
+    assert_eq!(code, 0, "{err}");
+
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    let points = doc["points"].as_array().unwrap();
+    assert_eq!(points.len(), 6);
+    let contact: Vec<f64> = points.iter().filter_map(|p| p["indices"]["Err"]["time_s"].as_f64()).collect();
+    assert!(!contact.is_empty() && contact.len() < 6, "the grid mixes finished and contact cells: {contact:?}");
+
+    let text = read(&csv);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# study: sweep");
+    assert_eq!(lines[1], format!("# query: {}", doc["query"].as_str().unwrap()));
+    assert!(lines[1].contains("eccentricity_mm=0.5") && lines[1].contains("road_class=C"), "{}", lines[1]);
+    assert_eq!(lines[2], "# speeds_rpm: 100;200;1000");
+    assert_eq!(lines[3], "# dampings_ns_per_m: 1200;3600");
+    assert!(lines[4].starts_with("speed_rpm,damping_ns_per_m,suspension_deflection_rms_m,"), "{}", lines[4]);
+    assert!(lines[4].ends_with(",contact_time_s,stopped"));
+    let rows: Vec<Vec<&str>> = lines[5..].iter().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    for (row, p) in rows.iter().zip(points) {
+        assert_eq!(row.len(), 10);
+        match p["indices"]["Ok"]["eccentricity_rms_m"].as_f64() {
+            Some(e) => assert_eq!(row[5].parse::<f64>().unwrap(), e),
+            None => {
+                assert_eq!(row[8].parse::<f64>().unwrap(), p["indices"]["Err"]["time_s"].as_f64().unwrap());
+                assert_eq!(row[9], "rotor-stator-contact");
+            }
+        }
+    }
+
+    let figure = read(&svg);
+    // Six index panels, one line per damping in each.
+    assert_eq!(series_count(&figure), 6 * 2);
+    // Every contact cell marked with its time in every panel.
+    assert_eq!(texts_starting(&figure, "contact "), 6 * contact.len());
+    assert!(figure.contains("motor speed (rpm)") && figure.contains("Suspension deflection RMS (mm)"));
+}
+
+#[test]
+fn sweep_shards_merged_are_byte_for_byte_the_unsharded_sweep() {
+    let dir = scratch("shards");
+    let whole = |ext: &str| path(&dir, &format!("whole.{ext}"));
+    let merged = |ext: &str| path(&dir, &format!("merged.{ext}"));
+    let mut args = vec!["sweep"];
+    args.extend(GRID);
+    let (csv, json, svg) = (whole("csv"), whole("json"), whole("svg"));
+    let mut whole_args = args.clone();
+    whole_args.extend(["--csv", &csv, "--json-out", &json, "--svg", &svg, "--json"]);
+    let (code, whole_stdout, err) = hddas(&whole_args);
+    assert_eq!(code, 0, "{err}");
+
+    let shards: Vec<String> = (1..=3).map(|k| path(&dir, &format!("shard-{k}.json"))).collect();
+    for (k, file) in shards.iter().enumerate() {
+        let spec = format!("{}/3", k + 1);
+        let mut shard_args = args.clone();
+        shard_args.extend(["--shard", &spec, "--shard-out", file]);
+        let (code, _, err) = hddas(&shard_args);
+        assert_eq!(code, 0, "{err}");
+        let shard: Value = serde_json::from_str(&read(file)).unwrap();
+        assert_eq!(shard["cells"].as_array().unwrap().len(), 2, "6 cells in 3 shards");
+        assert_eq!(shard["study"], "sweep");
+    }
+    let (csv_m, json_m, svg_m) = (merged("csv"), merged("json"), merged("svg"));
+    // Any order of the shard files.
+    let (code, merged_stdout, err) = hddas(&[
+        "merge",
+        &shards[2],
+        &shards[0],
+        &shards[1],
+        "--csv",
+        &csv_m,
+        "--json-out",
+        &json_m,
+        "--svg",
+        &svg_m,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(read(&csv_m), read(&csv));
+    assert_eq!(read(&json_m), read(&json));
+    assert_eq!(read(&svg_m), read(&svg));
+    assert_eq!(merged_stdout, whole_stdout);
+}
+
+#[test]
+fn merge_refuses_mismatched_missing_and_repeated_shards() {
+    let dir = scratch("refuse");
+    let shard = |k: &str, speeds: &str, file: &str| {
+        let out = path(&dir, file);
+        let (code, _, err) = hddas(&[
+            "sweep",
+            "--speeds-rpm",
+            speeds,
+            "--dampings-ns-per-m",
+            "2300",
+            "--duration-s",
+            "2",
+            "--transient-s",
+            "1",
+            "--shard",
+            k,
+            "--shard-out",
+            &out,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let (a, b, other) =
+        (shard("1/2", "100,200", "a.json"), shard("2/2", "100,200", "b.json"), shard("2/2", "100,300", "c.json"));
+    let (code, _, err) = hddas(&["merge", &a, &other]);
+    assert_eq!(code, 2);
+    assert!(err.contains("different studies") && err.contains("parameters"), "{err}");
+    let (code, _, err) = hddas(&["merge", &a]);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing shard(s) 2/2"), "{err}");
+    let (code, _, err) = hddas(&["merge", &a, &a, &b]);
+    assert_eq!(code, 2);
+    assert!(err.contains("given twice"), "{err}");
+    let (code, _, err) = hddas(&["sweep", "--shard", "4/3"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--shard") && err.contains("1 ≤ K ≤ N"), "{err}");
+}
+
+#[test]
+fn compare_writes_its_ratios_as_csv_json_and_svg() {
+    let dir = scratch("compare");
+    let (csv, json, svg) = (path(&dir, "c.csv"), path(&dir, "c.json"), path(&dir, "c.svg"));
+    let (code, _, err) = hddas(&["compare", "--duration-s", "3", "--csv", &csv, "--json-out", &json, "--svg", &svg]);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    let text = read(&csv);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# study: compare");
+    assert_eq!(lines[1], format!("# query: {}", doc["query"].as_str().unwrap()));
+    let header = lines.iter().position(|l| !l.starts_with('#')).unwrap();
+    assert!(lines[header].starts_with("index,unit,hdd_as,"));
+    let rows = &lines[header + 1..];
+    assert_eq!(rows.len(), 6);
+    for (row, ratio) in rows.iter().zip(doc["comparison"]["ratios"].as_array().unwrap()) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[0], ratio[0].as_str().unwrap());
+        assert_eq!(cells[5].parse::<f64>().unwrap(), ratio[1].as_f64().unwrap());
+        assert_eq!(cells[6].parse::<f64>().unwrap(), ratio[2].as_f64().unwrap());
+    }
+    assert_eq!(series_count(&read(&svg)), 2);
+}
+
+#[test]
+fn transmissibility_writes_its_rows_as_csv_json_and_svg() {
+    let dir = scratch("transmissibility");
+    let (csv, json, svg) = (path(&dir, "t.csv"), path(&dir, "t.json"), path(&dir, "t.svg"));
+    let (code, _, err) = hddas(&[
+        "transmissibility",
+        "--duration-s",
+        "6",
+        "--segment-s",
+        "2",
+        "--frequencies-hz",
+        "1,8",
+        "--csv",
+        &csv,
+        "--json-out",
+        &json,
+        "--svg",
+        &svg,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    let rows = doc["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4 * 2);
+    let text = read(&csv);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# study: transmissibility");
+    assert_eq!(lines[1], format!("# query: {}", doc["query"].as_str().unwrap()));
+    assert!(lines.contains(&"# frequencies_hz: 1;8"));
+    let header = lines.iter().position(|l| !l.starts_with('#')).unwrap();
+    assert_eq!(lines[header], "response,frequency_hz,run_db,coherence,linear_db");
+    for (line, row) in lines[header + 1..].iter().zip(rows) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[0], row["response"].as_str().unwrap());
+        assert_eq!(cells[4].parse::<f64>().unwrap(), row["linear_db"].as_f64().unwrap());
+    }
+    // Four responses, each the run's estimate and the linear FRF.
+    assert_eq!(series_count(&read(&svg)), 4 * 2);
+}
