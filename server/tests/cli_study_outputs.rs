@@ -252,3 +252,46 @@ fn transmissibility_writes_its_rows_as_csv_json_and_svg() {
     // Four responses, each the run's estimate and the linear FRF.
     assert_eq!(series_count(&read(&svg)), 4 * 2);
 }
+
+#[test]
+fn bench_writes_its_spectrum_peaks_and_phase_current() {
+    let dir = scratch("bench");
+    let (csv, json, svg, current) =
+        (path(&dir, "b.csv"), path(&dir, "b.json"), path(&dir, "b.svg"), path(&dir, "i.csv"));
+    let (code, _, err) =
+        hddas(&["bench", "--csv", &csv, "--json-out", &json, "--svg", &svg, "--current-csv", &current]);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    assert_eq!(doc["spec"]["vehicle"]["sprung_mass_kg"].as_f64(), Some(258.6), "the bench preset is the base");
+    let report = &doc["report"];
+    let freqs = report["frequency_hz"].as_array().unwrap();
+    assert_eq!(freqs.first().and_then(Value::as_f64), Some(1.0));
+    assert_eq!(freqs.last().and_then(Value::as_f64), Some(70.0));
+    let peaks: Vec<f64> = report["peaks"].as_array().unwrap().iter().map(|p| p["x"].as_f64().unwrap()).collect();
+    // The wheel-hop and rotor–stator modes (which move the rotor) each have a peak within their
+    // half-power half-width ζ f_n plus one 0.5 Hz bin.
+    for name in ["wheel hop", "rotor–stator"] {
+        let mode = doc["modes"].as_array().unwrap().iter().find(|m| m["name"] == name).unwrap();
+        let (f_n, zeta) = (mode["natural_frequency_hz"].as_f64().unwrap(), mode["damping_ratio"].as_f64().unwrap());
+        assert!(peaks.iter().any(|p| (p - f_n).abs() <= zeta * f_n + 0.5), "{name} at {f_n} Hz: peaks {peaks:?}");
+    }
+
+    let text = read(&csv);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# study: bench");
+    assert_eq!(lines[1], format!("# query: {}", doc["query"].as_str().unwrap()));
+    assert!(lines[1].contains("speed_rpm=196.5"), "{}", lines[1]);
+    let header = lines.iter().position(|l| !l.starts_with('#')).unwrap();
+    assert_eq!(lines[header], "frequency_hz,accel_asd_mps2_per_sqrt_hz,accel_asd_db,peak");
+    let rows = &lines[header + 1..];
+    assert_eq!(rows.len(), freqs.len());
+    assert_eq!(rows.iter().filter(|r| r.ends_with(",peak")).count(), peaks.len());
+
+    let current_text = read(&current);
+    let current_rows = current_text.lines().filter(|l| !l.starts_with('#')).skip(1).count();
+    assert_eq!(current_rows, report["current_a_a"].as_array().unwrap().len());
+
+    let figure = read(&svg);
+    assert_eq!(series_count(&figure), 2, "the spectrum and the phase current");
+    assert_eq!(texts_starting(&figure, "peak "), peaks.len());
+}

@@ -1,8 +1,10 @@
 //! Post-processing of runs and of the linearised model.
 
+pub mod bench;
 pub mod contact_map;
 pub mod indices;
 pub mod linear_model;
+pub mod peaks;
 pub mod shard;
 pub mod spectrum;
 pub mod studies;

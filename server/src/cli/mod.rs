@@ -1,5 +1,6 @@
-//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`, `merge`.
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`, `bench`, `merge`.
 
+mod bench_cmd;
 mod cli_error;
 mod compare_cmd;
 mod merge_cmd;
@@ -18,6 +19,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub use bench_cmd::BenchArgs;
 pub use cli_error::CliError;
 pub use compare_cmd::CompareArgs;
 pub use merge_cmd::MergeArgs;
@@ -55,6 +57,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// Transmissibility of the responses to road or UMP, from a run and from the linear model (Figs. 15–16).
     Transmissibility(TransmissibilityArgs),
+    /// Bench validation (Figs. 9–10): rotor acceleration spectrum over 1–70 Hz with its peaks, and the phase current.
+    Bench(BenchArgs),
     /// Combine the shard files of one study (`--shard K/N`) into its tables and figure.
     Merge(MergeArgs),
 }
@@ -71,6 +75,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep_cmd::run(&args),
         Some(Command::Compare(args)) => compare_cmd::run(&args),
         Some(Command::Transmissibility(args)) => transmissibility_cmd::run(&args),
+        Some(Command::Bench(args)) => bench_cmd::run(&args),
         Some(Command::Merge(args)) => merge_cmd::run(&args),
     };
     match outcome {

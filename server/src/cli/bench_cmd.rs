@@ -1,0 +1,159 @@
+//! `hddas bench`: the bench validation (paper Figs. 9–10). A run of the bench preset (or of the
+//! spec given), the rotor (unsprung) acceleration spectrum over 1–70 Hz with its peaks found and
+//! labelled beside the linear model's natural frequencies, and the phase current.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
+use hddas_core::analysis::linear_model::LinearModel;
+use serde_json::json;
+
+use super::study_figure::{Guide, Mark, Panel, Series, render};
+use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
+use super::{CliError, SpecArgs};
+use crate::share_query::share_query;
+
+/// Length of phase current the figure draws, from the start of the index window (s): a few
+/// electrical periods at bench speed, so the waveform reads (the CSV and JSON hold all of it).
+const CURRENT_FIGURE_S: f64 = 0.5;
+
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// The spec options; without `--preset` or `--spec-file` the bench preset is the base, and
+    /// without `--spec-file` the run lasts 30 s unless `--duration-s` says otherwise.
+    #[command(flatten)]
+    pub spec: SpecArgs,
+    /// Welch segment length (s): 2 s gives 0.5 Hz bins and ~27 averages in the default 28 s window.
+    #[arg(long, default_value_t = 2.0)]
+    pub segment_s: f64,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub out: OutputArgs,
+    /// Write the phase current (time_s, current_a_a) as CSV to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub current_csv: Option<PathBuf>,
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let mut spec_args = args.spec.clone();
+    if spec_args.spec_file.is_none() {
+        if spec_args.preset.is_none() {
+            spec_args.preset = Some("bench".into());
+        }
+        // First among the field flags, so `--duration-s` or `--set duration_s=…` still wins.
+        spec_args.fields.insert(0, ("duration_s".into(), BENCH_DEFAULT_DURATION_S.to_string()));
+    }
+    let spec = spec_args.build()?;
+    let window_s = spec.duration_s - spec.transient_s;
+    if !(args.segment_s > 0.0 && args.segment_s <= window_s) {
+        return Err(CliError::Usage(format!(
+            "--segment-s must be in (0, duration_s − transient_s = {window_s} s], got {}",
+            args.segment_s
+        )));
+    }
+    let run = hddas_core::simulate(&spec, &mut ())?;
+    let report = bench_report(&run, args.segment_s);
+    let modes = LinearModel::for_spec(&spec).modes();
+    let query = share_query(&spec);
+    let doc = json!({
+        "study": "bench",
+        "spec": spec,
+        "query": query,
+        "segment_s": args.segment_s,
+        "band_hz": [BENCH_BAND_HZ.0, BENCH_BAND_HZ.1],
+        "peak_min_prominence_db": PEAK_MIN_PROMINENCE_DB,
+        "modes": modes.iter().map(|m| json!({ "name": m.name, "natural_frequency_hz": m.natural_frequency_hz, "damping_ratio": m.damping_ratio })).collect::<Vec<_>>(),
+        "report": report,
+    });
+    let params = [
+        ("segment_s", args.segment_s.to_string()),
+        ("band_hz", format!("{};{}", BENCH_BAND_HZ.0, BENCH_BAND_HZ.1)),
+        ("peak_min_prominence_db", PEAK_MIN_PROMINENCE_DB.to_string()),
+        ("peaks_hz", report.peaks.iter().map(|p| p.x.to_string()).collect::<Vec<_>>().join(";")),
+    ];
+    let csv = || {
+        let mut text = csv_preamble("bench", &query, &params);
+        text.push_str("frequency_hz,accel_asd_mps2_per_sqrt_hz,accel_asd_db,peak\n");
+        for (k, (f, a)) in report.frequency_hz.iter().zip(&report.accel_asd_mps2_per_sqrt_hz).enumerate() {
+            let peak = report.peaks.iter().any(|p| p.x == report.frequency_hz[k]);
+            text.push_str(&format!("{f},{a},{},{}\n", 20.0 * a.log10(), if peak { "peak" } else { "" }));
+        }
+        text
+    };
+    let svg = || {
+        let db: Vec<(f64, f64)> = report
+            .frequency_hz
+            .iter()
+            .zip(&report.accel_asd_mps2_per_sqrt_hz)
+            .map(|(f, a)| (*f, 20.0 * a.log10()))
+            .collect();
+        let spectrum = Panel {
+            title: "Rotor (unsprung) acceleration spectrum".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "ASD (dB re 1 m/s²/√Hz)".into(),
+            series: vec![Series { name: "rotor acceleration".into(), points: db }],
+            marks: report
+                .peaks
+                .iter()
+                .map(|p| Mark { x: p.x, y: p.value, label: format!("peak {:.1} Hz", p.x) })
+                .collect(),
+            guides: modes
+                .iter()
+                .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
+                .map(|m| Guide {
+                    vertical: true,
+                    at: m.natural_frequency_hz,
+                    label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
+                })
+                .collect(),
+        };
+        let t0 = report.time_s.first().copied().unwrap_or(0.0);
+        let current = Panel {
+            title: "Phase-a current".into(),
+            x_label: "time (s)".into(),
+            y_label: "current (A)".into(),
+            series: vec![Series {
+                name: "i_a".into(),
+                points: report
+                    .time_s
+                    .iter()
+                    .zip(&report.current_a_a)
+                    .take_while(|(t, _)| **t - t0 <= CURRENT_FIGURE_S)
+                    .map(|(t, i)| (*t, *i))
+                    .collect(),
+            }],
+            marks: Vec::new(),
+            guides: Vec::new(),
+        };
+        render(&[spectrum, current], 1)
+    };
+    write_outputs(&args.out, csv, &doc, svg)?;
+    if let Some(path) = &args.current_csv {
+        let mut text = csv_preamble("bench", &query, &params);
+        text.push_str("time_s,current_a_a\n");
+        for (t, i) in report.time_s.iter().zip(&report.current_a_a) {
+            text.push_str(&format!("{t},{i}\n"));
+        }
+        write_file("--current-csv", path, &text)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        return Ok(());
+    }
+    println!(
+        "rotor acceleration peaks over {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
+        BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+    );
+    println!("{:>10} {:>14} {:>16}", "f (Hz)", "ASD dB", "prominence dB");
+    for p in &report.peaks {
+        println!("{:>10.2} {:>14.2} {:>16.2}", p.x, p.value, p.prominence);
+    }
+    println!(
+        "linear model: {}",
+        modes.iter().map(|m| format!("{} {:.2} Hz", m.name, m.natural_frequency_hz)).collect::<Vec<_>>().join(", ")
+    );
+    Ok(())
+}
