@@ -295,3 +295,81 @@ fn bench_writes_its_spectrum_peaks_and_phase_current() {
     assert_eq!(series_count(&figure), 2, "the spectrum and the phase current");
     assert_eq!(texts_starting(&figure, "peak "), peaks.len());
 }
+
+const CAMPBELL: [&str; 10] =
+    ["campbell", "--from-rpm", "300", "--to-rpm", "900", "--speed-count", "3", "--seeds", "1,2", "--duration-s"];
+
+#[test]
+fn campbell_writes_its_frequency_by_speed_table_and_spectrogram() {
+    let dir = scratch("campbell");
+    let (csv, json, svg) = (path(&dir, "c.csv"), path(&dir, "c.json"), path(&dir, "c.svg"));
+    let mut args = CAMPBELL.to_vec();
+    args.extend(["3", "--csv", &csv, "--json-out", &json, "--svg", &svg]);
+    let (code, _, err) = hddas(&args);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    assert_eq!(doc["speeds_rpm"], serde_json::json!([300.0, 600.0, 900.0]));
+    let freqs: Vec<f64> = doc["frequency_hz"].as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect();
+    assert_eq!(freqs.len(), 501, "1 Hz bins to the 500 Hz Nyquist frequency of the 1 kHz output");
+    let signals = doc["signals"].as_array().unwrap();
+    let names: Vec<&str> = signals.iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["eccentricity_m", "ump_fy_n", "driving_force_n", "load_torque_nm"]);
+    for s in signals {
+        let by_speed = s["asd_by_speed"].as_array().unwrap();
+        assert_eq!(by_speed.len(), 3);
+        assert!(by_speed.iter().all(|row| row.as_array().unwrap().len() == freqs.len()));
+    }
+    // The torque ripple of a three-phase machine at 6p× the rotation frequency stands out in T_L:
+    // at 900 rpm its bin is above the bins 3 Hz either side.
+    let six_p = doc["rotor_orders_hz"][2][2]["frequency_hz"].as_f64().unwrap();
+    let k = freqs.iter().position(|f| (f - six_p).abs() < 0.5).unwrap();
+    let tl = &signals[3]["asd_by_speed"][2];
+    let at = |k: usize| tl[k].as_f64().unwrap();
+    assert!(
+        at(k) > 3.0 * at(k - 3) && at(k) > 3.0 * at(k + 3),
+        "6p× = {six_p} Hz: {} vs {}, {}",
+        at(k),
+        at(k - 3),
+        at(k + 3)
+    );
+
+    let text = read(&csv);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# study: campbell");
+    assert_eq!(lines[1], format!("# query: {}", doc["query"].as_str().unwrap()));
+    assert!(lines.contains(&"# seeds: 1;2") && lines.contains(&"# speeds_rpm: 300;600;900"));
+    let header = lines.iter().position(|l| !l.starts_with('#')).unwrap();
+    assert_eq!(lines[header], "signal,unit,speed_rpm,frequency_hz,asd_mean");
+    assert_eq!(lines.len() - header - 1, 4 * 3 * freqs.len());
+
+    // Four spectrograms, each with the four rotor orders and the three natural frequencies.
+    assert_eq!(series_count(&read(&svg)), 4 * (4 + 3));
+}
+
+#[test]
+fn campbell_shards_merged_are_byte_for_byte_the_unsharded_diagram() {
+    let dir = scratch("campbell-shards");
+    let mut args = CAMPBELL.to_vec();
+    args.push("2");
+    args.extend(["--transient-s", "1"]);
+    let (csv, json, svg) = (path(&dir, "w.csv"), path(&dir, "w.json"), path(&dir, "w.svg"));
+    let mut whole = args.clone();
+    whole.extend(["--csv", &csv, "--json-out", &json, "--svg", &svg]);
+    let (code, _, err) = hddas(&whole);
+    assert_eq!(code, 0, "{err}");
+    let shards: Vec<String> = (1..=3).map(|k| path(&dir, &format!("c-{k}.json"))).collect();
+    for (k, file) in shards.iter().enumerate() {
+        let spec = format!("{}/3", k + 1);
+        let mut shard_args = args.clone();
+        shard_args.extend(["--shard", &spec, "--shard-out", file]);
+        let (code, _, err) = hddas(&shard_args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (csv_m, json_m, svg_m) = (path(&dir, "m.csv"), path(&dir, "m.json"), path(&dir, "m.svg"));
+    let (code, _, err) =
+        hddas(&["merge", &shards[1], &shards[2], &shards[0], "--csv", &csv_m, "--json-out", &json_m, "--svg", &svg_m]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(read(&csv_m), read(&csv));
+    assert_eq!(read(&json_m), read(&json));
+    assert_eq!(read(&svg_m), read(&svg));
+}

@@ -1,6 +1,7 @@
 //! Post-processing of runs and of the linearised model.
 
 pub mod bench;
+pub mod campbell;
 pub mod contact_map;
 pub mod indices;
 pub mod linear_model;

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::CliError;
+use super::campbell_cmd::{self, CampbellParams};
 use super::shard_file::merge_shards;
 use super::study_output::OutputArgs;
 use super::sweep_cmd::{self, SweepParams};
@@ -31,8 +32,12 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
             let params: SweepParams = serde_json::from_value(params).map_err(bad_params)?;
             sweep_cmd::emit(&params, &results, args.json, &args.out)
         }
-        other => {
-            Err(CliError::Usage(format!("shards of study {other:?} cannot be merged by this hddas (it merges: sweep)")))
+        "campbell" => {
+            let params: CampbellParams = serde_json::from_value(params).map_err(bad_params)?;
+            campbell_cmd::emit(&params, &campbell_cmd::cells_of(&results)?, args.json, &args.out)
         }
+        other => Err(CliError::Usage(format!(
+            "shards of study {other:?} cannot be merged by this hddas (it merges: sweep, campbell)"
+        ))),
     }
 }

@@ -1,6 +1,7 @@
-//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`, `bench`, `merge`.
+//! The `hddas` command line: `serve` (the default), `simulate`, `modes`, `sweep`, `compare`, `transmissibility`, `bench`, `campbell`, `merge`.
 
 mod bench_cmd;
+mod campbell_cmd;
 mod cli_error;
 mod compare_cmd;
 mod merge_cmd;
@@ -20,6 +21,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub use bench_cmd::BenchArgs;
+pub use campbell_cmd::CampbellArgs;
 pub use cli_error::CliError;
 pub use compare_cmd::CompareArgs;
 pub use merge_cmd::MergeArgs;
@@ -59,6 +61,8 @@ pub enum Command {
     Transmissibility(TransmissibilityArgs),
     /// Bench validation (Figs. 9–10): rotor acceleration spectrum over 1–70 Hz with its peaks, and the phase current.
     Bench(BenchArgs),
+    /// Campbell diagram: a fine speed sweep × seeds as frequency × speed spectra of e, UMP, F_x, T_L, with orders and modes.
+    Campbell(CampbellArgs),
     /// Combine the shard files of one study (`--shard K/N`) into its tables and figure.
     Merge(MergeArgs),
 }
@@ -76,6 +80,7 @@ pub fn main() -> ExitCode {
         Some(Command::Compare(args)) => compare_cmd::run(&args),
         Some(Command::Transmissibility(args)) => transmissibility_cmd::run(&args),
         Some(Command::Bench(args)) => bench_cmd::run(&args),
+        Some(Command::Campbell(args)) => campbell_cmd::run(&args),
         Some(Command::Merge(args)) => merge_cmd::run(&args),
     };
     match outcome {

@@ -1,0 +1,259 @@
+//! `hddas campbell`: a fine speed sweep × road seeds drawn as a Campbell diagram (frequency ×
+//! speed, colour = amplitude spectral density) of e, the vertical UMP, F_x and T_L, with the
+//! linear model's natural frequencies and the rotor orders (1×, p×, 6p×, slot order) over it.
+//! `--shard K/N` runs one slice of the speeds × seeds grid for `hddas merge`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use hddas_core::analysis::campbell::{
+    CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, campbell_cells, campbell_frequencies_hz, mean_over_seeds,
+    natural_frequencies_hz, rotor_orders_hz,
+};
+use hddas_core::analysis::shard::Shard;
+use hddas_core::spec::RunSpec;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::shard_file::{SHARD_FORMAT, ShardCell, ShardFile, write_shard};
+use super::study_figure::{Heatmap, Series, render_heatmaps};
+use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
+use super::{CliError, SpecArgs};
+use crate::share_query::share_query;
+
+#[derive(Debug, Clone, Args)]
+pub struct CampbellArgs {
+    #[command(flatten)]
+    pub spec: SpecArgs,
+    /// Lowest speed of the sweep (rpm); 50 rpm is the lowest the run spec allows.
+    #[arg(long, default_value_t = 50.0)]
+    pub from_rpm: f64,
+    /// Highest speed of the sweep (rpm); 1000 rpm is the highest the run spec allows.
+    #[arg(long, default_value_t = 1000.0)]
+    pub to_rpm: f64,
+    /// Number of evenly spaced speeds, ends included: 61 gives 15.8 rpm steps.
+    #[arg(long, default_value_t = 61)]
+    pub speed_count: usize,
+    /// Road seeds each speed runs with, comma-separated (the diagram is their mean).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4,5")]
+    pub seeds: Vec<u64>,
+    /// Highest frequency the figure draws (Hz); the tables hold every bin to the Nyquist frequency.
+    #[arg(long, default_value_t = 200.0)]
+    pub figure_max_hz: f64,
+    /// Print the diagram as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub out: OutputArgs,
+    /// Run only shard K of N of the speeds × seeds grid and write a shard file for `hddas merge`.
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes its shard file (default: campbell-shard-K-of-N.json).
+    #[arg(long, value_name = "FILE", requires = "shard")]
+    pub shard_out: Option<PathBuf>,
+}
+
+/// What a Campbell sweep is run on; a shard file carries it so merge can check it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampbellParams {
+    pub base: RunSpec,
+    pub speeds_rpm: Vec<f64>,
+    pub seeds: Vec<u64>,
+    pub figure_max_hz: f64,
+}
+
+pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
+    let base = args.spec.build()?;
+    if args.speed_count == 0 || args.seeds.is_empty() {
+        return Err(CliError::Usage("--speed-count must be at least 1 and --seeds must list at least one seed".into()));
+    }
+    if !(args.from_rpm <= args.to_rpm) {
+        return Err(CliError::Usage(format!(
+            "--from-rpm ({}) must not exceed --to-rpm ({})",
+            args.from_rpm, args.to_rpm
+        )));
+    }
+    if !(args.figure_max_hz > 0.0) {
+        return Err(CliError::Usage(format!("--figure-max-hz must be above 0 Hz, got {}", args.figure_max_hz)));
+    }
+    let n = args.speed_count;
+    let speeds_rpm: Vec<f64> = (0..n)
+        .map(|k| {
+            if n == 1 {
+                args.from_rpm
+            } else {
+                args.from_rpm + (args.to_rpm - args.from_rpm) * k as f64 / (n - 1) as f64
+            }
+        })
+        .collect();
+    for &speed_rpm in &speeds_rpm {
+        for &seed in &args.seeds {
+            RunSpec { speed_rpm, seed, ..base.clone() }.validate()?;
+        }
+    }
+    let params = CampbellParams { base, speeds_rpm, seeds: args.seeds.clone(), figure_max_hz: args.figure_max_hz };
+    let total = params.speeds_rpm.len() * params.seeds.len();
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    let cells = shard.cells(total);
+    let results = campbell_cells(&params.base, &params.speeds_rpm, &params.seeds, &cells);
+    if args.shard.is_some() {
+        let file = ShardFile {
+            format: SHARD_FORMAT.into(),
+            study: "campbell".into(),
+            shard,
+            params: serde_json::to_value(&params).unwrap_or_default(),
+            total_cells: total,
+            cells: cells
+                .iter()
+                .zip(&results)
+                .map(|(&cell, r)| ShardCell { cell, result: serde_json::to_value(r).unwrap_or_default() })
+                .collect(),
+        };
+        let path = write_shard(args.shard_out.as_deref(), &file)?;
+        eprintln!(
+            "shard {}/{}: {} of {total} cells written to {}",
+            shard.index,
+            shard.count,
+            cells.len(),
+            path.display()
+        );
+        return Ok(());
+    }
+    emit(&params, &results, args.json, &args.out)
+}
+
+/// Reads a merged shard's cells back.
+pub fn cells_of(values: &[Value]) -> Result<Vec<CampbellCell>, CliError> {
+    values
+        .iter()
+        .map(|v| {
+            serde_json::from_value(v.clone())
+                .map_err(|e| CliError::Usage(format!("a campbell shard cell cannot be read: {e}")))
+        })
+        .collect()
+}
+
+/// The diagram's outputs from every cell in grid order (speeds outer, seeds inner): shared by a
+/// whole run and `hddas merge`, so both write the same bytes.
+pub fn emit(
+    params: &CampbellParams,
+    cells: &[CampbellCell],
+    print_json: bool,
+    out: &OutputArgs,
+) -> Result<(), CliError> {
+    let freqs = campbell_frequencies_hz(&params.base);
+    let (table, finished) = mean_over_seeds(cells, params.speeds_rpm.len(), freqs.len());
+    let orders: Vec<_> = params.speeds_rpm.iter().map(|&n| rotor_orders_hz(&params.base, n)).collect();
+    let naturals: Vec<_> = params.speeds_rpm.iter().map(|&n| natural_frequencies_hz(&params.base, n)).collect();
+    let query = share_query(&params.base);
+    let signals: Vec<Value> = CAMPBELL_SIGNALS
+        .iter()
+        .zip(&table)
+        .map(|(s, t)| json!({ "name": s.name(), "unit": format!("{}/√Hz", s.unit()), "asd_by_speed": t }))
+        .collect();
+    let stopped: Vec<Value> = cells
+        .iter()
+        .filter_map(|c| c.asd.as_ref().err().map(|e| json!({ "speed_rpm": c.speed_rpm, "seed": c.seed, "error": e })))
+        .collect();
+    let report = json!({
+        "study": "campbell",
+        "base": params.base,
+        "query": query,
+        "speeds_rpm": params.speeds_rpm,
+        "seeds": params.seeds,
+        "segment_s": CAMPBELL_SEGMENT_S,
+        "frequency_hz": freqs,
+        "finished_seeds": finished,
+        "stopped": stopped,
+        "signals": signals,
+        "rotor_orders_hz": orders.iter().map(|o| o.iter().map(|(n, f)| json!({ "name": n, "frequency_hz": f })).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "natural_frequencies_hz": naturals.iter().map(|o| o.iter().map(|(n, f)| json!({ "name": n, "frequency_hz": f })).collect::<Vec<_>>()).collect::<Vec<_>>(),
+    });
+    let csv = || {
+        let mut text = csv_preamble(
+            "campbell",
+            &query,
+            &[
+                ("speeds_rpm", list(&params.speeds_rpm)),
+                ("seeds", params.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("segment_s", CAMPBELL_SEGMENT_S.to_string()),
+                ("finished_seeds", finished.iter().map(usize::to_string).collect::<Vec<_>>().join(";")),
+            ],
+        );
+        text.push_str("signal,unit,speed_rpm,frequency_hz,asd_mean\n");
+        for (s, t) in CAMPBELL_SIGNALS.iter().zip(&table) {
+            for (j, n) in params.speeds_rpm.iter().enumerate() {
+                for (k, f) in freqs.iter().enumerate() {
+                    text.push_str(&format!("{},{}/√Hz,{n},{f},{}\n", s.name(), s.unit(), cell(Some(t[j][k]))));
+                }
+            }
+        }
+        text
+    };
+    let svg = || {
+        let shown: Vec<usize> = (0..freqs.len()).filter(|&k| freqs[k] <= params.figure_max_hz).collect();
+        let mut lines: Vec<Series> = (0..4)
+            .map(|o| Series {
+                name: orders.first().map_or(String::new(), |first| first[o].0.clone()),
+                points: params
+                    .speeds_rpm
+                    .iter()
+                    .zip(&orders)
+                    .map(|(n, ord)| (*n, ord[o].1))
+                    .filter(|p| p.1 <= params.figure_max_hz)
+                    .collect(),
+            })
+            .collect();
+        let modes = naturals.first().map_or(0, Vec::len);
+        lines.extend((0..modes).map(|m| {
+            Series {
+                name: format!("f_n {}", naturals[0][m].0),
+                points: params
+                    .speeds_rpm
+                    .iter()
+                    .zip(&naturals)
+                    .map(|(n, nat)| (*n, nat[m].1))
+                    .filter(|p| p.1 >= 0.0 && p.1 <= params.figure_max_hz)
+                    .collect(),
+            }
+        }));
+        let panels: Vec<Heatmap> = CAMPBELL_SIGNALS
+            .iter()
+            .zip(&table)
+            .map(|(s, t)| Heatmap {
+                title: format!("{} ASD (dB re 1 {}/√Hz)", s.label(), s.unit()),
+                x_label: "motor speed (rpm)".into(),
+                y_label: "frequency (Hz)".into(),
+                x: params.speeds_rpm.clone(),
+                y: shown.iter().map(|&k| freqs[k]).collect(),
+                z: t.iter().map(|row| shown.iter().map(|&k| 20.0 * row[k].log10()).collect()).collect(),
+                lines: lines.clone(),
+            })
+            .collect();
+        render_heatmaps(&panels, 2)
+    };
+    write_outputs(out, csv, &report, svg)?;
+    if print_json {
+        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        return Ok(());
+    }
+    println!(
+        "campbell: {} speeds × {} seeds, {} bins of {} Hz; peak ASD per speed (frequency Hz):",
+        params.speeds_rpm.len(),
+        params.seeds.len(),
+        freqs.len(),
+        1.0 / CAMPBELL_SEGMENT_S
+    );
+    println!("{:>8} {:>6} {}", "rpm", "seeds", CAMPBELL_SIGNALS.map(|s| format!("{:>22}", s.name())).join(""));
+    for (j, n) in params.speeds_rpm.iter().enumerate() {
+        let peaks: Vec<String> = table
+            .iter()
+            .map(|t| {
+                let k = (1..freqs.len()).max_by(|&a, &b| t[j][a].total_cmp(&t[j][b])).unwrap_or(0);
+                format!("{:>22}", format!("{:.1}", freqs[k]))
+            })
+            .collect();
+        println!("{n:>8.1} {:>6} {}", finished[j], peaks.join(""));
+    }
+    Ok(())
+}
