@@ -67,13 +67,13 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     if args.speed_count == 0 || args.seeds.is_empty() {
         return Err(CliError::Usage("--speed-count must be at least 1 and --seeds must list at least one seed".into()));
     }
-    if !(args.from_rpm <= args.to_rpm) {
+    if args.from_rpm > args.to_rpm {
         return Err(CliError::Usage(format!(
             "--from-rpm ({}) must not exceed --to-rpm ({})",
             args.from_rpm, args.to_rpm
         )));
     }
-    if !(args.figure_max_hz > 0.0) {
+    if args.figure_max_hz.is_nan() || args.figure_max_hz <= 0.0 {
         return Err(CliError::Usage(format!("--figure-max-hz must be above 0 Hz, got {}", args.figure_max_hz)));
     }
     let n = args.speed_count;
