@@ -185,6 +185,9 @@ fn merge_refuses_mismatched_missing_and_repeated_shards() {
     let (code, _, err) = hddas(&["merge", &a, &a, &b]);
     assert_eq!(code, 2);
     assert!(err.contains("given twice"), "{err}");
+    let (code, _, err) = hddas(&["sweep", "--shard", "1/3", "--csv", "x.csv"]);
+    assert_eq!(code, 2, "a shard writes a shard file; the tables come from merge");
+    assert!(err.contains("--csv") && err.contains("--shard"), "{err}");
     let (code, _, err) = hddas(&["sweep", "--shard", "4/3"]);
     assert_eq!(code, 2);
     assert!(err.contains("--shard") && err.contains("1 ≤ K ≤ N"), "{err}");

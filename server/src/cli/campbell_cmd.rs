@@ -46,7 +46,7 @@ pub struct CampbellArgs {
     #[command(flatten)]
     pub out: OutputArgs,
     /// Run only shard K of N of the speeds × seeds grid and write a shard file for `hddas merge`.
-    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
     pub shard: Option<Shard>,
     /// Where `--shard` writes its shard file (default: campbell-shard-K-of-N.json).
     #[arg(long, value_name = "FILE", requires = "shard")]

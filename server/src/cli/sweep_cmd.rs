@@ -35,8 +35,9 @@ pub struct SweepArgs {
     pub json: bool,
     #[command(flatten)]
     pub out: OutputArgs,
-    /// Run only shard K of N of the grid (K from 1) and write a shard file for `hddas merge`.
-    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    /// Run only shard K of N of the grid (K from 1) and write a shard file for `hddas merge` (the
+    /// tables and figure come from the merge, so `--csv`, `--json-out`, `--svg` and `--json` are refused).
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
     pub shard: Option<Shard>,
     /// Where `--shard` writes its shard file (default: sweep-shard-K-of-N.json).
     #[arg(long, value_name = "FILE", requires = "shard")]
