@@ -76,7 +76,7 @@ pub fn router(state: AppState) -> Router {
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))
         // In front of every route, the websocket included: the Host / Origin checks...
-        .layer(middleware::from_fn_with_state(state.clone(), same_origin::guard));
+        .layer(middleware::from_fn_with_state(state.allowed_hosts.clone(), same_origin::guard));
     // ...and the security headers on every response, the refusals included.
     let page = SECURITY_HEADERS.into_iter().fold(page, |page, (name, value)| {
         page.layer(SetResponseHeaderLayer::overriding(name, HeaderValue::from_static(value)))

@@ -8,9 +8,8 @@
 //! the other slots and wait at most one cell for theirs. Concurrent requests for one key share
 //! one sweep; a client that goes away cancels the cell in flight.
 
-use std::collections::VecDeque;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use axum::Extension;
@@ -19,7 +18,6 @@ use axum::extract::State;
 use hddas_core::RunSpec;
 use hddas_core::analysis::contact_map::{ContactCell, assemble, contact_map_base, contact_map_specs, run_cell};
 use serde_json::{Value, json};
-use tokio::sync::OnceCell;
 
 use crate::api::admit;
 use crate::api_error::ApiError;
@@ -28,32 +26,6 @@ use crate::run_slots::{CancelObserver, run_in_slot};
 use crate::share_query::share_query;
 use crate::spec_query::SpecQuery;
 use crate::state::AppState;
-
-/// Maps kept (least recently asked for first out).
-pub const CACHED_MAPS: usize = 32;
-
-/// The cache of computed maps, by the JSON of [`contact_map_base`].
-#[derive(Default)]
-pub struct ContactMapCache {
-    entries: Mutex<VecDeque<(String, Arc<OnceCell<Arc<Value>>>)>>,
-}
-
-impl ContactMapCache {
-    /// The cell of `key`, made empty when new; moves it to the back (most recent).
-    fn slot(&self, key: &str) -> Arc<OnceCell<Arc<Value>>> {
-        // A poisoned lock only means a panic elsewhere while holding it; the list is still valid.
-        let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
-        let cell = match entries.iter().position(|(k, _)| k == key) {
-            Some(i) => entries.remove(i).map(|(_, c)| c).unwrap_or_default(),
-            None => Arc::new(OnceCell::new()),
-        };
-        entries.push_back((key.to_string(), cell.clone()));
-        while entries.len() > CACHED_MAPS {
-            entries.pop_front();
-        }
-        cell
-    }
-}
 
 /// `GET /api/contact-map?<pairs>`: the map of the run the pairs name, as JSON: `speeds_rpm`,
 /// `road_classes`, `cells` (each with `speed_rpm`, `road_class`, `contact_time_s` or null,

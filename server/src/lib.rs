@@ -22,6 +22,7 @@ pub mod app;
 pub mod cli;
 pub mod connections;
 pub mod contact_map_api;
+pub mod contact_map_cache;
 pub mod downloads;
 pub mod limits;
 pub mod panels;

@@ -10,6 +10,7 @@
 
 use std::collections::BTreeSet;
 use std::net::{IpAddr, SocketAddr};
+use std::sync::Arc;
 
 use axum::Json;
 use axum::extract::{Request, State};
@@ -17,8 +18,6 @@ use axum::http::{HeaderMap, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
-
-use crate::state::AppState;
 
 /// The `host[:port]` authorities this server answers to, lower-cased.
 #[derive(Debug, Clone)]
@@ -172,10 +171,10 @@ pub fn check(
     }
 }
 
-/// The middleware in front of every route: [`check`] against the state's allowed hosts.
-pub async fn guard(State(state): State<AppState>, request: Request, next: Next) -> Response {
+/// The middleware in front of every route: [`check`] against the server's allowed hosts.
+pub async fn guard(State(allowed): State<Arc<AllowedHosts>>, request: Request, next: Next) -> Response {
     let authority = request.uri().authority().map(|a| a.as_str());
-    match check(&state.allowed_hosts, request.method(), authority, request.headers()) {
+    match check(&allowed, request.method(), authority, request.headers()) {
         Ok(()) => next.run(request).await,
         Err(refused) => refused.into_response(),
     }

@@ -9,7 +9,7 @@ use tokio_util::task::TaskTracker;
 
 use tokio::sync::Semaphore;
 
-use crate::contact_map_api::ContactMapCache;
+use crate::contact_map_cache::ContactMapCache;
 use crate::limits::ServerLimits;
 use crate::run_slots::RunSlots;
 use crate::same_origin::AllowedHosts;
