@@ -3,19 +3,16 @@
 //! linear model's natural frequencies and the rotor orders (1×, p×, 6p×, slot order) over it.
 //! `--shard K/N` runs one slice of the speeds × seeds grid for `hddas merge`.
 
-use std::path::PathBuf;
-
 use clap::Args;
 use hddas_core::analysis::campbell::{
     CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, campbell_cells, campbell_frequencies_hz, mean_over_seeds,
     natural_frequencies_hz, rotor_orders_hz,
 };
-use hddas_core::analysis::shard::Shard;
 use hddas_core::spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use super::shard_file::{SHARD_FORMAT, ShardCell, ShardFile, write_shard};
+use super::shard_file::ShardArgs;
 use super::study_figure::{Heatmap, Series, render_heatmaps};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
@@ -45,12 +42,8 @@ pub struct CampbellArgs {
     pub json: bool,
     #[command(flatten)]
     pub out: OutputArgs,
-    /// Run only shard K of N of the speeds × seeds grid and write a shard file for `hddas merge`.
-    #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
-    pub shard: Option<Shard>,
-    /// Where `--shard` writes its shard file (default: campbell-shard-K-of-N.json).
-    #[arg(long, value_name = "FILE", requires = "shard")]
-    pub shard_out: Option<PathBuf>,
+    #[command(flatten)]
+    pub sharding: ShardArgs,
 }
 
 /// What a Campbell sweep is run on; a shard file carries it so merge can check it.
@@ -93,30 +86,15 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     }
     let params = CampbellParams { base, speeds_rpm, seeds: args.seeds.clone(), figure_max_hz: args.figure_max_hz };
     let total = params.speeds_rpm.len() * params.seeds.len();
-    let shard = args.shard.unwrap_or(Shard::ALL);
-    let cells = shard.cells(total);
+    let cells = args.sharding.cells(total);
     let results = campbell_cells(&params.base, &params.speeds_rpm, &params.seeds, &cells);
-    if args.shard.is_some() {
-        let file = ShardFile {
-            format: SHARD_FORMAT.into(),
-            study: "campbell".into(),
-            shard,
-            params: serde_json::to_value(&params).unwrap_or_default(),
-            total_cells: total,
-            cells: cells
-                .iter()
-                .zip(&results)
-                .map(|(&cell, r)| ShardCell { cell, result: serde_json::to_value(r).unwrap_or_default() })
-                .collect(),
-        };
-        let path = write_shard(args.shard_out.as_deref(), &file)?;
-        eprintln!(
-            "shard {}/{}: {} of {total} cells written to {}",
-            shard.index,
-            shard.count,
-            cells.len(),
-            path.display()
-        );
+    if args.sharding.write_if_sharded(
+        "campbell",
+        &params,
+        total,
+        &cells,
+        results.iter().map(|r| serde_json::to_value(r).unwrap_or_default()),
+    )? {
         return Ok(());
     }
     emit(&params, &results, args.json, &args.out)

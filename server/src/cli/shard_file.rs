@@ -9,6 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
+use clap::Args;
 use hddas_core::analysis::shard::Shard;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -34,6 +35,56 @@ pub struct ShardFile {
     pub params: Value,
     pub total_cells: usize,
     pub cells: Vec<ShardCell>,
+}
+
+/// `--shard K/N` and `--shard-out FILE`, the same on every grid study.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ShardArgs {
+    /// Run only shard K of N of the study's grid (K from 1) and write a shard file for `hddas
+    /// merge` (the tables and figure come from the merge, so `--csv`, `--json-out`, `--svg` and
+    /// `--json` are refused).
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
+    pub shard: Option<Shard>,
+    /// Where `--shard` writes its shard file (default: STUDY-shard-K-of-N.json).
+    #[arg(long, value_name = "FILE", requires = "shard")]
+    pub shard_out: Option<PathBuf>,
+}
+
+impl ShardArgs {
+    /// The grid cells (row-major indices) this invocation runs: all of them without `--shard`.
+    pub fn cells(&self, total: usize) -> Vec<usize> {
+        self.shard.unwrap_or(Shard::ALL).cells(total)
+    }
+
+    /// With `--shard`, writes the results of `cells` (as [`ShardArgs::cells`] gave them) as the
+    /// shard's file of `study` and says so on stderr, returning true; without it, false.
+    pub fn write_if_sharded(
+        &self,
+        study: &str,
+        params: &impl Serialize,
+        total: usize,
+        cells: &[usize],
+        results: impl IntoIterator<Item = Value>,
+    ) -> Result<bool, CliError> {
+        let Some(shard) = self.shard else { return Ok(false) };
+        let file = ShardFile {
+            format: SHARD_FORMAT.into(),
+            study: study.into(),
+            shard,
+            params: serde_json::to_value(params).unwrap_or_default(),
+            total_cells: total,
+            cells: cells.iter().zip(results).map(|(&cell, result)| ShardCell { cell, result }).collect(),
+        };
+        let path = write_shard(self.shard_out.as_deref(), &file)?;
+        eprintln!(
+            "shard {}/{}: {} of {total} cells written to {}",
+            shard.index,
+            shard.count,
+            cells.len(),
+            path.display()
+        );
+        Ok(true)
+    }
 }
 
 /// Writes a shard file to `path` (`--shard-out`, or `STUDY-shard-K-of-N.json` by default).

@@ -3,17 +3,14 @@
 //! speed; cells whose rotor touched the stator marked with the time of contact). `--shard K/N`
 //! runs one slice of the grid for `hddas merge`.
 
-use std::path::PathBuf;
-
 use clap::Args;
 use hddas_core::analysis::indices::INDEX_INFO;
-use hddas_core::analysis::shard::Shard;
 use hddas_core::analysis::studies::speed_damping_cells;
 use hddas_core::spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use super::shard_file::{SHARD_FORMAT, ShardCell, ShardFile, write_shard};
+use super::shard_file::ShardArgs;
 use super::study_figure::{Mark, Panel, Series, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
@@ -35,13 +32,8 @@ pub struct SweepArgs {
     pub json: bool,
     #[command(flatten)]
     pub out: OutputArgs,
-    /// Run only shard K of N of the grid (K from 1) and write a shard file for `hddas merge` (the
-    /// tables and figure come from the merge, so `--csv`, `--json-out`, `--svg` and `--json` are refused).
-    #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
-    pub shard: Option<Shard>,
-    /// Where `--shard` writes its shard file (default: sweep-shard-K-of-N.json).
-    #[arg(long, value_name = "FILE", requires = "shard")]
-    pub shard_out: Option<PathBuf>,
+    #[command(flatten)]
+    pub sharding: ShardArgs,
 }
 
 /// What a sweep is run on: its base spec and grid. A shard file carries it so merge can check it.
@@ -71,27 +63,10 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let params =
         SweepParams { base, speeds_rpm: args.speeds_rpm.clone(), dampings_ns_per_m: args.dampings_ns_per_m.clone() };
     let total = params.speeds_rpm.len() * params.dampings_ns_per_m.len();
-    let shard = args.shard.unwrap_or(Shard::ALL);
-    let cells = shard.cells(total);
+    let cells = args.sharding.cells(total);
     let points = speed_damping_cells(&params.base, &params.speeds_rpm, &params.dampings_ns_per_m, &cells);
     let results: Vec<Value> = points.iter().map(|p| serde_json::to_value(p).unwrap_or_default()).collect();
-    if args.shard.is_some() {
-        let file = ShardFile {
-            format: SHARD_FORMAT.into(),
-            study: "sweep".into(),
-            shard,
-            params: serde_json::to_value(&params).unwrap_or_default(),
-            total_cells: total,
-            cells: cells.iter().zip(results).map(|(&cell, result)| ShardCell { cell, result }).collect(),
-        };
-        let path = write_shard(args.shard_out.as_deref(), &file)?;
-        eprintln!(
-            "shard {}/{}: {} of {total} cells written to {}",
-            shard.index,
-            shard.count,
-            cells.len(),
-            path.display()
-        );
+    if args.sharding.write_if_sharded("sweep", &params, total, &cells, results.iter().cloned())? {
         return Ok(());
     }
     emit(&params, &results, args.json, &args.out)
