@@ -253,7 +253,12 @@ test('every legend and table names its quantity and unit in words, never a signa
   const outcome = await page.$$eval('#outcome tbody tr', (trs) => trs.map((tr) => [...tr.cells].map((c) => c.textContent)));
   assert.ok(outcome.length > 3, 'the outcome table has rows');
   for (const cells of outcome) assert.ok(!cells.some((c) => /[a-z]_[a-z]/.test(c)), `outcome row in words: ${cells}`);
-  assert.ok(outcome.some(([label, unit]) => /^Eccentricity/.test(label) && unit === 'mm'), JSON.stringify(outcome));
+  // Each row as hello.outcome describes it, in the display unit.
+  assert.deepEqual(
+    outcome.map(([label, unit]) => [label, unit]),
+    hello.outcome.map((o) => [o.label, o.unit ? displayUnit(o.unit) : '']),
+  );
+  assert.ok(outcome.some(([label, unit]) => /eccentricity/i.test(label) && unit === 'mm'), JSON.stringify(outcome));
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -138,42 +138,19 @@ export function describeRms(rms, disp) {
 }
 
 /**
- * Units a result's outcome member names end in (`eccentricity_max_abs_m`, `copper_loss_j`), as
- * the server's naming convention writes them, with the unit's symbol.
- * @type {[string, string][]}
- */
-const NAME_UNITS = [
-  ['_mps2', 'm/s²'],
-  ['_mps', 'm/s'],
-  ['_rpm', 'rpm'],
-  ['_nm', 'N·m'],
-  ['_hz', 'Hz'],
-  ['_m', 'm'],
-  ['_n', 'N'],
-  ['_j', 'J'],
-  ['_w', 'W'],
-  ['_s', 's'],
-  ['_a', 'A'],
-  ['_v', 'V'],
-];
-
-/**
- * A row of the run-outcome table in words: the member's name as a label with its display unit,
- * and its value in that unit ("Eccentricity max abs", "mm", "1.039"). The server sends these
- * members without labels; their names carry the unit as a suffix.
+ * A row of the run-outcome table in words: the member's label and display unit as the server
+ * names them in `hello.outcome`, and its value in that unit ("Largest |eccentricity|", "mm",
+ * "1.039"). A member the server did not describe shows its name and no unit.
  * @param {string} key e.g. `eccentricity_max_abs_m`
  * @param {unknown} value
+ * @param {import('./protocol.js').OutcomeInfo | undefined} info
  * @returns {{label: string, unit: string, text: string}}
  */
-export function outcomeRow(key, value) {
-  const suffix = NAME_UNITS.find(([s]) => key.endsWith(s));
-  const stem = suffix ? key.slice(0, -suffix[0].length) : key;
-  const disp = displayUnit(suffix?.[1]);
-  const words = stem.replace(/_/g, ' ');
-  const label = words.charAt(0).toUpperCase() + words.slice(1);
+export function outcomeRow(key, value, info) {
+  const disp = displayUnit(info?.unit || undefined);
   const text =
     typeof value === 'number' ? formatValue(value * disp.factor, 6) : typeof value === 'boolean' ? (value ? 'yes' : 'no') : JSON.stringify(value);
-  return { label, unit: suffix ? disp.unit : '', text };
+  return { label: info?.label ?? key, unit: info?.unit ? disp.unit : '', text };
 }
 
 /**

@@ -776,11 +776,12 @@ function onResult(msg, text) {
 function runInfo(run) {
   const o = run.result?.outcome;
   const body = $as('outcome', HTMLElement).querySelector('tbody');
+  const described = new Map((state.hello?.outcome ?? []).map((i) => [i.name, i]));
   body?.replaceChildren(
     ...Object.entries(o && typeof o === 'object' ? o : {}).map(([k, v]) => {
       const tr = document.createElement('tr');
       tr.dataset.key = k;
-      const row = outcomeRow(k, v);
+      const row = outcomeRow(k, v, described.get(k));
       const name = document.createElement('td');
       name.textContent = row.label;
       name.title = k;

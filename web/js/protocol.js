@@ -71,6 +71,7 @@
  */
 
 /** @typedef {{ name: string, label: string, unit: string }} IndexInfo */
+/** @typedef {{ name: string, label: string, unit: string }} OutcomeInfo one member of a result's `outcome` */
 
 /** @typedef {{ name: string, description: string, query: string }} Preset */
 
@@ -84,6 +85,7 @@
  * @property {SignalInfo[]} signals
  * @property {PanelLayout} panels
  * @property {IndexInfo[]} indices
+ * @property {OutcomeInfo[]} outcome
  * @property {SchemaInfo} schema
  * @property {Preset[]} [presets]
  * @property {RerunCapabilities} [rerun]

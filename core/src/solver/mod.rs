@@ -9,5 +9,7 @@ mod stepper;
 mod window_integrals;
 
 pub use signal::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories};
-pub use simulation::{RunObserver, RunOutcome, RunResult, SimError, SimOptions, simulate, simulate_with};
+pub use simulation::{
+    OUTCOME_INFO, OutcomeInfo, RunObserver, RunOutcome, RunResult, SimError, SimOptions, simulate, simulate_with,
+};
 pub use window_integrals::{RunningMoments, WindowIntegrals};

@@ -2,6 +2,7 @@
 
 use hddas_core::analysis::indices::{INDEX_INFO, IndexInfo, Indices};
 use hddas_core::analysis::linear_model::Mode;
+use hddas_core::solver::{OUTCOME_INFO, OutcomeInfo};
 use hddas_core::{Preset, RunOutcome, RunSpec, Signal, SimError, SpecError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -117,6 +118,8 @@ pub enum ServerMessage<'a> {
         panels: Panels,
         /// The six indices in report order, with labels and units.
         indices: &'static [IndexInfo],
+        /// Every field of a result's `outcome`, in order, with labels and units.
+        outcome: &'static [OutcomeInfo],
         /// The run spec's field table ([`RunSpec::field_table_json`]).
         schema: Value,
         presets: Vec<PresetInfo>,
@@ -234,6 +237,7 @@ pub fn hello_message(rerun: RerunCapabilities) -> String {
             .collect(),
         panels: Panels::dashboard(),
         indices: &INDEX_INFO,
+        outcome: &OUTCOME_INFO,
         schema: RunSpec::field_table_json(),
         presets: Preset::ALL
             .into_iter()
@@ -304,6 +308,8 @@ mod tests {
             v["panels"]["time"].as_array().unwrap().len()
         );
         assert_eq!(v["indices"][2]["name"], "sprung_accel_rms_mps2");
+        assert_eq!(v["outcome"][0]["name"], "eccentricity_mean_m");
+        assert_eq!(v["outcome"][0]["unit"], "m");
         assert_eq!(v["rerun"]["send"], false);
         assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
     }
