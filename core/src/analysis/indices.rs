@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::solver::{RunResult, Signal, TimeHistories, WindowIntegrals};
+use crate::solver::{QuantityInfo, RunResult, Signal, TimeHistories, WindowIntegrals};
 
 /// The paper's six evaluation indices, plus the mean eccentricity they are read against.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -72,12 +72,7 @@ impl Indices {
 }
 
 /// A person's description of one index: its name in [`Indices::entries`], a label and its SI unit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct IndexInfo {
-    pub name: &'static str,
-    pub label: &'static str,
-    pub unit: &'static str,
-}
+pub type IndexInfo = QuantityInfo;
 
 /// Every index, in report order (the order of [`Indices::entries`]).
 pub const INDEX_INFO: [IndexInfo; 6] = [

@@ -10,6 +10,6 @@ mod window_integrals;
 
 pub use signal::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories};
 pub use simulation::{
-    OUTCOME_INFO, OutcomeInfo, RunObserver, RunOutcome, RunResult, SimError, SimOptions, simulate, simulate_with,
+    OUTCOME_INFO, QuantityInfo, RunObserver, RunOutcome, RunResult, SimError, SimOptions, simulate, simulate_with,
 };
 pub use window_integrals::{RunningMoments, WindowIntegrals};

@@ -72,10 +72,11 @@ pub struct RunOutcome {
     pub steps: usize,
 }
 
-/// Name, label and unit of one [`RunOutcome`] field, for the tables that show it.
+/// A person's description of one reported quantity (a [`RunOutcome`] field, an index): its
+/// name where it is serialised, a label and its SI unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct OutcomeInfo {
-    /// The field's name in the serialised outcome.
+pub struct QuantityInfo {
+    /// The quantity's name where it is serialised.
     pub name: &'static str,
     pub label: &'static str,
     /// SI unit ("" for a count or a yes/no).
@@ -83,16 +84,16 @@ pub struct OutcomeInfo {
 }
 
 /// Every field of [`RunOutcome`], in its serialisation order (a test checks the two agree).
-pub const OUTCOME_INFO: [OutcomeInfo; 9] = [
-    OutcomeInfo { name: "eccentricity_mean_m", label: "Mean eccentricity (index window)", unit: "m" },
-    OutcomeInfo { name: "rotor_speed_mean_rpm", label: "Mean rotor speed (index window)", unit: "rpm" },
-    OutcomeInfo { name: "eccentricity_max_abs_m", label: "Largest |eccentricity|", unit: "m" },
-    OutcomeInfo { name: "tire_lift_off", label: "Tyre left the road", unit: "" },
-    OutcomeInfo { name: "dc_link_energy_j", label: "Energy from the DC link", unit: "J" },
-    OutcomeInfo { name: "copper_loss_j", label: "Copper losses", unit: "J" },
-    OutcomeInfo { name: "magnetic_energy_change_j", label: "Change of magnetic energy", unit: "J" },
-    OutcomeInfo { name: "electromagnetic_work_j", label: "Electromagnetic work ∫ Tₑ ω dt", unit: "J" },
-    OutcomeInfo { name: "steps", label: "Solver steps", unit: "" },
+pub const OUTCOME_INFO: [QuantityInfo; 9] = [
+    QuantityInfo { name: "eccentricity_mean_m", label: "Mean eccentricity (index window)", unit: "m" },
+    QuantityInfo { name: "rotor_speed_mean_rpm", label: "Mean rotor speed (index window)", unit: "rpm" },
+    QuantityInfo { name: "eccentricity_max_abs_m", label: "Largest |eccentricity|", unit: "m" },
+    QuantityInfo { name: "tire_lift_off", label: "Tyre left the road", unit: "" },
+    QuantityInfo { name: "dc_link_energy_j", label: "Energy from the DC link", unit: "J" },
+    QuantityInfo { name: "copper_loss_j", label: "Copper losses", unit: "J" },
+    QuantityInfo { name: "magnetic_energy_change_j", label: "Change of magnetic energy", unit: "J" },
+    QuantityInfo { name: "electromagnetic_work_j", label: "Electromagnetic work ∫ Tₑ ω dt", unit: "J" },
+    QuantityInfo { name: "steps", label: "Solver steps", unit: "" },
 ];
 
 /// A finished run: what the integration produced. Indices, spectra and modes are computed

@@ -2,7 +2,7 @@
 
 use hddas_core::analysis::indices::{INDEX_INFO, IndexInfo, Indices};
 use hddas_core::analysis::linear_model::Mode;
-use hddas_core::solver::{OUTCOME_INFO, OutcomeInfo};
+use hddas_core::solver::{OUTCOME_INFO, QuantityInfo};
 use hddas_core::{Preset, RunOutcome, RunSpec, Signal, SimError, SpecError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -119,7 +119,7 @@ pub enum ServerMessage<'a> {
         /// The six indices in report order, with labels and units.
         indices: &'static [IndexInfo],
         /// Every field of a result's `outcome`, in order, with labels and units.
-        outcome: &'static [OutcomeInfo],
+        outcome: &'static [QuantityInfo],
         /// The run spec's field table ([`RunSpec::field_table_json`]).
         schema: Value,
         presets: Vec<PresetInfo>,
