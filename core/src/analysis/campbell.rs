@@ -50,18 +50,22 @@ pub fn campbell_cells(base: &RunSpec, speeds_rpm: &[f64], seeds: &[u64], cells: 
     let specs: Vec<RunSpec> =
         cells.iter().map(|&i| RunSpec { speed_rpm: speeds_rpm[i / s], seed: seeds[i % s], ..base.clone() }).collect();
     run_each(&specs, |spec| {
-        let asd = simulate(spec, &mut ()).map_err(|e| e.to_string()).map(|run| {
-            let fs = run.histories.sample_rate_hz;
-            CAMPBELL_SIGNALS
-                .iter()
-                .map(|&signal| {
-                    let x = run.histories.after(signal, spec.transient_s);
-                    welch_psd(x, fs, segment_len(spec)).values.iter().map(|p| p.sqrt()).collect()
-                })
-                .collect()
-        });
+        let asd = simulate(spec, &mut ()).map_err(|e| e.to_string()).map(|run| campbell_asd(&run));
         CampbellCell { speed_rpm: spec.speed_rpm, seed: spec.seed, asd }
     })
+}
+
+/// A finished run's spectra: `asd[s][k]` of signal `CAMPBELL_SIGNALS[s]` at bin k (unit/√Hz).
+pub fn campbell_asd(run: &crate::solver::RunResult) -> Vec<Vec<f64>> {
+    let spec = &run.spec;
+    let fs = run.histories.sample_rate_hz;
+    CAMPBELL_SIGNALS
+        .iter()
+        .map(|&signal| {
+            let x = run.histories.after(signal, spec.transient_s);
+            welch_psd(x, fs, segment_len(spec)).values.iter().map(|p| p.sqrt()).collect()
+        })
+        .collect()
 }
 
 /// The rotor orders at `speed_rpm` (Hz): 1× the rotation frequency n/60, p× (the electrical

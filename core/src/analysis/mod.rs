@@ -9,4 +9,5 @@ pub mod peaks;
 pub mod shard;
 pub mod spectrum;
 pub mod studies;
+pub mod study;
 pub mod transmissibility;

@@ -78,6 +78,11 @@ pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {
 
 /// `job` on every spec, spread over the available cores; results in input order.
 pub fn run_each<T: Send>(specs: &[RunSpec], job: impl Fn(&RunSpec) -> T + Sync) -> Vec<T> {
+    run_each_index(specs, job)
+}
+
+/// `job` on every item, spread over the available cores; results in input order.
+pub fn run_each_index<I: Sync, T: Send>(specs: &[I], job: impl Fn(&I) -> T + Sync) -> Vec<T> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(specs.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
     let mut slots: Vec<Option<T>> = (0..specs.len()).map(|_| None).collect();

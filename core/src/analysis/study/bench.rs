@@ -1,0 +1,233 @@
+//! The bench validation (paper Figs. 9–10) as a study: per road seed, a run of the bench preset
+//! (30 s) or of the spec given, the rotor acceleration ASD over 1–70 Hz with its peaks, and the
+//! phase current (`crate::analysis::bench`).
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value, json};
+
+use super::spread::CurveSpread;
+use super::{
+    ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValue, ParamValues, StudyDef, StudyInfo, error_json, nullable,
+    seeds_param,
+};
+use crate::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
+use crate::analysis::linear_model::LinearModel;
+use crate::analysis::peaks::{Peak, find_peaks};
+use crate::presets::Preset;
+use crate::solver::{RunResult, SimError};
+use crate::spec::{RunSpec, SpecError};
+
+pub static INFO: StudyInfo = StudyInfo {
+    study: super::Study::Bench,
+    name: "bench",
+    title: "Bench validation",
+    figure: "Figs. 9–10",
+    description: "The rotor (unsprung) acceleration spectrum over 1–70 Hz with its peaks against the modes, and the phase current.",
+    params: &PARAMS,
+};
+
+static PARAMS: [ParamInfo; 3] = [
+    ParamInfo {
+        name: "base",
+        label: "Run",
+        unit: "",
+        description: "bench-preset: the bench preset run for 30 s (the spec given is not used); spec: the spec given.",
+        kind: ParamKind::Choice,
+        default: ParamDefault::Choice("bench-preset"),
+        range: ParamRange::None,
+        integer: false,
+        max_items: 0,
+        choices: &["bench-preset", "spec"],
+        own: None,
+        default_reason: "`hddas bench` runs the bench preset for 30 s unless given a preset or spec file (docs/studies.md)",
+    },
+    ParamInfo {
+        name: "segment_s",
+        label: "Welch segment",
+        unit: "s",
+        description: "Welch segment length; at most the index window duration_s − transient_s.",
+        kind: ParamKind::Number,
+        default: ParamDefault::Number(2.0),
+        range: ParamRange::Between(0.01, 120.0),
+        integer: false,
+        max_items: 0,
+        choices: &[],
+        own: None,
+        default_reason: "0.5 Hz bins and ~27 averages in the bench's 28 s window",
+    },
+    seeds_param(&[], "the run spec's own seed: one road, as the paper's bench record"),
+];
+
+/// Length of phase current a cell carries, from the start of the index window (s): a few
+/// electrical periods at bench speed (what the CLI's figure draws).
+pub const CURRENT_SHOWN_S: f64 = 0.5;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchParams {
+    pub segment_s: f64,
+    pub seeds: Vec<u64>,
+}
+
+/// One cell: a seed's bench run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchCell {
+    pub seed: u64,
+    pub frequency_hz: Vec<f64>,
+    #[serde(deserialize_with = "nullable::vec")]
+    pub accel_asd_mps2_per_sqrt_hz: Vec<f64>,
+    pub peaks: Vec<PeakOf>,
+    /// The first [`CURRENT_SHOWN_S`] of the index window (s).
+    pub time_s: Vec<f64>,
+    /// Phase-a current (A) at those times.
+    pub current_a_a: Vec<f64>,
+    pub error: Option<Value>,
+}
+
+/// A peak as a cell carries it (dB re 1 m/s²/√Hz).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PeakOf {
+    pub x: f64,
+    pub value: f64,
+    pub prominence: f64,
+}
+
+impl From<&Peak> for PeakOf {
+    fn from(p: &Peak) -> Self {
+        Self { x: p.x, value: p.value, prominence: p.prominence }
+    }
+}
+
+/// The bench preset's spec as `hddas bench` runs it.
+pub fn bench_preset_spec() -> RunSpec {
+    RunSpec { duration_s: BENCH_DEFAULT_DURATION_S, ..Preset::Bench.spec() }
+}
+
+pub struct Bench;
+
+impl StudyDef for Bench {
+    type Params = BenchParams;
+    type Cell = BenchCell;
+
+    fn base(values: &mut ParamValues, spec: &RunSpec) -> RunSpec {
+        if values.choice("base") == "spec" {
+            return spec.clone();
+        }
+        values.set("base", ParamValue::Choice("spec".into()));
+        bench_preset_spec()
+    }
+
+    fn params(values: &ParamValues, base: &RunSpec) -> Result<BenchParams, SpecError> {
+        let segment_s = values.number("segment_s");
+        let window_s = base.duration_s - base.transient_s;
+        if segment_s > window_s {
+            return Err(SpecError::invalid(
+                "segment_s",
+                segment_s.to_string(),
+                format!("0.01 s to the index window duration_s − transient_s = {window_s} s"),
+                format!("a {segment_s} s segment is longer than the {window_s} s index window"),
+            ));
+        }
+        Ok(BenchParams { segment_s, seeds: values.whole_list("seeds") })
+    }
+
+    fn cells(p: &BenchParams, base: &RunSpec) -> Vec<RunSpec> {
+        p.seeds.iter().map(|&seed| RunSpec { seed, ..base.clone() }).collect()
+    }
+
+    fn reduce(p: &BenchParams, spec: &RunSpec, run: Result<RunResult, SimError>) -> BenchCell {
+        match run {
+            Ok(r) => {
+                let report = bench_report(&r, p.segment_s);
+                let t0 = report.time_s.first().copied().unwrap_or(0.0);
+                let shown = report.time_s.iter().take_while(|t| **t - t0 <= CURRENT_SHOWN_S).count();
+                BenchCell {
+                    seed: spec.seed,
+                    peaks: report.peaks.iter().map(PeakOf::from).collect(),
+                    frequency_hz: report.frequency_hz,
+                    accel_asd_mps2_per_sqrt_hz: report.accel_asd_mps2_per_sqrt_hz,
+                    time_s: report.time_s[..shown].to_vec(),
+                    current_a_a: report.current_a_a[..shown].to_vec(),
+                    error: None,
+                }
+            }
+            Err(e) => BenchCell {
+                seed: spec.seed,
+                frequency_hz: Vec::new(),
+                accel_asd_mps2_per_sqrt_hz: Vec::new(),
+                peaks: Vec::new(),
+                time_s: Vec::new(),
+                current_a_a: Vec::new(),
+                error: Some(error_json(&e)),
+            },
+        }
+    }
+
+    fn static_data(_p: &BenchParams, base: &RunSpec) -> Map<String, Value> {
+        let modes: Vec<Value> = LinearModel::for_spec(base)
+            .modes()
+            .iter()
+            .map(|m| json!({ "name": m.name, "natural_frequency_hz": m.natural_frequency_hz, "damping_ratio": m.damping_ratio }))
+            .collect();
+        let mut m = Map::new();
+        m.insert("band_hz".into(), json!([BENCH_BAND_HZ.0, BENCH_BAND_HZ.1]));
+        m.insert("peak_min_prominence_db".into(), json!(PEAK_MIN_PROMINENCE_DB));
+        m.insert("modes".into(), json!(modes));
+        m
+    }
+
+    /// The ASD's spread over the finished seeds, bin by bin, and the peaks of the mean ASD.
+    fn summary(p: &BenchParams, _base: &RunSpec, cells: &[BenchCell]) -> Value {
+        let finished: Vec<&BenchCell> = cells.iter().filter(|c| c.error.is_none()).collect();
+        let curves: Vec<&[f64]> = finished.iter().map(|c| c.accel_asd_mps2_per_sqrt_hz.as_slice()).collect();
+        let spread = CurveSpread::of(&curves);
+        let frequency_hz = finished.first().map(|c| c.frequency_hz.clone()).unwrap_or_default();
+        let db: Vec<f64> = spread.mean.iter().map(|a| 20.0 * a.max(1e-300).log10()).collect();
+        let peaks: Vec<PeakOf> =
+            find_peaks(&frequency_hz, &db, BENCH_BAND_HZ.0, BENCH_BAND_HZ.1, PEAK_MIN_PROMINENCE_DB)
+                .iter()
+                .map(PeakOf::from)
+                .collect();
+        let stopped: Vec<Value> =
+            cells.iter().filter(|c| c.error.is_some()).map(|c| json!({ "seed": c.seed, "error": c.error })).collect();
+        json!({
+            "seeds": p.seeds,
+            "finished": finished.len(),
+            "frequency_hz": frequency_hz,
+            "accel_asd_mps2_per_sqrt_hz": spread,
+            "peaks_of_mean": peaks,
+            "stopped": stopped,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Study, StudyRequest};
+    use super::*;
+
+    #[test]
+    fn the_default_base_is_the_bench_preset_and_the_plan_says_so_as_a_spec() {
+        let plan = StudyRequest::defaults(Study::Bench).plan(&RunSpec::default()).unwrap();
+        assert_eq!(plan.base, bench_preset_spec());
+        assert_eq!(plan.params.choice("base"), "spec");
+        assert_eq!(plan.params.list("seeds"), &[bench_preset_spec().seed as f64]);
+        let mut given = StudyRequest::defaults(Study::Bench);
+        given.set("base", "spec").unwrap();
+        let spec = RunSpec { duration_s: 4.0, ..RunSpec::default() };
+        assert_eq!(given.plan(&spec).unwrap().base, spec);
+    }
+
+    #[test]
+    fn a_cell_is_the_bench_report_of_its_run() {
+        let spec = RunSpec { duration_s: 6.0, ..Preset::Bench.spec() };
+        let mut req = StudyRequest::defaults(Study::Bench);
+        req.set("base", "spec").unwrap();
+        let plan = req.plan(&spec).unwrap();
+        let cell: BenchCell = serde_json::from_value(plan.run_cell(0, &mut ())).unwrap();
+        let report = bench_report(&crate::simulate(&spec, &mut ()).unwrap(), 2.0);
+        assert_eq!(cell.accel_asd_mps2_per_sqrt_hz, report.accel_asd_mps2_per_sqrt_hz);
+        assert_eq!(cell.peaks.len(), report.peaks.len());
+        assert_eq!(cell.current_a_a[..], report.current_a_a[..cell.current_a_a.len()]);
+        assert!(cell.time_s.last().unwrap() - cell.time_s[0] <= CURRENT_SHOWN_S);
+    }
+}

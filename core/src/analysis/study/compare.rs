@@ -1,0 +1,142 @@
+//! The traditional quarter-car models against HDD-AS (paper Fig. 14): the three model variants
+//! on the same road and seed, and the ratio of each index traditional / HDD-AS.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value, json};
+
+use super::spread::Spread;
+use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, seeds_param};
+use crate::analysis::indices::{INDEX_INFO, Indices};
+use crate::solver::{RunResult, SimError};
+use crate::spec::{ModelVariant, RunSpec, SpecError};
+
+pub static INFO: StudyInfo = StudyInfo {
+    study: super::Study::Compare,
+    name: "compare",
+    title: "Traditional models against HDD-AS",
+    figure: "Fig. 14",
+    description: "The three model variants on the same road and seed, and each index's ratio traditional / HDD-AS.",
+    params: &PARAMS,
+};
+
+static PARAMS: [ParamInfo; 1] = [seeds_param(&[], "the run spec's own seed: one road, as the paper's figure")];
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompareParams {
+    pub seeds: Vec<u64>,
+}
+
+/// One cell: one model's run on one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareCell {
+    pub model: ModelVariant,
+    pub seed: u64,
+    pub indices: Option<Indices>,
+    pub error: Option<Value>,
+}
+
+pub struct Compare;
+
+impl StudyDef for Compare {
+    type Params = CompareParams;
+    type Cell = CompareCell;
+
+    fn params(values: &ParamValues, _base: &RunSpec) -> Result<CompareParams, SpecError> {
+        Ok(CompareParams { seeds: values.whole_list("seeds") })
+    }
+
+    /// Models outer (HDD-AS, traditional 3-DOF, traditional 2-DOF), seeds inner.
+    fn cells(p: &CompareParams, base: &RunSpec) -> Vec<RunSpec> {
+        ModelVariant::ALL
+            .iter()
+            .flat_map(|&model| p.seeds.iter().map(move |&seed| RunSpec { model, seed, ..base.clone() }))
+            .collect()
+    }
+
+    fn reduce(_p: &CompareParams, spec: &RunSpec, run: Result<RunResult, SimError>) -> CompareCell {
+        let (indices, error) = match run {
+            Ok(r) => (Some(Indices::of_run(&r)), None),
+            Err(e) => (None, Some(error_json(&e))),
+        };
+        CompareCell { model: spec.model, seed: spec.seed, indices, error }
+    }
+
+    fn static_data(_p: &CompareParams, _base: &RunSpec) -> Map<String, Value> {
+        let mut m = Map::new();
+        m.insert("indices".into(), serde_json::to_value(INDEX_INFO).expect("index info serialises"));
+        m.insert("models".into(), json!(ModelVariant::ALL.map(ModelVariant::name)));
+        m
+    }
+
+    /// Per model, each index's spread over its finished seeds; per index, the spread of the
+    /// ratios traditional / HDD-AS over the seeds on which all three models finished.
+    fn summary(p: &CompareParams, _base: &RunSpec, cells: &[CompareCell]) -> Value {
+        let s = p.seeds.len();
+        let by_model: Vec<&[CompareCell]> = cells.chunks(s.max(1)).collect();
+        let models: Vec<Value> = by_model
+            .iter()
+            .zip(ModelVariant::ALL)
+            .map(|(group, model)| {
+                let finished: Vec<Indices> = group.iter().filter_map(|c| c.indices).collect();
+                let spreads: Map<String, Value> = INDEX_INFO
+                    .iter()
+                    .enumerate()
+                    .map(|(k, info)| {
+                        let v: Vec<f64> = finished.iter().map(|ix| ix.entries()[k].1).collect();
+                        (info.name.to_string(), json!(Spread::of(&v)))
+                    })
+                    .collect();
+                let stopped: Vec<Value> = group
+                    .iter()
+                    .filter(|c| c.indices.is_none())
+                    .map(|c| json!({ "seed": c.seed, "error": c.error }))
+                    .collect();
+                json!({ "model": model.name(), "finished": finished.len(), "indices": spreads, "stopped": stopped })
+            })
+            .collect();
+        let complete: Vec<(Indices, Indices, Indices)> = (0..s)
+            .filter_map(|j| {
+                Some((by_model.first()?[j].indices?, by_model.get(1)?[j].indices?, by_model.get(2)?[j].indices?))
+            })
+            .collect();
+        let ratios: Vec<Value> = INDEX_INFO
+            .iter()
+            .enumerate()
+            .map(|(k, info)| {
+                let r = |pick: fn(&(Indices, Indices, Indices)) -> Indices| -> Vec<f64> {
+                    complete.iter().map(|t| pick(t).entries()[k].1 / t.0.entries()[k].1).collect()
+                };
+                json!({
+                    "index": info.name,
+                    "traditional_3dof_over_hdd_as": Spread::of(&r(|t| t.1)),
+                    "traditional_2dof_over_hdd_as": Spread::of(&r(|t| t.2)),
+                })
+            })
+            .collect();
+        json!({ "seeds": p.seeds, "complete_seeds": complete.len(), "models": models, "ratios": ratios })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Study, StudyRequest};
+    use super::*;
+    use crate::analysis::studies::compare_models;
+
+    #[test]
+    fn one_seed_gives_the_ratios_of_compare_models() {
+        let base = RunSpec { duration_s: 2.0, transient_s: 1.0, ..RunSpec::default() };
+        let plan = StudyRequest::defaults(Study::Compare).plan(&base).unwrap();
+        assert_eq!(plan.cells.len(), 3);
+        let cells = plan.run_cells(&[0, 1, 2]);
+        let summary = plan.summary(&cells).unwrap();
+        let want = compare_models(&base).unwrap();
+        for (k, (name, r3, r2)) in want.ratios.iter().enumerate() {
+            let got = &summary["ratios"][k];
+            assert_eq!(got["index"], name.as_str());
+            assert_eq!(got["traditional_3dof_over_hdd_as"]["mean"].as_f64().unwrap(), *r3);
+            assert_eq!(got["traditional_2dof_over_hdd_as"]["mean"].as_f64().unwrap(), *r2);
+            assert!(got["traditional_2dof_over_hdd_as"]["std"].is_null());
+        }
+    }
+}
