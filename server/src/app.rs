@@ -48,6 +48,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/presets", get(api::presets))
         .route("/api/run", get(api::run))
         .route("/api/contact-map", get(crate::contact_map_api::contact_map))
+        .route("/api/studies", get(crate::studies_api::studies))
         // Runs are cheap to repeat and their results are not worth caching by proxies.
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, HeaderValue::from_static("no-store")));
     let page = Router::new().merge(api);
@@ -72,6 +73,8 @@ pub fn router(state: AppState) -> Router {
         // thread (inside the run-slot accounting, see `downloads`), and set their own headers.
         .layer(CompressionLayer::new().gzip(true))
         .route("/api/run.csv", get(api::run_csv))
+        // Study lines are flushed as each cell finishes; compression would buffer them.
+        .route("/api/study", get(crate::studies_api::study))
         .merge(rerun_routes())
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))

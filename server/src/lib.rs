@@ -38,6 +38,8 @@ pub mod spec_query;
 pub mod spectra;
 pub mod state;
 pub mod static_files;
+/// `GET /api/studies` and the streamed `GET /api/study`.
+pub mod studies_api;
 pub mod transmissibility;
 pub mod ws;
 

@@ -197,7 +197,7 @@ impl ParamInfo {
             "label": self.label,
             "unit": self.unit,
             "kind": self.kind,
-            "default": self.default_value().to_json(),
+            "default": self.default_value().to_json_as(self.integer),
             "min": min,
             "max": max,
             "integer": self.integer,
@@ -265,10 +265,12 @@ pub enum ParamValue {
 }
 
 impl ParamValue {
-    pub fn to_json(&self) -> Value {
+    /// Its JSON form; `integer` writes whole numbers as JSON integers (`7`, not `7.0`).
+    pub fn to_json_as(&self, integer: bool) -> Value {
+        let number = |v: f64| if integer { json!(v as u64) } else { json!(v) };
         match self {
-            Self::Number(v) => json!(v),
-            Self::List(v) => json!(v),
+            Self::Number(v) => number(*v),
+            Self::List(v) => v.iter().map(|x| number(*x)).collect(),
             Self::Choice(c) => json!(c),
         }
     }
@@ -349,7 +351,12 @@ impl ParamValues {
     /// `{name: value}` in table order.
     pub fn to_json(&self) -> Value {
         Value::Object(
-            self.info.params.iter().zip(&self.values).map(|(p, v)| (p.name.to_string(), v.to_json())).collect(),
+            self.info
+                .params
+                .iter()
+                .zip(&self.values)
+                .map(|(p, v)| (p.name.to_string(), v.to_json_as(p.integer)))
+                .collect(),
         )
     }
 
