@@ -5,7 +5,8 @@
 
 use clap::Args;
 use hddas_core::analysis::indices::INDEX_INFO;
-use hddas_core::analysis::studies::speed_damping_cells;
+use hddas_core::analysis::study::spread::Spread;
+use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
 use hddas_core::spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -27,6 +28,10 @@ pub struct SweepArgs {
     /// Damping coefficients (N·s/m), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1200,2300,3600")]
     pub dampings_ns_per_m: Vec<f64>,
+    /// Road seeds each grid point runs with, comma-separated (default: the spec's own seed);
+    /// with several, the tables and figure give each index's mean and spread over the seeds.
+    #[arg(long, value_delimiter = ',')]
+    pub seeds: Vec<u64>,
     /// Print the grid as JSON.
     #[arg(long)]
     pub json: bool,
@@ -42,30 +47,63 @@ pub struct SweepParams {
     pub base: RunSpec,
     pub speeds_rpm: Vec<f64>,
     pub dampings_ns_per_m: Vec<f64>,
+    /// The `--seeds` given (none: the base spec's own seed, and the outputs of a sweep without
+    /// seeds).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
 }
 
-/// Every grid point must itself be a valid spec; the first invalid one names its field.
-fn check_grid(base: &RunSpec, speeds: &[f64], dampings: &[f64]) -> Result<(), CliError> {
-    for &n in speeds {
-        for &c in dampings {
-            RunSpec { speed_rpm: n, damping_ns_per_m: c, ..base.clone() }.validate()?;
+impl SweepParams {
+    /// The study's plan (the one definition in `hddas_core::analysis::study::sweep`): grid
+    /// order speeds, dampings, seeds; every cell checked.
+    pub fn plan(&self) -> Result<StudyPlan, CliError> {
+        let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        let mut request = StudyRequest::defaults(Study::Sweep);
+        request.set("speeds_rpm", &list(&self.speeds_rpm))?;
+        request.set("dampings_ns_per_m", &list(&self.dampings_ns_per_m))?;
+        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+        Ok(request.plan(&self.base)?)
+    }
+
+    /// Seeds per grid point.
+    fn seed_count(&self) -> usize {
+        self.seeds.len().max(1)
+    }
+}
+
+/// A study cell (`SweepCell` JSON) as a point of the sweep's outputs: speed, damping, the seed
+/// when `--seeds` was given, and `indices` as `{"Ok": …}` or `{"Err": the run error}`.
+fn point_of(cell: &Value, seeded: bool) -> Value {
+    let mut point = json!({ "speed_rpm": cell["speed_rpm"], "damping_ns_per_m": cell["damping_ns_per_m"] });
+    if seeded {
+        point["seed"] = cell["seed"].clone();
+    }
+    point["indices"] = match &cell["indices"] {
+        Value::Null => {
+            let mut err = cell["error"].clone();
+            if let Value::Object(map) = &mut err {
+                map.shift_remove("message");
+            }
+            json!({ "Err": err })
         }
-    }
-    if speeds.is_empty() || dampings.is_empty() {
-        return Err(CliError::Usage("the grid needs at least one speed and one damping".into()));
-    }
-    Ok(())
+        ok => json!({ "Ok": ok }),
+    };
+    point
 }
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let base = args.spec.build()?;
-    check_grid(&base, &args.speeds_rpm, &args.dampings_ns_per_m)?;
-    let params =
-        SweepParams { base, speeds_rpm: args.speeds_rpm.clone(), dampings_ns_per_m: args.dampings_ns_per_m.clone() };
-    let total = params.speeds_rpm.len() * params.dampings_ns_per_m.len();
+    let params = SweepParams {
+        base,
+        speeds_rpm: args.speeds_rpm.clone(),
+        dampings_ns_per_m: args.dampings_ns_per_m.clone(),
+        seeds: args.seeds.clone(),
+    };
+    let plan = params.plan()?;
+    let total = plan.cells.len();
     let cells = args.sharding.cells(total);
-    let points = speed_damping_cells(&params.base, &params.speeds_rpm, &params.dampings_ns_per_m, &cells);
-    let results: Vec<Value> = points.iter().map(|p| serde_json::to_value(p).unwrap_or_default()).collect();
+    let seeded = !params.seeds.is_empty();
+    let results: Vec<Value> = plan.run_cells(&cells).iter().map(|c| point_of(c, seeded)).collect();
     if args.sharding.write_if_sharded("sweep", &params, total, &cells, results.iter().cloned())? {
         return Ok(());
     }
@@ -76,7 +114,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
 /// grid order: shared by a whole run and `hddas merge`, so both write the same bytes.
 pub fn emit(params: &SweepParams, points: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
     let query = share_query(&params.base);
-    let report = json!({
+    let mut report = json!({
         "study": "sweep",
         "base": params.base,
         "query": query,
@@ -84,6 +122,18 @@ pub fn emit(params: &SweepParams, points: &[Value], print_json: bool, out: &Outp
         "dampings_ns_per_m": params.dampings_ns_per_m,
         "points": points,
     });
+    if params.seed_count() > 1 {
+        let spread = spread_of(params, points);
+        report["seeds"] = json!(params.seeds);
+        report["spread"] = json!(spread.iter().map(GridSpread::to_json).collect::<Vec<_>>());
+        write_outputs(out, || spread_csv(params, &query, &spread), &report, || spread_svg(params, &spread))?;
+        if print_json {
+            println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        } else {
+            print_table(points);
+        }
+        return Ok(());
+    }
     write_outputs(out, || csv(params, &query, points), &report, || svg(params, points))?;
     if print_json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
@@ -209,4 +259,114 @@ fn print_table(points: &[Value]) {
             },
         }
     }
+}
+
+/// One grid point's spread over its seeds.
+struct GridSpread {
+    speed_rpm: f64,
+    damping_ns_per_m: f64,
+    /// Per index (report order), over the seeds that finished.
+    indices: Vec<Spread>,
+    /// Seeds whose rotor touched the stator.
+    contact_seeds: usize,
+}
+
+impl GridSpread {
+    fn to_json(&self) -> Value {
+        let indices: serde_json::Map<String, Value> =
+            INDEX_INFO.iter().zip(&self.indices).map(|(i, s)| (i.name.to_string(), json!(s))).collect();
+        json!({
+            "speed_rpm": self.speed_rpm,
+            "damping_ns_per_m": self.damping_ns_per_m,
+            "finished_seeds": self.indices.first().map_or(0, |s| s.n),
+            "contact_seeds": self.contact_seeds,
+            "indices": indices,
+        })
+    }
+}
+
+/// Each grid point's spread (points in grid order, `seed_count` per grid point).
+fn spread_of(params: &SweepParams, points: &[Value]) -> Vec<GridSpread> {
+    points
+        .chunks(params.seed_count())
+        .map(|group| {
+            let finished: Vec<[f64; 6]> = group.iter().filter_map(indices_of).collect();
+            GridSpread {
+                speed_rpm: group[0]["speed_rpm"].as_f64().unwrap_or(f64::NAN),
+                damping_ns_per_m: group[0]["damping_ns_per_m"].as_f64().unwrap_or(f64::NAN),
+                indices: (0..6).map(|k| Spread::of(&finished.iter().map(|v| v[k]).collect::<Vec<_>>())).collect(),
+                contact_seeds: group.iter().filter(|p| contact_time_s(p).is_some()).count(),
+            }
+        })
+        .collect()
+}
+
+/// With several seeds: one row per grid point, each index as mean, sample std, min and max over
+/// the seeds that finished.
+fn spread_csv(params: &SweepParams, query: &str, spread: &[GridSpread]) -> String {
+    let seeds = params.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";");
+    let mut text = csv_preamble(
+        "sweep",
+        query,
+        &[
+            ("speeds_rpm", list(&params.speeds_rpm)),
+            ("dampings_ns_per_m", list(&params.dampings_ns_per_m)),
+            ("seeds", seeds),
+            ("spread", "mean, sample std (n - 1), min, max over the seeds that finished".into()),
+        ],
+    );
+    let columns: Vec<String> =
+        INDEX_INFO.iter().flat_map(|i| ["mean", "std", "min", "max"].map(|s| format!("{}_{s}", i.name))).collect();
+    text.push_str(&format!("speed_rpm,damping_ns_per_m,finished_seeds,contact_seeds,{}\n", columns.join(",")));
+    for g in spread {
+        let values: Vec<String> = g.indices.iter().flat_map(|s| [s.mean, s.std, s.min, s.max].map(cell)).collect();
+        text.push_str(&format!(
+            "{},{},{},{},{}\n",
+            g.speed_rpm,
+            g.damping_ns_per_m,
+            g.indices.first().map_or(0, |s| s.n),
+            g.contact_seeds,
+            values.join(",")
+        ));
+    }
+    text
+}
+
+/// With several seeds: per index, one mean line per damping against speed, and its band (mean ±
+/// one sample standard deviation) as two lines.
+fn spread_svg(params: &SweepParams, spread: &[GridSpread]) -> Result<String, CliError> {
+    let d = params.dampings_ns_per_m.len();
+    let panels: Vec<Panel> = INDEX_INFO
+        .iter()
+        .enumerate()
+        .map(|(k, info)| {
+            let (scale, unit) = display(info.unit);
+            let mut series = Vec::new();
+            for (j, c) in params.dampings_ns_per_m.iter().enumerate() {
+                let column = || spread.iter().skip(j).step_by(d);
+                let line = |pick: &dyn Fn(&Spread) -> Option<f64>| -> Vec<(f64, f64)> {
+                    column().filter_map(|g| Some((g.speed_rpm, pick(&g.indices[k])? * scale))).collect()
+                };
+                series.push(Series {
+                    name: format!("c = {c} N·s/m (mean of {} seeds)", params.seeds.len()),
+                    points: line(&|s| s.mean),
+                });
+                series
+                    .push(Series {
+                        name: format!("c = {c}: mean − 1 std"), points: line(&|s| s.band().map(|b| b.0))
+                    });
+                series
+                    .push(Series { name: format!("c = {c}: mean + 1 std"), points: line(&|s| s.band().map(|b| b.1)) });
+            }
+            Panel {
+                title: info.label.to_string(),
+                x_label: "motor speed (rpm)".into(),
+                y_label: format!("{} ({unit})", info.label),
+                series,
+                marks: Vec::new(),
+                guides: Vec::new(),
+            }
+        })
+        .collect();
+    render(&panels, 2)
 }
