@@ -466,6 +466,30 @@ pub fn studies_json() -> Value {
     json!({ "max_cells": MAX_CELLS, "max_seeds": MAX_SEEDS, "studies": studies })
 }
 
+/// The parameter table of every study as Markdown, as `docs/studies.md` prints it (a test keeps
+/// the two the same).
+pub fn params_markdown() -> String {
+    let mut out = String::from("| study | parameter | unit | allowed | default | why |\n| --- | --- | --- | --- | --- | --- |\n");
+    for s in Study::ALL {
+        for p in s.info().params {
+            let default = match p.default {
+                ParamDefault::List([]) => "the spec's own".to_string(),
+                _ => p.default_value().to_json_as(p.integer).to_string().replace(',', ", ").replace('"', ""),
+            };
+            out.push_str(&format!(
+                "| `{}` | `{}` | {} | {} | {} | {} |\n",
+                s.name(),
+                p.name,
+                if p.unit.is_empty() { "—" } else { p.unit },
+                p.allowed(),
+                default,
+                p.default_reason
+            ));
+        }
+    }
+    out
+}
+
 /// The `seeds` parameter every study has: road seeds each grid point runs with (the spread over
 /// seeds is reported when there are several).
 pub const fn seeds_param(default: &'static [f64], reason: &'static str) -> ParamInfo {
@@ -651,6 +675,13 @@ mod tests {
             let plan = StudyRequest::defaults(s).plan(&RunSpec::default()).unwrap();
             assert!(!plan.cells.is_empty() && plan.cells.len() <= MAX_CELLS, "{}", info.name);
         }
+    }
+
+    #[test]
+    fn docs_studies_md_prints_the_parameter_table() {
+        let docs = include_str!("../../../../docs/studies.md");
+        let table = params_markdown();
+        assert!(docs.contains(&table), "docs/studies.md must hold this table:\n{table}");
     }
 
     #[test]
