@@ -130,3 +130,64 @@ fn sweep_shards_over_grid_and_seeds_merge_to_the_unsharded_files() {
     assert_eq!(read(&json_m), read(&json));
     assert_eq!(read(&svg_m), read(&svg));
 }
+
+#[test]
+fn compare_bench_and_transmissibility_with_seeds_report_the_spread() {
+    let dir = scratch("others");
+    let f = |name: &str| dir.join(name).display().to_string();
+    let short = ["--duration-s", "4", "--transient-s", "1", "--seeds", "1,2,3"];
+
+    let (csv, json, svg) = (f("c.csv"), f("c.json"), f("c.svg"));
+    let mut args = vec!["compare"];
+    args.extend(short);
+    args.extend(["--csv", &csv, "--json-out", &json, "--svg", &svg]);
+    let (code, _, err) = hddas(&args);
+    assert_eq!(code, 0, "{err}");
+    let doc: Value = serde_json::from_str(&read(&json)).unwrap();
+    let cells = doc["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 9, "3 models × 3 seeds");
+    // The 2-DOF ratio of the body acceleration: each seed's ratio, then their mean and std.
+    let ratio = |j: usize| {
+        cells[6 + j]["indices"]["sprung_accel_rms_mps2"].as_f64().unwrap()
+            / cells[j]["indices"]["sprung_accel_rms_mps2"].as_f64().unwrap()
+    };
+    let (mean, std) = mean_std(&[ratio(0), ratio(1), ratio(2)]);
+    let text = read(&csv);
+    let header: Vec<&str> = text.lines().find(|l| l.starts_with("index,")).unwrap().split(',').collect();
+    let row: Vec<&str> = text.lines().find(|l| l.starts_with("sprung_accel_rms_mps2,")).unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()].parse::<f64>().unwrap();
+    assert!((col("traditional_2dof_over_hdd_as_mean") - mean).abs() <= 1e-14 * mean);
+    assert!((col("traditional_2dof_over_hdd_as_std") - std).abs() <= 1e-12 * mean);
+    assert_eq!(series_count(&read(&svg)), 2 * 3, "each ratio with its band");
+
+    let (csv, svg) = (f("b.csv"), f("b.svg"));
+    let mut args = vec!["bench"];
+    args.extend(short);
+    args.extend(["--csv", &csv, "--svg", &svg]);
+    let (code, _, err) = hddas(&args);
+    assert_eq!(code, 0, "{err}");
+    let text = read(&csv);
+    assert!(text.contains("# seeds: 1;2;3\n# finished_seeds: 3\n"), "{text}");
+    assert!(
+        text.contains(
+            "\nfrequency_hz,accel_asd_mean,accel_asd_std,accel_asd_min,accel_asd_max,accel_asd_mean_db,peak\n"
+        )
+    );
+    for row in text.lines().filter(|l| !l.starts_with('#') && !l.starts_with("frequency_hz")) {
+        let v: Vec<f64> = row.split(',').take(5).map(|x| x.parse().unwrap()).collect();
+        assert!(v[3] <= v[1] && v[1] <= v[4] && v[2] >= 0.0, "min ≤ mean ≤ max: {row}");
+    }
+    assert_eq!(series_count(&read(&svg)), 3 + 1, "mean, band, and the phase current");
+
+    let (csv, svg) = (f("t.csv"), f("t.svg"));
+    let mut args = vec!["transmissibility", "--segment-s", "1"];
+    args.extend(short);
+    args.extend(["--csv", &csv, "--svg", &svg]);
+    let (code, _, err) = hddas(&args);
+    assert_eq!(code, 0, "{err}");
+    let text = read(&csv);
+    assert!(text.contains(
+        "\nresponse,frequency_hz,run_db_mean,magnitude_mean,magnitude_std,magnitude_min,magnitude_max,linear_db\n"
+    ));
+    assert_eq!(series_count(&read(&svg)), 4 * 4, "per response: mean, band, linear FRF");
+}

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use clap::Args;
 use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use hddas_core::analysis::linear_model::LinearModel;
-use serde_json::json;
+use hddas_core::analysis::study::{Study, StudyRequest};
+use serde_json::{Value, json};
 
 use super::study_figure::{Guide, Mark, Panel, Series, render};
 use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
@@ -27,6 +28,10 @@ pub struct BenchArgs {
     /// Welch segment length (s): 2 s gives 0.5 Hz bins and ~27 averages in the default 28 s window.
     #[arg(long, default_value_t = 2.0)]
     pub segment_s: f64,
+    /// Road seeds, comma-separated (default: the spec's own seed); with several, the spectrum is
+    /// the mean over the seeds with its spread, and the peaks are those of the mean.
+    #[arg(long, value_delimiter = ',')]
+    pub seeds: Vec<u64>,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -46,13 +51,20 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         // First among the field flags, so `--duration-s` or `--set duration_s=…` still wins.
         spec_args.fields.insert(0, ("duration_s".into(), BENCH_DEFAULT_DURATION_S.to_string()));
     }
-    let spec = spec_args.build()?;
+    let mut spec = spec_args.build()?;
     let window_s = spec.duration_s - spec.transient_s;
     if !(args.segment_s > 0.0 && args.segment_s <= window_s) {
         return Err(CliError::Usage(format!(
             "--segment-s must be in (0, duration_s − transient_s = {window_s} s], got {}",
             args.segment_s
         )));
+    }
+    if args.seeds.len() > 1 {
+        return run_seeds(args, &spec);
+    }
+    if let Some(&seed) = args.seeds.first() {
+        spec.seed = seed;
+        spec.validate()?;
     }
     let run = hddas_core::simulate(&spec, &mut ())?;
     let report = bench_report(&run, args.segment_s);
@@ -155,5 +167,146 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         "linear model: {}",
         modes.iter().map(|m| format!("{} {:.2} Hz", m.name, m.natural_frequency_hz)).collect::<Vec<_>>().join(", ")
     );
+    Ok(())
+}
+
+/// Several seeds: the bench run on every seed (the one study definition), the ASD's mean and
+/// spread bin by bin, the peaks of the mean ASD, and the phase current of the first seed.
+fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliError> {
+    let mut request = StudyRequest::defaults(Study::Bench);
+    request.set("base", "spec")?;
+    request.set("segment_s", &args.segment_s.to_string())?;
+    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+    let plan = request.plan(spec)?;
+    let cells = plan.run_cells(&(0..plan.cells.len()).collect::<Vec<_>>());
+    let summary = plan.summary(&cells).map_err(CliError::Usage)?;
+    let modes = LinearModel::for_spec(spec).modes();
+    let query = share_query(spec);
+    let doc = json!({
+        "study": "bench",
+        "spec": spec,
+        "query": query,
+        "segment_s": args.segment_s,
+        "seeds": args.seeds,
+        "band_hz": [BENCH_BAND_HZ.0, BENCH_BAND_HZ.1],
+        "peak_min_prominence_db": PEAK_MIN_PROMINENCE_DB,
+        "cells": cells,
+        "summary": summary,
+    });
+    let floats = |v: &Value| -> Vec<f64> {
+        v.as_array().map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()).unwrap_or_default()
+    };
+    let asd = &summary["accel_asd_mps2_per_sqrt_hz"];
+    let (f, mean, std, min, max) = (
+        floats(&summary["frequency_hz"]),
+        floats(&asd["mean"]),
+        floats(&asd["std"]),
+        floats(&asd["min"]),
+        floats(&asd["max"]),
+    );
+    let peaks: Vec<f64> = summary["peaks_of_mean"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|p| p["x"].as_f64()).collect())
+        .unwrap_or_default();
+    let csv = || {
+        let mut text = csv_preamble(
+            "bench",
+            &query,
+            &[
+                ("segment_s", args.segment_s.to_string()),
+                ("band_hz", format!("{};{}", BENCH_BAND_HZ.0, BENCH_BAND_HZ.1)),
+                ("peak_min_prominence_db", PEAK_MIN_PROMINENCE_DB.to_string()),
+                ("seeds", args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("finished_seeds", summary["finished"].to_string()),
+                ("spread", "mean, sample std (n - 1), min, max over the seeds that finished".into()),
+                ("peaks_hz", peaks.iter().map(f64::to_string).collect::<Vec<_>>().join(";")),
+            ],
+        );
+        text.push_str("frequency_hz,accel_asd_mean,accel_asd_std,accel_asd_min,accel_asd_max,accel_asd_mean_db,peak\n");
+        for (k, fk) in f.iter().enumerate() {
+            let at = |v: &[f64]| super::study_output::cell(v.get(k).copied());
+            let peak = if peaks.contains(fk) { "peak" } else { "" };
+            text.push_str(&format!(
+                "{fk},{},{},{},{},{},{peak}\n",
+                at(&mean),
+                at(&std),
+                at(&min),
+                at(&max),
+                20.0 * mean[k].log10()
+            ));
+        }
+        text
+    };
+    let svg = || {
+        let db = |v: &[f64]| -> Vec<(f64, f64)> {
+            f.iter().zip(v).filter(|(_, a)| **a > 0.0).map(|(f, a)| (*f, 20.0 * a.log10())).collect()
+        };
+        let lower: Vec<f64> = mean.iter().zip(&std).map(|(m, s)| m - s).collect();
+        let upper: Vec<f64> = mean.iter().zip(&std).map(|(m, s)| m + s).collect();
+        let spectrum = Panel {
+            title: "Rotor (unsprung) acceleration spectrum".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "ASD (dB re 1 m/s²/√Hz)".into(),
+            series: vec![
+                Series { name: format!("rotor acceleration (mean of {} seeds)", args.seeds.len()), points: db(&mean) },
+                Series { name: "mean − 1 std".into(), points: db(&lower) },
+                Series { name: "mean + 1 std".into(), points: db(&upper) },
+            ],
+            marks: summary["peaks_of_mean"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|p| {
+                            Some(Mark {
+                                x: p["x"].as_f64()?,
+                                y: p["value"].as_f64()?,
+                                label: format!("peak {:.1} Hz", p["x"].as_f64()?),
+                            })
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+            guides: modes
+                .iter()
+                .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
+                .map(|m| Guide {
+                    vertical: true,
+                    at: m.natural_frequency_hz,
+                    label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
+                })
+                .collect(),
+        };
+        let first = cells.iter().find(|c| c["error"].is_null());
+        let current = Panel {
+            title: "Phase-a current (first seed that finished)".into(),
+            x_label: "time (s)".into(),
+            y_label: "current (A)".into(),
+            series: vec![Series {
+                name: "i_a".into(),
+                points: first
+                    .map(|c| floats(&c["time_s"]).into_iter().zip(floats(&c["current_a_a"])).collect())
+                    .unwrap_or_default(),
+            }],
+            marks: Vec::new(),
+            guides: Vec::new(),
+        };
+        render(&[spectrum, current], 1)
+    };
+    write_outputs(&args.out, csv, &doc, svg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        return Ok(());
+    }
+    println!(
+        "rotor acceleration peaks of the mean over {} seeds, {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
+        summary["finished"], BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+    );
+    for p in summary["peaks_of_mean"].as_array().into_iter().flatten() {
+        println!(
+            "{:>10.2} Hz {:>10.2} dB",
+            p["x"].as_f64().unwrap_or(f64::NAN),
+            p["value"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
     Ok(())
 }

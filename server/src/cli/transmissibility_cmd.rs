@@ -3,11 +3,12 @@
 //! model's frequency response.
 
 use clap::{Args, ValueEnum};
-use hddas_core::Signal;
-use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
+use hddas_core::analysis::linear_model::{FrfInput, LinearModel};
 use hddas_core::analysis::spectrum::to_db;
+use hddas_core::analysis::study::transmissibility::{LINEAR_FRF_POINTS, RESPONSES, TRANSMISSIBILITY_BAND_HZ};
+use hddas_core::analysis::study::{Study, StudyRequest};
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
-use serde_json::json;
+use serde_json::{Value, json};
 
 use super::study_figure::{Guide, Panel, Series, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
@@ -39,6 +40,10 @@ pub struct TransmissibilityArgs {
     /// Welch segment length (s).
     #[arg(long, default_value_t = 4.0)]
     pub segment_s: f64,
+    /// Road seeds, comma-separated (default: the spec's own seed); with several, the run's |H| is
+    /// the mean over the seeds with its spread, bin by bin.
+    #[arg(long, value_delimiter = ',')]
+    pub seeds: Vec<u64>,
     /// Frequencies to report (Hz), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.2,2,5,8,10,20,40,60,100")]
     pub frequencies_hz: Vec<f64>,
@@ -49,21 +54,21 @@ pub struct TransmissibilityArgs {
     pub out: OutputArgs,
 }
 
-const RESPONSES: [(Signal, FrfOutput); 4] = [
-    (Signal::SuspensionDeflection, FrfOutput::SuspensionDeflection),
-    (Signal::TireDynamicLoad, FrfOutput::TireDynamicLoad),
-    (Signal::SprungAccel, FrfOutput::SprungAccel),
-    (Signal::Eccentricity, FrfOutput::Eccentricity),
-];
-
 pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
-    let spec = args.spec.build()?;
+    let mut spec = args.spec.build()?;
     if !(args.segment_s > 0.0 && args.segment_s <= spec.duration_s - spec.transient_s) {
         return Err(CliError::Usage(format!(
             "--segment-s must be in (0, duration_s − transient_s = {} s], got {}",
             spec.duration_s - spec.transient_s,
             args.segment_s
         )));
+    }
+    if args.seeds.len() > 1 {
+        return run_seeds(args, &spec);
+    }
+    if let Some(&seed) = args.seeds.first() {
+        spec.seed = seed;
+        spec.validate()?;
     }
     let run = hddas_core::simulate(&spec, &mut ())?;
     let linear = LinearModel::for_spec(&spec);
@@ -140,10 +145,10 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Frequency range of the figure (Hz): body bounce to past the wheel-hop and rotor modes.
-const FIGURE_RANGE_HZ: (f64, f64) = (0.5, 100.0);
+/// Frequency range of the figure (Hz): the study's band.
+const FIGURE_RANGE_HZ: (f64, f64) = TRANSMISSIBILITY_BAND_HZ;
 /// Points of the linear FRF curve in the figure (log-spaced over the range).
-const FIGURE_FRF_POINTS: usize = 300;
+const FIGURE_FRF_POINTS: usize = LINEAR_FRF_POINTS;
 
 /// One panel per response: the run's estimate (dB, its bins inside the range) and the linear
 /// FRF (dB) against log₁₀ of frequency, the linear model's natural frequencies as guides.
@@ -194,4 +199,143 @@ fn figure(
         })
         .collect::<Vec<_>>();
     render(&panels, 2)
+}
+
+/// Several seeds: the run on every seed (the one study definition), each response's |H| as its
+/// mean and spread over the seeds bin by bin, beside the linear FRF.
+fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<(), CliError> {
+    let mut request = StudyRequest::defaults(Study::Transmissibility);
+    request.set("input", if args.input == InputArg::Ump { "ump" } else { "road" })?;
+    request.set("estimator", if args.estimator == EstimatorArg::H1 { "h1" } else { "spectrum-ratio" })?;
+    request.set("segment_s", &args.segment_s.to_string())?;
+    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+    let plan = request.plan(spec)?;
+    let cells = plan.run_cells(&(0..plan.cells.len()).collect::<Vec<_>>());
+    let summary = plan.summary(&cells).map_err(CliError::Usage)?;
+    let linear = LinearModel::for_spec(spec);
+    let frf_input = if args.input == InputArg::Ump { FrfInput::Ump } else { FrfInput::Road };
+    let floats = |v: &Value| -> Vec<f64> {
+        v.as_array().map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()).unwrap_or_default()
+    };
+    let at = &summary["dampings"][0];
+    let freqs = floats(&at["frequency_hz"]);
+    let mut rows = Vec::new();
+    for (r, (signal, output)) in RESPONSES.iter().enumerate() {
+        let m = &at["responses"][r]["magnitude"];
+        let (mean, std, min, max) = (floats(&m["mean"]), floats(&m["std"]), floats(&m["min"]), floats(&m["max"]));
+        let lin = linear.frequency_response(frf_input, *output, &args.frequencies_hz);
+        for (k, &f) in args.frequencies_hz.iter().enumerate() {
+            let j = freqs.iter().enumerate().min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs())).map(|(j, _)| j);
+            let pick = |v: &[f64]| j.and_then(|j| v.get(j).copied());
+            rows.push((signal.name(), f, pick(&mean), pick(&std), pick(&min), pick(&max), to_db(lin[k].norm())));
+        }
+    }
+    let query = share_query(spec);
+    let report = json!({
+        "study": "transmissibility",
+        "spec": spec,
+        "query": query,
+        "input": format!("{:?}", plan_excitation(args)),
+        "estimator": format!("{:?}", plan_estimator(args)),
+        "segment_s": args.segment_s,
+        "seeds": args.seeds,
+        "rows": rows.iter().map(|(s, f, mean, std, min, max, l)| json!({ "response": s, "frequency_hz": f, "magnitude_mean": mean, "magnitude_std": std, "magnitude_min": min, "magnitude_max": max, "linear_db": l })).collect::<Vec<_>>(),
+        "summary": summary,
+    });
+    let csv = || {
+        let mut text = csv_preamble(
+            "transmissibility",
+            &query,
+            &[
+                ("input", format!("{:?}", plan_excitation(args))),
+                ("estimator", format!("{:?}", plan_estimator(args))),
+                ("segment_s", args.segment_s.to_string()),
+                ("frequencies_hz", list(&args.frequencies_hz)),
+                ("seeds", args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("finished_seeds", at["finished"].to_string()),
+                ("spread", "mean, sample std (n - 1), min, max of |H| over the seeds that finished".into()),
+            ],
+        );
+        text.push_str(
+            "response,frequency_hz,run_db_mean,magnitude_mean,magnitude_std,magnitude_min,magnitude_max,linear_db\n",
+        );
+        for (s, f, mean, std, min, max, l) in &rows {
+            text.push_str(&format!(
+                "{s},{f},{},{},{},{},{},{}\n",
+                cell(mean.map(to_db)),
+                cell(*mean),
+                cell(*std),
+                cell(*min),
+                cell(*max),
+                cell(Some(*l))
+            ));
+        }
+        text
+    };
+    let svg = || {
+        let (lo, hi) = FIGURE_RANGE_HZ;
+        let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
+        let panels: Vec<Panel> = RESPONSES
+            .iter()
+            .enumerate()
+            .map(|(r, &(signal, output))| {
+                let m = &at["responses"][r]["magnitude"];
+                let (mean, std) = (floats(&m["mean"]), floats(&m["std"]));
+                let curve = |v: Vec<f64>| -> Vec<(f64, f64)> {
+                    freqs
+                        .iter()
+                        .zip(v)
+                        .filter(|(f, a)| **f >= lo && **f <= hi && *a > 0.0)
+                        .map(|(f, a)| (f.log10(), to_db(a)))
+                        .collect()
+                };
+                let lin = linear.frequency_response(frf_input, output, &grid);
+                Panel {
+                    title: format!("{} ({})", signal.label(), signal.unit()),
+                    x_label: "log₁₀ frequency (log₁₀ Hz)".into(),
+                    y_label: "transmissibility (dB)".into(),
+                    series: vec![
+                        Series { name: format!("run mean of {} seeds", args.seeds.len()), points: curve(mean.clone()) },
+                        Series {
+                            name: "mean − 1 std".into(),
+                            points: curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect()),
+                        },
+                        Series {
+                            name: "mean + 1 std".into(),
+                            points: curve(mean.iter().zip(&std).map(|(a, s)| a + s).collect()),
+                        },
+                        Series {
+                            name: "linear model FRF".into(),
+                            points: grid.iter().zip(&lin).map(|(f, h)| (f.log10(), to_db(h.norm()))).collect(),
+                        },
+                    ],
+                    marks: Vec::new(),
+                    guides: Vec::new(),
+                }
+            })
+            .collect();
+        render(&panels, 2)
+    };
+    write_outputs(&args.out, csv, &report, svg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        return Ok(());
+    }
+    println!("{:<28} {:>9} {:>12} {:>12} {:>10}", "response", "f (Hz)", "mean dB", "std |H|", "linear dB");
+    for (s, f, mean, std, _, _, l) in rows {
+        println!(
+            "{s:<28} {f:>9.2} {:>12.2} {:>12.4e} {l:>10.2}",
+            mean.map_or(f64::NAN, to_db),
+            std.unwrap_or(f64::NAN)
+        );
+    }
+    Ok(())
+}
+
+fn plan_excitation(args: &TransmissibilityArgs) -> Excitation {
+    if args.input == InputArg::Ump { Excitation::Ump } else { Excitation::Road }
+}
+
+fn plan_estimator(args: &TransmissibilityArgs) -> Estimator {
+    if args.estimator == EstimatorArg::H1 { Estimator::H1 } else { Estimator::SpectrumRatio }
 }
