@@ -250,7 +250,11 @@ impl ParamInfo {
         if let Some((lo, hi)) = self.min_max()
             && !(lo..=hi).contains(&v)
         {
-            return Err(format!("{text} is outside the allowed range {}", range_text(lo, hi, self.unit)));
+            let of = match self.range {
+                ParamRange::OfField(field) => format!(" of the run spec's {field}"),
+                _ => String::new(),
+            };
+            return Err(format!("{text} is outside the allowed range{of} {}", range_text(lo, hi, self.unit)));
         }
         Ok(v)
     }
@@ -469,7 +473,8 @@ pub fn studies_json() -> Value {
 /// The parameter table of every study as Markdown, as `docs/studies.md` prints it (a test keeps
 /// the two the same).
 pub fn params_markdown() -> String {
-    let mut out = String::from("| study | parameter | unit | allowed | default | why |\n| --- | --- | --- | --- | --- | --- |\n");
+    let mut out =
+        String::from("| study | parameter | unit | allowed | default | why |\n| --- | --- | --- | --- | --- | --- |\n");
     for s in Study::ALL {
         for p in s.info().params {
             let default = match p.default {
