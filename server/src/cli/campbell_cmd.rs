@@ -5,9 +5,11 @@
 
 use clap::Args;
 use hddas_core::analysis::campbell::{
-    CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, campbell_cells, campbell_frequencies_hz, mean_over_seeds,
+    CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, campbell_frequencies_hz, mean_over_seeds,
     natural_frequencies_hz, rotor_orders_hz,
 };
+use hddas_core::analysis::study::campbell::{CampbellCell as StudyCell, speeds_between};
+use hddas_core::analysis::study::{Study, StudyRequest};
 use hddas_core::spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -57,37 +59,20 @@ pub struct CampbellParams {
 
 pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
     let base = args.spec.build()?;
-    if args.speed_count == 0 || args.seeds.is_empty() {
-        return Err(CliError::Usage("--speed-count must be at least 1 and --seeds must list at least one seed".into()));
-    }
-    if args.from_rpm > args.to_rpm {
-        return Err(CliError::Usage(format!(
-            "--from-rpm ({}) must not exceed --to-rpm ({})",
-            args.from_rpm, args.to_rpm
-        )));
-    }
-    if args.figure_max_hz.is_nan() || args.figure_max_hz <= 0.0 {
-        return Err(CliError::Usage(format!("--figure-max-hz must be above 0 Hz, got {}", args.figure_max_hz)));
-    }
-    let n = args.speed_count;
-    let speeds_rpm: Vec<f64> = (0..n)
-        .map(|k| {
-            if n == 1 {
-                args.from_rpm
-            } else {
-                args.from_rpm + (args.to_rpm - args.from_rpm) * k as f64 / (n - 1) as f64
-            }
-        })
-        .collect();
-    for &speed_rpm in &speeds_rpm {
-        for &seed in &args.seeds {
-            RunSpec { speed_rpm, seed, ..base.clone() }.validate()?;
-        }
-    }
+    // The one study definition (`hddas_core::analysis::study::campbell`) checks the parameters,
+    // spaces the speeds and gives the cells (speeds outer, seeds inner).
+    let mut request = StudyRequest::defaults(Study::Campbell);
+    request.set("from_rpm", &args.from_rpm.to_string())?;
+    request.set("to_rpm", &args.to_rpm.to_string())?;
+    request.set("speed_count", &args.speed_count.to_string())?;
+    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+    request.set("figure_max_hz", &args.figure_max_hz.to_string())?;
+    let plan = request.plan(&base)?;
+    let speeds_rpm = speeds_between(args.from_rpm, args.to_rpm, args.speed_count);
     let params = CampbellParams { base, speeds_rpm, seeds: args.seeds.clone(), figure_max_hz: args.figure_max_hz };
-    let total = params.speeds_rpm.len() * params.seeds.len();
+    let total = plan.cells.len();
     let cells = args.sharding.cells(total);
-    let results = campbell_cells(&params.base, &params.speeds_rpm, &params.seeds, &cells);
+    let results = cells_of(&plan.run_cells(&cells).iter().map(to_core_value).collect::<Vec<_>>())?;
     if args.sharding.write_if_sharded(
         "campbell",
         &params,
@@ -98,6 +83,13 @@ pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
         return Ok(());
     }
     emit(&params, &results, args.json, &args.out)
+}
+
+/// A study cell as the shard files and tables hold it (`CampbellCell`: the error as its message).
+fn to_core_value(cell: &Value) -> Value {
+    serde_json::from_value::<StudyCell>(cell.clone())
+        .map(|c| serde_json::to_value(c.to_core()).unwrap_or_default())
+        .unwrap_or_default()
 }
 
 /// Reads a merged shard's cells back.
