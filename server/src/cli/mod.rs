@@ -91,3 +91,60 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod study_defaults {
+    //! The command-line defaults of the study flags are those of the one study definition
+    //! (`hddas_core::analysis::study`), so nothing about a study's parameters is written twice
+    //! without a check.
+
+    use clap::Parser;
+    use hddas_core::analysis::study::{ParamDefault, Study};
+
+    use super::{Cli, Command};
+
+    fn default(study: Study, name: &str) -> ParamDefault {
+        study.info().params.iter().find(|p| p.name == name).map(|p| p.default).unwrap()
+    }
+
+    fn list(study: Study, name: &str) -> Vec<f64> {
+        match default(study, name) {
+            ParamDefault::List(v) => v.to_vec(),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn number(study: Study, name: &str) -> f64 {
+        match default(study, name) {
+            ParamDefault::Number(v) => v,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn parse(args: &[&str]) -> Command {
+        Cli::try_parse_from(std::iter::once("hddas").chain(args.iter().copied())).unwrap().command.unwrap()
+    }
+
+    #[test]
+    fn the_flags_defaults_are_the_study_definitions() {
+        let Command::Sweep(s) = parse(&["sweep"]) else { panic!() };
+        assert_eq!(s.speeds_rpm, list(Study::Sweep, "speeds_rpm"));
+        assert_eq!(s.dampings_ns_per_m, list(Study::Sweep, "dampings_ns_per_m"));
+        assert!(s.seeds.is_empty() && list(Study::Sweep, "seeds").is_empty());
+        let Command::Transmissibility(t) = parse(&["transmissibility"]) else { panic!() };
+        assert_eq!(t.segment_s, number(Study::Transmissibility, "segment_s"));
+        assert!(matches!(default(Study::Transmissibility, "input"), ParamDefault::Choice("road")));
+        assert!(matches!(default(Study::Transmissibility, "estimator"), ParamDefault::Choice("h1")));
+        assert_eq!(t.input, super::transmissibility_cmd::InputArg::Road);
+        assert_eq!(t.estimator, super::transmissibility_cmd::EstimatorArg::H1);
+        let Command::Bench(b) = parse(&["bench"]) else { panic!() };
+        assert_eq!(b.segment_s, number(Study::Bench, "segment_s"));
+        let Command::Campbell(c) = parse(&["campbell"]) else { panic!() };
+        assert_eq!(c.from_rpm, number(Study::Campbell, "from_rpm"));
+        assert_eq!(c.to_rpm, number(Study::Campbell, "to_rpm"));
+        assert_eq!(c.speed_count as f64, number(Study::Campbell, "speed_count"));
+        assert_eq!(c.figure_max_hz, number(Study::Campbell, "figure_max_hz"));
+        let seeds: Vec<f64> = c.seeds.iter().map(|&s| s as f64).collect();
+        assert_eq!(seeds, list(Study::Campbell, "seeds"));
+    }
+}
