@@ -63,7 +63,13 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Spec(e) => {
-                writeln!(f, "error: invalid run spec: {}", e.message)?;
+                // A study's own parameters (`--speeds-rpm`, `--seeds`, …) are not run-spec fields.
+                let study_param = hddas_core::analysis::study::Study::ALL
+                    .iter()
+                    .any(|s| s.info().params.iter().any(|p| p.name == e.field))
+                    || e.field == "cells";
+                let what = if study_param { "invalid study parameter" } else { "invalid run spec" };
+                writeln!(f, "error: {what}: {}", e.message)?;
                 writeln!(f, "  field:   {}", e.field)?;
                 if !e.value.is_empty() {
                     writeln!(f, "  value:   {}", e.value)?;
