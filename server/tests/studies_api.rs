@@ -321,3 +321,50 @@ async fn lines_arrive_as_cells_finish_and_a_dropped_stream_stops_its_study() {
     assert_eq!(res.status, 200);
     assert_eq!((state.run_slots.running(), state.run_slots.waiting()), (0, 0), "no cell started after the drop");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_study_runs_in_its_clients_share_of_slots_and_leaves_the_rest_to_others() {
+    let limits = ServerLimits { max_run_cost: 100_000_000, ..ServerLimits::default() };
+    // Two slots, the default share of one per client: the study runs one lane.
+    let (addr, state) = server(2, limits.clone()).await;
+    let path = format!("/api/study?study=sweep&speeds_rpm=300,400,500&dampings_ns_per_m=2300&{SLOW}");
+    let mut lines = Lines::open(addr, &path, "").await;
+    assert_eq!(lines.next().await.unwrap()["type"], "plan");
+    wait_until("the study's first cell computing", Duration::from_secs(5), || state.run_slots.running() == 1).await;
+    // Another client's run takes the other slot at once, while the study goes on.
+    let res = http_get_over(tcp_from(addr, 9).await, addr, &format!("/api/run?{SHORT}")).await;
+    assert_eq!(res.status, 200);
+    assert_eq!(state.run_slots.running(), 1, "the study still computes its one lane");
+    drop(lines);
+
+    // A share of two slots: two lanes.
+    let (addr, state) = server(2, ServerLimits { max_client_slots: Some(2), ..limits }).await;
+    let lines = Lines::open(addr, &path, "").await;
+    wait_until("two cells computing", Duration::from_secs(5), || state.run_slots.running() == 2).await;
+    drop(lines);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_streamed_sweep_has_the_numbers_of_hddas_sweep() {
+    let (addr, _) = server(2, ServerLimits::default()).await;
+    let lines = Lines::open(addr, &format!("/api/study?study=sweep&speeds_rpm=200,900&dampings_ns_per_m=1200,3600&eccentricity_mm=0.5&road_class=C&{SHORT}"), "").await.all().await;
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hddas"))
+        .args(["sweep", "--speeds-rpm", "200,900", "--dampings-ns-per-m", "1200,3600", "--eccentricity-mm", "0.5"])
+        .args(["--road-class", "C", "--duration-s", "2", "--transient-s", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let cli: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        cli["query"],
+        lines[0]["query"].as_str().unwrap().split_once("&v=").map(|(_, q)| format!("v={q}")).unwrap()
+    );
+    for cell in &lines[1..lines.len() - 1] {
+        let point = &cli["points"][cell["index"].as_u64().unwrap() as usize];
+        assert_eq!(point["speed_rpm"], cell["speed_rpm"]);
+        match &cell["indices"] {
+            Value::Null => assert_eq!(point["indices"]["Err"]["kind"], cell["error"]["kind"]),
+            ix => assert_eq!(&point["indices"]["Ok"], ix),
+        }
+    }
+}
