@@ -188,7 +188,8 @@ where
     let total = plan.cells.len();
     let lanes = state.limits.client_slots().min(total).max(1);
     let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
+    // Cells finished so far; held while a line is sent, so `done` counts up line by line.
+    let done = tokio::sync::Mutex::new(0usize);
     let lane = || async {
         let mut out: Vec<(usize, Value)> = Vec::new();
         loop {
@@ -208,12 +209,14 @@ where
                 let time_s = value["error"]["time_s"].as_f64().unwrap_or(0.0);
                 return Err(Stop::Failed(ApiError::Sim(SimError::Cancelled { time_s })));
             }
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            let mut line = json!({ "type": "cell", "index": k, "done": d, "cells": total });
+            let mut finished = done.lock().await;
+            *finished += 1;
+            let mut line = json!({ "type": "cell", "index": k, "done": *finished, "cells": total });
             if let (Value::Object(map), Value::Object(cell)) = (&mut line, value.clone()) {
                 map.extend(cell);
             }
             send(line).await?;
+            drop(finished);
             out.push((k, value));
         }
         Ok::<_, Stop>(out)
