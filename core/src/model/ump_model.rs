@@ -106,11 +106,14 @@ impl UmpModel {
     /// `rotor_angle_rad`: mechanical rotor angle θ_m in stator coordinates (the magnet d-axis
     /// sits at θ = θ_m; θ_e = p·θ_m + θ_off); `currents_a`: phase currents [i_a, i_b, i_c] (A).
     /// |ε| is clamped to 0.99.
+    // Inlined into the solver's four RK4 stages, the quadrature fallback kept out of line: as a
+    // call, each stage passed the currents and got the forces back through memory (1.3 % of
+    // the instructions of the `coupled_run` bench case, counted with callgrind).
+    #[inline(always)]
     pub fn forces(&self, eccentricity_m: f64, rotor_angle_rad: f64, currents_a: [f64; 3]) -> MagneticForces {
         let eps = (eccentricity_m / self.effective_gap_m).clamp(-MAX_ABS_EPS, MAX_ABS_EPS);
         if let Some(reference) = &self.fallback {
-            let n = reference.recommended_points();
-            return reference.forces(eps * self.effective_gap_m, rotor_angle_rad, currents_a, n);
+            return Self::fallback_forces(reference, eps * self.effective_gap_m, rotor_angle_rad, currents_a);
         }
         let (mean_s, mean_p) = self.mean_stress_t2(rotor_angle_rad, currents_a);
         let s2 = 1.0 - eps * eps;
@@ -123,8 +126,21 @@ impl UmpModel {
         }
     }
 
+    /// The quadrature of the reference model, for windings without pole symmetry.
+    #[cold]
+    #[inline(never)]
+    fn fallback_forces(
+        reference: &MaxwellReference,
+        eccentricity_m: f64,
+        rotor_angle_rad: f64,
+        currents_a: [f64; 3],
+    ) -> MagneticForces {
+        reference.forces(eccentricity_m, rotor_angle_rad, currents_a, reference.recommended_points())
+    }
+
     /// Circle means (⟨S⟩, ⟨P⟩) = (⟨B_r² − B_θ²⟩, ⟨2 B_r B_θ⟩) (T²) of the concentric mid-gap field
     /// for rotor angle θ_m (rad) and phase currents (A).
+    #[inline(always)]
     pub fn mean_stress_t2(&self, rotor_angle_rad: f64, currents_a: [f64; 3]) -> (f64, f64) {
         let [ia, ib, ic] = currents_a;
         let g = self.cross_terms_at(self.pole_pairs * rotor_angle_rad);
