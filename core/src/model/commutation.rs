@@ -34,13 +34,33 @@ pub fn next_boundary_rad(theta_e_rad: f64) -> f64 {
     FRAC_PI_6 + (sector_count(theta_e_rad) + 1.0) * FRAC_PI_3
 }
 
+/// (high, low, floating) phase of each sector, read off [`SWITCHING_TABLE`] at compile time:
+/// the solver asks for it at every (sub)step, where searching the row took 0.4 % of the
+/// `coupled_run` bench case's instructions (callgrind).
+const SECTOR_PHASES: [(usize, usize, usize); 6] = {
+    let mut out = [(0, 0, 0); 6];
+    let mut s = 0;
+    while s < 6 {
+        let (mut high, mut low, mut x) = (3, 3, 0);
+        while x < 3 {
+            match SWITCHING_TABLE[s][x] {
+                1 => high = x,
+                -1 => low = x,
+                _ => {}
+            }
+            x += 1;
+        }
+        assert!(high < 3 && low < 3, "every sector has one high and one low phase");
+        out[s] = (high, low, 3 - high - low);
+        s += 1;
+    }
+    out
+};
+
 /// Phase driven high, phase driven low and the floating phase in a sector.
 #[inline]
 pub fn sector_phases(s: usize) -> (usize, usize, usize) {
-    let row = SWITCHING_TABLE[s];
-    let high = row.iter().position(|&v| v == 1).expect("one high phase");
-    let low = row.iter().position(|&v| v == -1).expect("one low phase");
-    (high, low, 3 - high - low)
+    SECTOR_PHASES[s]
 }
 
 #[cfg(test)]

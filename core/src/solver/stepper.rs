@@ -1,16 +1,29 @@
 //! Time stepping: classical RK4 at a fixed step, split exactly at commutation instants and
 //! where a free-wheeling diode's current reaches zero.
 
-use super::plant::{BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, State};
+use super::plant::{BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, State, VEH_V};
 use crate::model::commutation::next_boundary_rad;
 
 impl Plant {
     /// One classical RK4 step of length `h` from (t, y) with the first stage `k1` given.
     #[inline]
     fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode) -> State {
+        // Without the longitudinal DOF the vehicle speed and distance (the last two components)
+        // have zero rates, y + a·0 = y, so the combinations stop before them: the same state,
+        // 2 of 17 components' work saved (2.8 % of the bench case's instructions, callgrind).
+        if self.vehicle_dof {
+            self.rk4_first::<N>(t, y, h, k1, mode)
+        } else {
+            self.rk4_first::<VEH_V>(t, y, h, k1, mode)
+        }
+    }
+
+    /// [`Self::rk4`] advancing the first `M` components, the others kept.
+    #[inline(always)]
+    fn rk4_first<const M: usize>(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode) -> State {
         let stage = |base: &State, k: &State, a: f64| -> State {
             let mut out = *base;
-            for j in 0..N {
+            for j in 0..M {
                 out[j] += a * k[j];
             }
             out
@@ -19,7 +32,7 @@ impl Plant {
         let k3 = self.derivatives(t + 0.5 * h, &stage(y, &k2, 0.5 * h), mode).0;
         let k4 = self.derivatives(t + h, &stage(y, &k3, h), mode).0;
         let mut out = *y;
-        for j in 0..N {
+        for j in 0..M {
             out[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
         }
         out
