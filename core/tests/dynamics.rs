@@ -45,6 +45,23 @@ fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
     }
 }
 
+/// The default step (1/3000 s since run-spec version 3) against one eight times finer, from the
+/// lowest speed (where the tyre's slip time constant is shortest) to the highest: every index
+/// within the 0.5 % of the halving test. Measured: 0.16 % at 50 rpm (F_x and T_L spreads),
+/// ≤ 0.03 % from 100 rpm on, the vertical indices ≤ 0.005 % (`docs/parameters.md`).
+#[test]
+fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
+    for rpm in [50.0, 100.0, 500.0, 1000.0] {
+        let default = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
+        let fine = RunSpec { time_step_s: default.time_step_s / 8.0, ..default.clone() };
+        let (a, b) = (Indices::of_run(&run(&default)), Indices::of_run(&run(&fine)));
+        for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
+            let d = relative_change(x, y);
+            assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
+        }
+    }
+}
+
 #[test]
 fn same_spec_gives_bit_identical_results() {
     let spec = RunSpec { duration_s: 4.0, ..RunSpec::default() };

@@ -5,7 +5,7 @@
 //!
 //! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
 //! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
-//! version 1 does not have), the `v2-` cases version 2. `HDDAS_BLESS_GOLDEN=1 cargo test -p
+//! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3. `HDDAS_BLESS_GOLDEN=1 cargo test -p
 //! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
 //! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
 //!
@@ -29,7 +29,28 @@ const GOLDEN_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/run
 fn cases() -> Vec<(&'static str, u32, RunSpec)> {
     let mut out: Vec<(&'static str, u32, RunSpec)> = v1_cases().into_iter().map(|(n, s)| (n, 1, s)).collect();
     out.extend(v2_cases().into_iter().map(|(n, s)| (n, 2, s)));
+    out.extend(v3_cases().into_iter().map(|(n, s)| (n, 3, s)));
     out
+}
+
+/// Version 3 (the 1/3000 s step): the defaults, the bench's 700 rpm case, and the vehicle DOF
+/// on a harmonic road (the RK4 path that advances every state component).
+fn v3_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(3).unwrap();
+    vec![
+        ("v3-default", d()),
+        ("v3-700rpm", RunSpec { speed_rpm: 700.0, ..d() }),
+        (
+            "v3-harmonic-vehicle-dof",
+            RunSpec {
+                road_generator: RoadGenerator::Harmonic,
+                longitudinal: LongitudinalModel::VehicleDof,
+                duration_s: 4.0,
+                transient_s: 1.0,
+                ..d()
+            },
+        ),
+    ]
 }
 
 fn v2_cases() -> Vec<(&'static str, RunSpec)> {

@@ -2,9 +2,9 @@
 //! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
 //! of an older version reproduces its run bit for bit after the defaults have moved on.
 //!
-//! Two builds run this file: the normal one (version 2), and a test build whose defaults differ
-//! from version 2 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
-//! damping 2600 instead of 2300 N·s/m, version 3). In both, the links of versions 1 and 2 are
+//! Two builds run this file: the normal one (version 3), and a test build whose defaults differ
+//! from version 3 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
+//! damping 2600 instead of 2300 N·s/m, version 4). In both, the links of versions 1, 2 and 3 are
 //! read with their frozen defaults and must give the golden runs' indices exactly.
 
 use hddas_core::analysis::indices::Indices;
@@ -57,6 +57,31 @@ fn version_two_is_the_defaults_of_the_v2_golden_runs() {
     for (_, name, _) in added_fields() {
         assert!(text.contains(&format!("\"{name}\"")), "v2.json names {name}");
     }
+}
+
+#[test]
+fn version_three_is_the_defaults_of_the_v3_golden_runs_and_differs_from_two_only_in_the_step() {
+    let frozen: Value = serde_json::to_value(defaults_of(3).unwrap()).unwrap();
+    assert_eq!(frozen, golden()["v3-default"]["spec"]);
+    assert_eq!(golden()["v3-default"]["spec_version"], 3);
+    let v2 = defaults_of(2).unwrap();
+    let v3 = defaults_of(3).unwrap();
+    assert_eq!(v3.time_step_s, 1.0 / 3000.0);
+    assert_eq!(RunSpec { time_step_s: v2.time_step_s, ..v3 }, v2, "version 3 changed only the time step");
+}
+
+/// A link of version 3 names the v3 defaults plus its pairs, in every build.
+#[test]
+fn a_version_three_link_reproduces_the_golden_run_bit_for_bit() {
+    let golden = golden();
+    let case = &golden["v3-default"];
+    let spec = link("v=3").unwrap();
+    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+    // A version-2 run written as a link of this build names the step it no longer defaults to.
+    let pairs = link("v=2&seed=4").unwrap().to_link_pairs();
+    assert!(pairs.contains(&("time_step_s".to_string(), "0.0002".to_string())), "{pairs:?}");
 }
 
 /// A link of version 2 names the v2 defaults plus its pairs, in every build.
@@ -150,9 +175,10 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
 #[cfg(feature = "altered-defaults")]
 #[test]
 fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 3);
-    assert_ne!(RunSpec::default(), defaults_of(2).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(SPEC_VERSION, 4);
+    assert_ne!(RunSpec::default(), defaults_of(3).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, 2300.0);
     // The link this build writes for the golden run names the damping it no longer defaults to.
     let spec = link("v=1&speed_rpm=700").unwrap();

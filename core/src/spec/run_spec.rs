@@ -182,7 +182,7 @@ impl Default for RunSpec {
             startup_ramp_s: DEFAULT_STARTUP_RAMP_S,
             duration_s: 10.0,
             transient_s: 2.0,
-            time_step_s: 2.0e-4,
+            time_step_s: DEFAULT_TIME_STEP_S,
             output_rate_hz: 1000.0,
             longitudinal: LongitudinalModel::PrescribedSpeed,
             vehicle: VehicleParams::default(),
@@ -192,12 +192,18 @@ impl Default for RunSpec {
 }
 
 /// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
-/// version 3 of that build), to prove that share links of versions 1 and 2 still reproduce
+/// version 4 of that build), to prove that share links of versions 1 and 2 still reproduce
 /// their runs once a default has moved on.
 #[cfg(not(feature = "altered-defaults"))]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
 #[cfg(feature = "altered-defaults")]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2600.0;
+
+/// Default RK4 step (s), since run-spec version 3 (versions 1 and 2: 2·10⁻⁴ s): 1/3000 s, three
+/// steps per sample of the 1 kHz output. Against a step 13⅓ times finer (25 µs) every default index
+/// at 50–1000 rpm is within 0.16 % (within 0.03 % from 100 rpm on), a third of the 0.5 % the
+/// convergence test allows, and a run takes 30 % less time (`docs/parameters.md`).
+pub const DEFAULT_TIME_STEP_S: f64 = 1.0 / 3000.0;
 
 /// Default start-up ramp (s), since run-spec version 2 (version 1 had none: 0 s).
 pub const DEFAULT_STARTUP_RAMP_S: f64 = 1.0;

@@ -12,7 +12,9 @@
 //! here too. The test `the_current_version_is_frozen` fails until this is done.
 //!
 //! Version 2 added the road's start-up ramp (`startup_ramp_s`, 1 s; version 1 had none, 0 s)
-//! and tyre enveloping (`road_enveloping`, default `none` as in version 1).
+//! and tyre enveloping (`road_enveloping`, default `none` as in version 1). Version 3 lengthened
+//! the RK4 step (`time_step_s`) from 2·10⁻⁴ s to 1/3000 s, inside the accuracy the convergence
+//! test proves (`docs/parameters.md`), for 30 % faster runs.
 
 use serde_json::Value;
 
@@ -20,17 +22,20 @@ use super::{RunSpec, SpecError};
 
 /// The version this build writes into every share link.
 #[cfg(not(feature = "altered-defaults"))]
-pub const SPEC_VERSION: u32 = 2;
-/// A test build whose defaults differ from version 2 (feature `altered-defaults`).
-#[cfg(feature = "altered-defaults")]
 pub const SPEC_VERSION: u32 = 3;
+/// A test build whose defaults differ from version 3 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 4;
 
 /// Query-string name of the version in a share link.
 pub const VERSION_PARAM: &str = "v";
 
 /// Every published version and its frozen defaults (JSON of the full spec), oldest first.
-pub const PUBLISHED: &[(u32, &str)] =
-    &[(1, include_str!("../../spec-versions/v1.json")), (2, include_str!("../../spec-versions/v2.json"))];
+pub const PUBLISHED: &[(u32, &str)] = &[
+    (1, include_str!("../../spec-versions/v1.json")),
+    (2, include_str!("../../spec-versions/v2.json")),
+    (3, include_str!("../../spec-versions/v3.json")),
+];
 
 /// Fields added after version 1: (the first version that has it, its dotted name, the value
 /// that gives the behaviour of every version before). The frozen files of those versions do
