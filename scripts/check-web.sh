@@ -37,7 +37,7 @@ if [[ -n "$ours" ]]; then
   exit 1
 fi
 
-for f in web/js/*.js web/tests/*.mjs tests/e2e/*.mjs; do node --check "$f"; done
+for f in web/js/*.js web/js/studies/*.js web/tests/*.mjs tests/e2e/*.mjs; do node --check "$f"; done
 echo "check-web: every module in web/js, web/tests and tests/e2e parses"
 node_modules/.bin/tsc --noEmit -p tsconfig.json
 echo "check-web: tsc --noEmit found no type error"

@@ -25,6 +25,7 @@ import { RerunButtons } from './rerun-buttons.js';
 import { ContactMap, MAP_AXES } from './contact-map.js';
 import { setText, setProp, setAttr } from './dom-write.js';
 import { state } from './state.js';
+import { mountStudies } from './studies/studies-page.js';
 
 /** @typedef {import('./state.js').View} View */
 /** @typedef {import('./state.js').DoneRun} DoneRun */
@@ -84,6 +85,14 @@ const $ = (id) => $as(id, HTMLElement);
 
 /** The speed × road class contact map next to the controls (built with the page). @type {ContactMap | null} */
 let contactMap = null;
+
+// --- studies view ---
+/** The tab bar and the Studies view (built with the page). @type {ReturnType<typeof mountStudies> | null} */
+let studies = null;
+/** The Run view's run waits while the Studies view is shown (it runs when the Run tab is picked). */
+let runDeferred = false;
+/** The Studies view is shown. */
+const studiesActive = () => studies?.active() ?? false;
 
 /** @returns {View} */
 function view() {
@@ -159,6 +168,8 @@ const hook = {
   lastQuery: () => state.lastDone?.run.query ?? null,
   pinnedSpec: () => state.pinned?.spec ?? null,
   contactMap: () => contactMap?.describe() ?? null,
+  /** The Studies view: its study, run status, cells, timing and figure. */
+  studies: () => studies?.describe() ?? null,
 };
 Object.assign(window, { __hddas: hook });
 
@@ -299,6 +310,29 @@ function buildPage(hello, spec) {
   speed.addEventListener('change', () => schematic.setSpeed(Number(speed.value)));
   schematic.setSpeed(Number(speed.value));
   contactMap = new ContactMap($('contact-map'), $('contact-map-status'));
+  // --- studies view ---
+  studies = mountStudies({
+    indices: hello.indices ?? [],
+    baseQuery: () => runQuery(spec, state.values),
+    baseSummary: () => {
+      const pairs = spec.query(state.values);
+      return pairs ? decodeURIComponent(pairs).replaceAll('&', ', ') : `the defaults of run-spec version ${spec.version}`;
+    },
+    runLink: () => `?${linkQuery(spec, state.values, pinnedValues())}`,
+    setBase: (specQuery) => {
+      const link = parseLink(spec, `?${specQuery}`);
+      state.values = link.values;
+      state.linkNotes = describeLink(spec, link);
+      v.controls.setValues(state.values);
+      refreshSettingsView();
+      showMessages();
+      runDeferred = true;
+    },
+    onRunViewShown: () => {
+      refreshSettingsView();
+      if (runDeferred) startRuns();
+    },
+  });
   requestAnimationFrame(redrawLoop);
   return v;
 }
@@ -307,6 +341,8 @@ function buildPage(hello, spec) {
 
 /** Reads the settings (and the pinned run A) from the URL. */
 function loadFromLocation() {
+  // --- studies view --- (a `view=studies` link is the Studies view's; the Run view keeps its settings)
+  if (studies?.fromLocation()) return;
   const spec = schema();
   const link = parseLink(spec, location.search);
   state.values = link.values;
@@ -411,7 +447,7 @@ function commitUrl(push) {
   state.urlPending = null;
   const spec = schema();
   const q = `?${linkQuery(spec, state.values, pinnedValues())}`;
-  if (location.search === q) return false;
+  if (location.search === q || studiesActive()) return false;
   // The same runs written differently (an old form of the link) are replaced, not pushed.
   const shown = parseLink(spec, location.search);
   const showsSame =
@@ -461,7 +497,8 @@ function refreshSettingsView() {
   const pinned = pinnedValues();
   v.rerun.update(spec.version, spec.query(state.values), pinned ? spec.query(pinned) : null);
   const others = new Map([...state.values].filter(([k]) => !MAP_AXES.includes(k)));
-  contactMap?.show(runQuery(spec, others), spec.numberOf(state.values, 'speed_rpm', NaN), String(spec.valueOf(state.values, 'road_class') ?? ''));
+  studies?.refreshBase();
+  if (!studiesActive()) contactMap?.show(runQuery(spec, others), spec.numberOf(state.values, 'speed_rpm', NaN), String(spec.valueOf(state.values, 'road_class') ?? ''));
   const pairs = spec.query(state.values);
   const presets = presetPairs(spec);
   const chosen = shownPreset(presets, pairs, state.pickedPreset);
@@ -608,6 +645,9 @@ function sendWaitingDragRun() {
 
 /** Runs what the URL asks for: the link's run A first when it pins one, else run B. */
 function startRuns() {
+  // --- studies view ---
+  runDeferred = studiesActive();
+  if (runDeferred) return;
   if (state.restoring) sendRun({ restore: true });
   else sendRun();
 }

@@ -1,0 +1,135 @@
+// @ts-check
+// The Campbell diagram: per signal (e, the vertical UMP, F_x, T_L) a spectrogram of frequency
+// (0 to the figure's maximum) × speed, colour = the ASD in dB (mean over the seeds, top 60 dB of
+// the panel coloured), with the rotor orders (1×, p×, 6p×, the slot order: solid) and the
+// linearised model's natural frequencies (dashed) drawn over it.
+
+import { FigureBase } from './figure-base.js';
+import { Heatmap } from './heatmap.js';
+import { spread } from './spread.js';
+import { modeColor } from '../palette.js';
+
+/** Colours of the order lines over the viridis map (dark enough on its light end, with a white halo). */
+const ORDER_COLORS = ['#ffffff', '#e69f00', '#cc79a7', '#d55e00'];
+/** The span of ASD coloured per panel (dB), as the command line's figure. */
+const TOP_DB = 60;
+
+export class CampbellFigure extends FigureBase {
+  /**
+   * @param {HTMLElement} root
+   * @param {any} plan
+   * @param {any} context
+   */
+  constructor(root, plan, context) {
+    super(root, plan, context);
+    /** @type {number[]} */
+    this.speeds = plan.speeds_rpm ?? plan.params?.speeds_rpm ?? [];
+    /** @type {number[]} */
+    const f = plan.frequency_hz ?? [];
+    const maxHz = Number(plan.params?.figure_max_hz ?? 200);
+    /** the bins drawn: 0 to the figure's maximum */
+    this.bins = f.map((v, i) => [v, i]).filter(([v]) => v <= maxHz).map(([, i]) => i);
+    this.freqs = this.bins.map((i) => f[i]);
+    this.nSeeds = this.seeds().length;
+    /** @type {{name: string, label: string, unit: string}[]} */
+    this.signals = plan.signals ?? [];
+    const host = document.createElement('div');
+    host.className = 'study-grid';
+    root.appendChild(host);
+    this.maps = this.signals.map(
+      (s) =>
+        new Heatmap(host, {
+          id: `campbell-${s.name}`,
+          title: `${s.label}: ASD over speed`,
+          xLabel: 'Motor speed (rpm)',
+          yLabel: 'Frequency (Hz)',
+          valueLabel: `ASD (dB re 1 ${s.unit}/√Hz${this.nSeeds > 1 ? `, mean of ${this.nSeeds} seeds` : ''}), top ${TOP_DB} dB`,
+          xs: this.speeds,
+          ys: this.freqs,
+          height: 260,
+          topSpan: TOP_DB,
+        }),
+    );
+    this.parts.push(...this.maps);
+    this.draw();
+  }
+
+  /** The order and mode lines over speed. */
+  lines() {
+    /** @type {Map<string, {label: string, color: string, points: [number, number][]}>} */
+    const lines = new Map();
+    /**
+     * @param {any[][] | undefined} perSpeed
+     * @param {(name: string, k: number) => string} color
+     * @param {string} suffix
+     */
+    const add = (perSpeed, color, suffix) => {
+      (perSpeed ?? []).forEach((list, i) => {
+        (list ?? []).forEach((o, k) => {
+          if (typeof o?.frequency_hz !== 'number') return;
+          const key = `${suffix}:${o.name}`;
+          if (!lines.has(key)) lines.set(key, { label: `${o.name}${suffix}`, color: color(o.name, k), points: [] });
+          lines.get(key)?.points.push([this.speeds[i], o.frequency_hz]);
+        });
+      });
+    };
+    add(this.plan.rotor_orders_hz, (_, k) => ORDER_COLORS[k % ORDER_COLORS.length], '');
+    add(this.plan.natural_frequencies_hz, (name) => modeColor(name), ' mode');
+    return [...lines.values()];
+  }
+
+  /** @override */
+  draw() {
+    const lines = this.lines();
+    this.signals.forEach((s, n) => {
+      const map = this.maps[n];
+      this.speeds.forEach((_, i) => {
+        /** @type {(number | null)[][]} */
+        const seeds = [];
+        for (let k = 0; k < this.nSeeds; k++) {
+          const asd = this.cells.get(i * this.nSeeds + k)?.asd?.[n];
+          if (Array.isArray(asd)) seeds.push(this.bins.map((b) => asd[b]));
+        }
+        if (seeds.length === 0) return;
+        const m = spread(seeds, this.bins.length).mean;
+        map.setColumn(i, m.map((v) => (v !== null && v > 0 ? 20 * Math.log10(v) : null)));
+      });
+      const stopped = [...this.cells.entries()].filter(([, c]) => c.error).map(([index]) => ({ xi: Math.floor(index / this.nSeeds), yi: 0, text: '✕' }));
+      map.setOverlay(lines, stopped);
+      map.draw();
+    });
+  }
+
+  /**
+   * @override
+   * @param {import('./y-axis-fix.js').YMode} mode
+   * @param {[number, number] | null} [typed]
+   */
+  setYMode(mode, typed = null) {
+    this.yFix.set(mode, typed);
+    for (const m of this.maps) m.setFixedDomain(mode === 'lock' ? m.domain : mode === 'typed' ? typed : null);
+    this.draw();
+  }
+
+  /** @override */
+  table() {
+    /** @type {unknown[][]} */
+    const rows = [];
+    const f = this.plan.frequency_hz ?? [];
+    for (const c of this.ordered()) {
+      if (c.error) {
+        rows.push(['', '', c.speed_rpm, c.seed, '', '', c.error.kind]);
+        continue;
+      }
+      this.signals.forEach((s, n) => {
+        (c.asd?.[n] ?? []).forEach((/** @type {number} */ v, /** @type {number} */ k) => rows.push([s.name, s.unit, c.speed_rpm, c.seed, f[k], v, '']));
+      });
+    }
+    return { columns: ['signal', 'unit', 'speed_rpm', 'seed', 'frequency_hz', 'asd', 'stopped'], rows };
+  }
+
+  /** @override */
+  describe() {
+    return { heatmaps: this.maps.map((m) => m.describe()) };
+  }
+}

@@ -1,0 +1,136 @@
+// @ts-check
+// The model comparison (paper Fig. 14): for every index, the ratio traditional / HDD-AS under
+// the same inputs, for both traditional models (bars side by side), with 1 drawn as a guide.
+// With several seeds the ratio is of the means over the seeds, and each seed's own ratio is
+// drawn as a point beside its bar.
+
+import { FigureBase, familyColors } from './figure-base.js';
+import { StudyPlot } from './study-plot.js';
+import { spread } from './spread.js';
+
+const HDD = 'hdd-as';
+
+export class CompareFigure extends FigureBase {
+  /**
+   * @param {HTMLElement} root
+   * @param {any} plan
+   * @param {any} context
+   */
+  constructor(root, plan, context) {
+    super(root, plan, context);
+    /** @type {string[]} */
+    this.models = plan.models ?? plan.params?.models ?? [HDD, 'traditional-3dof', 'traditional-2dof'];
+    this.others = this.models.filter((m) => m !== HDD);
+    this.nSeeds = this.seeds().length;
+    const colors = familyColors(this.others.length);
+    const names = this.indices().map((i) => i.label);
+    const host = document.createElement('div');
+    host.className = 'study-grid wide';
+    root.appendChild(host);
+    /** @type {import('./study-plot.js').CurveSpec[]} */
+    const curves = this.others.map((m, i) => ({ label: `${m} / hdd-as${this.nSeeds > 1 ? ` (means of ${this.nSeeds} seeds)` : ''}`, color: colors[i], bars: i === 0 ? 'bars-left' : 'bars-right' }));
+    if (this.nSeeds > 1) this.others.forEach((m, i) => curves.push({ label: `${m} / hdd-as, largest ratio of one seed`, color: colors[i], points: true, line: false }));
+    this.plot = new StudyPlot(
+      host,
+      {
+        id: 'compare-ratios',
+        title: 'Traditional model / HDD-AS, per index (Fig. 14)',
+        xLabel: 'Index',
+        yLabel: 'Ratio traditional / HDD-AS (1)',
+        curves,
+        xTick: (v) => (Number.isInteger(v) && names[v - 1] ? shortName(names[v - 1]) : ''),
+        height: 300,
+      },
+      this.yFix,
+    );
+    this.parts.push(this.plot);
+    this.draw();
+  }
+
+  /**
+   * The values of index `name` of model m over the seeds.
+   * @param {number} m model position @param {string} name
+   */
+  bySeed(m, name) {
+    return Array.from({ length: this.nSeeds }, (_, k) => {
+      const v = this.cells.get(m * this.nSeeds + k)?.indices?.[name];
+      return typeof v === 'number' ? v : null;
+    });
+  }
+
+  /** Ratio per index and traditional model: [model][index], of the means. */
+  ratios() {
+    const h = this.models.indexOf(HDD);
+    return this.others.map((m) => {
+      const mi = this.models.indexOf(m);
+      return this.indices().map((ix) => {
+        const base = spread([this.bySeed(h, ix.name)], this.nSeeds);
+        const trad = spread([this.bySeed(mi, ix.name)], this.nSeeds);
+        // spread over one "seed" array of length nSeeds is the plain list: take its mean.
+        const mean = (/** @type {(number | null)[]} */ xs) => {
+          const f = /** @type {number[]} */ (xs.filter((v) => v !== null));
+          return f.length ? f.reduce((a, b) => a + b, 0) / f.length : null;
+        };
+        const b = mean(base.mean);
+        const t = mean(trad.mean);
+        return b !== null && t !== null && b !== 0 ? t / b : null;
+      });
+    });
+  }
+
+  /** @override */
+  draw() {
+    const n = this.indices().length;
+    const x = Array.from({ length: n }, (_, i) => i + 1);
+    const r = this.ratios();
+    /** @type {(number | null)[][]} */
+    const ys = [...r];
+    if (this.nSeeds > 1) {
+      // Each seed's ratio, drawn as points: one series per model with the seeds' points
+      // stacked at the same x is not possible in one aligned table, so the spread's extremes
+      // stand for them (min and max of the per-seed ratios, the same x).
+      const h = this.models.indexOf(HDD);
+      this.others.forEach((m) => {
+        const mi = this.models.indexOf(m);
+        ys.push(
+          this.indices().map((ix) => {
+            const b = this.bySeed(h, ix.name);
+            const t = this.bySeed(mi, ix.name);
+            const per = b.map((v, k) => (v !== null && t[k] !== null && v !== 0 ? /** @type {number} */ (t[k]) / v : null)).filter((v) => v !== null);
+            return per.length ? Math.max(...per) : null;
+          }),
+        );
+      });
+    }
+    const words = this.indices()
+      .map((ix, i) => `${ix.label}: ${this.others.map((m, k) => `${m} ${r[k][i] === null ? '—' : /** @type {number} */ (r[k][i]).toFixed(3)}`).join(', ')}`)
+      .join('; ');
+    this.plot.setData(x, ys, `${this.cells.size} of ${this.models.length * this.nSeeds} runs. ${words}.`);
+    this.plot.setOverlay({ y: [{ value: 1, label: '1: same as HDD-AS', color: '#5d6573' }] });
+  }
+
+  /** @override */
+  table() {
+    const names = this.indices().map((i) => i.name);
+    return {
+      columns: ['model', 'seed', ...names, 'stopped'],
+      rows: this.ordered().map((c) => [c.model, c.seed, ...names.map((n) => c.indices?.[n] ?? null), c.error ? c.error.kind : '']),
+    };
+  }
+
+  /** @override */
+  describe() {
+    return { plots: [this.plot.describe()], ratios: this.ratios() };
+  }
+}
+
+/**
+ * "Suspension deflection RMS" → "Susp. defl. RMS": an axis tick's words.
+ * @param {string} label
+ */
+function shortName(label) {
+  return label
+    .split(' ')
+    .map((w) => (w.length > 6 && w !== w.toUpperCase() ? w.slice(0, 5) + '.' : w))
+    .join(' ');
+}

@@ -1,0 +1,161 @@
+// @ts-check
+// What every study figure shares: the plan, the cells by grid index as they stream in, the
+// `done` summary; the fixed-y option; a redraw at most once per display frame; the numbers as
+// JSON (deterministic: the cells in grid order without their arrival counters, no wall time)
+// and the colours of a line family.
+
+import { YAxisFix } from './y-axis-fix.js';
+import { plotColors } from '../palette.js';
+import { viridis, rgbHex } from './color-scale.js';
+
+/**
+ * @typedef {object} Table
+ * @property {string[]} columns
+ * @property {unknown[][]} rows
+ */
+
+export class FigureBase {
+  /**
+   * @param {HTMLElement} root emptied and filled by the figure
+   * @param {any} plan the study's `plan` line
+   * @param {{indices?: {name: string, label: string, unit: string}[]}} context what the page knows (hello.indices)
+   */
+  constructor(root, plan, context) {
+    this.root = root;
+    this.plan = plan;
+    this.context = context;
+    /** @type {Map<number, any>} by grid index */
+    this.cells = new Map();
+    /** @type {any} */
+    this.summary = null;
+    this.yFix = new YAxisFix();
+    this.dirty = false;
+    /** @type {number | null} */
+    this.frame = null;
+    /** @type {{destroy: () => void}[]} */
+    this.parts = [];
+    root.replaceChildren();
+  }
+
+  /** @param {any} cell */
+  addCell(cell) {
+    this.cells.set(Number(cell.index), cell);
+    this.schedule();
+  }
+
+  /** @param {any} done */
+  setDone(done) {
+    this.summary = done.summary ?? null;
+    this.schedule();
+  }
+
+  /** Redraws on the next display frame (several cells in one frame cost one redraw). */
+  schedule() {
+    this.dirty = true;
+    if (this.frame !== null) return;
+    this.frame = requestAnimationFrame(() => {
+      this.frame = null;
+      this.flush();
+    });
+  }
+
+  /** Draws now if anything changed. */
+  flush() {
+    if (this.frame !== null) cancelAnimationFrame(this.frame);
+    this.frame = null;
+    if (!this.dirty) return;
+    this.dirty = false;
+    this.draw();
+  }
+
+  /** Draws the figure from the plan and the cells so far. */
+  draw() {}
+
+  /**
+   * @param {import('./y-axis-fix.js').YMode} mode
+   * @param {[number, number] | null} [typed]
+   */
+  setYMode(mode, typed = null) {
+    this.yFix.set(mode, typed);
+    this.draw();
+  }
+
+  /** The cells so far in grid order. */
+  ordered() {
+    return [...this.cells.entries()].sort((a, b) => a[0] - b[0]).map(([, c]) => c);
+  }
+
+  /** The indices' names, labels and units: the plan's, else the hello's. */
+  indices() {
+    return /** @type {{name: string, label: string, unit: string}[]} */ (this.plan.indices ?? this.context.indices ?? []);
+  }
+
+  /** The seeds of the plan (at least one entry: a study without seeds runs the spec's). */
+  seeds() {
+    const s = this.plan.params?.seeds;
+    return Array.isArray(s) && s.length ? s : [this.plan.spec?.seed ?? 1];
+  }
+
+  /** @returns {Table} */
+  table() {
+    return { columns: [], rows: [] };
+  }
+
+  /** The numbers as JSON: plan, cells in grid order, summary. */
+  json() {
+    const { type: _t, ...plan } = this.plan;
+    const cells = this.ordered().map(({ type: _c, done: _d, cells: _n, ...rest }) => rest);
+    return { plan, cells, summary: this.summary };
+  }
+
+  /** What the figure shows, for tests. @returns {any} */
+  describe() {
+    return {};
+  }
+
+  destroy() {
+    if (this.frame !== null) cancelAnimationFrame(this.frame);
+    for (const p of this.parts) p.destroy();
+    this.parts = [];
+    this.root.replaceChildren();
+  }
+}
+
+/**
+ * Colours of a family of n lines (one per damping): the palette's (≥ 3:1 apart) for up to
+ * three, else viridis from dark to green (its light yellow end is left out: too faint on white).
+ * @param {number} n
+ * @returns {string[]}
+ */
+export function familyColors(n) {
+  if (n <= 3) return plotColors(n).current;
+  return Array.from({ length: n }, (_, i) => rgbHex(viridis((0.82 * i) / (n - 1))));
+}
+
+/**
+ * The unit as written after a label: "Suspension deflection RMS (m)".
+ * @param {string} label
+ * @param {string} unit
+ */
+export function withUnit(label, unit) {
+  return unit ? `${label} (${unit})` : label;
+}
+
+/**
+ * A cell's contact time, when its run stopped on rotor–stator contact.
+ * @param {any} cell
+ * @returns {number | null}
+ */
+export function contactTime(cell) {
+  const e = cell?.error;
+  return e && e.kind === 'rotor-stator-contact' && typeof e.time_s === 'number' ? e.time_s : null;
+}
+
+/**
+ * The short text of a cell that stopped: "contact 0.41 s" or the error's kind.
+ * @param {any} cell
+ */
+export function stoppedText(cell) {
+  const t = contactTime(cell);
+  return t !== null ? `contact ${t.toFixed(2)} s` : String(cell?.error?.kind ?? 'stopped');
+}

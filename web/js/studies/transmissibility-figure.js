@@ -1,0 +1,172 @@
+// @ts-check
+// Transmissibility (paper Figs. 15–16): per response, the magnitude in dB and the phase against
+// frequency (log axis), one colour per damping: the linearised model's FRF (solid, from the
+// plan) and the run's own estimate (dashed, H1 or the spectrum ratio, from each cell) overlaid,
+// and the estimate's coherence; the natural frequencies of the linearised model marked. With
+// several seeds the estimate is the mean over the seeds with its min–max band.
+
+import uPlot from '../../vendor/uPlot.esm.js';
+import { FigureBase, familyColors } from './figure-base.js';
+import { StudyPlot } from './study-plot.js';
+import { spread } from './spread.js';
+import { modeColor } from '../palette.js';
+
+/** @param {number | null | undefined} v magnitude → dB */
+function db(v) {
+  return typeof v === 'number' && v > 0 && Number.isFinite(v) ? 20 * Math.log10(v) : null;
+}
+/** @param {number | null | undefined} v rad → deg */
+function deg(v) {
+  return typeof v === 'number' && Number.isFinite(v) ? (v * 180) / Math.PI : null;
+}
+
+export class TransmissibilityFigure extends FigureBase {
+  /**
+   * @param {HTMLElement} root
+   * @param {any} plan
+   * @param {any} context
+   */
+  constructor(root, plan, context) {
+    super(root, plan, context);
+    /** @type {number[]} */
+    this.dampings = (plan.linear ?? []).map((/** @type {any} */ l) => l.damping_ns_per_m);
+    this.nSeeds = this.seeds().length;
+    /** @type {{name: string, label: string, unit: string}[]} */
+    this.responses = plan.responses ?? [];
+    const input = String(plan.params?.input ?? 'road');
+    this.perUnit = input === 'ump' ? 'N' : 'm';
+    this.estimator = String(plan.params?.estimator ?? 'h1') === 'h1' ? 'H1' : 'spectrum ratio';
+    const colors = familyColors(this.dampings.length);
+    const many = this.nSeeds > 1;
+    /** @type {{mag: StudyPlot, phase: StudyPlot, coh: StudyPlot}[]} */
+    this.plots = [];
+    for (const r of this.responses) {
+      const group = document.createElement('section');
+      group.className = 'study-grid';
+      group.dataset.testid = `transmissibility-${r.name}`;
+      const h = document.createElement('h3');
+      h.textContent = `${r.label}: ${input === 'ump' ? 'UMP pair' : 'road'} → ${r.label.toLowerCase()}`;
+      root.append(h, group);
+      /**
+       * @param {'mag' | 'phase' | 'coh'} what
+       * @returns {import('./study-plot.js').CurveSpec[]}
+       */
+      const curves = (what) => {
+        /** @type {import('./study-plot.js').CurveSpec[]} */
+        const out = [];
+        this.dampings.forEach((c, i) => {
+          if (what !== 'coh') out.push({ label: `linearised FRF, c = ${c} N·s/m`, color: colors[i] });
+          out.push({ label: `run ${this.estimator}${many ? ` (mean of ${this.nSeeds} seeds)` : ''}, c = ${c} N·s/m`, color: colors[i], dash: [5, 3], width: 1.2 });
+        });
+        if (many && what !== 'phase') {
+          this.dampings.forEach((c, i) => {
+            out.push({ label: `run ${this.estimator}, c = ${c}: max over seeds`, color: colors[i], width: 0.4 });
+            out.push({ label: `run ${this.estimator}, c = ${c}: min over seeds`, color: colors[i], width: 0.4 });
+          });
+        }
+        return out;
+      };
+      /** @param {'mag' | 'phase' | 'coh'} what */
+      const bands = (what) => {
+        if (!many || what === 'phase') return [];
+        const base = what === 'coh' ? this.dampings.length : 2 * this.dampings.length;
+        return this.dampings.map((_, i) => /** @type {[number, number]} */ ([base + 2 * i, base + 2 * i + 1]));
+      };
+      const unit = `${r.unit}/${this.perUnit}`;
+      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude`, xLabel: 'Frequency (Hz)', yLabel: `|H| (dB re 1 ${unit})`, curves: curves('mag'), bands: bands('mag'), logX: true }, this.yFix);
+      const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `${r.label}: phase`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true }, this.yFix);
+      const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), logX: true, height: 160 }, this.yFix);
+      this.plots.push({ mag, phase, coh });
+      this.parts.push(mag, phase, coh);
+    }
+    this.draw();
+  }
+
+  /**
+   * The run estimate of response `name` at damping j over the seeds: x and per-seed columns.
+   * @param {string} name @param {number} j @param {'magnitude' | 'phase_rad' | 'coherence'} what
+   */
+  estimate(name, j, what) {
+    /** @type {number[]} */
+    let x = [];
+    /** @type {(number | null)[][]} */
+    const seeds = [];
+    for (let k = 0; k < this.nSeeds; k++) {
+      const c = this.cells.get(j * this.nSeeds + k);
+      if (!c || !Array.isArray(c.frequency_hz)) continue;
+      x = c.frequency_hz;
+      seeds.push((c.responses?.[name]?.[what] ?? []).map((/** @type {unknown} */ v) => (typeof v === 'number' ? v : null)));
+    }
+    return { x, seeds };
+  }
+
+  /** @override */
+  draw() {
+    const modes = this.plan.linear?.[0]?.modes ?? [];
+    const guides = modes
+      .filter((/** @type {any} */ m) => typeof m.natural_frequency_hz === 'number')
+      .map((/** @type {any} */ m) => ({ value: m.natural_frequency_hz, label: `${m.name} ${m.natural_frequency_hz.toPrecision(3)} Hz`, color: modeColor(m.name) }));
+    const many = this.nSeeds > 1;
+    this.responses.forEach((r, n) => {
+      const p = this.plots[n];
+      for (const what of /** @type {const} */ (['mag', 'phase', 'coh'])) {
+        /** @type {uPlot.AlignedData[]} */
+        const tables = [];
+        /** @type {uPlot.AlignedData[]} */
+        const bandTables = [];
+        let cellsShown = 0;
+        this.dampings.forEach((_, j) => {
+          const lin = this.plan.linear[j];
+          const lx = lin.frequency_hz;
+          const lr = lin.responses?.[r.name];
+          if (what !== 'coh') tables.push([lx, (what === 'mag' ? lr?.magnitude : lr?.phase_rad ?? []).map(what === 'mag' ? db : deg)]);
+          const est = this.estimate(r.name, j, what === 'mag' ? 'magnitude' : what === 'phase' ? 'phase_rad' : 'coherence');
+          cellsShown += est.seeds.length;
+          const s = spread(est.seeds, est.x.length);
+          const conv = what === 'mag' ? db : what === 'phase' ? deg : (/** @type {number | null} */ v) => v;
+          tables.push([est.x, s.mean.map(conv)]);
+          if (many && what !== 'phase') bandTables.push([est.x, s.hi.map(conv)], [est.x, s.lo.map(conv)]);
+        });
+        const joined = uPlot.join([...tables, ...bandTables].map((t) => (t[0].length ? t : [[NaN], [null]])));
+        const x = /** @type {number[]} */ (joined[0]);
+        const ys = /** @type {(number | null)[][]} */ (joined.slice(1));
+        // A table without points was given one NaN x: drop that row.
+        const keep = x.map((v) => Number.isFinite(v));
+        const plot = what === 'mag' ? p.mag : what === 'phase' ? p.phase : p.coh;
+        plot.setData(
+          x.filter((_, i) => keep[i]),
+          ys.map((col) => col.filter((_, i) => keep[i])),
+          `${this.dampings.length} dampings, linearised FRF${what === 'coh' ? ' not shown' : ''}; run estimates from ${cellsShown} of ${this.dampings.length * this.nSeeds} runs.`,
+        );
+        plot.setOverlay({ x: guides, y: what === 'coh' ? [{ value: 1, label: 'γ² = 1', color: '#5d6573' }] : [] });
+      }
+    });
+  }
+
+  /** @override */
+  table() {
+    /** @type {unknown[][]} */
+    const rows = [];
+    this.dampings.forEach((c, j) => {
+      const lin = this.plan.linear[j];
+      for (const r of this.responses) {
+        const lr = lin.responses?.[r.name] ?? {};
+        lin.frequency_hz.forEach((/** @type {number} */ f, /** @type {number} */ i) => rows.push(['linear', c, '', r.name, f, lr.magnitude?.[i] ?? null, lr.phase_rad?.[i] ?? null, '', '']));
+      }
+    });
+    for (const cell of this.ordered()) {
+      for (const r of this.responses) {
+        const rr = cell.responses?.[r.name];
+        if (!rr || !Array.isArray(cell.frequency_hz)) continue;
+        cell.frequency_hz.forEach((/** @type {number} */ f, /** @type {number} */ i) => rows.push(['run', cell.damping_ns_per_m, cell.seed, r.name, f, rr.magnitude?.[i] ?? null, rr.phase_rad?.[i] ?? null, rr.coherence?.[i] ?? null, '']));
+      }
+      if (cell.error) rows.push(['run', cell.damping_ns_per_m, cell.seed, '', '', '', '', '', cell.error.kind]);
+    }
+    return { columns: ['source', 'damping_ns_per_m', 'seed', 'response', 'frequency_hz', 'magnitude', 'phase_rad', 'coherence', 'stopped'], rows };
+  }
+
+  /** @override */
+  describe() {
+    return { plots: this.plots.flatMap((p) => [p.mag.describe(), p.phase.describe(), p.coh.describe()]) };
+  }
+}
