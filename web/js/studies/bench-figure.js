@@ -78,9 +78,9 @@ export class BenchFigure extends FigureBase {
     const s = spread(seeds, x.length);
     const ys = [s.mean.map(db)];
     if (this.nSeeds > 1) ys.push(s.hi.map(db), s.lo.map(db));
-    /** @type {{x: number, value: number, prominence: number}[]} */
+    /** @type {{x: number, value: number, prominence: number}[]} the server's peaks, value in dB */
     const peaks = first?.peaks ?? [];
-    const labels = peaks.map((p) => ({ x: p.x, y: /** @type {number} */ (db(p.value)), text: `${p.x.toPrecision(3)} Hz` , color: '#1d2330' }));
+    const labels = peaks.map((p) => ({ x: p.x, y: p.value, text: `${p.x.toPrecision(3)} Hz` , color: '#1d2330' }));
     this.asd.setData(x, ys, `${seeds.length} of ${this.nSeeds} runs; peaks at ${peaks.map((p) => `${p.x.toPrecision(3)} Hz`).join(', ') || 'none yet'}.`);
     const modes = this.plan.modes ?? [];
     this.asd.setOverlay(

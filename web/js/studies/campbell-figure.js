@@ -43,7 +43,7 @@ export class CampbellFigure extends FigureBase {
           title: `${s.label}: ASD over speed`,
           xLabel: 'Motor speed (rpm)',
           yLabel: 'Frequency (Hz)',
-          valueLabel: `ASD (dB re 1 ${s.unit}/√Hz${this.nSeeds > 1 ? `, mean of ${this.nSeeds} seeds` : ''}), top ${TOP_DB} dB`,
+          valueLabel: `ASD (dB re 1 ${s.unit}${this.nSeeds > 1 ? `, mean of ${this.nSeeds} seeds` : ''}), top ${TOP_DB} dB`,
           xs: this.speeds,
           ys: this.freqs,
           height: 260,

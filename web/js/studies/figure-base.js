@@ -92,7 +92,7 @@ export class FigureBase {
 
   /** The seeds of the plan (at least one entry: a study without seeds runs the spec's). */
   seeds() {
-    const s = this.plan.params?.seeds;
+    const s = this.plan.grid?.seeds ?? this.plan.params?.seeds;
     return Array.isArray(s) && s.length ? s : [this.plan.spec?.seed ?? 1];
   }
 

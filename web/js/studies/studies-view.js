@@ -86,6 +86,12 @@ export class StudiesView {
     /** @type {Record<string, number>} */
     this.timing = {};
     this.counters = { runs: 0, cells: 0 };
+    /**
+     * Every run of this page, for tests: its query, how it ended and the cells it received
+     * (a cancelled run's count must not change after the cancel).
+     * @type {{query: string, status: string, cells: number, planCells: number | null, pressedMs: number, firstCellDrawnMs: number | null}[]}
+     */
+    this.log = [];
     /** @type {ReturnType<typeof setInterval> | undefined} */
     this.clock = undefined;
     /** the cell count at the last aria-live announcement */
@@ -235,6 +241,7 @@ export class StudiesView {
     this.form?.setValues(split.params);
     this.host.setBase(split.specQuery);
     this.refreshBase();
+    this.timing = { pressedMs: performance.now() };
     this.launch(query, false);
   }
 
@@ -257,7 +264,6 @@ export class StudiesView {
     this.plan = null;
     this.done = null;
     this.shownQuery = query;
-    this.timing.pressedMs ??= performance.now();
     this.counters.runs += 1;
     this.counters.cells = 0;
     this.announcedQuarter = -1;
@@ -271,16 +277,33 @@ export class StudiesView {
     for (const b of [this.csvButton, this.jsonButton]) b.disabled = true;
     const started = performance.now();
     this.clock = setInterval(() => this.tick(started), 250);
+    const record = { query, status: 'running', cells: 0, planCells: /** @type {number | null} */ (null), pressedMs: this.timing.pressedMs, firstCellDrawnMs: /** @type {number | null} */ (null) };
+    this.log.push(record);
+    if (this.log.length > 50) this.log.shift();
     const run = new StudyRun(`api/study?${query}`, {
-      onPlan: (plan) => this.onPlan(plan, push),
+      onPlan: (plan) => {
+        record.planCells = plan.cells;
+        this.onPlan(plan, push);
+      },
       onQueued: (position) => {
-        if (run !== this.run) return;
         this.status.textContent = `Queued: position ${position} for a run slot.`;
       },
-      onCell: (cell) => this.onCell(cell),
-      onDone: (done) => this.onDone(done),
-      onError: (e) => this.onError(e),
-      onCancelled: () => this.onCancelled(),
+      onCell: (cell) => {
+        record.cells += 1;
+        this.onCell(cell, record);
+      },
+      onDone: (done) => {
+        record.status = 'done';
+        this.onDone(done);
+      },
+      onError: (e) => {
+        record.status = 'error';
+        this.onError(e);
+      },
+      onCancelled: () => {
+        record.status = 'cancelled';
+        this.onCancelled();
+      },
     });
     this.run = run;
   }
@@ -312,8 +335,11 @@ export class StudiesView {
     for (const b of [this.csvButton, this.jsonButton]) b.disabled = false;
   }
 
-  /** @param {any} cell */
-  onCell(cell) {
+  /**
+   * @param {any} cell
+   * @param {{firstCellDrawnMs: number | null}} record
+   */
+  onCell(cell, record) {
     if (!this.figure) return;
     this.counters.cells += 1;
     if (this.counters.cells === 1) {
@@ -322,6 +348,7 @@ export class StudiesView {
       requestAnimationFrame(() => {
         this.figure?.flush();
         this.timing.firstCellDrawnMs = performance.now();
+        record.firstCellDrawnMs = this.timing.firstCellDrawnMs;
       });
     }
     this.figure.addCell(cell);
@@ -486,6 +513,9 @@ export class StudiesView {
       runs: this.counters.runs,
       query: this.shownQuery,
       timing: { ...this.timing },
+      log: this.log.map((r) => ({ ...r })),
+      error: this.errorBox.hidden ? null : { text: this.errorBox.textContent, field: this.errorBox.dataset.field ?? '' },
+      statusText: this.status.textContent,
       figure: this.figure?.describe() ?? null,
     };
   }

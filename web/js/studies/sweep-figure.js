@@ -18,9 +18,9 @@ export class SweepFigure extends FigureBase {
   constructor(root, plan, context) {
     super(root, plan, context);
     /** @type {number[]} */
-    this.speeds = plan.params.speeds_rpm;
+    this.speeds = plan.grid?.speeds_rpm ?? plan.params.speeds_rpm;
     /** @type {number[]} */
-    this.dampings = plan.params.dampings_ns_per_m;
+    this.dampings = plan.grid?.dampings_ns_per_m ?? plan.params.dampings_ns_per_m;
     this.nSeeds = this.seeds().length;
     const colors = familyColors(this.dampings.length);
     const lines = document.createElement('div');

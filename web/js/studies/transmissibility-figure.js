@@ -15,6 +15,18 @@ import { modeColor } from '../palette.js';
 function db(v) {
   return typeof v === 'number' && v > 0 && Number.isFinite(v) ? 20 * Math.log10(v) : null;
 }
+/**
+ * One response of a cell or of the linear FRF: `responses` is a list of `{name, …}` (or a map
+ * by name).
+ * @param {any} responses
+ * @param {string} name
+ * @returns {any}
+ */
+export function responseOf(responses, name) {
+  if (Array.isArray(responses)) return responses.find((r) => r?.name === name) ?? null;
+  return responses?.[name] ?? null;
+}
+
 /** @param {number | null | undefined} v rad → deg */
 function deg(v) {
   return typeof v === 'number' && Number.isFinite(v) ? (v * 180) / Math.PI : null;
@@ -34,7 +46,6 @@ export class TransmissibilityFigure extends FigureBase {
     /** @type {{name: string, label: string, unit: string}[]} */
     this.responses = plan.responses ?? [];
     const input = String(plan.params?.input ?? 'road');
-    this.perUnit = input === 'ump' ? 'N' : 'm';
     this.estimator = String(plan.params?.estimator ?? 'h1') === 'h1' ? 'H1' : 'spectrum ratio';
     const colors = familyColors(this.dampings.length);
     const many = this.nSeeds > 1;
@@ -72,7 +83,8 @@ export class TransmissibilityFigure extends FigureBase {
         const base = what === 'coh' ? this.dampings.length : 2 * this.dampings.length;
         return this.dampings.map((_, i) => /** @type {[number, number]} */ ([base + 2 * i, base + 2 * i + 1]));
       };
-      const unit = `${r.unit}/${this.perUnit}`;
+      // The server's unit says per what: "m per m of road".
+      const unit = r.unit;
       const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude`, xLabel: 'Frequency (Hz)', yLabel: `|H| (dB re 1 ${unit})`, curves: curves('mag'), bands: bands('mag'), logX: true }, this.yFix);
       const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `${r.label}: phase`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true }, this.yFix);
       const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), logX: true, height: 160 }, this.yFix);
@@ -95,7 +107,7 @@ export class TransmissibilityFigure extends FigureBase {
       const c = this.cells.get(j * this.nSeeds + k);
       if (!c || !Array.isArray(c.frequency_hz)) continue;
       x = c.frequency_hz;
-      seeds.push((c.responses?.[name]?.[what] ?? []).map((/** @type {unknown} */ v) => (typeof v === 'number' ? v : null)));
+      seeds.push((responseOf(c.responses, name)?.[what] ?? []).map((/** @type {unknown} */ v) => (typeof v === 'number' ? v : null)));
     }
     return { x, seeds };
   }
@@ -118,7 +130,7 @@ export class TransmissibilityFigure extends FigureBase {
         this.dampings.forEach((_, j) => {
           const lin = this.plan.linear[j];
           const lx = lin.frequency_hz;
-          const lr = lin.responses?.[r.name];
+          const lr = responseOf(lin.responses, r.name);
           if (what !== 'coh') tables.push([lx, (what === 'mag' ? lr?.magnitude : lr?.phase_rad ?? []).map(what === 'mag' ? db : deg)]);
           const est = this.estimate(r.name, j, what === 'mag' ? 'magnitude' : what === 'phase' ? 'phase_rad' : 'coherence');
           cellsShown += est.seeds.length;
@@ -150,13 +162,13 @@ export class TransmissibilityFigure extends FigureBase {
     this.dampings.forEach((c, j) => {
       const lin = this.plan.linear[j];
       for (const r of this.responses) {
-        const lr = lin.responses?.[r.name] ?? {};
+        const lr = responseOf(lin.responses, r.name) ?? {};
         lin.frequency_hz.forEach((/** @type {number} */ f, /** @type {number} */ i) => rows.push(['linear', c, '', r.name, f, lr.magnitude?.[i] ?? null, lr.phase_rad?.[i] ?? null, '', '']));
       }
     });
     for (const cell of this.ordered()) {
       for (const r of this.responses) {
-        const rr = cell.responses?.[r.name];
+        const rr = responseOf(cell.responses, r.name);
         if (!rr || !Array.isArray(cell.frequency_hz)) continue;
         cell.frequency_hz.forEach((/** @type {number} */ f, /** @type {number} */ i) => rows.push(['run', cell.damping_ns_per_m, cell.seed, r.name, f, rr.magnitude?.[i] ?? null, rr.phase_rad?.[i] ?? null, rr.coherence?.[i] ?? null, '']));
       }
