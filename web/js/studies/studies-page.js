@@ -46,10 +46,14 @@ export function mountStudies(run) {
   /** @param {'run' | 'studies'} view */
   const show = (view) => {
     tabs.show(view);
-    if (view === 'studies') studies.refreshBase();
+    if (view !== 'studies') return;
+    // The studies are asked for when the view is first shown: a Run-view page makes no request more.
+    if (!loading) loading = studies.load();
+    studies.refreshBase();
   };
+  /** @type {Promise<void> | null} */
+  let loading = null;
   tabs.show('run');
-  void studies.load();
   return {
     /** Whether the Studies view is shown. */
     active: () => tabs.view === 'studies',
