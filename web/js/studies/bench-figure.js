@@ -38,9 +38,9 @@ export class BenchFigure extends FigureBase {
       host,
       {
         id: 'bench-asd',
-        title: `Unsprung acceleration ASD, ${this.band[0]}–${this.band[1]} Hz (Fig. 9)`,
+        title: `Unsprung acceleration ASD, ${this.band[0]}–${this.band[1]} Hz, dB re 1 m/s²/√Hz (Fig. 9)`,
         xLabel: 'Frequency (Hz)',
-        yLabel: 'ASD (dB re 1 m/s²/√Hz)',
+        yLabel: 'ASD (dB)',
         curves: asdCurves,
         bands: many ? [[1, 2]] : [],
         height: 260,

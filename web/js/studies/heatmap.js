@@ -162,8 +162,14 @@ export class Heatmap {
     ctx.fillText(this.spec.xLabel, MARGIN.left + pw / 2, MARGIN.top + ph + 20);
     ctx.textAlign = 'right';
     ctx.textBaseline = 'middle';
-    const yStep = Math.max(1, Math.ceil(ys.length / Math.max(1, Math.floor(ph / 18))));
-    for (let yi = 0; yi < ys.length; yi += yStep) ctx.fillText(short(ys[yi]), MARGIN.left - 4, MARGIN.top + ph - (yi + 0.5) * ch);
+    if (ys.length > 12) {
+      // Many rows (frequency bins): round values, placed where they fall between the rows.
+      for (const v of niceTicks(ys[0], ys[ys.length - 1], Math.max(2, Math.floor(ph / 30)))) {
+        ctx.fillText(short(v), MARGIN.left - 4, MARGIN.top + ph - (fractionalIndex(ys, v) + 0.5) * ch);
+      }
+    } else {
+      for (let yi = 0; yi < ys.length; yi++) ctx.fillText(short(ys[yi]), MARGIN.left - 4, MARGIN.top + ph - (yi + 0.5) * ch);
+    }
     ctx.save();
     ctx.translate(12, MARGIN.top + ph / 2);
     ctx.rotate(-Math.PI / 2);

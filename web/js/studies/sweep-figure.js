@@ -55,7 +55,7 @@ export class SweepFigure extends FigureBase {
           bands.push([hi, hi + 1]);
         });
       }
-      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: ix.label, xLabel: 'Motor speed (rpm)', yLabel: withUnit(ix.label, ix.unit), curves, bands }, this.yFix);
+      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: withUnit(ix.label, ix.unit), xLabel: 'Motor speed (rpm)', yLabel: ix.label.length <= 24 ? withUnit(ix.label, ix.unit) : withUnit('value', ix.unit), curves, bands }, this.yFix);
       this.plots.push(plot);
       this.parts.push(plot);
       const map = new Heatmap(maps, {

@@ -85,7 +85,7 @@ export class TransmissibilityFigure extends FigureBase {
       };
       // The server's unit says per what: "m per m of road".
       const unit = r.unit;
-      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude`, xLabel: 'Frequency (Hz)', yLabel: `|H| (dB re 1 ${unit})`, curves: curves('mag'), bands: bands('mag'), logX: true }, this.yFix);
+      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude, dB re 1 ${unit}`, xLabel: 'Frequency (Hz)', yLabel: '|H| (dB)', curves: curves('mag'), bands: bands('mag'), logX: true }, this.yFix);
       const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `${r.label}: phase`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true }, this.yFix);
       const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), logX: true, height: 160 }, this.yFix);
       this.plots.push({ mag, phase, coh });
