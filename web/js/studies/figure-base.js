@@ -18,7 +18,9 @@ export class FigureBase {
   /**
    * @param {HTMLElement} root emptied and filled by the figure
    * @param {any} plan the study's `plan` line
-   * @param {{indices?: {name: string, label: string, unit: string}[]}} context what the page knows (hello.indices)
+   * @param {{indices?: {name: string, label: string, unit: string}[], yFix?: YAxisFix}} context what the page knows
+   *   (hello.indices) and the view's fixed-y option, shared by its figures (a locked range stays
+   *   locked for the next study's plot of the same id)
    */
   constructor(root, plan, context) {
     this.root = root;
@@ -28,7 +30,7 @@ export class FigureBase {
     this.cells = new Map();
     /** @type {any} */
     this.summary = null;
-    this.yFix = new YAxisFix();
+    this.yFix = context.yFix ?? new YAxisFix();
     this.dirty = false;
     /** @type {number | null} */
     this.frame = null;

@@ -9,7 +9,7 @@ import { StudyForm } from './study-form.js';
 import { StudyRun, errorText } from './study-run.js';
 import { studyQuery, studiesLink, splitStudyQuery } from './study-link.js';
 import { csvDocument } from './study-csv.js';
-import { parseRange } from './y-axis-fix.js';
+import { parseRange, YAxisFix } from './y-axis-fix.js';
 import { FigureBase } from './figure-base.js';
 import { SweepFigure } from './sweep-figure.js';
 import { CompareFigure } from './compare-figure.js';
@@ -86,6 +86,8 @@ export class StudiesView {
     /** @type {Record<string, number>} */
     this.timing = {};
     this.counters = { runs: 0, cells: 0 };
+    /** the fixed-y option of every figure of the view */
+    this.yFix = new YAxisFix();
     /**
      * Every run of this page, for tests: its query, how it ended and the cells it received
      * (a cancelled run's count must not change after the cancel).
@@ -324,8 +326,9 @@ export class StudiesView {
     this.timing.planMs = performance.now();
     if (typeof plan.query === 'string' && plan.query) this.shownQuery = plan.query;
     const Figure = /** @type {Record<string, typeof FigureBase>} */ (FIGURES)[plan.study] ?? FigureBase;
-    this.figure = new Figure(this.figureRoot, plan, { indices: this.host.indices });
-    this.applyYMode();
+    this.figure = new Figure(this.figureRoot, plan, { indices: this.host.indices, yFix: this.yFix });
+    // A typed range applies to the new figure's maps too; a locked range stays as it was.
+    if (this.yMode.value === 'typed') this.applyYMode();
     this.setProgress(0, plan.cells);
     this.status.textContent = `Running ${plan.cells} cells…`;
     this.host.writeUrl(this.link(), push);
@@ -452,9 +455,11 @@ export class StudiesView {
       }
       this.yRange.classList.remove('invalid');
       this.yHint.textContent = 'in the plots’ y units (the maps’ colour scale too)';
-      this.figure?.setYMode('typed', r.range);
+      if (this.figure) this.figure.setYMode('typed', r.range);
+      else this.yFix.set('typed', r.range);
     } else {
-      this.figure?.setYMode(mode);
+      if (this.figure) this.figure.setYMode(mode);
+      else this.yFix.set(mode);
     }
   }
 
