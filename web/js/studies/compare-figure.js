@@ -29,7 +29,12 @@ export class CompareFigure extends FigureBase {
     root.appendChild(host);
     /** @type {import('./study-plot.js').CurveSpec[]} */
     const curves = this.others.map((m, i) => ({ label: `${m} / hdd-as${this.nSeeds > 1 ? ` (means of ${this.nSeeds} seeds)` : ''}`, color: colors[i], bars: i === 0 ? 'bars-left' : 'bars-right' }));
-    if (this.nSeeds > 1) this.others.forEach((m, i) => curves.push({ label: `${m} / hdd-as, largest ratio of one seed`, color: colors[i], points: true, line: false }));
+    if (this.nSeeds > 1) {
+      this.others.forEach((m, i) => {
+        curves.push({ label: `${m} / hdd-as, largest ratio of one seed`, color: colors[i], points: true, line: false });
+        curves.push({ label: `${m} / hdd-as, smallest ratio of one seed`, color: colors[i], points: true, line: false });
+      });
+    }
     this.plot = new StudyPlot(
       host,
       {
@@ -58,21 +63,19 @@ export class CompareFigure extends FigureBase {
     });
   }
 
-  /** Ratio per index and traditional model: [model][index], of the means. */
+  /**
+   * Ratio per traditional model and index, [model][index]: the mean over the seeds of the
+   * traditional model's index over the mean of HDD-AS's (the seeds that finished).
+   */
   ratios() {
     const h = this.models.indexOf(HDD);
+    /** @param {(number | null)[]} xs */
+    const mean = (xs) => spread(xs.map((v) => [v]), 1).mean[0];
     return this.others.map((m) => {
       const mi = this.models.indexOf(m);
       return this.indices().map((ix) => {
-        const base = spread([this.bySeed(h, ix.name)], this.nSeeds);
-        const trad = spread([this.bySeed(mi, ix.name)], this.nSeeds);
-        // spread over one "seed" array of length nSeeds is the plain list: take its mean.
-        const mean = (/** @type {(number | null)[]} */ xs) => {
-          const f = /** @type {number[]} */ (xs.filter((v) => v !== null));
-          return f.length ? f.reduce((a, b) => a + b, 0) / f.length : null;
-        };
-        const b = mean(base.mean);
-        const t = mean(trad.mean);
+        const b = mean(this.bySeed(h, ix.name));
+        const t = mean(this.bySeed(mi, ix.name));
         return b !== null && t !== null && b !== 0 ? t / b : null;
       });
     });
@@ -86,20 +89,16 @@ export class CompareFigure extends FigureBase {
     /** @type {(number | null)[][]} */
     const ys = [...r];
     if (this.nSeeds > 1) {
-      // Each seed's ratio, drawn as points: one series per model with the seeds' points
-      // stacked at the same x is not possible in one aligned table, so the spread's extremes
-      // stand for them (min and max of the per-seed ratios, the same x).
+      // The spread: the largest and smallest ratio of a single seed (the same x as the bar).
       const h = this.models.indexOf(HDD);
       this.others.forEach((m) => {
         const mi = this.models.indexOf(m);
-        ys.push(
-          this.indices().map((ix) => {
-            const b = this.bySeed(h, ix.name);
-            const t = this.bySeed(mi, ix.name);
-            const per = b.map((v, k) => (v !== null && t[k] !== null && v !== 0 ? /** @type {number} */ (t[k]) / v : null)).filter((v) => v !== null);
-            return per.length ? Math.max(...per) : null;
-          }),
-        );
+        const per = this.indices().map((ix) => {
+          const b = this.bySeed(h, ix.name);
+          const t = this.bySeed(mi, ix.name);
+          return /** @type {number[]} */ (b.map((v, k) => (v !== null && t[k] !== null && v !== 0 ? /** @type {number} */ (t[k]) / v : null)).filter((v) => v !== null));
+        });
+        ys.push(per.map((r) => (r.length ? Math.max(...r) : null)), per.map((r) => (r.length ? Math.min(...r) : null)));
       });
     }
     const words = this.indices()
