@@ -31,6 +31,11 @@ function studies(page) {
 async function openStudies() {
   const opened = await openPage(lab.context, `${lab.url}?v=${await version()}&${SHORT}`);
   await waitForRuns(opened.page, 1);
+  // The Run view's contact map (56 runs) is computed before the study, not beside it.
+  await opened.page.waitForFunction(() => {
+    const m = window.__hddas.contactMap();
+    return m && !m.pending && m.fetches >= 1;
+  });
   await opened.page.getByTestId('tab-studies').click();
   await opened.page.waitForFunction(() => document.querySelectorAll('[data-testid="study-picker"] option').length >= 5);
   return opened;
@@ -143,7 +148,8 @@ test('sweep: runs from the page, streams, draws lines and heatmaps with every ce
   const { page, errors } = await openStudies();
   const st = await runFromPage(page, 'sweep', { speeds_rpm: '100,400,700', dampings_ns_per_m: '1200,3600', seeds: '' });
   assert.equal(st.planCells, 6);
-  t.diagnostic(`sweep: Run pressed → first cell on screen ${(st.timing.firstCellDrawnMs - st.timing.pressedMs).toFixed(0)} ms (plan after ${(st.timing.planMs - st.timing.pressedMs).toFixed(0)} ms)`);
+  const ms = (k) => (st.timing[k] - st.timing.pressedMs).toFixed(0);
+  t.diagnostic(`sweep: Run pressed → plan ${ms('planMs')} ms, first cell received ${ms('firstCellMs')} ms, on screen ${ms('firstCellDrawnMs')} ms`);
   const { plots, heatmaps } = st.figure;
   assert.equal(plots.length, 6, 'one line family per index');
   assert.equal(heatmaps.length, 6, 'one heatmap per index');

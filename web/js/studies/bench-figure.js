@@ -3,7 +3,8 @@
 // (1–70 Hz) in dB, with its peaks (found by the server's prominence rule) labelled with their
 // frequency and the linearised model's natural frequencies marked; and the phase current
 // against time. With several seeds the ASD is the mean over the seeds with its min–max band,
-// the peaks and the current those of the first seed.
+// the peaks those of the first seed until the server's peaks of the mean come with `done`, the
+// current the first seed's.
 
 import { FigureBase, familyColors } from './figure-base.js';
 import { StudyPlot } from './study-plot.js';
@@ -53,6 +54,8 @@ export class BenchFigure extends FigureBase {
       this.yFix,
     );
     this.parts.push(this.asd, this.current);
+    /** @type {number[]} the frequencies of the peaks labelled (Hz) */
+    this.shownPeaks = [];
     this.draw();
   }
 
@@ -79,7 +82,8 @@ export class BenchFigure extends FigureBase {
     const ys = [s.mean.map(db)];
     if (this.nSeeds > 1) ys.push(s.hi.map(db), s.lo.map(db));
     /** @type {{x: number, value: number, prominence: number}[]} the server's peaks, value in dB */
-    const peaks = first?.peaks ?? [];
+    const peaks = this.nSeeds > 1 && Array.isArray(this.summary?.peaks_of_mean) ? this.summary.peaks_of_mean : (first?.peaks ?? []);
+    this.shownPeaks = peaks.map((p) => p.x);
     const labels = peaks.map((p) => ({ x: p.x, y: p.value, text: `${p.x.toPrecision(3)} Hz` , color: '#1d2330' }));
     this.asd.setData(x, ys, `${seeds.length} of ${this.nSeeds} runs; peaks at ${peaks.map((p) => `${p.x.toPrecision(3)} Hz`).join(', ') || 'none yet'}.`);
     const modes = this.plan.modes ?? [];
@@ -114,6 +118,6 @@ export class BenchFigure extends FigureBase {
 
   /** @override */
   describe() {
-    return { plots: [this.asd.describe(), this.current.describe()], peaks: (this.first()?.peaks ?? []).map((/** @type {any} */ p) => p.x) };
+    return { plots: [this.asd.describe(), this.current.describe()], peaks: this.shownPeaks };
   }
 }
