@@ -34,7 +34,7 @@ export class BenchFigure extends FigureBase {
     this.band = Array.isArray(plan.band_hz) ? plan.band_hz : [1, 70];
     /** @type {import('./study-plot.js').CurveSpec[]} */
     const asdCurves = [{ label: `Rotor acceleration ASD${many ? `, mean of ${this.nSeeds} seeds` : ''} (dB re 1 m/s²/√Hz)`, color: c0 }];
-    if (many) asdCurves.push({ label: 'max over seeds (dB)', color: c0, width: 0.4 }, { label: 'min over seeds (dB)', color: c0, width: 0.4 });
+    if (many) asdCurves.push({ label: 'max over seeds (dB)', color: c0, width: 0.4, legend: false }, { label: 'min over seeds (dB)', color: c0, width: 0.4, legend: false });
     this.asd = new StudyPlot(
       host,
       {
@@ -44,6 +44,7 @@ export class BenchFigure extends FigureBase {
         yLabel: 'ASD (dB)',
         curves: asdCurves,
         bands: many ? [[1, 2]] : [],
+        bandNote: many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds.` : undefined,
         height: 260,
       },
       this.yFix,

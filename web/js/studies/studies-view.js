@@ -182,7 +182,7 @@ export class StudiesView {
       this.showError({ kind: 'catalog', message: `the server's studies could not be read (${e instanceof Error ? e.message : e})` });
       return;
     }
-    this.picker.replaceChildren(...this.catalog.studies.map((s) => h('option', { value: s.name, text: s.figure ? `${s.title} (${s.figure})` : s.title })));
+    this.picker.replaceChildren(...this.catalog.studies.map((s) => h('option', { value: s.name, text: s.figure && /\w/.test(s.figure) ? `${s.title} (${s.figure})` : s.title })));
     if (this.pendingLink !== null) {
       const q = this.pendingLink;
       this.pendingLink = null;

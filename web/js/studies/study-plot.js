@@ -17,6 +17,8 @@ import uPlot from '../../vendor/uPlot.esm.js';
  * @property {boolean} [line] default true
  * @property {number} [width]
  * @property {'bars-left' | 'bars-right'} [bars]
+ * @property {boolean} [legend] false: left out of the legend (a band's edges; the band is named
+ *   in the plot's `bandNote`)
  */
 
 /** @typedef {{value: number, label: string, color: string}} Guide */
@@ -34,6 +36,7 @@ import uPlot from '../../vendor/uPlot.esm.js';
  * @property {[number, number][]} [bands] [upper curve, lower curve] indices (from 0, curves), filled between
  * @property {(v: number) => string} [xTick] the x axis's tick texts
  * @property {number} [height]
+ * @property {string} [bandNote] what the shaded bands are, shown under the legend
  */
 
 const FONT = '11px system-ui, sans-serif';
@@ -45,6 +48,14 @@ function fmt(v) {
   if (v == null || !Number.isFinite(v)) return '—';
   const a = Math.abs(v);
   return a !== 0 && (a < 1e-3 || a >= 1e5) ? v.toExponential(3) : String(Number(v.toPrecision(4)));
+}
+
+/**
+ * An axis tick: three significant digits, no exponent down to 1e-6 ("0.0006", not "6.000e-4").
+ * @param {number} v
+ */
+function tick(v) {
+  return String(Number(v.toPrecision(3)));
 }
 
 export class StudyPlot {
@@ -104,7 +115,7 @@ export class StudyPlot {
       },
       axes: [
         { label: spec.xLabel, labelSize: 16, values: spec.xTick ? (u, splits) => splits.map((v) => (v == null ? '' : /** @type {(v: number) => string} */ (spec.xTick)(v))) : undefined },
-        { label: spec.yLabel, labelSize: 16, size: 60, values: (u, splits) => splits.map((v) => (v == null ? '' : fmt(v))) },
+        { label: spec.yLabel, labelSize: 16, size: 60, values: (u, splits) => splits.map((v) => (v == null ? '' : tick(v))) },
       ],
       legend: { live: true },
       cursor: { drag: { x: false, y: false } },
@@ -113,6 +124,18 @@ export class StudyPlot {
     this.plot = new uPlot(opts, /** @type {uPlot.AlignedData} */ ([[], ...spec.curves.map(() => [])]), this.el);
     this.plot.ctx.canvas.setAttribute('role', 'img');
     this.plot.ctx.canvas.setAttribute('aria-label', `${spec.title}: no cells yet.`);
+    // The edges of a band stay out of the legend; a line under it says what the band is.
+    const rows = this.plot.root.querySelectorAll('.u-legend .u-series');
+    spec.curves.forEach((c, i) => {
+      const row = rows[i + 1];
+      if (c.legend === false && row instanceof HTMLElement) row.style.display = 'none';
+    });
+    if (spec.bandNote) {
+      const note = document.createElement('p');
+      note.className = 'hint band-note';
+      note.textContent = spec.bandNote;
+      this.el.appendChild(note);
+    }
     this.resizer = new ResizeObserver(() => {
       const w = Math.max(260, Math.floor(this.el.clientWidth));
       if (w !== this.plot.width) this.plot.setSize({ width: w, height: this.plot.height });

@@ -49,13 +49,13 @@ export class SweepFigure extends FigureBase {
       });
       if (many) {
         this.dampings.forEach((c, i) => {
-          curves.push({ label: `c = ${c} N·s/m, max over seeds`, color: colors[i], width: 0.5 });
-          curves.push({ label: `c = ${c} N·s/m, min over seeds`, color: colors[i], width: 0.5 });
+          curves.push({ label: `c = ${c} N·s/m, max over seeds`, color: colors[i], width: 0.5, legend: false });
+          curves.push({ label: `c = ${c} N·s/m, min over seeds`, color: colors[i], width: 0.5, legend: false });
           const hi = this.dampings.length + 2 * i;
           bands.push([hi, hi + 1]);
         });
       }
-      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: withUnit(ix.label, ix.unit), xLabel: 'Motor speed (rpm)', yLabel: ix.label.length <= 24 ? withUnit(ix.label, ix.unit) : withUnit('value', ix.unit), curves, bands }, this.yFix);
+      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: withUnit(ix.label, ix.unit), xLabel: 'Motor speed (rpm)', yLabel: ix.label.length <= 24 ? withUnit(ix.label, ix.unit) : withUnit('value', ix.unit), curves, bands, bandNote: many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds.` : undefined }, this.yFix);
       this.plots.push(plot);
       this.parts.push(plot);
       const map = new Heatmap(maps, {

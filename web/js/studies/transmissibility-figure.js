@@ -71,8 +71,8 @@ export class TransmissibilityFigure extends FigureBase {
         });
         if (many && what !== 'phase') {
           this.dampings.forEach((c, i) => {
-            out.push({ label: `run ${this.estimator}, c = ${c}: max over seeds`, color: colors[i], width: 0.4 });
-            out.push({ label: `run ${this.estimator}, c = ${c}: min over seeds`, color: colors[i], width: 0.4 });
+            out.push({ label: `run ${this.estimator}, c = ${c}: max over seeds`, color: colors[i], width: 0.4, legend: false });
+            out.push({ label: `run ${this.estimator}, c = ${c}: min over seeds`, color: colors[i], width: 0.4, legend: false });
           });
         }
         return out;
@@ -85,9 +85,10 @@ export class TransmissibilityFigure extends FigureBase {
       };
       // The server's unit says per what: "m per m of road".
       const unit = r.unit;
-      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude, dB re 1 ${unit}`, xLabel: 'Frequency (Hz)', yLabel: '|H| (dB)', curves: curves('mag'), bands: bands('mag'), logX: true }, this.yFix);
+      const note = many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds' estimates.` : undefined;
+      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude, dB re 1 ${unit}`, xLabel: 'Frequency (Hz)', yLabel: '|H| (dB)', curves: curves('mag'), bands: bands('mag'), bandNote: note, logX: true }, this.yFix);
       const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `${r.label}: phase`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true }, this.yFix);
-      const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), logX: true, height: 160 }, this.yFix);
+      const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), bandNote: note, logX: true, height: 160 }, this.yFix);
       this.plots.push({ mag, phase, coh });
       this.parts.push(mag, phase, coh);
     }
