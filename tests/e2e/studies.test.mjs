@@ -303,3 +303,26 @@ test('readable at 414 px: nothing of the Studies view is wider than the screen',
   assert.deepEqual(wide, []);
   await page.close();
 });
+
+test("a Studies link's base run spec becomes the Run view's settings, run when its tab is picked", async () => {
+  const v = await version();
+  const { page, errors } = await openPage(lab.context, `${lab.url}?view=studies&study=compare&seeds=4&v=${v}&seed=3&${SHORT}`);
+  const st = await waitForStudy(page);
+  assert.equal(st.planCells, 3);
+  assert.match(await page.getByTestId('study-base').textContent(), /seed=3/);
+  assert.equal(await page.evaluate(() => window.__hddas.runsCompleted), 0, 'the Run view waits while the Studies view is shown');
+  await page.getByTestId('tab-run').click();
+  await waitForRuns(page, 1);
+  const spec = await page.evaluate(() => window.__hddas.lastSpec());
+  assert.equal(spec.seed, 3);
+  assert.equal(spec.duration_s, 2);
+  const search = await page.evaluate(() => location.search);
+  assert.ok(!search.includes('view='), `a Run-view link: ${search}`);
+  assert.equal(new URLSearchParams(search).get('seed'), '3');
+  // Back: the study's link again; the study shown is not run again.
+  await page.goBack();
+  await page.waitForFunction(() => !document.getElementById('view-studies').hidden);
+  assert.equal((await studies(page)).log.length, 1);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
