@@ -52,3 +52,16 @@ test('splitting a study query gives back its parameters and the base spec pairs'
   // Round trip through studyQuery.
   assert.equal(studyQuery(String(split.study), [...split.params], split.specQuery), q.replace('&view=studies', ''));
 });
+
+test("a parameter's allowed values and what an empty list stands for, in words", async () => {
+  const { allowedText, emptyMeans, paramInputText } = await import('../js/studies/study-catalog.js');
+  /** @type {import('../js/studies/study-catalog.js').StudyParam} */
+  const speeds = { name: 'speeds_rpm', label: 'Motor speeds', unit: 'rpm', kind: 'list', default: [100, 700], min: 50, max: 1000, integer: false, max_items: 100, own: null };
+  assert.equal(allowedText(speeds), '50 to 1000 rpm, up to 100 values, comma-separated');
+  assert.equal(paramInputText(speeds.default), '100,700');
+  assert.equal(emptyMeans(speeds), '');
+  const seeds = { ...speeds, name: 'seeds', unit: '', default: [], min: 0, max: 9007199254740991, integer: true, max_items: 50, own: 'seed' };
+  assert.equal(allowedText(seeds), 'at least 0, up to 50 values, comma-separated, whole numbers');
+  assert.equal(emptyMeans(seeds), "empty: the run spec's seed");
+  assert.equal(allowedText({ ...speeds, kind: 'choice', choices: ['road', 'ump'] }), 'one of road, ump');
+});

@@ -15,6 +15,7 @@
  * @property {boolean} [integer]
  * @property {number | null} [max_items]
  * @property {string[] | null} [choices]
+ * @property {string | null} [own] the run-spec field whose value an empty list stands for
  * @property {string} [description]
  */
 
@@ -27,7 +28,7 @@
  * @property {StudyParam[]} params
  */
 
-/** @typedef {{max_cells?: number, studies: StudyInfo[]}} StudyCatalog */
+/** @typedef {{max_cells?: number, max_seeds?: number, studies: StudyInfo[]}} StudyCatalog */
 
 /**
  * A number in the form's words: whole numbers without decimals, JavaScript's shortest form.
@@ -67,7 +68,9 @@ export function paramInputText(v) {
  * @param {StudyParam} p
  */
 export function emptyMeans(p) {
-  return p.kind === 'list' && Array.isArray(p.default) && p.default.length === 0 ? "empty: the run spec's own value" : '';
+  if (p.kind !== 'list') return '';
+  if (p.own) return `empty: the run spec's ${p.own}`;
+  return Array.isArray(p.default) && p.default.length === 0 ? "empty: the run spec's own value" : '';
 }
 
 /**
@@ -83,5 +86,5 @@ export function readCatalog(body) {
     if (typeof s?.name !== 'string' || !Array.isArray(s.params)) throw new Error('GET /api/studies: a study without name or params');
     return /** @type {StudyInfo} */ ({ ...s, title: s.title ?? s.label ?? s.name });
   });
-  return { max_cells: b?.max_cells, studies };
+  return { max_cells: b?.max_cells, max_seeds: b?.max_seeds, studies };
 }
