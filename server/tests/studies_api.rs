@@ -207,7 +207,12 @@ async fn a_sweep_streams_its_cells_and_twice_or_by_its_canonical_query_gives_the
     assert_eq!(head["indices"].as_array().unwrap().len(), 6);
     let canonical = head["query"].as_str().unwrap().to_string();
     assert!(
-        canonical.starts_with("study=sweep&speeds_rpm=200,900&dampings_ns_per_m=2300&seeds=3,4&v=2&"),
+        // A version-2 base spec comes back in this build's version, with version 2's values
+        // of the fields that changed since (e.g. the time step) written out.
+        canonical.starts_with(&format!(
+            "study=sweep&speeds_rpm=200,900&dampings_ns_per_m=2300&seeds=3,4&v={}&",
+            hddas_core::spec::versions::SPEC_VERSION
+        )),
         "{canonical}"
     );
     let points = first.last().unwrap()["summary"]["points"].as_array().unwrap().clone();
@@ -349,7 +354,9 @@ async fn a_streamed_sweep_has_the_numbers_of_hddas_sweep() {
     let (addr, _) = server(2, ServerLimits::default()).await;
     let lines = Lines::open(addr, &format!("/api/study?study=sweep&speeds_rpm=200,900&dampings_ns_per_m=1200,3600&eccentricity_mm=0.5&road_class=C&{SHORT}"), "").await.all().await;
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_hddas"))
-        .args(["sweep", "--speeds-rpm", "200,900", "--dampings-ns-per-m", "1200,3600", "--eccentricity-mm", "0.5"])
+        // The stream's spec is version 2's (SHORT): the CLI starts from version 2's frozen defaults.
+        .args(["sweep", "--spec", concat!(env!("CARGO_MANIFEST_DIR"), "/../core/spec-versions/v2.json")])
+        .args(["--speeds-rpm", "200,900", "--dampings-ns-per-m", "1200,3600", "--eccentricity-mm", "0.5"])
         .args(["--road-class", "C", "--duration-s", "2", "--transient-s", "1", "--json"])
         .output()
         .unwrap();
