@@ -38,6 +38,7 @@ pub mod spec_query;
 pub mod spectra;
 pub mod state;
 pub mod static_files;
+pub mod stiffnesses;
 pub mod transmissibility;
 pub mod ws;
 

@@ -81,6 +81,11 @@ async fn run_endpoint_reports_indices_identical_to_a_direct_run() {
         assert_eq!(raw_number(&raw, name).to_bits(), value.to_bits(), "{name}");
     }
     assert_eq!(report["modes"].as_array().unwrap().len(), LinearModel::for_spec(&direct.spec).modes().len());
+    assert_eq!(
+        report["stiffnesses"]["net_bearing_n_per_m"].as_f64(),
+        Some(LinearModel::for_spec(&direct.spec).net_bearing_stiffness_n_per_m),
+        "the report carries the linearised model's net bearing stiffness k_b − k_ump"
+    );
     assert_eq!(report["outcome"]["steps"], direct.outcome.steps);
     let echoed: Vec<(&str, &str)> =
         report["query"].as_str().unwrap().split('&').filter_map(|p| p.split_once('=')).collect();

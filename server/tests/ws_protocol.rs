@@ -46,6 +46,16 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     let total = accepted["total_samples"].as_u64().unwrap() as usize;
     assert_eq!(total, direct.histories.len());
     assert_eq!(accepted["sample_rate_hz"].as_f64().unwrap(), direct.histories.sample_rate_hz);
+    // The linearised model's springs: the bearing softened by the UMP's negative stiffness.
+    let k = &accepted["stiffnesses"];
+    let num = |name: &str| k[name].as_f64().unwrap_or_else(|| panic!("stiffnesses.{name} missing: {k}"));
+    let linear = LinearModel::for_spec(&spec);
+    assert_eq!(num("net_bearing_n_per_m"), linear.net_bearing_stiffness_n_per_m);
+    assert_eq!(num("net_bearing_n_per_m"), num("bearing_n_per_m") - num("ump_n_per_m"));
+    assert_eq!(num("bearing_n_per_m"), spec.vehicle.bearing_stiffness_n_per_m);
+    assert_eq!(num("air_spring_n_per_m"), linear.air_spring_stiffness_n_per_m);
+    assert_eq!(num("tire_n_per_m"), spec.vehicle.tire_stiffness_n_per_m);
+    assert!(num("ump_n_per_m") > 1e5 && num("ump_n_per_m") < num("bearing_n_per_m"), "{k}");
 
     // Chunks are contiguous, cover the run exactly, and carry the direct run's samples bit for bit.
     let mut next = 0u32;

@@ -25,6 +25,7 @@ import { RerunButtons } from './rerun-buttons.js';
 import { ContactMap, MAP_AXES } from './contact-map.js';
 import { setText, setProp, setAttr } from './dom-write.js';
 import { state } from './state.js';
+import { buildTeaching, openLessonAt, settingsOf, pageSuffix, lessonNotes } from './teaching.js';
 
 /** @typedef {import('./state.js').View} View */
 /** @typedef {import('./state.js').DoneRun} DoneRun */
@@ -84,6 +85,8 @@ const $ = (id) => $as(id, HTMLElement);
 
 /** The speed × road class contact map next to the controls (built with the page). @type {ContactMap | null} */
 let contactMap = null;
+/** The teaching layer (teaching.js), built with the page. @type {import('./teaching.js').Teaching | null} */
+let teaching = null;
 
 /** @returns {View} */
 function view() {
@@ -151,7 +154,7 @@ const hook = {
     transmissibility: state.view?.transmissibility.plots() ?? [],
   }),
   /** The share link's query (without `?`). */
-  query: () => (state.schema ? linkQuery(state.schema, state.values, pinnedValues()) : ''),
+  query: () => (state.schema ? linkQuery(state.schema, state.values, pinnedValues()) + pageSuffix() : ''),
   hello: () => state.hello,
   lastResult: () => state.lastDone?.run.result ?? null,
   lastRawIndices: () => state.lastDone?.raw ?? null,
@@ -207,6 +210,11 @@ function onHello(msg) {
   state.hello = msg;
   state.schema = new SpecSchema(msg.schema);
   state.view = buildPage(msg, state.schema);
+  teaching = buildTeaching(hook, state.view, state.schema, {
+    open: openPageLink,
+    rewriteUrl: () => commitUrl(false),
+    linkQuery: () => linkQuery(schema(), state.values, pinnedValues()),
+  });
   loadFromLocation();
   state.counters.ready = true;
   startRuns();
@@ -308,9 +316,9 @@ function buildPage(hello, spec) {
 /** Reads the settings (and the pinned run A) from the URL. */
 function loadFromLocation() {
   const spec = schema();
-  const link = parseLink(spec, location.search);
+  const link = parseLink(spec, openLessonAt(location.search));
   state.values = link.values;
-  state.linkNotes = describeLink(spec, link);
+  state.linkNotes = [...describeLink(spec, link), ...lessonNotes()];
   state.inputError = null;
   state.serverError = null;
   state.gestureOpen = false;
@@ -329,11 +337,12 @@ function loadFromLocation() {
   // with a problem stays as it was opened, next to the message that names the problem.
   const clean = !link.versionError && link.errors.length === 0 && link.pinnedErrors.length === 0;
   if (clean) {
-    const q = `?${linkQuery(spec, link.values, link.pinned)}`;
+    const q = `?${linkQuery(spec, link.values, link.pinned)}${pageSuffix()}`;
     if (location.search !== q) history.replaceState({ q }, '', q);
   }
   refreshSettingsView();
   showMessages();
+  teaching?.onLocation();
 }
 
 /**
@@ -353,7 +362,7 @@ function onControl(name, value, phase) {
     v.throttle.push();
     // One history entry per gesture, pushed at its first position that changes the link;
     // later positions update it at most once a second (sendDragRun), the release last.
-    if (!state.gestureEntry && location.search !== `?${linkQuery(schema(), state.values, pinnedValues())}`) {
+    if (!state.gestureEntry && location.search !== `?${linkQuery(schema(), state.values, pinnedValues())}${pageSuffix()}`) {
       state.gestureEntry = true;
       state.gestureUrlAt = performance.now();
       commitUrlSoon(true);
@@ -410,10 +419,10 @@ function commitUrl(push) {
   if (state.urlPending) push = push || state.urlPending.push;
   state.urlPending = null;
   const spec = schema();
-  const q = `?${linkQuery(spec, state.values, pinnedValues())}`;
+  const q = `?${linkQuery(spec, state.values, pinnedValues())}${pageSuffix()}`;
   if (location.search === q) return false;
   // The same runs written differently (an old form of the link) are replaced, not pushed.
-  const shown = parseLink(spec, location.search);
+  const shown = parseLink(spec, settingsOf(location.search));
   const showsSame =
     !shown.versionError && shown.errors.length === 0 && sameRuns(spec, shown, { ...shown, values: state.values, pinned: pinnedValues() });
   if (push && !showsSame) {
@@ -448,12 +457,13 @@ function flushUrl() {
 }
 
 function shareUrl() {
-  return `${location.origin}${location.pathname}?${linkQuery(schema(), state.values, pinnedValues())}`;
+  return `${location.origin}${location.pathname}?${linkQuery(schema(), state.values, pinnedValues())}${pageSuffix()}`;
 }
 
 function refreshSettingsView() {
   const spec = schema();
   const v = view();
+  teaching?.onSettings();
   const q = runQuery(spec, state.values);
   setProp($as('share-url', HTMLInputElement), 'value', shareUrl());
   setAttr($('csv-link'), 'href', `api/run.csv?${q}`);
@@ -758,6 +768,7 @@ function onResult(msg, text) {
   state.frequencyPending = 'spectra';
   renderModes(run.modes);
   v.schematic.setRun(run);
+  teaching?.onResult(run);
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
   $('run-info').textContent = runInfo(run);
   state.dirty = true;
@@ -822,6 +833,7 @@ function renderModes(modes) {
       return tr;
     }),
   );
+  teaching?.onModesTable();
 }
 
 /**
@@ -1108,6 +1120,21 @@ function redrawDue(run, nowMs) {
   if (run.id !== state.drawnRunId) return true;
   const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, state.redrawCostMs / STREAM_REDRAW_DUTY);
   return nowMs - state.lastRedrawMs >= gap;
+}
+
+
+// ---------------------------------------------------------------- teaching (lessons)
+
+/**
+ * Opens a page link (a lesson's step) as a new history entry, as back/forward would walk to it.
+ * @param {string} search the link's query, with `?`
+ */
+function openPageLink(search) {
+  state.urlPending = null;
+  clearTimeout(urlTimer);
+  history.pushState({ q: search }, '', search);
+  loadFromLocation();
+  startRuns();
 }
 
 start();

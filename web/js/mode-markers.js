@@ -14,11 +14,11 @@ export const LABEL_STRIP_PX = 26;
 
 /**
  * A natural-frequency label to place above a plot: its full and short texts, its line's x.
- * @typedef {{text: string, short: string, x: number, color: string}} MarkerLabel
+ * @typedef {{text: string, short: string, x: number, color: string, mode?: string}} MarkerLabel
  */
 /**
  * A label as placed: its text, its box [x0, x1] (CSS px), its row (0 on top).
- * @typedef {{text: string, x0: number, x1: number, row: number, color: string}} PlacedLabel
+ * @typedef {{text: string, x0: number, x1: number, row: number, color: string, mode?: string}} PlacedLabel
  */
 
 /** Rows of labels in the strip above the plotting area. */
@@ -54,7 +54,7 @@ export function layoutLabels(labels, measure, left, right, rows = LABEL_ROWS, ga
       for (let row = 0; row < rows && !done; row++) {
         const clear = placed.every((p) => p.row !== row || x1 + gap <= p.x0 || x0 >= p.x1 + gap);
         if (clear) {
-          placed.push({ text, x0, x1, row, color: l.color });
+          placed.push({ text, x0, x1, row, color: l.color, ...(l.mode === undefined ? {} : { mode: l.mode }) });
           done = true;
         }
       }
@@ -65,7 +65,10 @@ export function layoutLabels(labels, measure, left, right, rows = LABEL_ROWS, ga
   return { placed, leftOut };
 }
 
-/** @type {WeakMap<uPlot, {placed: PlacedLabel[], leftOut: string}>} the labels each plot drew last */
+/**
+ * The labels each plot drew last, and its marker lines (mode name, x in CSS px from the canvas's left).
+ * @type {WeakMap<uPlot, {placed: PlacedLabel[], leftOut: string, lines?: {mode: string, x: number}[]}>}
+ */
 const drawnLabels = new WeakMap();
 
 /**
@@ -95,6 +98,8 @@ export function modeMarkersPlugin(source) {
           ctx.clip();
           /** @type {MarkerLabel[]} */
           const labels = [];
+          /** @type {{mode: string, x: number}[]} */
+          const lines = [];
           const xMin = u.scales.x.min ?? -Infinity;
           const xMax = u.scales.x.max ?? Infinity;
           /**
@@ -115,7 +120,10 @@ export function modeMarkersPlugin(source) {
             ctx.lineTo(x, top + height);
             ctx.stroke();
             const hz = `${f.toFixed(f < 10 ? 2 : 1)} Hz`;
-            if (labelled) labels.push({ x: x / px, color, text: `${mode.name} ${hz}`, short: hz });
+            if (labelled) {
+              labels.push({ x: x / px, color, text: `${mode.name} ${hz}`, short: hz, mode: mode.name });
+              lines.push({ mode: mode.name, x: x / px });
+            }
           };
           (pinnedModes ?? []).forEach((m) => draw(m, PINNED_COLOR, [2, 3], false));
           (modes ?? []).forEach((m) => draw(m, modeColor(m.name), [6, 3], true));
@@ -135,7 +143,7 @@ export function modeMarkersPlugin(source) {
           ctx.restore();
           const shortened = placed.some((p) => !labels.some((l) => l.text === p.text));
           const tip = leftOut.length || shortened ? `Natural frequencies: ${labels.map((l) => l.text).join(', ')}` : '';
-          drawnLabels.set(u, { placed, leftOut: leftOut.map((l) => l.text).join(', ') });
+          drawnLabels.set(u, { placed, leftOut: leftOut.map((l) => l.text).join(', '), lines });
           if ((u.root.getAttribute('title') ?? '') !== tip) {
             if (tip) u.root.setAttribute('title', tip);
             else u.root.removeAttribute('title');

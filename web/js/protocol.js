@@ -100,6 +100,18 @@
  * @property {[number, number] | null} [time_constants_s] time constants of the two real roots, τ = -1/λ (s), shorter first; null when underdamped
  * @property {number} [damping_ratio]
  * @property {string[]} [merged_with] the other modes this mode's damped motion has merged with
+ * @property {number[]} [shape] the undamped mode shape, one entry per dof, largest entry +1
+ * @property {string[]} [dofs] the degrees of freedom of `shape` (`sprung`, `stator`, `rotor`; `sprung`, `unsprung` in the 2-DOF model)
+ */
+
+/**
+ * The linearised model's springs (`accepted.stiffnesses`, `/api/run`'s `stiffnesses`), N/m.
+ * @typedef {object} Stiffnesses
+ * @property {number} air_spring_n_per_m air spring's linear stiffness k = k₁ + k₂ (N/m)
+ * @property {number} bearing_n_per_m bearing stiffness k_b (N/m)
+ * @property {number} ump_n_per_m UMP gradient k_ump = ∂F_y/∂e of the motor (N/m)
+ * @property {number} net_bearing_n_per_m k_b − k_ump (HDD-AS), k_b (3-DOF), 0 (2-DOF) (N/m)
+ * @property {number} tire_n_per_m tyre stiffness k_t (N/m)
  */
 
 /**
@@ -112,6 +124,7 @@
  * @property {number} total_samples
  * @property {number} [n_signals]
  * @property {Mode[]} [modes]
+ * @property {Stiffnesses} [stiffnesses]
  */
 
 /** @typedef {{ frequency_hz: number[], signals?: Record<string, number[]> }} Spectra */

@@ -13,6 +13,7 @@ use crate::api_error::{sim_error_json, spec_error_json};
 use crate::panels::Panels;
 use crate::share_query::share_query;
 use crate::spectra::Spectra;
+use crate::stiffnesses::Stiffnesses;
 use crate::transmissibility::Transmissibility;
 
 /// A message from the page.
@@ -134,6 +135,8 @@ pub enum ServerMessage<'a> {
         /// Signals per chunk (= `hello.signals.len()`).
         n_signals: usize,
         modes: &'a [Mode],
+        /// The linearised model's springs (N/m), k_ump beside k_b.
+        stiffnesses: Stiffnesses,
     },
     /// The run waits for a run slot: `position` 1 is next. Sent when it starts waiting and
     /// each time it moves up; `accepted` follows once it has a slot.
@@ -211,7 +214,7 @@ impl ServerMessage<'_> {
         Self::Error { id: Some(id), detail: json!({ "kind": "internal", "message": message }) }
     }
 
-    pub fn accepted(id: u32, spec: &RunSpec, total_samples: usize, modes: &[Mode]) -> String {
+    pub fn accepted(id: u32, spec: &RunSpec, total_samples: usize, modes: &[Mode], stiffnesses: Stiffnesses) -> String {
         ServerMessage::Accepted {
             id,
             spec,
@@ -221,6 +224,7 @@ impl ServerMessage<'_> {
             total_samples,
             n_signals: Signal::ALL.len(),
             modes,
+            stiffnesses,
         }
         .to_json()
     }

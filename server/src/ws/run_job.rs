@@ -134,7 +134,8 @@ fn stream_run(job: RunStream, runtime: &Handle) -> Option<String> {
     // One linear model serves the modes sent with `accepted` and the result's transmissibility.
     let linear = LinearModel::for_spec(&spec);
     let modes = linear.modes();
-    let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes);
+    let stiffnesses = crate::stiffnesses::Stiffnesses::of(&spec, &linear);
+    let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes, stiffnesses);
     observer.send(Frame::Text(accepted)).continue_value()?;
     let options = SimOptions { chunk_samples: chunk_samples(&spec) };
     match simulate_with(&spec, options, &mut observer) {

@@ -1,0 +1,163 @@
+// @ts-check
+// The teaching layer of the Run view, wired to the page: the schematic's key, modes shown
+// moving (mode-picker.js), lessons (lessons.js, lesson-panel.js). main.js builds it once with
+// the page, reads page links through it (a lesson's `lesson=…&step=…` pairs are not run-spec
+// fields) and tells it of each location and result.
+
+import { ModePicker } from './mode-picker.js';
+import { buildSchematicKey } from './schematic-key.js';
+import { LessonPanel } from './lesson-panel.js';
+import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
+import { parseLink, linkQuery } from './share-link.js';
+import { state } from './state.js';
+
+/** The lesson step the page's link opens, null when none. @type {{lesson: string, step: number} | null} */
+let openLesson = null;
+/** What was wrong with the link's lesson pairs, if anything. @type {string | null} */
+let lessonProblem = null;
+
+/**
+ * Reads the lesson a page link opens (it becomes the open lesson) and returns the settings
+ * part of the link, for share-link.js: the link's own pairs, or a bare lesson link's step's.
+ * @param {string} search location.search
+ */
+export function openLessonAt(search) {
+  const loc = splitLesson(search);
+  openLesson = loc.lesson ? { lesson: loc.lesson, step: loc.step } : null;
+  lessonProblem = loc.problem;
+  return settingsQuery(loc);
+}
+
+/**
+ * The settings part of a page link (without touching the open lesson).
+ * @param {string} search
+ */
+export function settingsOf(search) {
+  return settingsQuery(splitLesson(search));
+}
+
+/** What the page's links end with while a lesson is open (`&lesson=…&step=…`), or ''. */
+export function pageSuffix() {
+  return lessonSuffix(openLesson);
+}
+
+/** The message lines about the link's lesson pairs (an unknown lesson or step). */
+export function lessonNotes() {
+  return lessonProblem ? [{ field: 'lesson', text: lessonProblem }] : [];
+}
+
+/** @typedef {import('./state.js').View} View */
+/** @typedef {import('./run-spec.js').SpecSchema} SpecSchema */
+/** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
+
+/**
+ * @typedef {object} Teaching
+ * @property {(run: RunBuffer) => void} onResult a run's result is shown
+ * @property {() => void} onModesTable the modes table was rebuilt
+ * @property {() => void} onLocation the page read its link (load, back/forward, a step opened)
+ * @property {() => void} onSettings the settings changed (the lesson box says when they leave the step's)
+ */
+
+/**
+ * What the page does for the teaching layer.
+ * @typedef {object} PageActions
+ * @property {(search: string) => void} open opens a page link as a new history entry and runs it
+ * @property {() => void} rewriteUrl writes the page's link again (after the lesson closed)
+ * @property {() => string} linkQuery the page's current share query (settings and pinned A, no lesson)
+ */
+
+/**
+ * @template {Element} T
+ * @param {string} id
+ * @param {{new (...args: any[]): T}} type
+ * @returns {T}
+ */
+function byId(id, type) {
+  const el = document.getElementById(id);
+  if (!(el instanceof type)) throw new Error(`#${id} is missing or not a ${type.name}`);
+  return el;
+}
+
+/**
+ * Builds the teaching layer over the page's view.
+ * @param {object} hook the page's test hook (`window.__hddas`): gets `modeShown`, `lesson`, `lessons`
+ * @param {View} view
+ * @param {SpecSchema} schema
+ * @param {PageActions} page
+ * @returns {Teaching}
+ */
+export function buildTeaching(hook, view, schema, page) {
+  buildSchematicKey(byId('schematic-key', HTMLElement));
+  const picker = new ModePicker(view.schematic, {
+    table: byId('modes', HTMLTableElement),
+    grids: [byId('spectrum-panels', HTMLElement), byId('transmissibility-panels', HTMLElement)],
+    plots: () => [...view.spectra.plots(), ...view.transmissibility.plots()],
+    box: byId('mode-anim', HTMLElement),
+    text: byId('mode-anim-text', HTMLElement),
+    stop: byId('mode-stop', HTMLButtonElement),
+    run: () => state.lastDone?.run ?? null,
+    defaultGapM: schema.numberOf(new Map(), 'motor.air_gap_m', 0.002),
+    runOnly: [byId('anim-scale', HTMLElement), byId('anim-time', HTMLElement)],
+  });
+  Object.defineProperty(hook, 'modeShown', { get: () => picker.shown, enumerable: true });
+  const lessons = new LessonPanel(
+    { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },
+    {
+      open: page.open,
+      close: () => {
+        openLesson = null;
+        lessonProblem = null;
+        lastStep = null;
+        page.rewriteUrl();
+        lessons.show(null, false);
+      },
+    },
+  );
+  /** The step's mode to show once its run is done, and whether its panel is still to be scrolled to. */
+  let pendingMode = /** @type {string | null} */ (null);
+  let revealPending = false;
+  /** The step the last location opened ("lesson step"), to tell a new step from the same one. */
+  let lastStep = /** @type {string | null} */ (null);
+  /** The open step's settings as the page writes them (to tell when the user changed them). */
+  const stepQuery = () => {
+    const l = openLesson ? lessonById(openLesson.lesson) : null;
+    if (!l || !openLesson) return null;
+    const link = parseLink(schema, l.steps[openLesson.step - 1].query);
+    return linkQuery(schema, link.values, link.pinned);
+  };
+  const showLesson = () => {
+    const q = stepQuery();
+    lessons.show(openLesson, q !== null && q !== page.linkQuery());
+  };
+  Object.defineProperty(hook, 'lesson', { get: () => (openLesson ? { ...openLesson, target: lessons.target?.id ?? null } : null), enumerable: true });
+  Object.defineProperty(hook, 'lessons', { value: () => LESSONS.map((l) => ({ id: l.id, title: l.title, steps: l.steps.map((st) => ({ ...st })) })), enumerable: true });
+  return {
+    onResult: () => {
+      picker.refresh();
+      if (pendingMode !== null) {
+        picker.pick(pendingMode);
+        pendingMode = null;
+      }
+      if (revealPending) {
+        revealPending = false;
+        lessons.reveal();
+      }
+    },
+    onModesTable: () => picker.decorateRows(),
+    onLocation: () => {
+      showLesson();
+      const now = openLesson ? `${openLesson.lesson} ${openLesson.step}` : null;
+      const before = lastStep;
+      lastStep = now;
+      if (now !== null && now !== before) {
+        const l = lessonById(openLesson?.lesson ?? null);
+        pendingMode = l && openLesson ? (l.steps[openLesson.step - 1].mode ?? null) : null;
+        revealPending = true;
+        if (pendingMode === null && picker.shown !== null) picker.pick(null);
+      }
+    },
+    onSettings: () => {
+      if (openLesson) showLesson();
+    },
+  };
+}
