@@ -1,11 +1,15 @@
 //! The stiffnesses of a run's linearised model, sent with the websocket's `accepted` message
 //! and in the run report: the page's notes and schematic show the UMP's negative stiffness
-//! k_ump beside the bearing's k_b (`docs/model/linear-model.md`).
+//! k_ump beside the bearing's k_b, and the rotor–stator mode as it would be without it
+//! (`docs/model/linear-model.md`).
 
 use hddas_core::RunSpec;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::model::ump_model::shared_ump_model;
 use serde::Serialize;
+
+/// Name of the mode the stator and rotor make against each other on the bearing.
+const ROTOR_STATOR: &str = "rotor–stator";
 
 /// The springs of the linearised quarter car of one spec (all N/m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -23,6 +27,9 @@ pub struct Stiffnesses {
     pub net_bearing_n_per_m: f64,
     /// Tyre's vertical stiffness k_t (N/m).
     pub tire_n_per_m: f64,
+    /// Undamped frequency of the rotor–stator mode on the bearing alone, k_ump = 0 (Hz): what
+    /// the UMP's negative stiffness lowers (HDD-AS). `None` for the 2-DOF model (no bearing).
+    pub rotor_stator_without_ump_hz: Option<f64>,
 }
 
 impl Stiffnesses {
@@ -34,6 +41,11 @@ impl Stiffnesses {
             ump_n_per_m: shared_ump_model(&spec.motor).stiffness_n_per_m(),
             net_bearing_n_per_m: linear.net_bearing_stiffness_n_per_m,
             tire_n_per_m: linear.tire_stiffness_n_per_m,
+            rotor_stator_without_ump_hz: LinearModel::new(spec, 0.0)
+                .modes()
+                .into_iter()
+                .find(|m| m.name == ROTOR_STATOR)
+                .map(|m| m.natural_frequency_hz),
         }
     }
 }
@@ -58,6 +70,24 @@ mod tests {
         let t = Stiffnesses::of(&three, &LinearModel::for_spec(&three));
         assert_eq!((t.net_bearing_n_per_m, t.ump_n_per_m), (t.bearing_n_per_m, s.ump_n_per_m));
         let two = RunSpec { model: ModelVariant::Traditional2Dof, ..RunSpec::default() };
-        assert_eq!(Stiffnesses::of(&two, &LinearModel::for_spec(&two)).net_bearing_n_per_m, 0.0);
+        let t2 = Stiffnesses::of(&two, &LinearModel::for_spec(&two));
+        assert_eq!((t2.net_bearing_n_per_m, t2.rotor_stator_without_ump_hz), (0.0, None));
+    }
+
+    #[test]
+    fn without_the_ump_the_rotor_stator_mode_is_the_traditional_models_50_7_hz() {
+        // docs/model/linear-model.md, "Default numbers": HDD-AS 39.9 Hz, traditional 3-DOF 50.7 Hz.
+        let spec = RunSpec::default();
+        let linear = LinearModel::for_spec(&spec);
+        let with = linear.modes().into_iter().find(|m| m.name == ROTOR_STATOR).unwrap().natural_frequency_hz;
+        let without = Stiffnesses::of(&spec, &linear).rotor_stator_without_ump_hz.unwrap();
+        assert!((with - 39.93).abs() < 0.01, "with the UMP {with} Hz");
+        assert!((without - 50.75).abs() < 0.01, "without {without} Hz");
+        let three = RunSpec { model: ModelVariant::Traditional3Dof, ..RunSpec::default() };
+        let own = LinearModel::for_spec(&three).modes().into_iter().find(|m| m.name == ROTOR_STATOR).unwrap();
+        assert_eq!(
+            Some(own.natural_frequency_hz),
+            Stiffnesses::of(&three, &LinearModel::for_spec(&three)).rotor_stator_without_ump_hz
+        );
     }
 }

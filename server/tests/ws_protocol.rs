@@ -56,6 +56,12 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     assert_eq!(num("air_spring_n_per_m"), linear.air_spring_stiffness_n_per_m);
     assert_eq!(num("tire_n_per_m"), spec.vehicle.tire_stiffness_n_per_m);
     assert!(num("ump_n_per_m") > 1e5 && num("ump_n_per_m") < num("bearing_n_per_m"), "{k}");
+    let rotor_stator = |m: &[hddas_core::analysis::linear_model::Mode]| {
+        m.iter().find(|m| m.name == "rotor–stator").map(|m| m.natural_frequency_hz).unwrap()
+    };
+    let sent_modes = LinearModel::for_spec(&spec).modes();
+    assert!(num("rotor_stator_without_ump_hz") > rotor_stator(&sent_modes), "the UMP lowers the mode: {k}");
+    assert_eq!(num("rotor_stator_without_ump_hz"), rotor_stator(&LinearModel::new(&spec, 0.0).modes()));
 
     // Chunks are contiguous, cover the run exactly, and carry the direct run's samples bit for bit.
     let mut next = 0u32;

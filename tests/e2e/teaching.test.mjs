@@ -127,7 +127,7 @@ test('a click on a mode marker in a spectrum shows that mode; the key names ever
   const body = s.map((x) => x.body);
   assert.ok(Math.max(...body) - Math.min(...body) > 10, `the body moves most in the body mode: ${body}`);
   // The key explains every symbol drawn; the labels are readable (≥ 13 px on screen).
-  await page.getByTestId('schematic-key').locator('summary').click();
+  await page.locator('#schematic-key-section > summary').click();
   assert.equal(await page.locator('.schematic-key').isVisible(), true);
   const key = await page.locator('.schematic-key dt').allInnerTexts();
   for (const sym of ['m_s, z_s', 'k_b', 'N', 'S', 'e/g', 'F_ump', 'e', 'g', 'q', 'k_t']) assert.ok(key.includes(sym), `key has ${sym}: ${key}`);
@@ -139,6 +139,41 @@ test('a click on a mode marker in a spectrum shows that mode; the key names ever
   // The gauge reads e/g of the mode's instant; the inset names both gaps.
   assert.match(await page.locator("#sch-gauge-text").textContent(), /^e\/g = −?-?\d+\.\d %$/);
   assert.match(await page.locator('#sch-inset-text').textContent(), /^g − e \d\.\d\d mmg \+ e \d\.\d\d mm$/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('every panel and the controls have a note, collapsed; the UMP note has the run’s k_ump, k_b and modes', async () => {
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=2&vehicle.bearing_stiffness_n_per_m=2000000`);
+  await waitForRuns(page, 1);
+  const ids = ['controls', 'models', 'schematic', 'indices', 'ump', 'time', 'spectra', 'transmissibility', 'contact-map', 'compare'];
+  for (const id of ids) {
+    const note = page.getByTestId(`note-${id}`);
+    assert.equal(await note.count(), 1, id);
+    assert.equal(await note.getAttribute('open'), null, `${id} is collapsed`);
+  }
+  // Opened, the UMP note reads the run: this bearing, the motor's k_ump, the modes as sent.
+  const ump = page.getByTestId('note-ump');
+  await ump.locator('summary').click();
+  const text = await ump.innerText();
+  const run = await page.evaluate(() => {
+    const h = window.__hddas;
+    return { modes: h.lastResult().modes };
+  });
+  const rs = run.modes.find((m) => m.name === 'rotor–stator').natural_frequency_hz;
+  assert.match(text, /beside k_b = 2×10⁶ N\/m/, text);
+  assert.match(text, /k_ump = 5\.6\d×10⁵ N\/m/);
+  assert.ok(text.includes(`to ${rs.toPrecision(3)} Hz`), `the sent rotor–stator mode ${rs} in ${text}`);
+  // The transmissibility note names the reading shown.
+  const t = page.getByTestId('note-transmissibility');
+  await t.locator('summary').click();
+  assert.match(await t.innerText(), /not the phase, and not an estimate from this run/);
+  // The controls' note has a line for every control of the sidebar.
+  const c = page.getByTestId('note-controls');
+  await c.locator('summary').click();
+  const labels = await page.$$eval('#controls .control label, #controls label.control', (ls) => ls.map((l) => (l.firstChild?.textContent ?? '').trim()));
+  const lines = await c.locator('.note-body p').allInnerTexts();
+  for (const l of labels.filter(Boolean)) assert.ok(lines.some((x) => x.startsWith(l)), `a line for “${l}”: ${lines.join(' | ')}`);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -112,6 +112,7 @@
  * @property {number} ump_n_per_m UMP gradient k_ump = ∂F_y/∂e of the motor (N/m)
  * @property {number} net_bearing_n_per_m k_b − k_ump (HDD-AS), k_b (3-DOF), 0 (2-DOF) (N/m)
  * @property {number} tire_n_per_m tyre stiffness k_t (N/m)
+ * @property {number | null} [rotor_stator_without_ump_hz] the rotor–stator mode on k_b alone (Hz); null without a bearing
  */
 
 /**

@@ -7,6 +7,7 @@
 import { ModePicker } from './mode-picker.js';
 import { buildSchematicKey } from './schematic-key.js';
 import { LessonPanel } from './lesson-panel.js';
+import { Notes, runViewNotes } from './notes.js';
 import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
 import { parseLink, linkQuery } from './share-link.js';
 import { state } from './state.js';
@@ -100,6 +101,7 @@ export function buildTeaching(hook, view, schema, page) {
     runOnly: [byId('anim-scale', HTMLElement), byId('anim-time', HTMLElement)],
   });
   Object.defineProperty(hook, 'modeShown', { get: () => picker.shown, enumerable: true });
+  const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));
   const lessons = new LessonPanel(
     { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },
     {
@@ -132,8 +134,9 @@ export function buildTeaching(hook, view, schema, page) {
   Object.defineProperty(hook, 'lesson', { get: () => (openLesson ? { ...openLesson, target: lessons.target?.id ?? null } : null), enumerable: true });
   Object.defineProperty(hook, 'lessons', { value: () => LESSONS.map((l) => ({ id: l.id, title: l.title, steps: l.steps.map((st) => ({ ...st })) })), enumerable: true });
   return {
-    onResult: () => {
+    onResult: (run) => {
       picker.refresh();
+      notes.update(run);
       if (pendingMode !== null) {
         picker.pick(pendingMode);
         pendingMode = null;
