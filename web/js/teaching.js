@@ -8,6 +8,7 @@ import { ModePicker } from './mode-picker.js';
 import { buildSchematicKey } from './schematic-key.js';
 import { LessonPanel } from './lesson-panel.js';
 import { Notes, runViewNotes } from './notes.js';
+import { ExportBars } from './export-bars.js';
 import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
 import { parseLink, linkQuery } from './share-link.js';
 import { state } from './state.js';
@@ -101,6 +102,13 @@ export function buildTeaching(hook, view, schema, page) {
     runOnly: [byId('anim-scale', HTMLElement), byId('anim-time', HTMLElement)],
   });
   Object.defineProperty(hook, 'modeShown', { get: () => picker.shown, enumerable: true });
+  const exports = new ExportBars({
+    grids: [byId('time-panels', HTMLElement), byId('spectrum-panels', HTMLElement), byId('transmissibility-panels', HTMLElement)],
+    plots: () => [...view.timePanels.plots(), ...view.spectra.plots(), ...view.transmissibility.plots()],
+    schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
+    run: () => state.lastDone?.run ?? null,
+  });
+  Object.defineProperty(hook, 'lastExport', { get: () => exports.lastSaved, enumerable: true });
   const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));
   const lessons = new LessonPanel(
     { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },

@@ -1,0 +1,19 @@
+// Download names carry the run's settings; CSVs open with the spec and link.
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { downloadName, csvText, escapeXml } from '../js/plot-export.js';
+
+test('a download name carries the version and every setting that differs, in file-safe characters', () => {
+  assert.equal(downloadName('spectrum-sprung_accel_mps2', 'v=2&damping_ns_per_m=3600&seed=7', 'png'), 'hddas-spectrum-sprung_accel_mps2-v2_damping_ns_per_m-3600_seed-7.png');
+  assert.equal(downloadName('schematic', 'v=2', 'svg'), 'hddas-schematic-v2_defaults.svg');
+  assert.equal(downloadName('time-ump', 'v=2&model=traditional-3dof&motor.air_gap_m=0.0025', 'csv'), 'hddas-time-ump-v2_model-traditional-3dof_motor.air_gap_m-0.0025.csv');
+  assert.match(downloadName('x', 'v=2&preset=a b/c', 'csv'), /^hddas-x-v2_preset-a_b_c\.csv$/);
+  assert.ok(downloadName('x', `v=2&${'seed=1&'.repeat(60)}`, 'csv').length <= 184);
+});
+
+test('a CSV opens with the title, link and spec lines, then the header and the rows', () => {
+  const text = csvText({ title: 'Tyre load, "dB"', link: 'http://h/?v=2', spec: { seed: 1 } }, ['f (Hz)', 'a, b'], [[1, 2], [0.5, null]]);
+  assert.equal(text, '# HDD-AS Lab: Tyre load, "dB"\n# link: http://h/?v=2\n# spec: {"seed":1}\nf (Hz),"a, b"\n1,0.5\n2,\n');
+  assert.equal(escapeXml('<a & "b">'), '&lt;a &amp; &quot;b&quot;&gt;');
+});
