@@ -9,6 +9,7 @@ import { buildSchematicKey } from './schematic-key.js';
 import { LessonPanel } from './lesson-panel.js';
 import { Notes, runViewNotes } from './notes.js';
 import { ExportBars } from './export-bars.js';
+import { HistoryPanel } from './history-panel.js';
 import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
 import { parseLink, linkQuery } from './share-link.js';
 import { state } from './state.js';
@@ -103,12 +104,24 @@ export function buildTeaching(hook, view, schema, page) {
   });
   Object.defineProperty(hook, 'modeShown', { get: () => picker.shown, enumerable: true });
   const exports = new ExportBars({
-    grids: [byId('time-panels', HTMLElement), byId('spectrum-panels', HTMLElement), byId('transmissibility-panels', HTMLElement)],
-    plots: () => [...view.timePanels.plots(), ...view.spectra.plots(), ...view.transmissibility.plots()],
+    grids: [byId('time-panels', HTMLElement), byId('spectrum-panels', HTMLElement), byId('transmissibility-panels', HTMLElement), byId('history-card', HTMLElement)],
+    plots: () => [...view.timePanels.plots(), ...view.spectra.plots(), ...view.transmissibility.plots(), ...(history.plot ? [history.plot] : [])],
     schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
     run: () => state.lastDone?.run ?? null,
   });
   Object.defineProperty(hook, 'lastExport', { get: () => exports.lastSaved, enumerable: true });
+  const history = new HistoryPanel(
+    {
+      list: byId('history-list', HTMLElement),
+      kind: byId('history-kind', HTMLSelectElement),
+      signal: byId('history-signal', HTMLSelectElement),
+      plot: byId('history-plot', HTMLElement),
+      status: byId('history-status', HTMLElement),
+    },
+    state.hello?.signals ?? [],
+    (state.hello?.panels.spectra ?? []).flatMap((p) => p.signals),
+  );
+  Object.defineProperty(hook, 'history', { value: () => history.describe(), enumerable: true });
   const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));
   const lessons = new LessonPanel(
     { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },
@@ -145,6 +158,8 @@ export function buildTeaching(hook, view, schema, page) {
     onResult: (run) => {
       picker.refresh();
       notes.update(run);
+      // The history keeps committed runs: a drag's intermediate runs are not its entries.
+      if (state.counters.runLog.get(run.id)?.committed !== false) history.add(run);
       if (pendingMode !== null) {
         picker.pick(pendingMode);
         pendingMode = null;
