@@ -48,6 +48,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/presets", get(api::presets))
         .route("/api/run", get(api::run))
         .route("/api/contact-map", get(crate::contact_map_api::contact_map))
+        .route("/api/frf", get(crate::frf_api::frf))
         // Runs are cheap to repeat and their results are not worth caching by proxies.
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, HeaderValue::from_static("no-store")));
     let page = Router::new().merge(api);

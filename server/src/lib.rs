@@ -24,6 +24,7 @@ pub mod connections;
 pub mod contact_map_api;
 pub mod contact_map_cache;
 pub mod downloads;
+pub mod frf_api;
 pub mod limits;
 pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).

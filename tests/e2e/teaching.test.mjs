@@ -167,7 +167,7 @@ test('every panel and the controls have a note, collapsed; the UMP note has the 
   // The transmissibility note names the reading shown.
   const t = page.getByTestId('note-transmissibility');
   await t.locator('summary').click();
-  assert.match(await t.innerText(), /not the phase, and not an estimate from this run/);
+  assert.match(await t.innerText(), /not the phase, and not an estimate from this run’s random response/);
   // The controls' note has a line for every control of the sidebar.
   const c = page.getByTestId('note-controls');
   await c.locator('summary').click();

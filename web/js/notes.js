@@ -105,7 +105,7 @@ export function transmissibilityNote(run) {
   const k = run?.accepted.stiffnesses;
   const lines = [
     'A transmissibility is the ratio of an output’s amplitude to an input’s, frequency by frequency, for a steady sine input: here |H(f)| of the model linearised about static equilibrium, (K − ω²M + iωC) X = B, for a road input (per metre of road height q) and for the UMP pair (per newton, pulling stator and rotor apart) (docs/model/linear-model.md, “Frequency responses”; paper Figs. 15–16).',
-    'Which reading: the magnitude 20·log₁₀|H| in dB of that linear model, for these settings; not the phase, and not an estimate from this run’s random response (the run’s own H1 estimate with its coherence is `hddas transmissibility`). Peaks sit at the dashed natural frequencies; at f → 0 the road responses vanish (the whole car follows the road).',
+    'Which reading: the plots show the magnitude 20·log₁₀|H| in dB of that linear model, for these settings; not the phase, and not an estimate from this run’s random response. Both are in “Phase, and this run’s own estimate” below: the model’s phase, and the run’s H1 = S_uy/S_uu with its coherence γ² (Bendat & Piersol 2010, §9.2), trustworthy where γ² is near 1. Peaks sit at the dashed natural frequencies; at f → 0 the road responses vanish (the whole car follows the road).',
   ];
   if (k && k.net_bearing_n_per_m > 0) {
     lines.push(

@@ -10,6 +10,7 @@ import { LessonPanel } from './lesson-panel.js';
 import { Notes, runViewNotes } from './notes.js';
 import { ExportBars } from './export-bars.js';
 import { HistoryPanel } from './history-panel.js';
+import { FrfPanel } from './frf-panel.js';
 import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
 import { parseLink, linkQuery } from './share-link.js';
 import { state } from './state.js';
@@ -104,8 +105,20 @@ export function buildTeaching(hook, view, schema, page) {
   });
   Object.defineProperty(hook, 'modeShown', { get: () => picker.shown, enumerable: true });
   const exports = new ExportBars({
-    grids: [byId('time-panels', HTMLElement), byId('spectrum-panels', HTMLElement), byId('transmissibility-panels', HTMLElement), byId('history-card', HTMLElement)],
-    plots: () => [...view.timePanels.plots(), ...view.spectra.plots(), ...view.transmissibility.plots(), ...(history.plot ? [history.plot] : [])],
+    grids: [
+      byId('time-panels', HTMLElement),
+      byId('spectrum-panels', HTMLElement),
+      byId('transmissibility-panels', HTMLElement),
+      byId('frf-plots', HTMLElement),
+      byId('history-card', HTMLElement),
+    ],
+    plots: () => [
+      ...view.timePanels.plots(),
+      ...view.spectra.plots(),
+      ...view.transmissibility.plots(),
+      ...frf.charts,
+      ...(history.plot ? [history.plot] : []),
+    ],
     schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
     run: () => state.lastDone?.run ?? null,
   });
@@ -122,6 +135,19 @@ export function buildTeaching(hook, view, schema, page) {
     (state.hello?.panels.spectra ?? []).flatMap((p) => p.signals),
   );
   Object.defineProperty(hook, 'history', { value: () => history.describe(), enumerable: true });
+  const frf = new FrfPanel(
+    {
+      details: byId('frf-details', HTMLDetailsElement),
+      input: byId('frf-input', HTMLSelectElement),
+      output: byId('frf-output', HTMLSelectElement),
+      plots: byId('frf-plots', HTMLElement),
+      status: byId('frf-status', HTMLElement),
+    },
+    state.hello?.panels.transmissibility ?? { inputs: [], outputs: [] },
+    state.hello?.signals ?? [],
+    () => state.lastDone?.run.query ?? null,
+  );
+  Object.defineProperty(hook, 'frf', { value: () => frf.describe(), enumerable: true });
   const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));
   const lessons = new LessonPanel(
     { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },
@@ -158,6 +184,7 @@ export function buildTeaching(hook, view, schema, page) {
     onResult: (run) => {
       picker.refresh();
       notes.update(run);
+      frf.refresh();
       // The history keeps committed runs: a drag's intermediate runs are not its entries.
       if (state.counters.runLog.get(run.id)?.committed !== false) history.add(run);
       if (pendingMode !== null) {

@@ -41,6 +41,7 @@ test('the transmissibility note names its reading and the static limit 1/(k_b �
   const text = transmissibilityNote(run()).join(' ');
   assert.match(text, /magnitude 20·log₁₀\|H\| in dB/);
   assert.match(text, /not the phase/);
+  assert.match(text, /H1 = S_uy\/S_uu with its coherence/);
   // 20 log10(1/8.85e5) = −118.94 dB
   assert.match(text, /1\/\(k_b − k_ump\) = 1\.13×10⁻⁶ m\/N \(−118\.9 dB\)/);
 });
