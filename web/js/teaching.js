@@ -11,6 +11,7 @@ import { Notes, runViewNotes } from './notes.js';
 import { ExportBars } from './export-bars.js';
 import { HistoryPanel } from './history-panel.js';
 import { FrfPanel } from './frf-panel.js';
+import { TradeoffPanel } from './tradeoff-panel.js';
 import { LESSONS, lessonById, lessonSuffix, settingsQuery, splitLesson } from './lessons.js';
 import { parseLink, linkQuery } from './share-link.js';
 import { state } from './state.js';
@@ -148,6 +149,17 @@ export function buildTeaching(hook, view, schema, page) {
     () => state.lastDone?.run.query ?? null,
   );
   Object.defineProperty(hook, 'frf', { value: () => frf.describe(), enumerable: true });
+  const tradeoff = new TradeoffPanel(
+    {
+      root: byId('tradeoff-plots', HTMLElement),
+      title: byId('tradeoff-title', HTMLElement),
+      status: byId('tradeoff-status', HTMLElement),
+      controls: byId('controls', HTMLElement),
+    },
+    (state.hello?.schema.fields ?? []).filter((f) => f.control === 'slider'),
+    () => (state.lastDone ? { query: state.lastDone.run.query, values: state.values } : null),
+  );
+  Object.defineProperty(hook, 'tradeoff', { value: () => tradeoff.describe(), enumerable: true });
   const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));
   const lessons = new LessonPanel(
     { box: byId('lesson-box', HTMLElement), select: byId('lesson-select', HTMLSelectElement) },
@@ -185,6 +197,7 @@ export function buildTeaching(hook, view, schema, page) {
       picker.refresh();
       notes.update(run);
       frf.refresh();
+      if (tradeoff.field !== null) tradeoff.schedule();
       // The history keeps committed runs: a drag's intermediate runs are not its entries.
       if (state.counters.runLog.get(run.id)?.committed !== false) history.add(run);
       if (pendingMode !== null) {
