@@ -66,6 +66,8 @@ test('a spectrum panel saves a PNG and an SVG a browser opens, and a CSV headed 
   const plotted = await page.evaluate(() => window.__hddas.plots().spectra[0].data[0].length);
   assert.equal(lines.slice(4).filter((l) => l !== '').length, plotted);
   assert.ok(lines.slice(4, 10).every((l) => /^[\d.e+-]+,[\d.e+-]*$/.test(l)), lines.slice(4, 10).join(' | '));
+  // The run's own CSV (the server's time histories) is named by its settings too.
+  assert.equal(await page.getByTestId('csv-link').getAttribute('download'), 'hddas-run-v2_damping_ns_per_m-3600_seed-7.csv');
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -128,17 +128,18 @@ export class ModePicker {
   /**
    * Shows mode `name` moving (null: the run again).
    * @param {string | null} name
+   * @param {boolean} [fresh] newly asked for (false: the same mode of a newer run)
    */
-  pick(name) {
+  pick(name, fresh = true) {
     const run = this.parts.run();
     const setup = name !== null && run ? modeSetupOf(run, name, this.parts.defaultGapM) : null;
     this.shown = setup ? setup.mode.name : null;
-    this.schematic.showMode(setup);
+    this.schematic.showMode(setup, fresh);
   }
 
   /** A new run is shown: the mode shown follows it (its new frequency and shape), or stops. */
   refresh() {
-    if (this.shown !== null) this.pick(this.shown);
+    if (this.shown !== null) this.pick(this.shown, false);
     this.decorateRows();
   }
 

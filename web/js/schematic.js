@@ -361,15 +361,17 @@ export class Schematic {
    * (null). A mode asked for is played even where the run stands still (reduced motion): the
    * user asked to see it move; Pause stops it.
    * @param {ModeSetup | null} setup
+   * @param {boolean} [fresh] a mode newly asked for (it starts from rest and plays); false for
+   *   the same mode of a newer run (it goes on as it was, playing or paused)
    */
-  showMode(setup) {
+  showMode(setup, fresh = true) {
     this.mode = setup;
-    this.modePhase = 0;
+    if (fresh) this.modePhase = 0;
     this.lastFrameMs = null;
     if (setup) {
       this.modeSlowdown = modeSlowdown(setup.mode.natural_frequency_hz ?? 0, this.speed);
       this.chooseModeGains(setup);
-      this.setPlaying(true);
+      if (fresh) this.setPlaying(true);
     } else {
       this.chooseGains();
     }

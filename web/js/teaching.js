@@ -9,6 +9,7 @@ import { buildSchematicKey } from './schematic-key.js';
 import { LessonPanel } from './lesson-panel.js';
 import { Notes, runViewNotes } from './notes.js';
 import { ExportBars } from './export-bars.js';
+import { downloadName } from './plot-export.js';
 import { HistoryPanel } from './history-panel.js';
 import { FrfPanel } from './frf-panel.js';
 import { TradeoffPanel } from './tradeoff-panel.js';
@@ -224,6 +225,10 @@ export function buildTeaching(hook, view, schema, page) {
     },
     onSettings: () => {
       if (openLesson) showLesson();
+      // The run's CSV download is named by its settings, like every export.
+      const csv = document.getElementById('csv-link');
+      const run = page.linkQuery().replace(/&pinned=.*$/, '');
+      csv?.setAttribute('download', downloadName('run', run, 'csv'));
     },
   };
 }
