@@ -119,7 +119,8 @@ test('every step of every lesson runs, points at a panel on the page, and each f
       const fields = await page.getByTestId('message').getAttribute('data-fields');
       assert.ok(!fields || fields.trim() === '', `${where}: link problems ${fields}`);
       assert.equal(await page.locator(`#${step.target}.lesson-target`).count(), 1, `${where}: points at #${step.target}`);
-      assert.equal(await page.locator(`#${step.target}`).isVisible(), true, `${where}: #${step.target} is shown`);
+      // Shown (a panel whose data is still on its way, such as the contact map, once it is drawn).
+      await page.locator(`#${step.target}`).waitFor({ state: 'visible', timeout: 60_000 });
       if (step.mode) await page.waitForFunction((m) => window.__hddas.modeShown === m, step.mode);
       if (i === 1) {
         await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
