@@ -36,3 +36,21 @@ test('moving the damping slider draws deflection, body acceleration and tyre loa
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('points where the run touches the stator are gaps, named, and the page logs no error for them', async () => {
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=2&road_class=D&speed_rpm=100`);
+  await waitForRuns(page, 1);
+  const slider = page.getByTestId('slider-damping_ns_per_m');
+  await slider.focus();
+  await slider.press('End');
+  const handle = await page.waitForFunction(() => {
+    const t = window.__hddas.tradeoff();
+    return t && t.field === 'damping_ns_per_m' && t.charts === 3 ? t : null;
+  }, null, { timeout: 120_000 });
+  const t = await handle.jsonValue();
+  const stopped = t.points.filter((p) => p.indices === null);
+  assert.ok(stopped.length > 0 && stopped.length < t.points.length, `some points touch: ${JSON.stringify(t.points.map((p) => [p.value, !!p.indices]))}`);
+  assert.match(await page.getByTestId('tradeoff-status').innerText(), /rotor-stator-contact/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

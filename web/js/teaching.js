@@ -159,6 +159,7 @@ export function buildTeaching(hook, view, schema, page) {
     },
     (state.hello?.schema.fields ?? []).filter((f) => f.control === 'slider'),
     () => (state.lastDone ? { query: state.lastDone.run.query, values: state.values } : null),
+    (q) => schema.toSpecJson(parseLink(schema, q).values),
   );
   Object.defineProperty(hook, 'tradeoff', { value: () => tradeoff.describe(), enumerable: true });
   const notes = new Notes(runViewNotes((state.hello?.schema.fields ?? []).filter((f) => f.control)));

@@ -2,11 +2,13 @@
 // Trade-off curves beside the sliders: for the slider last moved, the three vertical indices
 // (suspension deflection, body acceleration, tyre load) against that parameter over its range,
 // at the current other settings, with a marker at the slider's value. A quick sweep of ordinary
-// runs (`GET api/run`, one after another, so the page's own runs keep their place), cached in
+// runs over a websocket of its own (one after another, so the page's own runs keep their place;
+// a run that stops at rotor–stator contact is a message there, not a failed request), cached in
 // the page per parameter and other settings.
 
 import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue } from './format.js';
+import { socketUrl } from './connection.js';
 import { SWEEP_DELAY_MS, SWEEP_POINTS, TRADEOFF_INDICES, pointQuery, sweepKey, sweepValues } from './tradeoff-sweep.js';
 /** @typedef {import('./protocol.js').FieldInfo} FieldInfo */
 
@@ -22,9 +24,11 @@ export class TradeoffPanel {
    * @param {{root: HTMLElement, title: HTMLElement, status: HTMLElement, controls: HTMLElement}} parts
    * @param {FieldInfo[]} sliders the slider fields
    * @param {() => {query: string, values: Map<string, unknown>} | null} current the run shown and the settings
+   * @param {(query: string) => unknown} specOf a run's share query as the spec JSON a run message carries
    */
-  constructor(parts, sliders, current) {
+  constructor(parts, sliders, current, specOf) {
     this.parts = parts;
+    this.specOf = specOf;
     this.sliders = new Map(sliders.map((f) => [f.name, f]));
     this.current = current;
     /** @type {Map<string, Promise<SweepPoint[]>>} */
@@ -39,10 +43,11 @@ export class TradeoffPanel {
     this.timer = undefined;
     /** @type {AbortController | null} */
     this.abort = null;
+    // The slider itself (dragged, stepped with keys, focused), not its number box.
     const pick = (/** @type {Event} */ ev) => {
       const t = ev.target;
-      if (!(t instanceof HTMLInputElement)) return;
-      const name = t.id.replace(/^(slider|num)-/, '');
+      if (!(t instanceof HTMLInputElement) || t.type !== 'range') return;
+      const name = t.id.replace(/^slider-/, '');
       if (this.sliders.has(name)) {
         this.field = name;
         this.schedule();
@@ -97,16 +102,45 @@ export class TradeoffPanel {
    */
   async sweep(base, f, signal) {
     const values = sweepValues(f.min ?? 0, f.max ?? 1, SWEEP_POINTS, f.type === 'integer');
-    /** @type {SweepPoint[]} */
-    const points = [];
-    for (const [i, value] of values.entries()) {
-      this.parts.status.textContent = `Sweeping ${f.label ?? f.name}: run ${i + 1} of ${values.length}…`;
-      const r = await fetch(`api/run?${pointQuery(base, f.name, value)}`, { signal });
-      const body = await r.json();
-      if (r.ok) points.push({ value, indices: body.indices });
-      else points.push({ value, indices: null, error: String(body?.error?.kind ?? r.status) });
+    const ws = new WebSocket(socketUrl(location));
+    ws.binaryType = 'arraybuffer';
+    /** @type {((m: any) => void) | null} */
+    let waiting = null;
+    /** @type {(e: Error) => void} */
+    let fail = () => {};
+    const closed = new Promise((_, reject) => (fail = reject));
+    closed.catch(() => {});
+    ws.onmessage = (ev) => {
+      if (typeof ev.data !== 'string') return; // the runs' samples: not needed here
+      const m = JSON.parse(ev.data);
+      if (m.type === 'hello' || m.type === 'result' || m.type === 'error') waiting?.(m);
+    };
+    ws.onerror = () => fail(new Error('the sweep’s socket failed'));
+    ws.onclose = () => fail(new Error('the sweep’s socket closed'));
+    const abort = () => ws.close();
+    signal.addEventListener('abort', abort);
+    const next = () => Promise.race([new Promise((resolve) => (waiting = resolve)), closed]);
+    try {
+      await next(); // hello
+      /** @type {SweepPoint[]} */
+      const points = [];
+      for (const [i, value] of values.entries()) {
+        if (signal.aborted) throw new DOMException('sweep superseded', 'AbortError');
+        this.parts.status.textContent = `Sweeping ${f.label ?? f.name}: run ${i + 1} of ${values.length}…`;
+        ws.send(JSON.stringify({ type: 'run', id: i + 1, spec: this.specOf(pointQuery(base, f.name, value)) }));
+        const m = /** @type {any} */ (await next());
+        if (m.type === 'result') points.push({ value, indices: m.indices });
+        else points.push({ value, indices: null, error: String(m.kind ?? 'error') });
+      }
+      return points;
+    } catch (e) {
+      if (signal.aborted) throw new DOMException('sweep superseded', 'AbortError');
+      throw e;
+    } finally {
+      signal.removeEventListener('abort', abort);
+      ws.onclose = null;
+      ws.close();
     }
-    return points;
   }
 
   /**
