@@ -24,6 +24,7 @@ pub mod connections;
 pub mod contact_map_api;
 pub mod contact_map_cache;
 pub mod downloads;
+pub mod frf_api;
 pub mod limits;
 pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).
@@ -40,6 +41,7 @@ pub mod state;
 pub mod static_files;
 /// `GET /api/studies` and the streamed `GET /api/study`.
 pub mod studies_api;
+pub mod stiffnesses;
 pub mod transmissibility;
 pub mod ws;
 

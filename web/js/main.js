@@ -26,6 +26,7 @@ import { ContactMap, MAP_AXES } from './contact-map.js';
 import { setText, setProp, setAttr } from './dom-write.js';
 import { state } from './state.js';
 import { mountStudies } from './studies/studies-page.js';
+import { buildTeaching, openLessonAt, settingsOf, pageSuffix, lessonNotes } from './teaching.js';
 
 /** @typedef {import('./state.js').View} View */
 /** @typedef {import('./state.js').DoneRun} DoneRun */
@@ -85,6 +86,8 @@ const $ = (id) => $as(id, HTMLElement);
 
 /** The speed × road class contact map next to the controls (built with the page). @type {ContactMap | null} */
 let contactMap = null;
+/** The teaching layer (teaching.js), built with the page. @type {import('./teaching.js').Teaching | null} */
+let teaching = null;
 
 // --- studies view ---
 /** The tab bar and the Studies view (built with the page). @type {ReturnType<typeof mountStudies> | null} */
@@ -160,7 +163,7 @@ const hook = {
     transmissibility: state.view?.transmissibility.plots() ?? [],
   }),
   /** The share link's query (without `?`). */
-  query: () => (state.schema ? linkQuery(state.schema, state.values, pinnedValues()) : ''),
+  query: () => (state.schema ? linkQuery(state.schema, state.values, pinnedValues()) + pageSuffix() : ''),
   hello: () => state.hello,
   lastResult: () => state.lastDone?.run.result ?? null,
   lastRawIndices: () => state.lastDone?.raw ?? null,
@@ -218,6 +221,11 @@ function onHello(msg) {
   state.hello = msg;
   state.schema = new SpecSchema(msg.schema);
   state.view = buildPage(msg, state.schema);
+  teaching = buildTeaching(hook, state.view, state.schema, {
+    open: openPageLink,
+    rewriteUrl: () => commitUrl(false),
+    linkQuery: () => linkQuery(schema(), state.values, pinnedValues()),
+  });
   loadFromLocation();
   state.counters.ready = true;
   startRuns();
@@ -344,9 +352,9 @@ function loadFromLocation() {
   // --- studies view --- (a `view=studies` link is the Studies view's; the Run view keeps its settings)
   if (studies?.fromLocation()) return;
   const spec = schema();
-  const link = parseLink(spec, location.search);
+  const link = parseLink(spec, openLessonAt(location.search));
   state.values = link.values;
-  state.linkNotes = describeLink(spec, link);
+  state.linkNotes = [...describeLink(spec, link), ...lessonNotes()];
   state.inputError = null;
   state.serverError = null;
   state.gestureOpen = false;
@@ -365,11 +373,12 @@ function loadFromLocation() {
   // with a problem stays as it was opened, next to the message that names the problem.
   const clean = !link.versionError && link.errors.length === 0 && link.pinnedErrors.length === 0;
   if (clean) {
-    const q = `?${linkQuery(spec, link.values, link.pinned)}`;
+    const q = `?${linkQuery(spec, link.values, link.pinned)}${pageSuffix()}`;
     if (location.search !== q) history.replaceState({ q }, '', q);
   }
   refreshSettingsView();
   showMessages();
+  teaching?.onLocation();
 }
 
 /**
@@ -389,7 +398,7 @@ function onControl(name, value, phase) {
     v.throttle.push();
     // One history entry per gesture, pushed at its first position that changes the link;
     // later positions update it at most once a second (sendDragRun), the release last.
-    if (!state.gestureEntry && location.search !== `?${linkQuery(schema(), state.values, pinnedValues())}`) {
+    if (!state.gestureEntry && location.search !== `?${linkQuery(schema(), state.values, pinnedValues())}${pageSuffix()}`) {
       state.gestureEntry = true;
       state.gestureUrlAt = performance.now();
       commitUrlSoon(true);
@@ -446,10 +455,10 @@ function commitUrl(push) {
   if (state.urlPending) push = push || state.urlPending.push;
   state.urlPending = null;
   const spec = schema();
-  const q = `?${linkQuery(spec, state.values, pinnedValues())}`;
+  const q = `?${linkQuery(spec, state.values, pinnedValues())}${pageSuffix()}`;
   if (location.search === q || studiesActive()) return false;
   // The same runs written differently (an old form of the link) are replaced, not pushed.
-  const shown = parseLink(spec, location.search);
+  const shown = parseLink(spec, settingsOf(location.search));
   const showsSame =
     !shown.versionError && shown.errors.length === 0 && sameRuns(spec, shown, { ...shown, values: state.values, pinned: pinnedValues() });
   if (push && !showsSame) {
@@ -484,12 +493,13 @@ function flushUrl() {
 }
 
 function shareUrl() {
-  return `${location.origin}${location.pathname}?${linkQuery(schema(), state.values, pinnedValues())}`;
+  return `${location.origin}${location.pathname}?${linkQuery(schema(), state.values, pinnedValues())}${pageSuffix()}`;
 }
 
 function refreshSettingsView() {
   const spec = schema();
   const v = view();
+  teaching?.onSettings();
   const q = runQuery(spec, state.values);
   setProp($as('share-url', HTMLInputElement), 'value', shareUrl());
   setAttr($('csv-link'), 'href', `api/run.csv?${q}`);
@@ -798,6 +808,7 @@ function onResult(msg, text) {
   state.frequencyPending = 'spectra';
   renderModes(run.modes);
   v.schematic.setRun(run);
+  teaching?.onResult(run);
   setProgress(1, `done in ${Number(msg.wall_time_s ?? 0).toFixed(2)} s`);
   $('run-info').textContent = runInfo(run);
   state.dirty = true;
@@ -862,6 +873,7 @@ function renderModes(modes) {
       return tr;
     }),
   );
+  teaching?.onModesTable();
 }
 
 /**
@@ -1148,6 +1160,21 @@ function redrawDue(run, nowMs) {
   if (run.id !== state.drawnRunId) return true;
   const gap = Math.max(STREAM_REDRAW_INTERVAL_MS, state.redrawCostMs / STREAM_REDRAW_DUTY);
   return nowMs - state.lastRedrawMs >= gap;
+}
+
+
+// ---------------------------------------------------------------- teaching (lessons)
+
+/**
+ * Opens a page link (a lesson's step) as a new history entry, as back/forward would walk to it.
+ * @param {string} search the link's query, with `?`
+ */
+function openPageLink(search) {
+  state.urlPending = null;
+  clearTimeout(urlTimer);
+  history.pushState({ q: search }, '', search);
+  loadFromLocation();
+  startRuns();
 }
 
 start();
