@@ -1,19 +1,12 @@
 //! `hddas sweep` and `hddas compare` against the library.
 
-use std::process::Command;
-
 use hddas_core::RunSpec;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::compare_models;
 
-fn hddas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+#[path = "common/study_cli.rs"]
+mod study_cli;
+use study_cli::hddas;
 
 #[test]
 fn sweep_json_reports_every_grid_point_with_the_librarys_indices() {

@@ -1,41 +1,11 @@
 //! The studies' files (`--csv`, `--json-out`, `--svg`) and the shard/merge round trip, from the
 //! real `hddas` binary.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
 use serde_json::Value;
 
-fn hddas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
-/// A fresh empty directory for one test's files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hddas-study-outputs-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn path(dir: &Path, file: &str) -> String {
-    dir.join(file).to_string_lossy().into_owned()
-}
-
-fn read(p: &str) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p}: {e}"))
-}
-
-/// The data series of a study figure: its 2 px polylines (axes, guides and legend keys are 1 px).
-fn series_count(svg: &str) -> usize {
-    let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
-    doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
-}
+#[path = "common/study_cli.rs"]
+mod study_cli;
+use study_cli::{hddas, path, read, scratch, series_count};
 
 fn texts_starting(svg: &str, prefix: &str) -> usize {
     let doc = roxmltree::Document::parse(svg).unwrap();
@@ -61,7 +31,7 @@ const GRID: [&str; 10] = [
 
 #[test]
 fn sweep_writes_its_csv_json_and_the_papers_figure() {
-    let dir = scratch("sweep");
+    let dir = scratch("study-outputs", "sweep");
     let (csv, json, svg) = (path(&dir, "s.csv"), path(&dir, "s.json"), path(&dir, "s.svg"));
     let mut args = vec!["sweep"];
     args.extend(GRID);
@@ -107,7 +77,7 @@ fn sweep_writes_its_csv_json_and_the_papers_figure() {
 
 #[test]
 fn sweep_shards_merged_are_byte_for_byte_the_unsharded_sweep() {
-    let dir = scratch("shards");
+    let dir = scratch("study-outputs", "shards");
     let whole = |ext: &str| path(&dir, &format!("whole.{ext}"));
     let merged = |ext: &str| path(&dir, &format!("merged.{ext}"));
     let mut args = vec!["sweep"];
@@ -153,7 +123,7 @@ fn sweep_shards_merged_are_byte_for_byte_the_unsharded_sweep() {
 
 #[test]
 fn merge_refuses_mismatched_missing_and_repeated_shards() {
-    let dir = scratch("refuse");
+    let dir = scratch("study-outputs", "refuse");
     let shard = |k: &str, speeds: &str, file: &str| {
         let out = path(&dir, file);
         let (code, _, err) = hddas(&[
@@ -195,7 +165,7 @@ fn merge_refuses_mismatched_missing_and_repeated_shards() {
 
 #[test]
 fn compare_writes_its_ratios_as_csv_json_and_svg() {
-    let dir = scratch("compare");
+    let dir = scratch("study-outputs", "compare");
     let (csv, json, svg) = (path(&dir, "c.csv"), path(&dir, "c.json"), path(&dir, "c.svg"));
     let (code, _, err) = hddas(&["compare", "--duration-s", "3", "--csv", &csv, "--json-out", &json, "--svg", &svg]);
     assert_eq!(code, 0, "{err}");
@@ -219,7 +189,7 @@ fn compare_writes_its_ratios_as_csv_json_and_svg() {
 
 #[test]
 fn transmissibility_writes_its_rows_as_csv_json_and_svg() {
-    let dir = scratch("transmissibility");
+    let dir = scratch("study-outputs", "transmissibility");
     let (csv, json, svg) = (path(&dir, "t.csv"), path(&dir, "t.json"), path(&dir, "t.svg"));
     let (code, _, err) = hddas(&[
         "transmissibility",
@@ -258,7 +228,7 @@ fn transmissibility_writes_its_rows_as_csv_json_and_svg() {
 
 #[test]
 fn bench_writes_its_spectrum_peaks_and_phase_current() {
-    let dir = scratch("bench");
+    let dir = scratch("study-outputs", "bench");
     let (csv, json, svg, current) =
         (path(&dir, "b.csv"), path(&dir, "b.json"), path(&dir, "b.svg"), path(&dir, "i.csv"));
     let (code, _, err) =
@@ -304,7 +274,7 @@ const CAMPBELL: [&str; 10] =
 
 #[test]
 fn campbell_writes_its_frequency_by_speed_table_and_spectrogram() {
-    let dir = scratch("campbell");
+    let dir = scratch("study-outputs", "campbell");
     let (csv, json, svg) = (path(&dir, "c.csv"), path(&dir, "c.json"), path(&dir, "c.svg"));
     let mut args = CAMPBELL.to_vec();
     args.extend(["3", "--csv", &csv, "--json-out", &json, "--svg", &svg]);
@@ -351,7 +321,7 @@ fn campbell_writes_its_frequency_by_speed_table_and_spectrogram() {
 
 #[test]
 fn campbell_shards_merged_are_byte_for_byte_the_unsharded_diagram() {
-    let dir = scratch("campbell-shards");
+    let dir = scratch("study-outputs", "campbell-shards");
     let mut args = CAMPBELL.to_vec();
     args.push("2");
     args.extend(["--transient-s", "1"]);

@@ -2,35 +2,11 @@
 //! and JSON (mean, sample standard deviation, min, max of the seeds that finished), a band in the
 //! figure, and the shard/merge round trip over grid × seeds.
 
-use std::path::PathBuf;
-use std::process::Command;
-
 use serde_json::Value;
 
-fn hddas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hddas-study-seeds-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn read(p: &str) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p}: {e}"))
-}
-
-fn series_count(svg: &str) -> usize {
-    let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
-    doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
-}
+#[path = "common/study_cli.rs"]
+mod study_cli;
+use study_cli::{hddas, read, scratch, series_count};
 
 /// Mean and sample standard deviation, the closed forms the CSV must hold.
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -44,7 +20,7 @@ const GRID: [&str; 8] =
 
 #[test]
 fn sweep_with_seeds_gives_each_index_mean_and_spread_and_a_band() {
-    let dir = scratch("sweep");
+    let dir = scratch("study-seeds", "sweep");
     let (csv, json, svg) = (
         dir.join("s.csv").display().to_string(),
         dir.join("s.json").display().to_string(),
@@ -85,7 +61,7 @@ fn sweep_with_seeds_gives_each_index_mean_and_spread_and_a_band() {
 
 #[test]
 fn one_seed_given_is_the_sweep_of_that_seed() {
-    let dir = scratch("one");
+    let dir = scratch("study-seeds", "one");
     let (a, b) = (dir.join("a.csv").display().to_string(), dir.join("b.csv").display().to_string());
     let mut args = vec!["sweep"];
     args.extend(GRID);
@@ -102,7 +78,7 @@ fn one_seed_given_is_the_sweep_of_that_seed() {
 
 #[test]
 fn sweep_shards_over_grid_and_seeds_merge_to_the_unsharded_files() {
-    let dir = scratch("shards");
+    let dir = scratch("study-seeds", "shards");
     let f = |name: &str| dir.join(name).display().to_string();
     let mut args = vec!["sweep"];
     args.extend(GRID);
@@ -133,7 +109,7 @@ fn sweep_shards_over_grid_and_seeds_merge_to_the_unsharded_files() {
 
 #[test]
 fn compare_bench_and_transmissibility_with_seeds_report_the_spread() {
-    let dir = scratch("others");
+    let dir = scratch("study-seeds", "others");
     let f = |name: &str| dir.join(name).display().to_string();
     let short = ["--duration-s", "4", "--transient-s", "1", "--seeds", "1,2,3"];
 

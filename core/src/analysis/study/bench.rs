@@ -8,7 +8,7 @@ use serde_json::{Map, Value, json};
 use super::spread::CurveSpread;
 use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValue, ParamValues, StudyDef, StudyInfo, error_json, nullable,
-    seeds_param,
+    seeds_param, segment_within_window,
 };
 use crate::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use crate::analysis::linear_model::LinearModel;
@@ -117,16 +117,7 @@ impl StudyDef for Bench {
     }
 
     fn params(values: &ParamValues, base: &RunSpec) -> Result<BenchParams, SpecError> {
-        let segment_s = values.number("segment_s");
-        let window_s = base.duration_s - base.transient_s;
-        if segment_s > window_s {
-            return Err(SpecError::invalid(
-                "segment_s",
-                segment_s.to_string(),
-                format!("0.01 s to the index window duration_s − transient_s = {window_s} s"),
-                format!("a {segment_s} s segment is longer than the {window_s} s index window"),
-            ));
-        }
+        let segment_s = segment_within_window(values, base)?;
         Ok(BenchParams { segment_s, seeds: values.whole_list("seeds") })
     }
 

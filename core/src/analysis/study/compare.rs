@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::spread::Spread;
-use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, seeds_param};
+use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::solver::{RunResult, SimError};
 use crate::spec::{ModelVariant, RunSpec, SpecError};
@@ -77,21 +77,9 @@ impl StudyDef for Compare {
             .iter()
             .zip(ModelVariant::ALL)
             .map(|(group, model)| {
-                let finished: Vec<Indices> = group.iter().filter_map(|c| c.indices).collect();
-                let spreads: Map<String, Value> = INDEX_INFO
-                    .iter()
-                    .enumerate()
-                    .map(|(k, info)| {
-                        let v: Vec<f64> = finished.iter().map(|ix| ix.entries()[k].1).collect();
-                        (info.name.to_string(), json!(Spread::of(&v)))
-                    })
-                    .collect();
-                let stopped: Vec<Value> = group
-                    .iter()
-                    .filter(|c| c.indices.is_none())
-                    .map(|c| json!({ "seed": c.seed, "error": c.error }))
-                    .collect();
-                json!({ "model": model.name(), "finished": finished.len(), "indices": spreads, "stopped": stopped })
+                let (finished, spreads, stopped) =
+                    index_point_summary(group.iter().map(|c| (c.seed, c.indices.as_ref(), c.error.as_ref())));
+                json!({ "model": model.name(), "finished": finished, "indices": spreads, "stopped": stopped })
             })
             .collect();
         let complete: Vec<(Indices, Indices, Indices)> = (0..s)

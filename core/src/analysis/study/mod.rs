@@ -651,6 +651,47 @@ fn plan_of<S: StudyDef>(mut values: ParamValues, spec: &RunSpec) -> Result<Study
     Ok(StudyPlan { study, params: values, base: base.clone(), cells, ops: Arc::new(Typed::<S> { params, base }) })
 }
 
+/// The Welch segment of a spectral study, checked against the index window of `base`: at most
+/// `duration_s − transient_s` (s).
+pub(crate) fn segment_within_window(values: &ParamValues, base: &RunSpec) -> Result<f64, SpecError> {
+    let segment_s = values.number("segment_s");
+    let window_s = base.duration_s - base.transient_s;
+    if segment_s > window_s {
+        return Err(SpecError::invalid(
+            "segment_s",
+            segment_s.to_string(),
+            format!("0.01 s to the index window duration_s − transient_s = {window_s} s"),
+            format!("a {segment_s} s segment is longer than the {window_s} s index window"),
+        ));
+    }
+    Ok(segment_s)
+}
+
+/// One grid point of an index study over its seeds, as its summary shows it: how many runs
+/// finished, every index's spread over them (`{name: Spread}`, report order), and the seeds that
+/// stopped with their errors. `group` yields each seed's (seed, indices if finished, error).
+pub(crate) fn index_point_summary<'a>(
+    group: impl IntoIterator<Item = (u64, Option<&'a crate::analysis::indices::Indices>, Option<&'a Value>)>,
+) -> (usize, Map<String, Value>, Vec<Value>) {
+    let mut finished = Vec::new();
+    let mut stopped = Vec::new();
+    for (seed, indices, error) in group {
+        match indices {
+            Some(ix) => finished.push(*ix),
+            None => stopped.push(json!({ "seed": seed, "error": error })),
+        }
+    }
+    let spreads = crate::analysis::indices::INDEX_INFO
+        .iter()
+        .enumerate()
+        .map(|(k, info)| {
+            let values: Vec<f64> = finished.iter().map(|ix| ix.entries()[k].1).collect();
+            (info.name.to_string(), json!(spread::Spread::of(&values)))
+        })
+        .collect();
+    (finished.len(), spreads, stopped)
+}
+
 /// Indices of the finished values among `cells` grouped by grid point: `cells` in grid order with
 /// `seeds` cells per grid point; `pick` gives a finished cell's value.
 pub fn per_point<C, T>(cells: &[C], seeds: usize, pick: impl Fn(&C) -> Option<T>) -> Vec<Vec<T>> {

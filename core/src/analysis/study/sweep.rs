@@ -4,9 +4,9 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
-use super::spread::Spread;
 use super::{
-    ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, seeds_param,
+    ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary,
+    seeds_param,
 };
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::solver::{RunResult, SimError};
@@ -134,24 +134,12 @@ impl StudyDef for Sweep {
         let points: Vec<Value> = cells
             .chunks(p.seeds.len().max(1))
             .map(|group| {
-                let finished: Vec<Indices> = group.iter().filter_map(|c| c.indices).collect();
-                let spreads: Map<String, Value> = INDEX_INFO
-                    .iter()
-                    .enumerate()
-                    .map(|(k, info)| {
-                        let values: Vec<f64> = finished.iter().map(|ix| ix.entries()[k].1).collect();
-                        (info.name.to_string(), json!(Spread::of(&values)))
-                    })
-                    .collect();
-                let stopped: Vec<Value> = group
-                    .iter()
-                    .filter(|c| c.indices.is_none())
-                    .map(|c| json!({ "seed": c.seed, "error": c.error }))
-                    .collect();
+                let (finished, spreads, stopped) =
+                    index_point_summary(group.iter().map(|c| (c.seed, c.indices.as_ref(), c.error.as_ref())));
                 json!({
                     "speed_rpm": group[0].speed_rpm,
                     "damping_ns_per_m": group[0].damping_ns_per_m,
-                    "finished": finished.len(),
+                    "finished": finished,
                     "indices": spreads,
                     "stopped": stopped,
                 })

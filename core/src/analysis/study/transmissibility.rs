@@ -7,7 +7,8 @@ use serde_json::{Map, Value, json};
 
 use super::spread::CurveSpread;
 use super::{
-    ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, nullable, seeds_param,
+    ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, nullable,
+    seeds_param, segment_within_window,
 };
 use crate::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use crate::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
@@ -175,16 +176,7 @@ impl StudyDef for Transmissibility {
     type Cell = TransmissibilityCell;
 
     fn params(values: &ParamValues, base: &RunSpec) -> Result<TransmissibilityParams, SpecError> {
-        let segment_s = values.number("segment_s");
-        let window_s = base.duration_s - base.transient_s;
-        if segment_s > window_s {
-            return Err(SpecError::invalid(
-                "segment_s",
-                segment_s.to_string(),
-                format!("0.01 s to the index window duration_s − transient_s = {window_s} s"),
-                format!("a {segment_s} s segment is longer than the {window_s} s index window"),
-            ));
-        }
+        let segment_s = segment_within_window(values, base)?;
         Ok(TransmissibilityParams {
             excitation: if values.choice("input") == "ump" { Excitation::Ump } else { Excitation::Road },
             estimator: if values.choice("estimator") == "h1" { Estimator::H1 } else { Estimator::SpectrumRatio },

@@ -1,0 +1,42 @@
+//! What the tests of the study subcommands share: running the real `hddas` binary, a scratch
+//! directory per test, reading a file it wrote, counting a figure's data series. Included by
+//! path (`#[path = "common/study_cli.rs"] mod study_cli;`), so that these tests do not compile
+//! the socket helpers of `common/mod.rs`.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Runs `hddas ARGS…`: (exit code, stdout, stderr).
+pub fn hddas(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// A fresh empty directory for one test's files (`group` names the test file).
+pub fn scratch(group: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hddas-{group}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `dir/file` as a string argument.
+pub fn path(dir: &Path, file: &str) -> String {
+    dir.join(file).to_string_lossy().into_owned()
+}
+
+pub fn read(p: &str) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{p}: {e}"))
+}
+
+/// The data series of a study figure: its 2 px polylines (axes, guides and legend keys are 1 px).
+pub fn series_count(svg: &str) -> usize {
+    let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
+    doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
+}
