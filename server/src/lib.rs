@@ -39,9 +39,9 @@ pub mod spec_query;
 pub mod spectra;
 pub mod state;
 pub mod static_files;
+pub mod stiffnesses;
 /// `GET /api/studies` and the streamed `GET /api/study`.
 pub mod studies_api;
-pub mod stiffnesses;
 pub mod transmissibility;
 pub mod ws;
 
