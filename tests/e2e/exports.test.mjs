@@ -5,7 +5,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { useServerAndBrowser, openPage, waitForRuns } from './harness.mjs';
+import { useServerAndBrowser, openPage, waitForRuns, currentSpecVersion } from './harness.mjs';
 
 const lab = useServerAndBrowser();
 
@@ -33,18 +33,20 @@ async function openImage(context, bytes, type) {
 }
 
 test('a spectrum panel saves a PNG and an SVG a browser opens, and a CSV headed by the spec and link', async () => {
-  const { page, errors } = await openPage(lab.context, `${lab.url}?v=2&damping_ns_per_m=3600&seed=7`);
+  // Written in the server's version, so the names carry only the settings the test chose.
+  const v = await currentSpecVersion(lab.url);
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${v}&damping_ns_per_m=3600&seed=7`);
   await waitForRuns(page, 1);
   const bar = page.getByTestId('export-spectrum-sprung_accel_mps2');
   await bar.scrollIntoViewIfNeeded();
   const png = await download(page, bar.locator('button[data-kind="png"]'));
-  assert.equal(png.name, 'hddas-spectrum-sprung_accel_mps2-v2_damping_ns_per_m-3600_seed-7.png');
+  assert.equal(png.name, `hddas-spectrum-sprung_accel_mps2-v${v}_damping_ns_per_m-3600_seed-7.png`);
   assert.deepEqual([...png.bytes.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
   const [pw, ph] = await openImage(lab.context, png.bytes, 'image/png');
   assert.ok(pw > 300 && ph > 200, `PNG ${pw}×${ph}`);
 
   const svg = await download(page, bar.locator('button[data-kind="svg"]'));
-  assert.equal(svg.name, 'hddas-spectrum-sprung_accel_mps2-v2_damping_ns_per_m-3600_seed-7.svg');
+  assert.equal(svg.name, `hddas-spectrum-sprung_accel_mps2-v${v}_damping_ns_per_m-3600_seed-7.svg`);
   const text = svg.bytes.toString('utf8');
   assert.match(text, /^<svg xmlns="http:\/\/www.w3.org\/2000\/svg"/);
   assert.ok((text.match(/<polyline /g) ?? []).length >= 1, 'the curve is in it');
@@ -54,10 +56,10 @@ test('a spectrum panel saves a PNG and an SVG a browser opens, and a CSV headed 
   assert.ok(sw > 300 && sh > 200, `SVG ${sw}×${sh}`);
 
   const csv = await download(page, bar.locator('button[data-kind="csv"]'));
-  assert.equal(csv.name, 'hddas-spectrum-sprung_accel_mps2-v2_damping_ns_per_m-3600_seed-7.csv');
+  assert.equal(csv.name, `hddas-spectrum-sprung_accel_mps2-v${v}_damping_ns_per_m-3600_seed-7.csv`);
   const lines = csv.bytes.toString('utf8').split('\n');
   assert.match(lines[0], /^# HDD-AS Lab: /);
-  assert.equal(lines[1], `# link: ${new URL(lab.url).origin}/?v=2&damping_ns_per_m=3600&seed=7`);
+  assert.equal(lines[1], `# link: ${new URL(lab.url).origin}/?v=${v}&damping_ns_per_m=3600&seed=7`);
   assert.ok(lines[2].startsWith('# spec: '), lines[2]);
   const spec = JSON.parse(lines[2].slice('# spec: '.length));
   assert.deepEqual(spec, await page.evaluate(() => window.__hddas.lastSpec()), 'the full spec that ran');
@@ -67,17 +69,18 @@ test('a spectrum panel saves a PNG and an SVG a browser opens, and a CSV headed 
   assert.equal(lines.slice(4).filter((l) => l !== '').length, plotted);
   assert.ok(lines.slice(4, 10).every((l) => /^[\d.e+-]+,[\d.e+-]*$/.test(l)), lines.slice(4, 10).join(' | '));
   // The run's own CSV (the server's time histories) is named by its settings too.
-  assert.equal(await page.getByTestId('csv-link').getAttribute('download'), 'hddas-run-v2_damping_ns_per_m-3600_seed-7.csv');
+  assert.equal(await page.getByTestId('csv-link').getAttribute('download'), `hddas-run-v${v}_damping_ns_per_m-3600_seed-7.csv`);
   assert.deepEqual(errors, []);
   await page.close();
 });
 
 test('the schematic saves SVG and PNG with its styles; a transmissibility and a time panel save CSV', async () => {
+  const v = await currentSpecVersion(lab.url);
   const { page, errors } = await openPage(lab.context, lab.url);
   await waitForRuns(page, 1);
   const bar = page.getByTestId('export-schematic');
   const svg = await download(page, bar.locator('button[data-kind="svg"]'));
-  assert.equal(svg.name, 'hddas-schematic-v2_defaults.svg');
+  assert.equal(svg.name, `hddas-schematic-v${v}_defaults.svg`);
   const text = svg.bytes.toString('utf8');
   assert.match(text, /class="magnet mag-n"[^>]*fill="rgb\(192, 57, 43\)"/, 'the magnets keep their colour outside the page');
   const [w, h] = await openImage(lab.context, svg.bytes, 'image/svg+xml');
@@ -95,7 +98,7 @@ test('the schematic saves SVG and PNG with its styles; a transmissibility and a 
   const time = page.getByTestId('export-time-sprung_accel');
   await time.scrollIntoViewIfNeeded();
   const tcsv = await download(page, time.locator('button[data-kind="csv"]'));
-  assert.equal(tcsv.name, 'hddas-time-sprung_accel-v2_defaults.csv');
+  assert.equal(tcsv.name, `hddas-time-sprung_accel-v${v}_defaults.csv`);
   assert.ok(tcsv.bytes.toString('utf8').startsWith('# HDD-AS Lab: '));
   assert.deepEqual(errors, []);
   await page.close();

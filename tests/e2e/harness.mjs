@@ -150,6 +150,11 @@ export async function waitForSpec(page, predicate, timeoutMs = 120_000) {
   }
 }
 
+/** The run-spec version the server at `url` writes into its links (its schema's `x-version`). */
+export async function currentSpecVersion(url) {
+  return (await (await fetch(new URL('api/schema', url))).json())['x-version'];
+}
+
 /**
  * Opens the page on damping `a`, pins that run as A, then types damping `b` into its box: the
  * A/B comparison several tests start from. `indicesA` is the indices table of run A as it was
