@@ -123,7 +123,7 @@ pub fn spawn_producer<F>(
 /// The CSV job, on the run's thread: header, rows as the chunks come, the end; a run error
 /// before the first bytes becomes the error response, after them a cut-off body.
 fn write_csv(spec: &RunSpec, cancel: &CancelFlag, deadline: (Instant, f64), mut out: MaybeGzip) {
-    if csv_header(&mut out).is_err() {
+    if csv_header(spec, &mut out).is_err() {
         return;
     }
     let mut observer = CsvObserver { out: &mut out, cancel, deadline, stopped: None };

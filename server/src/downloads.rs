@@ -15,7 +15,7 @@ use axum::response::{IntoResponse, Response};
 use bytes::Bytes;
 use flate2::Compression;
 use flate2::write::GzEncoder;
-use hddas_core::{Signal, SignalChunk};
+use hddas_core::{RunSpec, Signal, SignalChunk};
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 use tokio_util::sync::CancellationToken;
@@ -273,8 +273,13 @@ fn closed() -> mpsc::Receiver<Piece> {
     mpsc::channel(1).1
 }
 
-/// The CSV header line: the signal names.
-pub fn csv_header(w: &mut impl Write) -> io::Result<()> {
+/// The CSV's head: `#` lines naming the run, as the study CSVs do (`# query:` its share query,
+/// which opens the page on it after `?`; `# spec:` the full spec that ran, as JSON), then the
+/// header line of signal names.
+pub fn csv_header(spec: &RunSpec, w: &mut impl Write) -> io::Result<()> {
+    writeln!(w, "# HDD-AS Lab run: time histories at {} Hz", spec.output_rate_hz)?;
+    writeln!(w, "# query: {}", crate::share_query::share_query(spec))?;
+    writeln!(w, "# spec: {}", serde_json::to_string(spec).expect("a spec serialises"))?;
     let header: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
     writeln!(w, "{}", header.join(","))
 }
@@ -317,11 +322,17 @@ mod tests {
     fn streamed_rows_are_the_histories_csv() {
         let spec = RunSpec { duration_s: 1.0, transient_s: 0.0, ..RunSpec::default() };
         let mut rows = Rows(Vec::new());
-        csv_header(&mut rows.0).unwrap();
+        csv_header(&spec, &mut rows.0).unwrap();
         let result = simulate_with(&spec, SimOptions { chunk_samples: 77 }, &mut rows).unwrap();
         let mut whole = Vec::new();
         result.histories.write_csv(&mut whole).unwrap();
-        assert_eq!(rows.0, whole);
+        let text = String::from_utf8(rows.0).unwrap();
+        let (head, body): (Vec<&str>, Vec<&str>) = text.split_inclusive('\n').partition(|l| l.starts_with('#'));
+        assert_eq!(body.concat().into_bytes(), whole);
+        assert_eq!(head.len(), 3);
+        assert_eq!(head[1].trim_end(), format!("# query: {}", crate::share_query::share_query(&spec)));
+        let back: RunSpec = serde_json::from_str(head[2].trim_end().strip_prefix("# spec: ").unwrap()).unwrap();
+        assert_eq!(back, spec, "the spec line gives back the spec that ran");
     }
 
     #[test]

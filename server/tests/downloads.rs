@@ -49,8 +49,14 @@ async fn a_gzip_csv_streams_and_is_the_runs_csv() {
     let mut csv = Vec::new();
     flate2::read::GzDecoder::new(res.body.as_slice()).read_to_end(&mut csv).unwrap();
     let spec = RunSpec::from_link_pairs(query.split('&').filter_map(|p| p.split_once('='))).unwrap();
+    // The run's `#` lines and the signal header, then the rows of the histories' own CSV.
     let mut expected = Vec::new();
-    simulate(&spec, &mut ()).unwrap().histories.write_csv(&mut expected).unwrap();
+    hddas_server::downloads::csv_header(&spec, &mut expected).unwrap();
+    let mut histories = Vec::new();
+    simulate(&spec, &mut ()).unwrap().histories.write_csv(&mut histories).unwrap();
+    let rows_from = histories.iter().position(|&b| b == b'\n').unwrap() + 1;
+    expected.extend_from_slice(&histories[rows_from..]);
+    assert!(expected.starts_with(b"# HDD-AS Lab run"));
     assert_eq!(csv, expected);
     // Without Accept-Encoding: the same bytes, uncompressed.
     let plain = http_get(addr, &format!("/api/run.csv?{query}"), &[]).await;

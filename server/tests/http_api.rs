@@ -99,7 +99,13 @@ async fn csv_endpoint_has_the_signal_header_and_one_row_per_sample() {
     assert_eq!(res.status, 200);
     assert_eq!(res.header("content-type"), Some("text/csv; charset=utf-8"));
     let text = res.text();
-    let mut lines = text.lines();
+    // The run's spec and share query first, as comment lines.
+    let head: Vec<&str> = text.lines().take_while(|l| l.starts_with('#')).collect();
+    assert_eq!(head.len(), 3, "{head:?}");
+    assert!(head[1].starts_with("# query: v=") && head[1].contains("duration_s=1&"), "{}", head[1]);
+    let spec: serde_json::Value = serde_json::from_str(head[2].strip_prefix("# spec: ").unwrap()).unwrap();
+    assert_eq!((spec["duration_s"].as_f64(), spec["output_rate_hz"].as_f64()), (Some(1.0), Some(500.0)));
+    let mut lines = text.lines().skip(head.len());
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let names: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
     assert_eq!(header, names);

@@ -68,8 +68,17 @@ test('a spectrum panel saves a PNG and an SVG a browser opens, and a CSV headed 
   const plotted = await page.evaluate(() => window.__hddas.plots().spectra[0].data[0].length);
   assert.equal(lines.slice(4).filter((l) => l !== '').length, plotted);
   assert.ok(lines.slice(4, 10).every((l) => /^[\d.e+-]+,[\d.e+-]*$/.test(l)), lines.slice(4, 10).join(' | '));
-  // The run's own CSV (the server's time histories) is named by its settings too.
+  // The run's own CSV (the server's time histories) is named by its settings too, and starts
+  // with the run's spec and query.
   assert.equal(await page.getByTestId('csv-link').getAttribute('download'), `hddas-run-v${v}_damping_ns_per_m-3600_seed-7.csv`);
+  const runCsv = await page.evaluate(async () => {
+    const href = document.querySelector('[data-testid="csv-link"]')?.getAttribute('href') ?? '';
+    return (await (await fetch(href)).text()).split('\n').slice(0, 4);
+  });
+  assert.match(runCsv[0], /^# HDD-AS Lab run/);
+  assert.equal(runCsv[1], `# query: v=${v}&damping_ns_per_m=3600&seed=7`);
+  assert.deepEqual(JSON.parse(runCsv[2].slice('# spec: '.length)), spec, 'the spec that ran');
+  assert.match(runCsv[3], /^time_s,/);
   assert.deepEqual(errors, []);
   await page.close();
 });
