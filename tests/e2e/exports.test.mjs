@@ -112,3 +112,37 @@ test('the schematic saves SVG and PNG with its styles; a transmissibility and a 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the indices and modes tables save PNG and SVG a browser opens, and CSV headed by the spec with the numbers shown', async () => {
+  const v = await currentSpecVersion(lab.url);
+  const { page, errors } = await openPage(lab.context, lab.url);
+  await waitForRuns(page, 1);
+  const bar = page.getByTestId('export-indices');
+  await bar.scrollIntoViewIfNeeded();
+  const svg = await download(page, bar.locator('button[data-kind="svg"]'));
+  assert.equal(svg.name, `hddas-indices-v${v}_defaults.svg`);
+  const text = svg.bytes.toString('utf8');
+  assert.match(text, /Evaluation indices/);
+  // Every cell of the table as shown is in the picture.
+  const shown = await page.evaluate(() =>
+    [...document.querySelectorAll('#indices tr')].map((r) => [...r.children].map((c) => (c.textContent ?? '').replace(/\s+/g, ' ').trim())),
+  );
+  assert.ok(shown.length >= 7, `${shown.length} rows`);
+  const escaped = (s) => s.replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;').replace(/"/g, '&quot;').replace(/'/g, '&apos;');
+  for (const cell of shown.flat().filter((c) => c !== '')) assert.ok(text.includes(`>${escaped(cell)}</text>`), `the cell "${cell}"`);
+  const [sw, sh] = await openImage(lab.context, svg.bytes, 'image/svg+xml');
+  assert.ok(sw > 200 && sh > 100, `SVG ${sw}×${sh}`);
+  const png = await download(page, bar.locator('button[data-kind="png"]'));
+  assert.deepEqual([...png.bytes.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47]);
+  const [pw] = await openImage(lab.context, png.bytes, 'image/png');
+  assert.ok(pw > 200, `PNG ${pw} px wide`);
+  const csv = await download(page, bar.locator('button[data-kind="csv"]'));
+  const lines = csv.bytes.toString('utf8').split('\n');
+  assert.equal(lines[0], '# HDD-AS Lab: Evaluation indices');
+  assert.ok(lines[1].startsWith('# link: ') && lines[2].startsWith('# spec: {'), lines.slice(0, 3).join('\n'));
+  assert.equal(lines.slice(3).filter((l) => l !== '').length, shown.length, 'a line per row of the table');
+  const modes = await download(page, page.getByTestId('export-modes').locator('button[data-kind="csv"]'));
+  assert.match(modes.bytes.toString('utf8'), /^# HDD-AS Lab: Modes of the linearised model\n# link: .*\n# spec: \{/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -1,9 +1,10 @@
 // @ts-check
-// Export buttons on every plot panel (PNG, SVG, CSV) and on the schematic (PNG, SVG). Panels
+// Export buttons on every plot panel (PNG, SVG, CSV), on the schematic (PNG, SVG) and on the
+// indices and modes tables (PNG, SVG, CSV). Panels
 // are rebuilt when a run is pinned or unpinned; the bars follow (a MutationObserver puts one on
 // every panel that lacks it).
 
-import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng } from './plot-export.js';
+import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng, tableCells, tableCsv, tableSvg } from './plot-export.js';
 /** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 
@@ -12,6 +13,7 @@ import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng } fro
  * @property {HTMLElement[]} grids the grids whose `.panel`s get a bar
  * @property {() => uPlot[]} plots every plot of those grids
  * @property {HTMLElement} schematicCard the card the schematic's bar goes in
+ * @property {{table: HTMLTableElement, title: string}[]} [tables] tables that get a bar (PNG, SVG, CSV) above them
  * @property {() => RunBuffer | null} run the run shown (its spec and share query name the files)
  */
 
@@ -28,6 +30,30 @@ export class ExportBars {
     bar.classList.add('schematic-export');
     bar.dataset.testid = 'export-schematic';
     src.schematicCard.append(bar);
+    for (const { table, title } of src.tables ?? []) {
+      const tbar = this.bar(['PNG', 'SVG', 'CSV'], (kind) => this.saveTable(table, title, kind));
+      tbar.classList.add('table-export');
+      tbar.dataset.testid = `export-${table.id}`;
+      table.before(tbar);
+    }
+  }
+
+  /**
+   * A table as it is shown, for slides (PNG, SVG) or as numbers (CSV headed by the run).
+   * @param {HTMLTableElement} table
+   * @param {string} title
+   * @param {string} kind png, svg or csv
+   */
+  async saveTable(table, title, kind) {
+    const rows = tableCells(table);
+    const info = this.runInfo();
+    const name = downloadName(table.id, info.query, kind);
+    if (kind === 'csv') {
+      this.save(new Blob([tableCsv(rows, { title, link: info.link, spec: info.spec })], { type: 'text/csv' }), name);
+      return;
+    }
+    const svg = tableSvg(rows, title);
+    this.save(kind === 'svg' ? new Blob([svg], { type: 'image/svg+xml' }) : await svgToPng(svg), name);
   }
 
   /** Puts a bar on every panel that has none. */

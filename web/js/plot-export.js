@@ -253,3 +253,57 @@ export function saveBlob(blob, name) {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
 }
+
+/**
+ * The text of a table's cells, row by row (header rows included), each cell's text with its
+ * white space collapsed.
+ * @param {HTMLTableElement} table
+ * @returns {string[][]}
+ */
+export function tableCells(table) {
+  return [...table.rows].map((r) => [...r.cells].map((c) => (c.textContent ?? '').replace(/\s+/g, ' ').trim()));
+}
+
+/** Width of one character of the table SVG's text (px, 13 px sans-serif, a generous mean). */
+const TABLE_CHAR_PX = 7.4;
+const TABLE_ROW_PX = 22;
+
+/**
+ * A table (the indices, the modes) as an SVG for slides: its title, then its rows as text in
+ * columns as wide as their longest cell, the header row bold and ruled off.
+ * @param {string[][]} rows cells, the first row the header
+ * @param {string} title
+ */
+export function tableSvg(rows, title) {
+  const cols = Math.max(0, ...rows.map((r) => r.length));
+  const widths = Array.from({ length: cols }, (_, j) => 16 + TABLE_CHAR_PX * Math.max(1, ...rows.map((r) => (r[j] ?? '').length)));
+  const width = Math.ceil(Math.max(widths.reduce((a, b) => a + b, 0), TABLE_CHAR_PX * title.length) + 16);
+  const height = TITLE_PX + 8 + TABLE_ROW_PX * rows.length + 8;
+  const parts = [
+    `<svg xmlns="${SVG_NS}" width="${width}" height="${height}" viewBox="0 0 ${width} ${height}" font-family="sans-serif" font-size="13">`,
+    `<rect width="${width}" height="${height}" fill="#fff"/>`,
+    `<text x="8" y="18" font-weight="600" font-size="14" fill="#1b1f24">${escapeXml(title)}</text>`,
+  ];
+  rows.forEach((r, i) => {
+    const y = TITLE_PX + 8 + TABLE_ROW_PX * (i + 1) - 7;
+    let x = 8;
+    r.forEach((cell, j) => {
+      parts.push(`<text x="${x.toFixed(1)}" y="${y}" fill="#1b1f24"${i === 0 ? ' font-weight="600"' : ''}>${escapeXml(cell)}</text>`);
+      x += widths[j];
+    });
+    if (i === 0) parts.push(`<line x1="8" x2="${width - 8}" y1="${y + 7}" y2="${y + 7}" stroke="#9aa3ad"/>`);
+  });
+  parts.push('</svg>');
+  return parts.join('\n');
+}
+
+/**
+ * A table as CSV, headed by the run's spec and link like every CSV of the page.
+ * @param {string[][]} rows cells, the first row the header
+ * @param {{title: string, link: string, spec: unknown}} head
+ */
+export function tableCsv(rows, head) {
+  const lines = [`# HDD-AS Lab: ${head.title}`, `# link: ${head.link}`, `# spec: ${JSON.stringify(head.spec)}`];
+  for (const r of rows) lines.push(r.map(csvField).join(','));
+  return `${lines.join('\n')}\n`;
+}

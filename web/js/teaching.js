@@ -123,6 +123,10 @@ export function buildTeaching(hook, view, schema, page) {
     ],
     schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
     run: () => state.lastDone?.run ?? null,
+    tables: [
+      { table: byId('indices', HTMLTableElement), title: 'Evaluation indices' },
+      { table: byId('modes', HTMLTableElement), title: 'Modes of the linearised model' },
+    ],
   });
   Object.defineProperty(hook, 'lastExport', { get: () => exports.lastSaved, enumerable: true });
   const history = new HistoryPanel(

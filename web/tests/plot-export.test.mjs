@@ -17,3 +17,16 @@ test('a CSV opens with the title, link and spec lines, then the header and the r
   assert.equal(text, '# HDD-AS Lab: Tyre load, "dB"\n# link: http://h/?v=2\n# spec: {"seed":1}\nf (Hz),"a, b"\n1,0.5\n2,\n');
   assert.equal(escapeXml('<a & "b">'), '&lt;a &amp; &quot;b&quot;&gt;');
 });
+
+test('a table becomes an SVG with every cell as text in columns, and a CSV headed by the run', async () => {
+  const { tableSvg, tableCsv } = await import('../js/plot-export.js');
+  const rows = [['index', 'value'], ['f_d RMS', '3.6 mm'], ['a < b & "c"', '1,5']];
+  const svg = tableSvg(rows, 'Evaluation indices');
+  assert.match(svg, /^<svg xmlns="http:\/\/www.w3.org\/2000\/svg" width="\d+" height="\d+"/);
+  for (const cell of ['index', 'value', 'f_d RMS', '3.6 mm', 'a &lt; b &amp; &quot;c&quot;', '1,5']) assert.ok(svg.includes(`>${cell}</text>`), cell);
+  // The second column starts right of the first column's longest cell.
+  const xs = [...svg.matchAll(/<text x="([\d.]+)" y="(\d+)"[^>]*>([^<]*)<\/text>/g)].filter((m) => m[3] === 'value' || m[3] === 'index');
+  assert.ok(Number(xs[1][1]) > Number(xs[0][1]) + 7 * 'a < b & "c"'.length, xs.map((m) => m[1]).join(' '));
+  const csv = tableCsv(rows, { title: 'Evaluation indices', link: 'http://h/?v=3', spec: { seed: 1 } });
+  assert.equal(csv, '# HDD-AS Lab: Evaluation indices\n# link: http://h/?v=3\n# spec: {"seed":1}\nindex,value\nf_d RMS,3.6 mm\n"a < b & ""c""","1,5"\n');
+});
