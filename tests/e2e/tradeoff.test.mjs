@@ -4,6 +4,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { useServerAndBrowser, openPage, waitForRuns, waitForSpec } from './harness.mjs';
 
 const lab = useServerAndBrowser();
@@ -33,6 +34,13 @@ test('moving the damping slider draws deflection, body acceleration and tyre loa
   // A point at the run's own damping would be the run itself: the sweep is ordinary runs.
   assert.match(await page.getByTestId('tradeoff-title').innerText(), /Against Damping c \(N·s\/m\)/);
   assert.equal(await page.locator('[data-testid^="tradeoff-"] canvas').count(), 3);
+  // The sweep exports like any plot: its CSV opens with the run's spec and holds the 9 points.
+  const bar = page.getByTestId('export-tradeoff-tire_dynamic_load_rms_n');
+  await bar.scrollIntoViewIfNeeded();
+  const [download] = await Promise.all([page.waitForEvent('download'), bar.locator('button[data-kind="csv"]').click()]);
+  const lines = readFileSync(await download.path(), 'utf8').split('\n');
+  assert.ok(lines[1].startsWith('# link: ') && lines[2].startsWith('# spec: {'), lines.slice(0, 3).join('\n'));
+  assert.equal(lines.slice(4).filter((l) => l !== '').length, 9, lines.join('\n'));
   assert.deepEqual(errors, []);
   await page.close();
 });

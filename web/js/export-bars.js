@@ -10,7 +10,7 @@ import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng, tabl
 
 /**
  * @typedef {object} ExportSource
- * @property {HTMLElement[]} grids the grids whose `.panel`s get a bar
+ * @property {HTMLElement[]} grids the grids whose `.panel`s (and trade-off plots) get a bar
  * @property {() => uPlot[]} plots every plot of those grids
  * @property {HTMLElement} schematicCard the card the schematic's bar goes in
  * @property {{table: HTMLTableElement, title: string}[]} [tables] tables that get a bar (PNG, SVG, CSV) above them
@@ -59,7 +59,7 @@ export class ExportBars {
   /** Puts a bar on every panel that has none. */
   decorate() {
     for (const g of this.src.grids) {
-      for (const panel of g.querySelectorAll('.panel')) {
+      for (const panel of g.querySelectorAll('.panel, .tradeoff-plot')) {
         if (!(panel instanceof HTMLElement) || panel.querySelector(':scope > .export-bar')) continue;
         const bar = this.bar(['PNG', 'SVG', 'CSV'], (kind) => this.savePanel(panel, kind));
         bar.dataset.testid = `export-${panel.id}`;

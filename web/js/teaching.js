@@ -113,6 +113,7 @@ export function buildTeaching(hook, view, schema, page) {
       byId('transmissibility-panels', HTMLElement),
       byId('frf-plots', HTMLElement),
       byId('history-card', HTMLElement),
+      byId('tradeoff-plots', HTMLElement),
     ],
     plots: () => [
       ...view.timePanels.plots(),
@@ -120,6 +121,7 @@ export function buildTeaching(hook, view, schema, page) {
       ...view.transmissibility.plots(),
       ...frf.charts,
       ...(history.plot ? [history.plot] : []),
+      ...tradeoff.charts,
     ],
     schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
     run: () => state.lastDone?.run ?? null,

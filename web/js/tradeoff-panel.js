@@ -159,6 +159,7 @@ export class TradeoffPanel {
     for (const ix of TRADEOFF_INDICES) {
       const el = document.createElement('div');
       el.className = 'tradeoff-plot';
+      el.id = `tradeoff-${ix.key}`;
       el.dataset.testid = `tradeoff-${ix.key}`;
       root.append(el);
       const ys = points.map((p) => (p.indices ? p.indices[ix.key] * ix.factor : null));
