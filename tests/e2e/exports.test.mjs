@@ -143,6 +143,16 @@ test('the indices and modes tables save PNG and SVG a browser opens, and CSV hea
   assert.equal(lines.slice(3).filter((l) => l !== '').length, shown.length, 'a line per row of the table');
   const modes = await download(page, page.getByTestId('export-modes').locator('button[data-kind="csv"]'));
   assert.match(modes.bytes.toString('utf8'), /^# HDD-AS Lab: Modes of the linearised model\n# link: .*\n# spec: \{/);
+  // The contact map, drawn anew with each map, exports the map shown: a row per speed and the header.
+  await page.getByTestId('contact-map-grid').waitFor({ timeout: 60_000 });
+  const mapRows = await page.locator('[data-testid="contact-map-grid"] tr').count();
+  const map = await download(page, page.getByTestId('export-contact-map').locator('button[data-kind="csv"]'));
+  const mapLines = map.bytes.toString('utf8').split('\n').filter((l) => l !== '');
+  assert.match(mapLines[0], /^# HDD-AS Lab: Where the rotor touches the stator/);
+  assert.equal(mapLines.length - 3, mapRows, mapLines.join('\n'));
+  const mapSvg = await download(page, page.getByTestId('export-contact-map').locator('button[data-kind="svg"]'));
+  const [mw] = await openImage(lab.context, mapSvg.bytes, 'image/svg+xml');
+  assert.ok(mw > 200, `contact map SVG ${mw} px wide`);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -13,8 +13,18 @@ import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng, tabl
  * @property {HTMLElement[]} grids the grids whose `.panel`s (and trade-off plots) get a bar
  * @property {() => uPlot[]} plots every plot of those grids
  * @property {HTMLElement} schematicCard the card the schematic's bar goes in
- * @property {{table: HTMLTableElement, title: string}[]} [tables] tables that get a bar (PNG, SVG, CSV) above them
+ * @property {TableSource[]} [tables] tables that get a bar (PNG, SVG, CSV) above them
  * @property {() => RunBuffer | null} run the run shown (its spec and share query name the files)
+ */
+
+/**
+ * A table to export: `find` gives it as it is now (a table drawn anew with each result, such
+ * as the contact map, is found again), the bar goes before `anchor`, `id` names the files.
+ * @typedef {object} TableSource
+ * @property {string} id
+ * @property {string} title
+ * @property {HTMLElement} anchor
+ * @property {() => HTMLTableElement | null} find
  */
 
 export class ExportBars {
@@ -30,24 +40,26 @@ export class ExportBars {
     bar.classList.add('schematic-export');
     bar.dataset.testid = 'export-schematic';
     src.schematicCard.append(bar);
-    for (const { table, title } of src.tables ?? []) {
-      const tbar = this.bar(['PNG', 'SVG', 'CSV'], (kind) => this.saveTable(table, title, kind));
+    for (const t of src.tables ?? []) {
+      const tbar = this.bar(['PNG', 'SVG', 'CSV'], (kind) => this.saveTable(t, kind));
       tbar.classList.add('table-export');
-      tbar.dataset.testid = `export-${table.id}`;
-      table.before(tbar);
+      tbar.dataset.testid = `export-${t.id}`;
+      t.anchor.before(tbar);
     }
   }
 
   /**
    * A table as it is shown, for slides (PNG, SVG) or as numbers (CSV headed by the run).
-   * @param {HTMLTableElement} table
-   * @param {string} title
+   * @param {TableSource} t
    * @param {string} kind png, svg or csv
    */
-  async saveTable(table, title, kind) {
+  async saveTable(t, kind) {
+    const table = t.find();
+    if (!table) return;
     const rows = tableCells(table);
+    const title = t.title;
     const info = this.runInfo();
-    const name = downloadName(table.id, info.query, kind);
+    const name = downloadName(t.id, info.query, kind);
     if (kind === 'csv') {
       this.save(new Blob([tableCsv(rows, { title, link: info.link, spec: info.spec })], { type: 'text/csv' }), name);
       return;

@@ -85,6 +85,17 @@ function byId(id, type) {
 }
 
 /**
+ * A table of the page that stays the same element, as an export source.
+ * @param {string} id
+ * @param {string} title
+ * @returns {import('./export-bars.js').TableSource}
+ */
+function tableOf(id, title) {
+  const table = byId(id, HTMLTableElement);
+  return { id, title, anchor: table, find: () => table };
+}
+
+/**
  * Builds the teaching layer over the page's view.
  * @param {object} hook the page's test hook (`window.__hddas`): gets `modeShown`, `lesson`, `lessons`
  * @param {View} view
@@ -126,8 +137,14 @@ export function buildTeaching(hook, view, schema, page) {
     schematicCard: /** @type {HTMLElement} */ (byId('schematic', HTMLElement).closest('.card') ?? byId('schematic', HTMLElement)),
     run: () => state.lastDone?.run ?? null,
     tables: [
-      { table: byId('indices', HTMLTableElement), title: 'Evaluation indices' },
-      { table: byId('modes', HTMLTableElement), title: 'Modes of the linearised model' },
+      tableOf('indices', 'Evaluation indices'),
+      tableOf('modes', 'Modes of the linearised model'),
+      {
+        id: 'contact-map',
+        title: 'Where the rotor touches the stator: contact time (s) by motor speed and road class',
+        anchor: byId('contact-map', HTMLElement),
+        find: () => byId('contact-map', HTMLElement).querySelector('table'),
+      },
     ],
   });
   Object.defineProperty(hook, 'lastExport', { get: () => exports.lastSaved, enumerable: true });
