@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
-use hddas_core::analysis::linear_model::LinearModel;
+use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::analysis::study::{Study, StudyRequest};
 use serde_json::{Value, json};
 
@@ -112,15 +112,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
                 .iter()
                 .map(|p| Mark { x: p.x, y: p.value, label: format!("peak {:.1} Hz", p.x) })
                 .collect(),
-            guides: modes
-                .iter()
-                .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
-                .map(|m| Guide {
-                    vertical: true,
-                    at: m.natural_frequency_hz,
-                    label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
-                })
-                .collect(),
+            guides: mode_guides(&modes),
         };
         let t0 = report.time_s.first().copied().unwrap_or(0.0);
         let current = Panel {
@@ -266,15 +258,7 @@ fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliErro
                         .collect()
                 })
                 .unwrap_or_default(),
-            guides: modes
-                .iter()
-                .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
-                .map(|m| Guide {
-                    vertical: true,
-                    at: m.natural_frequency_hz,
-                    label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
-                })
-                .collect(),
+            guides: mode_guides(&modes),
         };
         let first = cells.iter().find(|c| c["error"].is_null());
         let current = Panel {
@@ -309,4 +293,17 @@ fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliErro
         );
     }
     Ok(())
+}
+
+/// The linear model's modes inside the bench band, as vertical guides on the spectrum.
+fn mode_guides(modes: &[Mode]) -> Vec<Guide> {
+    modes
+        .iter()
+        .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
+        .map(|m| Guide {
+            vertical: true,
+            at: m.natural_frequency_hz,
+            label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
+        })
+        .collect()
 }

@@ -8,7 +8,7 @@ use serde_json::{Map, Value, json};
 use super::spread::CurveSpread;
 use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValue, ParamValues, StudyDef, StudyInfo, error_json, nullable,
-    seeds_param, segment_within_window,
+    seeds_param, segment_param, segment_within_window,
 };
 use crate::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use crate::analysis::linear_model::LinearModel;
@@ -41,20 +41,7 @@ static PARAMS: [ParamInfo; 3] = [
         own: None,
         default_reason: "`hddas bench` runs the bench preset for 30 s unless given a preset or spec file (docs/studies.md)",
     },
-    ParamInfo {
-        name: "segment_s",
-        label: "Welch segment",
-        unit: "s",
-        description: "Welch segment length; at most the index window duration_s − transient_s.",
-        kind: ParamKind::Number,
-        default: ParamDefault::Number(2.0),
-        range: ParamRange::Between(0.01, 120.0),
-        integer: false,
-        max_items: 0,
-        choices: &[],
-        own: None,
-        default_reason: "0.5 Hz bins and ~27 averages in the bench's 28 s window",
-    },
+    segment_param(2.0, "0.5 Hz bins and ~27 averages in the bench's 28 s window"),
     seeds_param(&[], "the run spec's own seed: one road, as the paper's bench record"),
 ];
 

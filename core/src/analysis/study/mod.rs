@@ -514,6 +514,25 @@ pub const fn seeds_param(default: &'static [f64], reason: &'static str) -> Param
     }
 }
 
+/// The Welch segment parameter of a spectral study (s), with its default and the reason for it;
+/// checked against the index window by [`segment_within_window`].
+pub const fn segment_param(default_s: f64, reason: &'static str) -> ParamInfo {
+    ParamInfo {
+        name: "segment_s",
+        label: "Welch segment",
+        unit: "s",
+        description: "Welch segment length; at most the index window duration_s − transient_s.",
+        kind: ParamKind::Number,
+        default: ParamDefault::Number(default_s),
+        range: ParamRange::Between(0.01, 120.0),
+        integer: false,
+        max_items: 0,
+        choices: &[],
+        own: None,
+        default_reason: reason,
+    }
+}
+
 /// A run error as a cell carries it: the error's JSON (`kind` and its fields) with `message`.
 pub fn error_json(err: &SimError) -> Value {
     let mut v = serde_json::to_value(err).unwrap_or_else(|_| json!({ "kind": "internal" }));

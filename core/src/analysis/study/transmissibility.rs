@@ -8,7 +8,7 @@ use serde_json::{Map, Value, json};
 use super::spread::CurveSpread;
 use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, nullable,
-    seeds_param, segment_within_window,
+    seeds_param, segment_param, segment_within_window,
 };
 use crate::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use crate::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
@@ -67,20 +67,10 @@ static PARAMS: [ParamInfo; 5] = [
         own: Some("damping_ns_per_m"),
         default_reason: "the run spec's own damping, as `hddas transmissibility` runs one spec",
     },
-    ParamInfo {
-        name: "segment_s",
-        label: "Welch segment",
-        unit: "s",
-        description: "Welch segment length; at most the index window duration_s − transient_s.",
-        kind: ParamKind::Number,
-        default: ParamDefault::Number(4.0),
-        range: ParamRange::Between(0.01, 120.0),
-        integer: false,
-        max_items: 0,
-        choices: &[],
-        own: None,
-        default_reason: "0.25 Hz bins resolve the ≈ 1 Hz body mode; the default 8 s window averages 3 half-overlapping segments",
-    },
+    segment_param(
+        4.0,
+        "0.25 Hz bins resolve the ≈ 1 Hz body mode; the default 8 s window averages 3 half-overlapping segments",
+    ),
     seeds_param(&[], "the run spec's own seed: one road, as the paper's figures"),
 ];
 
