@@ -5,7 +5,7 @@ use serde_json::Value;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;
-use study_cli::{hddas, path, read, scratch, series_count};
+use study_cli::{hddas, path, read, scratch, series_count, write_shards};
 
 fn texts_starting(svg: &str, prefix: &str) -> usize {
     let doc = roxmltree::Document::parse(svg).unwrap();
@@ -89,13 +89,7 @@ fn sweep_shards_merged_are_byte_for_byte_the_unsharded_sweep() {
     assert_eq!(code, 0, "{err}");
 
     let shards: Vec<String> = (1..=3).map(|k| path(&dir, &format!("shard-{k}.json"))).collect();
-    for (k, file) in shards.iter().enumerate() {
-        let spec = format!("{}/3", k + 1);
-        let mut shard_args = args.clone();
-        shard_args.extend(["--shard", &spec, "--shard-out", file]);
-        let (code, _, err) = hddas(&shard_args);
-        assert_eq!(code, 0, "{err}");
-        let shard: Value = serde_json::from_str(&read(file)).unwrap();
+    for shard in write_shards(&args, &shards) {
         assert_eq!(shard["cells"].as_array().unwrap().len(), 2, "6 cells in 3 shards");
         assert_eq!(shard["study"], "sweep");
     }
@@ -331,13 +325,7 @@ fn campbell_shards_merged_are_byte_for_byte_the_unsharded_diagram() {
     let (code, _, err) = hddas(&whole);
     assert_eq!(code, 0, "{err}");
     let shards: Vec<String> = (1..=3).map(|k| path(&dir, &format!("c-{k}.json"))).collect();
-    for (k, file) in shards.iter().enumerate() {
-        let spec = format!("{}/3", k + 1);
-        let mut shard_args = args.clone();
-        shard_args.extend(["--shard", &spec, "--shard-out", file]);
-        let (code, _, err) = hddas(&shard_args);
-        assert_eq!(code, 0, "{err}");
-    }
+    write_shards(&args, &shards);
     let (csv_m, json_m, svg_m) = (path(&dir, "m.csv"), path(&dir, "m.json"), path(&dir, "m.svg"));
     let (code, _, err) =
         hddas(&["merge", &shards[1], &shards[2], &shards[0], "--csv", &csv_m, "--json-out", &json_m, "--svg", &svg_m]);

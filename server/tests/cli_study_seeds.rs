@@ -6,7 +6,7 @@ use serde_json::Value;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;
-use study_cli::{hddas, read, scratch, series_count};
+use study_cli::{hddas, read, scratch, series_count, write_shards};
 
 /// Mean and sample standard deviation, the closed forms the CSV must hold.
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -88,13 +88,7 @@ fn sweep_shards_over_grid_and_seeds_merge_to_the_unsharded_files() {
     whole.extend(["--csv", &csv, "--json-out", &json, "--svg", &svg]);
     assert_eq!(hddas(&whole).0, 0);
     let shards: Vec<String> = (1..=3).map(|k| f(&format!("s{k}.json"))).collect();
-    for (k, file) in shards.iter().enumerate() {
-        let spec = format!("{}/3", k + 1);
-        let mut a = args.clone();
-        a.extend(["--shard", &spec, "--shard-out", file]);
-        let (code, _, err) = hddas(&a);
-        assert_eq!(code, 0, "{err}");
-        let shard: Value = serde_json::from_str(&read(file)).unwrap();
+    for shard in write_shards(&args, &shards) {
         assert_eq!(shard["total_cells"], 4, "2 speeds × 2 seeds");
         assert_eq!(shard["params"]["seeds"], serde_json::json!([1, 2]));
     }

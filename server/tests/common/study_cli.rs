@@ -40,3 +40,20 @@ pub fn series_count(svg: &str) -> usize {
     let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
     doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
 }
+
+/// Runs shard K of N of `args` into `files[K − 1]` (`--shard K/N --shard-out FILE`, N = the number
+/// of files), asserting each succeeds; returns each shard file's JSON.
+pub fn write_shards(args: &[&str], files: &[String]) -> Vec<serde_json::Value> {
+    files
+        .iter()
+        .enumerate()
+        .map(|(k, file)| {
+            let spec = format!("{}/{}", k + 1, files.len());
+            let mut shard_args = args.to_vec();
+            shard_args.extend(["--shard", &spec, "--shard-out", file]);
+            let (code, _, err) = hddas(&shard_args);
+            assert_eq!(code, 0, "shard {spec}: {err}");
+            serde_json::from_str(&read(file)).unwrap()
+        })
+        .collect()
+}
