@@ -2,7 +2,7 @@
 //! and the paper's Fig. 11 trends.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::{ModelVariant, RoadClass, RoadGenerator, RunSpec};
+use hddas_core::spec::{CurrentZeroSearch, ModelVariant, RoadClass, RoadGenerator, RunSpec};
 use hddas_core::{Signal, SimError, simulate};
 
 fn run(spec: &RunSpec) -> hddas_core::RunResult {
@@ -59,6 +59,29 @@ fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
             let d = relative_change(x, y);
             assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
         }
+    }
+}
+
+/// Version 4's current-zero search (a quadratic first trial, one RK4 trial per free-wheel end
+/// in these runs) against versions 1–3's four regula-falsi trials: the same indices to far
+/// inside the convergence tests' 0.5 %, at the slowest, the commutation-resonant and the
+/// fastest speeds, and the energy balance closing as tightly. Measured: ≤ 10⁻⁵ relative.
+#[test]
+fn the_quadratic_current_zero_search_gives_the_indices_of_the_four_trials() {
+    for rpm in [50.0, 100.0, 700.0, 1000.0] {
+        let quadratic =
+            RunSpec { speed_rpm: rpm, current_zero_search: CurrentZeroSearch::Quadratic, ..RunSpec::default() };
+        let four = RunSpec { current_zero_search: CurrentZeroSearch::FourSecantTrials, ..quadratic.clone() };
+        let (a, b) = (run(&quadratic), run(&four));
+        assert_ne!(a.integrals, b.integrals, "{rpm} rpm: the two searches are different arithmetic");
+        for ((name, x), (_, y)) in Indices::of_run(&a).entries().into_iter().zip(Indices::of_run(&b).entries()) {
+            let d = relative_change(x, y);
+            assert!(d < 1e-4, "{rpm} rpm {name}: {x} vs {y} ({:.5} %)", d * 100.0);
+        }
+        let o = a.outcome;
+        let err = (o.dc_link_energy_j - o.copper_loss_j - o.magnetic_energy_change_j - o.electromagnetic_work_j).abs()
+            / o.dc_link_energy_j.abs();
+        assert!(err < 0.01, "{rpm} rpm: energy balance off by {:.4} %", err * 100.0);
     }
 }
 

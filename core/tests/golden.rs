@@ -5,7 +5,8 @@
 //!
 //! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
 //! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
-//! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3. `HDDAS_BLESS_GOLDEN=1 cargo test -p
+//! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3, the `v4-`
+//! cases version 4. `HDDAS_BLESS_GOLDEN=1 cargo test -p
 //! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
 //! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
 //!
@@ -15,7 +16,7 @@
 use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
-use hddas_core::params::InverterModel;
+use hddas_core::params::{ContactLength, InverterModel, Slotting, TyreModel};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
 use hddas_core::{Signal, simulate};
@@ -30,7 +31,32 @@ fn cases() -> Vec<(&'static str, u32, RunSpec)> {
     let mut out: Vec<(&'static str, u32, RunSpec)> = v1_cases().into_iter().map(|(n, s)| (n, 1, s)).collect();
     out.extend(v2_cases().into_iter().map(|(n, s)| (n, 2, s)));
     out.extend(v3_cases().into_iter().map(|(n, s)| (n, 3, s)));
+    out.extend(v4_cases().into_iter().map(|(n, s)| (n, 4, s)));
     out
+}
+
+/// Version 4 (the quadratic current-zero search): the defaults, the bench's 700 rpm case, and
+/// the four mechanisms it added as options, all on at once with the vehicle DOF over a short
+/// run (a step the rigid ring accepts at 500 rpm).
+fn v4_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(4).unwrap();
+    vec![
+        ("v4-default", d()),
+        ("v4-700rpm", RunSpec { speed_rpm: 700.0, ..d() }),
+        ("v4-slots-runout-load-dependent-rigid-ring-vehicle-dof", {
+            let mut s = RunSpec {
+                dynamic_eccentricity_mm: 0.05,
+                longitudinal: LongitudinalModel::VehicleDof,
+                duration_s: 3.0,
+                transient_s: 1.0,
+                ..d()
+            };
+            s.motor.slotting = Slotting::SlotOpenings;
+            s.vehicle.contact_length = ContactLength::LoadDependent;
+            s.vehicle.tyre_model = TyreModel::RigidRing;
+            s
+        }),
+    ]
 }
 
 /// Version 3 (the 1/3000 s step): the defaults, the bench's 700 rpm case, and the vehicle DOF

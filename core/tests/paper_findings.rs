@@ -1,9 +1,9 @@
 //! The paper's qualitative findings, one test per statement that `docs/paper-comparison.md`
 //! says the defaults reproduce, plus the shape of each that they do not (so the document
 //! cannot drift from the code). Every case runs over run-spec version 2's frozen defaults
-//! (`core/spec-versions/v2.json`), the spec the document's commands name with
-//! `--spec core/spec-versions/v2.json`: the statements hold for those numbers whatever later
-//! versions change.
+//! (`core/spec-versions/v2.json` with the fields added since at version 2's values), the spec
+//! the document's commands name with `--spec-version 2`: the statements hold for those numbers
+//! whatever later versions change.
 
 use hddas_core::analysis::bench::{BENCH_DEFAULT_DURATION_S, bench_report};
 use hddas_core::analysis::indices::Indices;
@@ -198,6 +198,24 @@ fn fig15_driving_force_over_ump_is_far_below_plus_25_db_near_40_hz() {
             (0..t.frequency_hz.len()).filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k])).collect();
         let top = band.iter().map(|&k| 20.0 * t.magnitude[k].log10()).fold(f64::MIN, f64::max);
         println!("F_x / UMP, {estimator:?}, largest over 35–45 Hz: {top:.1} dB");
+        assert!(top < -10.0, "{estimator:?}: {top} dB");
+    }
+}
+
+/// Finding 9 with the vehicle's own speed (`--longitudinal vehicle-dof`): the tyre now carries
+/// the drag, so F_x has a mean, but F_x / UMP over 35–45 Hz stays far below the paper's
+/// ≈ +25 dB, by H1 and by the ratio of spectra alike (printed for the table of §9).
+#[test]
+fn fig15_driving_force_over_ump_stays_far_below_plus_25_db_with_the_vehicle_dof() {
+    use hddas_core::spec::LongitudinalModel;
+    let spec = RunSpec { longitudinal: LongitudinalModel::VehicleDof, ..Preset::Fig15.spec_over(v2()) };
+    let run = simulate(&spec, &mut ()).expect("the Fig. 15 run finishes");
+    for estimator in [Estimator::H1, Estimator::SpectrumRatio] {
+        let t = run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0);
+        let band: Vec<usize> =
+            (0..t.frequency_hz.len()).filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k])).collect();
+        let top = band.iter().map(|&k| 20.0 * t.magnitude[k].log10()).fold(f64::MIN, f64::max);
+        println!("vehicle DOF: F_x / UMP, {estimator:?}, largest over 35–45 Hz: {top:.1} dB");
         assert!(top < -10.0, "{estimator:?}: {top} dB");
     }
 }

@@ -65,32 +65,42 @@ fn field_values() -> BoxedStrategy<Vec<(String, Value)>> {
 }
 
 /// The whole box, with the run kept short (0.5–1 s at steps of 20 µs to 0.5 ms), the output
-/// rate a whole fraction of the solver rate, and a winding the real-time UMP model supports
-/// half of the time (6·p·q slots); the other half keeps the drawn slot count, mostly refused.
+/// rate a whole fraction of the solver rate, a winding the real-time UMP model supports in three
+/// cases of four (6·p·q slots; the fourth keeps the drawn slot count, mostly refused), and the
+/// optional mechanisms (slot openings, rotor-fixed eccentricity, rigid-ring tyre) drawn in half
+/// of the cases and off in the other half.
 fn spec_json() -> impl Strategy<Value = Value> {
-    (field_values(), 0.5f64..=1.0, 0.0f64..=1.0, number_in(2.0e-5, 5.0e-4), 1u32..=20, 1u32..=2, any::<bool>())
-        .prop_map(|(values, duration, transient_share, step, k, q, symmetric)| {
-            let mut root = serde_json::to_value(RunSpec::default()).unwrap();
-            for (name, value) in values {
-                let mut slot = &mut root;
-                for key in name.split('.') {
-                    slot = slot.get_mut(key).unwrap();
-                }
-                *slot = value;
+    let shape = (0.5f64..=1.0, 0.0f64..=1.0, number_in(2.0e-5, 5.0e-4), 1u32..=20, 1u32..=2, 0u8..4, any::<bool>());
+    (field_values(), shape).prop_map(|(values, (duration, transient_share, step, k, q, winding, mechanisms))| {
+        let mut root = serde_json::to_value(RunSpec::default()).unwrap();
+        for (name, value) in values {
+            let mut slot = &mut root;
+            for key in name.split('.') {
+                slot = slot.get_mut(key).unwrap();
             }
-            root["duration_s"] = duration.into();
-            root["transient_s"] = (transient_share * (duration - 0.5)).into();
-            root["time_step_s"] = step.into();
-            root["output_rate_hz"] = (1.0 / (f64::from(k) * step)).clamp(10.0, 20_000.0).into();
-            if symmetric {
-                let p = root["motor"]["pole_pairs"].as_u64().unwrap();
-                let slots = (6 * p * u64::from(q)).min(240);
-                root["motor"]["slots"] = slots.into();
-                let pitch = root["motor"]["coil_pitch_slots"].as_u64().unwrap().min(slots);
-                root["motor"]["coil_pitch_slots"] = pitch.into();
-            }
-            root
-        })
+            *slot = value;
+        }
+        root["duration_s"] = duration.into();
+        root["transient_s"] = (transient_share * (duration - 0.5)).into();
+        root["time_step_s"] = step.into();
+        root["output_rate_hz"] = (1.0 / (f64::from(k) * step)).clamp(10.0, 20_000.0).into();
+        if !mechanisms {
+            // Half of the cases with the optional mechanisms off: each has limits of its own
+            // (the rigid ring's step, the slot openings' width, e₀ + e_d ≤ g/4), and drawn
+            // all together they would refuse most of the box.
+            root["motor"]["slotting"] = "smooth".into();
+            root["dynamic_eccentricity_mm"] = 0.0.into();
+            root["vehicle"]["tyre_model"] = "brush".into();
+        }
+        if winding != 0 {
+            let p = root["motor"]["pole_pairs"].as_u64().unwrap();
+            let slots = (6 * p * u64::from(q)).min(240);
+            root["motor"]["slots"] = slots.into();
+            let pitch = root["motor"]["coil_pitch_slots"].as_u64().unwrap().min(slots);
+            root["motor"]["coil_pitch_slots"] = pitch.into();
+        }
+        root
+    })
 }
 
 #[test]

@@ -2,19 +2,40 @@
 //! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
 //! of an older version reproduces its run bit for bit after the defaults have moved on.
 //!
-//! Two builds run this file: the normal one (version 3), and a test build whose defaults differ
-//! from version 3 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
-//! damping 2600 instead of 2300 N·s/m, version 4). In both, the links of versions 1, 2 and 3 are
+//! Two builds run this file: the normal one (version 4), and a test build whose defaults differ
+//! from version 4 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
+//! damping 2600 instead of 2300 N·s/m, version 5). In both, the links of versions 1 to 4 are
 //! read with their frozen defaults and must give the golden runs' indices exactly.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::RoadEnveloping;
 use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
+use hddas_core::spec::{CurrentZeroSearch, RoadEnveloping};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
 fn golden() -> Value {
     serde_json::from_str(include_str!("golden/runs.json")).unwrap()
+}
+
+/// Removes the field at a dotted path (`motor.slotting`) from a spec's JSON, if it is there.
+fn remove_dotted(spec: &mut Value, dotted: &str) {
+    let mut keys: Vec<&str> = dotted.split('.').collect();
+    let leaf = keys.pop().unwrap();
+    let parent = keys.into_iter().try_fold(spec, |v, k| v.get_mut(k));
+    if let Some(Value::Object(map)) = parent {
+        map.remove(leaf);
+    }
+}
+
+/// The spec as JSON without the fields added after `version` (its golden specs predate them).
+fn as_of(spec: &RunSpec, version: u32) -> Value {
+    let mut v = serde_json::to_value(spec).unwrap();
+    for (since, name, _) in added_fields() {
+        if since > version {
+            remove_dotted(&mut v, name);
+        }
+    }
+    v
 }
 
 fn link(q: &str) -> Result<RunSpec, hddas_core::SpecError> {
@@ -41,27 +62,28 @@ fn version_one_is_the_defaults_the_golden_runs_were_made_with() {
     assert_ne!(RunSpec::default().startup_ramp_s, 0.0);
     for (since, name, _) in added_fields() {
         let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 1).unwrap();
-        assert!(!text.contains(&format!("\"{name}\"")), "v1.json does not name {name}");
+        assert!(!text.contains(&format!("\"{}\"", leaf(name))), "v1.json does not name {name}");
         assert!(since > 1);
-        frozen.as_object_mut().unwrap().remove(name);
+        remove_dotted(&mut frozen, name);
     }
     assert_eq!(frozen, golden()["default"]["spec"]);
 }
 
 #[test]
 fn version_two_is_the_defaults_of_the_v2_golden_runs() {
-    let frozen: Value = serde_json::to_value(defaults_of(2).unwrap()).unwrap();
+    let frozen = as_of(&defaults_of(2).unwrap(), 2);
     assert_eq!(frozen, golden()["v2-default"]["spec"]);
     assert_eq!(golden()["v2-default"]["spec_version"], 2);
     let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 2).unwrap();
-    for (_, name, _) in added_fields() {
-        assert!(text.contains(&format!("\"{name}\"")), "v2.json names {name}");
+    for (since, name, _) in added_fields() {
+        let named = text.contains(&format!("\"{}\"", leaf(name)));
+        assert_eq!(named, since <= 2, "v2.json names {name} if and only if version 2 had it");
     }
 }
 
 #[test]
 fn version_three_is_the_defaults_of_the_v3_golden_runs_and_differs_from_two_only_in_the_step() {
-    let frozen: Value = serde_json::to_value(defaults_of(3).unwrap()).unwrap();
+    let frozen = as_of(&defaults_of(3).unwrap(), 3);
     assert_eq!(frozen, golden()["v3-default"]["spec"]);
     assert_eq!(golden()["v3-default"]["spec_version"], 3);
     let v2 = defaults_of(2).unwrap();
@@ -70,13 +92,34 @@ fn version_three_is_the_defaults_of_the_v3_golden_runs_and_differs_from_two_only
     assert_eq!(RunSpec { time_step_s: v2.time_step_s, ..v3 }, v2, "version 3 changed only the time step");
 }
 
+/// Version 4 changed one default, the current-zero search, and added fields whose defaults
+/// keep the behaviour of version 3 (`added_fields`): with the search set back, its defaults
+/// are version 3's. Its link reproduces its golden run.
+#[test]
+fn version_four_differs_from_three_only_in_the_current_zero_search_and_reproduces_its_golden_run() {
+    let (v3, v4) = (defaults_of(3).unwrap(), defaults_of(4).unwrap());
+    assert_eq!(v4.current_zero_search, CurrentZeroSearch::Quadratic);
+    assert_eq!(v3.current_zero_search, CurrentZeroSearch::FourSecantTrials);
+    assert_eq!(RunSpec { current_zero_search: CurrentZeroSearch::FourSecantTrials, ..v4 }, v3);
+    let golden = golden();
+    let case = &golden["v4-default"];
+    assert_eq!(case["spec_version"], 4);
+    let spec = link("v=4").unwrap();
+    assert_eq!(as_of(&spec, 4), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+    // A version-3 run written as a link of this build names the search it no longer defaults to.
+    let pairs = link("v=3&seed=4").unwrap().to_link_pairs();
+    assert!(pairs.contains(&("current_zero_search".to_string(), "four-secant-trials".to_string())), "{pairs:?}");
+}
+
 /// A link of version 3 names the v3 defaults plus its pairs, in every build.
 #[test]
 fn a_version_three_link_reproduces_the_golden_run_bit_for_bit() {
     let golden = golden();
     let case = &golden["v3-default"];
     let spec = link("v=3").unwrap();
-    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    assert_eq!(as_of(&spec, 3), case["spec"]);
     let run = simulate(&spec, &mut ()).unwrap();
     assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
     // A version-2 run written as a link of this build names the step it no longer defaults to.
@@ -90,12 +133,12 @@ fn a_version_two_link_reproduces_the_golden_run_bit_for_bit() {
     let golden = golden();
     let case = &golden["v2-default"];
     let spec = link("v=2").unwrap();
-    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    assert_eq!(as_of(&spec, 2), case["spec"]);
     let run = simulate(&spec, &mut ()).unwrap();
     assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
     let case = &golden["v2-enveloped-class-c-tire-damper"];
     let spec = link("v=2&road_class=C&road_enveloping=contact-average&vehicle.tire_damping_ns_per_m=300").unwrap();
-    assert_eq!(serde_json::to_value(&spec).unwrap(), case["spec"]);
+    assert_eq!(as_of(&spec, 2), case["spec"]);
     let run = simulate(&spec, &mut ()).unwrap();
     assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
 }
@@ -145,13 +188,9 @@ fn unknown_or_repeated_versions_are_refused_naming_v() {
     assert!(link("v=99").unwrap_err().message.contains("newer"));
 }
 
-/// The spec as JSON without the fields added after version 1 (the golden v1 specs predate them).
-fn without_added_fields(spec: &RunSpec) -> Value {
-    let mut v = serde_json::to_value(spec).unwrap();
-    for (_, name, _) in added_fields() {
-        v.as_object_mut().unwrap().remove(name);
-    }
-    v
+/// The last component of a dotted name, as a frozen file spells the field.
+fn leaf(dotted: &str) -> &str {
+    dotted.rsplit('.').next().unwrap_or(dotted)
 }
 
 /// A link of version 1 names the v1 defaults plus its pairs, in every build.
@@ -162,22 +201,23 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
     for q in ["v=1&speed_rpm=700&damping_ns_per_m=1200", "speed_rpm=700&damping_ns_per_m=1200"] {
         let spec = link(q).unwrap();
         assert_eq!((spec.startup_ramp_s, spec.road_enveloping), (0.0, RoadEnveloping::None), "{q}");
-        assert_eq!(without_added_fields(&spec), case["spec"], "{q}");
+        assert_eq!(as_of(&spec, 1), case["spec"], "{q}");
         let run = simulate(&spec, &mut ()).unwrap();
         assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"], "{q}");
     }
     // A v1 link that leaves the damping out means v1's damping, whatever today's default is.
     let spec = link("v=1&seed=4").unwrap();
     assert_eq!(spec.damping_ns_per_m, 2300.0);
-    assert_eq!(serde_json::to_value(&spec).unwrap()["vehicle"], golden["default"]["spec"]["vehicle"]);
+    assert_eq!(as_of(&spec, 1)["vehicle"], golden["default"]["spec"]["vehicle"]);
 }
 
 #[cfg(feature = "altered-defaults")]
 #[test]
 fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 4);
-    assert_ne!(RunSpec::default(), defaults_of(3).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(SPEC_VERSION, 5);
+    assert_ne!(RunSpec::default(), defaults_of(4).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=5&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, 2300.0);
     // The link this build writes for the golden run names the damping it no longer defaults to.

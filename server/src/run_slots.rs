@@ -365,9 +365,24 @@ where
     T: Send + 'static,
     F: FnOnce(CancelFlag) -> T + Send + 'static,
 {
+    run_in_slot_telling(slots, admission, |_| {}, job).await
+}
+
+/// [`run_in_slot`], calling `on_place` with the run's place in the queue while it waits for its
+/// slot (as [`Admission::slot`]).
+pub async fn run_in_slot_telling<T, F>(
+    slots: &RunSlots,
+    admission: Admission,
+    on_place: impl FnMut(usize),
+    job: F,
+) -> Result<T, JobPanicked>
+where
+    T: Send + 'static,
+    F: FnOnce(CancelFlag) -> T + Send + 'static,
+{
     let flag = slots.cancel_flag();
     let _guard = CancelOnDrop(flag.clone());
-    let permit = admission.slot(|_| {}).await;
+    let permit = admission.slot(on_place).await;
     let handle = tokio::task::spawn_blocking(move || {
         let _permit = permit;
         job(flag)

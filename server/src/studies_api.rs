@@ -4,8 +4,9 @@
 //!
 //! A study is checked whole before the first line: its parameters, its base spec, every cell as a
 //! spec and against the server's budget, the cell cap. Then the `plan` line, one `cell` line per
-//! finished cell, and `done` (or `error`). Each cell is admitted like any run (budget, the
-//! client's share, the queue) and computes in a run slot, in as many lanes as the client's share
+//! finished cell, and `done` (or `error`); a `queued` line whenever a cell waits for a slot and
+//! each time it moves up. Each cell is admitted like any run (budget, the client's share, the
+//! queue) and computes in a run slot, in as many lanes as the client's share
 //! of slots, so that other clients keep the rest. The route is mounted outside the compression
 //! layer (which would buffer the lines). When the client drops the response, the stream's
 //! receiver is dropped: the study stops, its cell in flight is cancelled (dropping its
@@ -30,7 +31,7 @@ use tokio::sync::mpsc;
 use crate::api::admit;
 use crate::api_error::ApiError;
 use crate::connections::Connection;
-use crate::run_slots::{CancelObserver, run_in_slot};
+use crate::run_slots::{CancelObserver, run_in_slot_telling};
 use crate::share_query::{percent_encode, share_query};
 use crate::state::AppState;
 
@@ -199,11 +200,26 @@ where
             }
             let admission = admit(state, &plan.cells[k], connection)?;
             let cell_plan = plan.clone();
-            let value = run_in_slot(&state.run_slots, admission, move |cancel| {
-                cell_plan.run_cell(k, &mut CancelObserver(cancel))
-            })
-            .await
-            .map_err(ApiError::from)?;
+            // The cell's place while it waits for a slot, told as the websocket tells a run's.
+            let (places, mut placed) = mpsc::unbounded_channel::<usize>();
+            let job = run_in_slot_telling(
+                &state.run_slots,
+                admission,
+                move |position| {
+                    let _ = places.send(position);
+                },
+                move |cancel| cell_plan.run_cell(k, &mut CancelObserver(cancel)),
+            );
+            let mut job = std::pin::pin!(job);
+            let value = loop {
+                tokio::select! {
+                    biased;
+                    Some(position) = placed.recv() => {
+                        send(json!({ "type": "queued", "index": k, "position": position })).await?;
+                    }
+                    value = &mut job => break value.map_err(ApiError::from)?,
+                }
+            };
             if value["error"]["kind"] == "cancelled" {
                 // Only the server's shutdown cancels a cell whose client is still there.
                 let time_s = value["error"]["time_s"].as_f64().unwrap_or(0.0);

@@ -1,6 +1,7 @@
 //! `GET /api/studies` and the streamed `GET /api/study` over a real loopback socket: each study's
 //! plan, cells and summary equal the same study run in-process, bad parameters are 400 before any
-//! line, lines arrive as cells finish, and a dropped stream stops its study.
+//! line, lines arrive as cells finish, a cell waiting for a slot says its place, and a dropped
+//! stream stops its study.
 
 mod common;
 
@@ -48,7 +49,11 @@ struct Lines {
 
 impl Lines {
     async fn open(addr: SocketAddr, path: &str, extra: &str) -> Self {
-        let mut stream = TcpStream::connect(addr).await.unwrap();
+        Self::open_over(TcpStream::connect(addr).await.unwrap(), addr, path, extra).await
+    }
+
+    /// As [`Lines::open`], over a connected socket (e.g. from another client address).
+    async fn open_over(mut stream: TcpStream, addr: SocketAddr, path: &str, extra: &str) -> Self {
         let request = format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{extra}\r\n");
         stream.write_all(request.as_bytes()).await.unwrap();
         let mut raw = Vec::new();
@@ -355,7 +360,7 @@ async fn a_streamed_sweep_has_the_numbers_of_hddas_sweep() {
     let lines = Lines::open(addr, &format!("/api/study?study=sweep&speeds_rpm=200,900&dampings_ns_per_m=1200,3600&eccentricity_mm=0.5&road_class=C&{SHORT}"), "").await.all().await;
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_hddas"))
         // The stream's spec is version 2's (SHORT): the CLI starts from version 2's frozen defaults.
-        .args(["sweep", "--spec", concat!(env!("CARGO_MANIFEST_DIR"), "/../core/spec-versions/v2.json")])
+        .args(["sweep", "--spec-version", "2"])
         .args(["--speeds-rpm", "200,900", "--dampings-ns-per-m", "1200,3600", "--eccentricity-mm", "0.5"])
         .args(["--road-class", "C", "--duration-s", "2", "--transient-s", "1", "--json"])
         .output()
@@ -374,4 +379,35 @@ async fn a_streamed_sweep_has_the_numbers_of_hddas_sweep() {
             ix => assert_eq!(&point["indices"]["Ok"], ix),
         }
     }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_cell_waiting_for_a_slot_is_told_its_place_in_queued_lines() {
+    let (addr, state) = server(1, ServerLimits { max_run_cost: 100_000_000, ..ServerLimits::default() }).await;
+    // Client 1's slow study holds the one slot.
+    let slow = format!("/api/study?study=sweep&speeds_rpm=300,400&dampings_ns_per_m=2300&{SLOW}");
+    let mut holder = Lines::open(addr, &slow, "").await;
+    assert_eq!(holder.next().await.unwrap()["type"], "plan");
+    wait_until("the slow cell computing", Duration::from_secs(5), || state.run_slots.running() == 1).await;
+    // Two other clients' one-cell studies wait: first in line, then second.
+    let short = format!("/api/study?study=sweep&speeds_rpm=300&dampings_ns_per_m=2300&{SHORT}");
+    let mut first = Lines::open_over(tcp_from(addr, 7).await, addr, &short, "").await;
+    assert_eq!(first.next().await.unwrap()["type"], "plan");
+    assert_eq!(first.next().await.unwrap(), serde_json::json!({"type": "queued", "index": 0, "position": 1}));
+    let mut second = Lines::open_over(tcp_from(addr, 8).await, addr, &short, "").await;
+    assert_eq!(second.next().await.unwrap()["type"], "plan");
+    assert_eq!(second.next().await.unwrap(), serde_json::json!({"type": "queued", "index": 0, "position": 2}));
+    // The slow study goes away: its slot goes to the first waiter, and the second moves up.
+    drop(holder);
+    let cell = first.next().await.unwrap();
+    assert_eq!((cell["type"].as_str(), cell["done"].as_u64()), (Some("cell"), Some(1)), "{cell}");
+    assert_eq!(first.next().await.unwrap()["type"], "done");
+    assert_eq!(second.next().await.unwrap(), serde_json::json!({"type": "queued", "index": 0, "position": 1}));
+    let rest = second.all().await;
+    let kinds: Vec<&str> = rest.iter().map(|l| l["type"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["cell", "done"], "{rest:?}");
+    // A study that gets its slot at once has no queued line.
+    let lines = Lines::open(addr, &short, "").await.all().await;
+    let kinds: Vec<&str> = lines.iter().map(|l| l["type"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["plan", "cell", "done"]);
 }

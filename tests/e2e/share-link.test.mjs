@@ -132,8 +132,13 @@ test('a link of the current version reproduces its run to the last digit', async
 test('a v=1 link, and one without v, run version 1’s run to the last digit in the current version’s words', async () => {
   const v = await current();
   // Version 2 added the road's start-up ramp (1 s); a version-1 link has none. Version 3
-  // lengthened the step from 0.2 ms; a version-1 or -2 link keeps it.
-  const older = v === 2 ? '&startup_ramp_s=0' : '&startup_ramp_s=0&time_step_s=0.0002';
+  // lengthened the step from 0.2 ms; a version-1 or -2 link keeps it. Version 4 changed the
+  // current-zero search; older links keep the four regula-falsi trials.
+  const older = [
+    '&startup_ramp_s=0',
+    v >= 3 ? '&time_step_s=0.0002' : '',
+    v >= 4 ? '&current_zero_search=four-secant-trials' : '',
+  ].join('');
   const rewritten = v === 1 ? '?v=1&damping_ns_per_m=3000&seed=3' : `?v=${v}&damping_ns_per_m=3000&seed=3${older}`;
   for (const query of ['v=1&damping_ns_per_m=3000&seed=3', 'seed=3&damping_ns_per_m=3000']) {
     const { page, errors } = await openPage(lab.context, `${lab.url}?${query}`);

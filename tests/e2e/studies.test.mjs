@@ -9,6 +9,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
+import { request } from 'node:http';
 import { useServerAndBrowser, openPage, waitForRuns } from './harness.mjs';
 
 const lab = useServerAndBrowser();
@@ -61,6 +62,17 @@ async function waitForStudy(page, status = 'done', timeout = 60_000) {
  * @param {Record<string, string>} params
  */
 async function runFromPage(page, study, params) {
+  await runFromPageNoWait(page, study, params);
+  return waitForStudy(page);
+}
+
+/**
+ * Picks `study`, types its parameters and presses Run study; returns once the run started.
+ * @param {import('playwright-core').Page} page
+ * @param {string} study
+ * @param {Record<string, string>} params
+ */
+async function runFromPageNoWait(page, study, params) {
   await page.getByTestId('study-picker').selectOption(study);
   for (const [name, value] of Object.entries(params)) {
     const box = page.getByTestId(`study-param-${name}`);
@@ -70,7 +82,6 @@ async function runFromPage(page, study, params) {
   const runs = (await studies(page)).log.length;
   await page.getByTestId('study-run').click();
   await page.waitForFunction((n) => window.__hddas.studies().log.length > n, runs);
-  return waitForStudy(page);
 }
 
 /** Clicks a download button and returns the downloaded file's bytes. */
@@ -148,8 +159,12 @@ test('sweep: runs from the page, streams, draws lines and heatmaps with every ce
   const { page, errors } = await openStudies();
   const st = await runFromPage(page, 'sweep', { speeds_rpm: '100,400,700', dampings_ns_per_m: '1200,3600', seeds: '' });
   assert.equal(st.planCells, 6);
-  const ms = (k) => (st.timing[k] - st.timing.pressedMs).toFixed(0);
-  t.diagnostic(`sweep: Run pressed → plan ${ms('planMs')} ms, first cell received ${ms('firstCellMs')} ms, on screen ${ms('firstCellDrawnMs')} ms`);
+  // Drawn: the figure's draw calls with the first cell done; on screen: the frame that renders
+  // it has been laid out, painted and committed (timed by the page).
+  await page.waitForFunction(() => window.__hddas.studies().timing.firstCellShownMs > 0);
+  const timing = (await studies(page)).timing;
+  const ms = (k) => (timing[k] - timing.pressedMs).toFixed(0);
+  t.diagnostic(`sweep: Run pressed → plan ${ms('planMs')} ms, first cell received ${ms('firstCellMs')} ms, drawn ${ms('firstCellDrawnMs')} ms, on screen ${ms('firstCellShownMs')} ms`);
   const { plots, heatmaps } = st.figure;
   assert.equal(plots.length, 6, 'one line family per index');
   assert.equal(heatmaps.length, 6, 'one heatmap per index');
@@ -200,6 +215,15 @@ test('compare: the ratio of every index for both traditional models, with its sp
   assert.match(plot.series[2], /traditional-2dof \/ hdd-as/);
   assert.ok(plot.guides.some((g) => /^1/.test(g)), 'the ratio 1 drawn as a guide');
   assert.ok(plot.finite[0] >= 5 && plot.finite[1] >= 5, 'the ratios are drawn');
+  // The spread over the two seeds: a whisker on every bar, from the smaller seed's ratio to
+  // the larger's, around the ratio of the means (a mediant lies between the ratios it joins).
+  assert.equal(plot.whiskers.length, plot.finite[0] + plot.finite[1], 'a whisker per bar');
+  for (const w of plot.whiskers) {
+    assert.ok(w.lo <= w.hi, JSON.stringify(w));
+    assert.ok(w.bar !== null && w.lo <= w.bar * (1 + 1e-12) && w.bar <= w.hi * (1 + 1e-12), `the bar within its whisker: ${JSON.stringify(w)}`);
+  }
+  assert.ok(plot.whiskers.some((w) => w.hi > w.lo), 'two roads give two ratios');
+  assert.deepEqual(plot.series.slice(1, 3).map((s) => s.replace(/ \(.*$/, '')), ['traditional-3dof / hdd-as', 'traditional-2dof / hdd-as']);
   await checkRunAndLink(page, errors, st);
   await page.close();
 });
@@ -230,6 +254,30 @@ test('bench: the acceleration ASD with its peaks labelled, and the phase current
   assert.ok(asd.lengths[0] > 10 && asd.finite[0] > 10);
   assert.equal(asd.labels.length, st.figure.peaks.length, 'every peak labelled');
   assert.ok(asd.labels.every((l) => / Hz$/.test(l)));
+  // The peak labels and the modes' names are SVG text placed by a collision pass: every one
+  // shown, inside the plot, and no two boxes meet.
+  const boxes = await page.evaluate(() =>
+    [...document.querySelectorAll('[data-testid="plot-labels-bench-asd"] text')].map((t) => {
+      const b = /** @type {SVGTextElement} */ (t).getBBox();
+      const area = t.closest('svg')?.getBoundingClientRect();
+      return { text: t.textContent, shown: t.getAttribute('display') !== 'none', x: b.x, y: b.y, w: b.width, h: b.height, W: area?.width ?? 0, H: area?.height ?? 0 };
+    }),
+  );
+  assert.equal(asd.hiddenLabels, 0, `every label found a place: ${JSON.stringify(boxes)}`);
+  const peakBoxes = boxes.filter((b) => /^[\d.]+ Hz$/.test(b.text ?? ''));
+  assert.equal(peakBoxes.length, asd.labels.length, 'a box per peak');
+  assert.ok(boxes.length > peakBoxes.length, `the modes are named too: ${boxes.map((b) => b.text)}`);
+  for (const b of boxes) {
+    assert.ok(b.shown && b.w > 0 && b.h > 0, `${b.text} drawn`);
+    assert.ok(b.x >= -1 && b.y >= -1 && b.x + b.w <= b.W + 1 && b.y + b.h <= b.H + 1, `${b.text} inside the plot: ${JSON.stringify(b)}`);
+  }
+  for (let i = 0; i < boxes.length; i++) {
+    for (let j = i + 1; j < boxes.length; j++) {
+      const [a, c] = [boxes[i], boxes[j]];
+      const meet = a.x < c.x + c.w && c.x < a.x + a.w && a.y < c.y + c.h && c.y < a.y + a.h;
+      assert.ok(!meet, `labels "${a.text}" and "${c.text}" overlap: ${JSON.stringify([a, c])}`);
+    }
+  }
   assert.ok(current.lengths[0] > 10 && current.finite[0] === current.lengths[0]);
   await checkRunAndLink(page, errors, st);
   await page.close();
@@ -247,6 +295,26 @@ test('campbell: four spectrograms filled by every speed, orders and modes over t
     assert.ok(m.lines.includes('1×'), `orders drawn: ${m.lines}`);
     assert.ok(m.lines.some((l) => / mode$/.test(l)), `natural frequencies drawn: ${m.lines}`);
   }
+  // The spread over the two seeds: the colour shows the largest, the smallest seed's ASD or the
+  // band's width instead of the mean. Bin by bin max ≥ mean ≥ min, so are the panels' tops; a
+  // band's width is never negative.
+  assert.equal(st.figure.statistic, 'mean');
+  const tops = async (statistic) => {
+    await page.getByTestId('campbell-statistic').selectOption(statistic);
+    const f = (await studies(page)).figure;
+    assert.equal(f.statistic, statistic);
+    return f.heatmaps.map((m) => m.domain);
+  };
+  const mean = st.figure.heatmaps.map((m) => m.domain);
+  const max = await tops('max');
+  const min = await tops('min');
+  const band = await tops('band');
+  mean.forEach((d, i) => {
+    assert.ok(max[i][1] >= d[1] && d[1] >= min[i][1], `panel ${i}: max ${max[i][1]} ≥ mean ${d[1]} ≥ min ${min[i][1]}`);
+    assert.ok(band[i][0] >= 0 && band[i][1] > 0, `panel ${i}: band widths ${band[i]}`);
+  });
+  assert.match(await page.locator('[data-testid^="study-heatmap-campbell-"]').first().textContent(), /largest \/ smallest of 2 seeds/);
+  assert.deepEqual(await tops('mean'), mean, 'back to the mean: the same colours');
   await checkRunAndLink(page, errors, st);
   await page.close();
 });
@@ -323,6 +391,56 @@ test("a Studies link's base run spec becomes the Run view's settings, run when i
   await page.goBack();
   await page.waitForFunction(() => !document.getElementById('view-studies').hidden);
   assert.equal((await studies(page)).log.length, 1);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+/**
+ * Opens a study from another client address (127.0.0.N) and resolves once a line of type
+ * `until` has come; `close()` drops the stream (the server stops that study).
+ * @param {number} n
+ * @param {string} query
+ * @param {string} until
+ * @returns {Promise<{close: () => void}>}
+ */
+function studyFrom(n, query, until) {
+  return new Promise((resolve, reject) => {
+    const url = new URL(`api/study?${query}`, lab.url);
+    const req = request({ host: url.hostname, port: url.port, path: `${url.pathname}${url.search}`, localAddress: `127.0.0.${n}` }, (res) => {
+      let text = '';
+      res.setEncoding('utf8');
+      res.on('data', (piece) => {
+        text += piece;
+        const lines = text.split('\n');
+        text = lines.pop() ?? '';
+        if (lines.some((l) => JSON.parse(l).type === until)) resolve({ close: () => req.destroy() });
+      });
+      res.on('error', () => {});
+    });
+    req.on('error', (e) => (e.code === 'ECONNRESET' ? undefined : reject(e)));
+    req.end();
+  });
+}
+
+test('a study waiting for a run slot says its place in the queue on its status line', async () => {
+  const v = await version();
+  const { page, errors } = await openStudies();
+  // Two other clients hold both run slots (one each: a client's share is half of them).
+  const slow = `study=sweep&speeds_rpm=300,400&dampings_ns_per_m=2300&v=${v}&duration_s=60&time_step_s=1e-5`;
+  const holders = [await studyFrom(8, slow, 'plan'), await studyFrom(9, slow, 'plan')];
+  try {
+    // Both slots are taken once a third client's study is told it waits.
+    (await studyFrom(10, `study=sweep&speeds_rpm=300&dampings_ns_per_m=2300&v=${v}&${SHORT}`, 'queued')).close();
+    await runFromPageNoWait(page, 'sweep', { speeds_rpm: '300', dampings_ns_per_m: '2300', seeds: '' });
+    await page.waitForFunction(() => /^Queued: position 1 for a run slot/.test(document.querySelector('[data-testid="study-status"]')?.textContent ?? ''), null, { polling: 20, timeout: 30_000 });
+    assert.equal((await studies(page)).cells, 0, 'no cell while queued');
+  } finally {
+    for (const h of holders) h.close();
+  }
+  // The slots come free: the study runs to its end and says so.
+  const st = await waitForStudy(page);
+  assert.equal(st.cells, 1);
+  assert.match(await page.getByTestId('study-status').textContent(), /^Done: 1 cells/);
   assert.deepEqual(errors, []);
   await page.close();
 });

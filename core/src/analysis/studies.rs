@@ -61,14 +61,21 @@ pub fn compare_models(base: &RunSpec) -> Result<ModelComparison, SimError> {
     let specs: Vec<RunSpec> = ModelVariant::ALL.iter().map(|&model| RunSpec { model, ..base.clone() }).collect();
     let mut out = run_all(&specs).into_iter();
     let (hdd, three, two) = (out.next().unwrap()?, out.next().unwrap()?, out.next().unwrap()?);
-    let ratios = hdd
-        .entries()
-        .iter()
-        .zip(three.entries())
-        .zip(two.entries())
-        .map(|(((name, h), (_, t3)), (_, t2))| (name.to_string(), t3 / h, t2 / h))
-        .collect();
-    Ok(ModelComparison { hdd_as: hdd, traditional_3dof: three, traditional_2dof: two, ratios })
+    Ok(ModelComparison::of(hdd, three, two))
+}
+
+impl ModelComparison {
+    /// The comparison of the three models' indices: each traditional index over the HDD-AS one.
+    pub fn of(hdd_as: Indices, traditional_3dof: Indices, traditional_2dof: Indices) -> Self {
+        let ratios = hdd_as
+            .entries()
+            .iter()
+            .zip(traditional_3dof.entries())
+            .zip(traditional_2dof.entries())
+            .map(|(((name, h), (_, t3)), (_, t2))| (name.to_string(), t3 / h, t2 / h))
+            .collect();
+        Self { hdd_as, traditional_3dof, traditional_2dof, ratios }
+    }
 }
 
 /// Runs every spec and keeps its indices, spread over the available cores; results in input order.

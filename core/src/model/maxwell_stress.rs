@@ -19,8 +19,9 @@ use crate::model::armature_field::phase_gap_fields;
 use crate::model::gap_field::{GapField, MagneticForces};
 use crate::model::permeance::{linear_relative_permeance, relative_permeance};
 use crate::model::pm_field::pm_gap_field;
+use crate::model::slot_permeance::SlotPermeance;
 use crate::params::winding::Winding;
-use crate::params::{MU0_H_PER_M, MotorParams};
+use crate::params::{MU0_H_PER_M, MotorParams, Slotting};
 
 /// Maxwell-stress force and torque on the stator from samples of the (eccentric) field at
 /// θ_i = 2π i/n on a circle of radius `radius_m`, stack length `length_m` (trapezoid rule).
@@ -78,6 +79,30 @@ pub fn eccentric_field_forces(
     maxwell_stress_forces(&br, &bt, radius_m, length_m)
 }
 
+/// Forces on the stator of a concentric field `field` (on radius `radius_m`) scaled by the exact
+/// relative permeance of an offset (ε_x, ε_y) = (e_x, e_y)/δ_eff of the stator in any direction,
+/// λ = 1/(1 − ε_x cos θ − ε_y sin θ), and, with `slot`, by the slot permeance λ_s(θ) as well;
+/// quadrature on `n` points.
+pub fn offset_field_forces(
+    field: &GapField,
+    eps_x: f64,
+    eps_y: f64,
+    slot: Option<&SlotPermeance>,
+    radius_m: f64,
+    length_m: f64,
+    n: usize,
+) -> MagneticForces {
+    let (mut br, mut bt) = field.sample(n);
+    for i in 0..n {
+        let th = 2.0 * PI * i as f64 / n as f64;
+        let (s, c) = th.sin_cos();
+        let lam = 1.0 / (1.0 - eps_x * c - eps_y * s) * slot.map_or(1.0, |l| l.value(th));
+        br[i] *= lam;
+        bt[i] *= lam;
+    }
+    maxwell_stress_forces(&br, &bt, radius_m, length_m)
+}
+
 /// The motor's concentric mid-gap field parts, prepared once for repeated quadratures.
 #[derive(Debug, Clone)]
 pub struct MaxwellReference {
@@ -91,6 +116,8 @@ pub struct MaxwellReference {
     pub length_m: f64,
     /// Effective gap δ_eff (m), to turn e into ε.
     pub effective_gap_m: f64,
+    /// The slot permeance, with `motor.slotting = slot-openings`.
+    pub slot: Option<SlotPermeance>,
 }
 
 impl MaxwellReference {
@@ -104,12 +131,19 @@ impl MaxwellReference {
             radius_m: r,
             length_m: motor.stack_length_m,
             effective_gap_m: motor.effective_gap_m(),
+            slot: match motor.slotting {
+                Slotting::Smooth => None,
+                Slotting::SlotOpenings => Some(SlotPermeance::new(motor)),
+            },
         }
     }
 
-    /// Smallest grid that keeps 8 points per period of the highest order of B² (-).
+    /// Smallest grid that keeps 8 points per period of the highest order of B² (-), B the
+    /// slotted field when the motor has slotting.
     pub fn recommended_points(&self) -> usize {
         let k = self.phases.iter().map(GapField::max_order).chain([self.pm.max_order()]).max().unwrap_or(1);
+        // The slot permeance's highest order M·Q adds to every order of the field.
+        let k = k + self.slot.as_ref().map_or(0, SlotPermeance::highest_order);
         (16 * k as usize).next_power_of_two().max(2048)
     }
 
@@ -128,9 +162,28 @@ impl MaxwellReference {
     /// Arguments as in `UmpModel::forces`.
     pub fn forces(&self, eccentricity_m: f64, rotor_angle_rad: f64, currents_a: [f64; 3], n: usize) -> MagneticForces {
         // ε = e/δ_eff, as in `permeance::effective_eccentricity`.
+        if self.slot.is_some() {
+            return self.forces_offset(0.0, eccentricity_m, rotor_angle_rad, currents_a, n);
+        }
         let eps = eccentricity_m / self.effective_gap_m;
         let field = self.concentric_field(rotor_angle_rad, currents_a);
         eccentric_field_forces(&field, eps, PermeanceForm::Exact, self.radius_m, self.length_m, n)
+    }
+
+    /// Force on the stator by quadrature on `n` points for a stator offset (`offset_x_m`,
+    /// `offset_y_m`) (m) in any direction, with the exact permeance (and the slot permeance, if
+    /// the motor has slotting). Other arguments as in `UmpModel::forces`.
+    pub fn forces_offset(
+        &self,
+        offset_x_m: f64,
+        offset_y_m: f64,
+        rotor_angle_rad: f64,
+        currents_a: [f64; 3],
+        n: usize,
+    ) -> MagneticForces {
+        let (ex, ey) = (offset_x_m / self.effective_gap_m, offset_y_m / self.effective_gap_m);
+        let field = self.concentric_field(rotor_angle_rad, currents_a);
+        offset_field_forces(&field, ex, ey, self.slot.as_ref(), self.radius_m, self.length_m, n)
     }
 }
 

@@ -26,13 +26,20 @@
 //! electrical period and read back with cubic (Catmull–Rom) interpolation, so one call costs a
 //! square root, a table look-up and a few dozen flops. For a winding without that pole symmetry
 //! (fractional slot) the model falls back to the brute-force quadrature, which is exact but slow.
+//!
+//! With stator slotting (`motor.slotting`, see `slot_permeance`) every mean is that of the slotted
+//! fields λ_s·B, and the magnet means S_pm, P_pm turn with the rotor at the slot order: they are
+//! tabulated beside the cross terms. [`UmpModel::forces_offset`] takes the stator's offset in any
+//! direction (for the rotor-fixed eccentricity `dynamic_eccentricity_mm`). A smooth stator and a
+//! vertical offset take the original path, bit for bit.
 
 use std::f64::consts::PI;
 
 use crate::model::gap_field::{GapField, MagneticForces};
 use crate::model::maxwell_stress::MaxwellReference;
+use crate::model::slot_permeance::SlotPermeance;
 use crate::params::winding::Winding;
-use crate::params::{MU0_H_PER_M, MotorParams};
+use crate::params::{MU0_H_PER_M, MotorParams, Slotting};
 
 /// Nodes of the cross-term table over one electrical period.
 const TABLE_NODES: usize = 2048;
@@ -60,6 +67,10 @@ pub struct UmpModel {
     /// Cross terms [g_S,a, g_S,b, g_S,c, g_P,a, g_P,b, g_P,c] (T²/A) at φ = 2π(j − 1)/N,
     /// j = 0 … N + 2 (one wrap-around node before and two after the period).
     table: Vec<[f64; 6]>,
+    /// With stator slotting only: the magnet field's own means [⟨λ_s² S_pm⟩, ⟨λ_s² P_pm⟩] (T²),
+    /// which then turn with the rotor (the slot order), at the nodes of `table`. `None` for a
+    /// smooth stator, whose magnet means are the constants `s_pm`, `p_pm`.
+    slot_pm_table: Option<Vec<[f64; 2]>>,
     /// Brute-force fallback for windings without pole symmetry.
     fallback: Option<Box<MaxwellReference>>,
 }
@@ -70,23 +81,47 @@ impl UmpModel {
         let reference = MaxwellReference::new(motor);
         let r = reference.radius_m;
         let l = reference.length_m;
-        let (s_pm, p_pm) = reference.pm.bilinear_means(&reference.pm);
+        let slot = match motor.slotting {
+            Slotting::Smooth => None,
+            Slotting::SlotOpenings => Some(SlotPermeance::new(motor)),
+        };
+        // With slotting every mean is that of the slotted fields λ_s·B: ⟨λ_s B, λ_s B'⟩ = ⟨λ_s² B B'⟩.
+        let phases = match &slot {
+            None => reference.phases.clone(),
+            Some(slot) => reference.phases.each_ref().map(|f| slot.modulate(f)),
+        };
+        let (mut s_pm, mut p_pm) = reference.pm.bilinear_means(&reference.pm);
         let mut q_s = [[0.0; 3]; 3];
         let mut q_p = [[0.0; 3]; 3];
         for x in 0..3 {
             for y in 0..3 {
-                let (s, p) = reference.phases[x].bilinear_means(&reference.phases[y]);
+                let (s, p) = phases[x].bilinear_means(&phases[y]);
                 q_s[x][y] = s;
                 q_p[x][y] = p;
             }
         }
         let p = f64::from(motor.pole_pairs.max(1));
-        let table = (0..TABLE_NODES + 3)
-            .map(|j| {
-                let phi = 2.0 * PI * (j as f64 - 1.0) / TABLE_NODES as f64;
-                cross_terms(&reference.pm.rotated(phi / p), &reference.phases)
-            })
-            .collect();
+        let node_angle = |j: usize| 2.0 * PI * (j as f64 - 1.0) / TABLE_NODES as f64;
+        let (table, slot_pm_table) = match &slot {
+            None => (
+                (0..TABLE_NODES + 3).map(|j| cross_terms(&reference.pm.rotated(node_angle(j) / p), &phases)).collect(),
+                None,
+            ),
+            Some(slot) => {
+                let rows: Vec<([f64; 6], [f64; 2])> = (0..TABLE_NODES + 3)
+                    .map(|j| {
+                        let pm = slot.modulate(&reference.pm.rotated(node_angle(j) / p));
+                        let (s, p) = pm.bilinear_means(&pm);
+                        (cross_terms(&pm, &phases), [s, p])
+                    })
+                    .collect();
+                // The magnet means over one electrical period (nodes 1 … N), for k_ump.
+                let period = &rows[1..=TABLE_NODES];
+                s_pm = period.iter().map(|(_, m)| m[0]).sum::<f64>() / TABLE_NODES as f64;
+                p_pm = period.iter().map(|(_, m)| m[1]).sum::<f64>() / TABLE_NODES as f64;
+                (rows.iter().map(|(g, _)| *g).collect(), Some(rows.iter().map(|(_, m)| *m).collect()))
+            }
+        };
         let symmetric = Winding::new(motor).has_pole_symmetry();
         Self {
             force_scale: PI * l * r / (2.0 * MU0_H_PER_M),
@@ -98,6 +133,7 @@ impl UmpModel {
             q_s,
             q_p,
             table,
+            slot_pm_table,
             fallback: if symmetric { None } else { Some(Box::new(reference)) },
         }
     }
@@ -126,6 +162,55 @@ impl UmpModel {
         }
     }
 
+    /// Force and torque on the stator for an offset of the stator's axis from the rotor's in any
+    /// direction, (`offset_x_m`, `offset_y_m`) (m), the other arguments as in [`forces`](Self::forces).
+    /// The leading terms of `forces` rotated to the offset's direction: with E = e_x + i e_y,
+    ///
+    /// ```text
+    /// F_x + i F_y = (π L r/(2μ0)) · 2 c_0/δ_eff · (⟨S⟩ + i⟨P⟩) · E,   T = (π L r²/μ0) c_0 ⟨P⟩
+    /// ```
+    ///
+    /// (c_0 of |ε| = |E|/δ_eff); E = i e gives `forces`. |ε| is clamped to 0.99.
+    #[inline(always)]
+    pub fn forces_offset(
+        &self,
+        offset_x_m: f64,
+        offset_y_m: f64,
+        rotor_angle_rad: f64,
+        currents_a: [f64; 3],
+    ) -> MagneticForces {
+        let delta = self.effective_gap_m;
+        let e2 = offset_x_m * offset_x_m + offset_y_m * offset_y_m;
+        let limit = MAX_ABS_EPS * delta;
+        let scale = if e2 > limit * limit { limit / e2.sqrt() } else { 1.0 };
+        let (ex, ey) = (offset_x_m * scale, offset_y_m * scale);
+        if let Some(reference) = &self.fallback {
+            return Self::fallback_offset_forces(reference, ex, ey, rotor_angle_rad, currents_a);
+        }
+        let (mean_s, mean_p) = self.mean_stress_t2(rotor_angle_rad, currents_a);
+        let s2 = 1.0 - (ex * ex + ey * ey) / (delta * delta);
+        let c0 = 1.0 / (s2 * s2.sqrt());
+        let k = self.force_scale * 2.0 * c0 / delta;
+        MagneticForces {
+            fx_n: k * (ex * mean_s - ey * mean_p),
+            fy_n: k * (ey * mean_s + ex * mean_p),
+            torque_on_stator_nm: self.torque_scale * c0 * mean_p,
+        }
+    }
+
+    /// The quadrature of the reference model for an offset in any direction.
+    #[cold]
+    #[inline(never)]
+    fn fallback_offset_forces(
+        reference: &MaxwellReference,
+        offset_x_m: f64,
+        offset_y_m: f64,
+        rotor_angle_rad: f64,
+        currents_a: [f64; 3],
+    ) -> MagneticForces {
+        reference.forces_offset(offset_x_m, offset_y_m, rotor_angle_rad, currents_a, reference.recommended_points())
+    }
+
     /// The quadrature of the reference model, for windings without pole symmetry.
     #[cold]
     #[inline(never)]
@@ -143,15 +228,21 @@ impl UmpModel {
     #[inline(always)]
     pub fn mean_stress_t2(&self, rotor_angle_rad: f64, currents_a: [f64; 3]) -> (f64, f64) {
         let [ia, ib, ic] = currents_a;
-        let g = self.cross_terms_at(self.pole_pairs * rotor_angle_rad);
+        let phi = self.pole_pairs * rotor_angle_rad;
+        let g = self.cross_terms_at(phi);
+        // A smooth stator's magnet means are constants; slotted, they turn with the rotor.
+        let (s_pm, p_pm) = match &self.slot_pm_table {
+            None => (self.s_pm, self.p_pm),
+            Some(table) => self.slot_pm_at(table, phi),
+        };
         let quad = |q: &[[f64; 3]; 3]| {
             q[0][0] * ia * ia
                 + q[1][1] * ib * ib
                 + q[2][2] * ic * ic
                 + 2.0 * (q[0][1] * ia * ib + q[0][2] * ia * ic + q[1][2] * ib * ic)
         };
-        let s = self.s_pm + g[0] * ia + g[1] * ib + g[2] * ic + quad(&self.q_s);
-        let p = self.p_pm + g[3] * ia + g[4] * ib + g[5] * ic + quad(&self.q_p);
+        let s = s_pm + g[0] * ia + g[1] * ib + g[2] * ic + quad(&self.q_s);
+        let p = p_pm + g[3] * ia + g[4] * ib + g[5] * ic + quad(&self.q_p);
         (s, p)
     }
 
@@ -159,6 +250,11 @@ impl UmpModel {
     /// k_ump = π L r Σ_n (B_rn² − B_θn²)/(2μ0 δ_eff) = (π L r/(2μ0))·2 S_pm/δ_eff.
     pub fn stiffness_n_per_m(&self) -> f64 {
         self.force_scale * 2.0 * self.s_pm / self.effective_gap_m
+    }
+
+    /// Whether the stator's slot openings are in the permeance (`motor.slotting`).
+    pub fn is_slotted(&self) -> bool {
+        self.slot_pm_table.is_some()
     }
 
     /// Whether `forces` uses the fast closed form (true) or the quadrature fallback (false).
@@ -169,20 +265,7 @@ impl UmpModel {
     /// Cubic interpolation of the cross-term table at electrical position φ (rad).
     #[inline]
     fn cross_terms_at(&self, phi_rad: f64) -> [f64; 6] {
-        let nodes = TABLE_NODES as f64;
-        let turns = phi_rad * (1.0 / (2.0 * PI));
-        // Wrap with floor rather than fmod (rem_euclid), which is several times slower.
-        let u = (turns - crate::numeric::floor_fast(turns)) * nodes;
-        let j = (u as usize).min(TABLE_NODES - 1);
-        let t = u - j as f64;
-        // Catmull–Rom weights of nodes j − 1 … j + 2 (node j sits at table index j + 1).
-        let (t2, t3) = (t * t, t * t * t);
-        let w = [
-            0.5 * (-t + 2.0 * t2 - t3),
-            0.5 * (2.0 - 5.0 * t2 + 3.0 * t3),
-            0.5 * (t + 4.0 * t2 - 3.0 * t3),
-            0.5 * (t3 - t2),
-        ];
+        let (j, w) = catmull_rom_weights(phi_rad);
         let rows = &self.table[j..j + 4];
         let mut out = [0.0; 6];
         for (wk, row) in w.iter().zip(rows) {
@@ -192,6 +275,39 @@ impl UmpModel {
         }
         out
     }
+
+    /// Cubic interpolation of the slotted magnet means at electrical position φ (rad).
+    #[inline]
+    fn slot_pm_at(&self, table: &[[f64; 2]], phi_rad: f64) -> (f64, f64) {
+        let (j, w) = catmull_rom_weights(phi_rad);
+        let rows = &table[j..j + 4];
+        let mut out = (0.0, 0.0);
+        for (wk, row) in w.iter().zip(rows) {
+            out.0 += wk * row[0];
+            out.1 += wk * row[1];
+        }
+        out
+    }
+}
+
+/// First table row j and the Catmull–Rom weights of nodes j − 1 … j + 2 for electrical position
+/// φ (rad), wrapped into one period (node j sits at table index j + 1).
+#[inline(always)]
+fn catmull_rom_weights(phi_rad: f64) -> (usize, [f64; 4]) {
+    let nodes = TABLE_NODES as f64;
+    let turns = phi_rad * (1.0 / (2.0 * PI));
+    // Wrap with floor rather than fmod (rem_euclid), which is several times slower.
+    let u = (turns - crate::numeric::floor_fast(turns)) * nodes;
+    let j = (u as usize).min(TABLE_NODES - 1);
+    let t = u - j as f64;
+    let (t2, t3) = (t * t, t * t * t);
+    let w = [
+        0.5 * (-t + 2.0 * t2 - t3),
+        0.5 * (2.0 - 5.0 * t2 + 3.0 * t3),
+        0.5 * (t + 4.0 * t2 - 3.0 * t3),
+        0.5 * (t3 - t2),
+    ];
+    (j, w)
 }
 
 /// Magnet × armature cross terms 2⟨·,·⟩ of the bilinear stress means for one rotor position:

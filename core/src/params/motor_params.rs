@@ -12,6 +12,17 @@ pub enum InverterModel {
     TwoPhase,
 }
 
+/// How the air-gap permeance treats the stator surface (`core/src/model/slot_permeance.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Slotting {
+    /// Smooth stator surface: no slot openings in the permeance (run-spec versions 1–3).
+    Smooth,
+    /// Q slot openings of width `slot_opening_m` in the relative permeance (Zhu & Howe 1993,
+    /// mean 1/Carter's coefficient): the UMP and torque gain the slot orders.
+    SlotOpenings,
+}
+
 /// Outer-rotor PMBLDC hub motor (spec Table 2). Geometry radii increase outwards:
 /// stator iron to `stator_outer_radius_m`, air gap, magnets, rotor yoke.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -59,6 +70,10 @@ pub struct MotorParams {
     /// Slot opening width b₀ (m).
     #[schemars(range(min = 0.0, max = 0.02), extend("x-unit" = "m", "x-label" = "Slot opening b₀"))]
     pub slot_opening_m: f64,
+    /// Stator slotting in the air-gap permeance: smooth, or the slot openings (b₀ = slot_opening_m)
+    /// modulating the field, which puts the slot orders into the UMP and the torque.
+    #[schemars(extend("x-label" = "Stator slotting"))]
+    pub slotting: Slotting,
     /// Highest odd harmonic order n of the magnet field kept (-).
     #[schemars(range(min = 1, max = 201), extend("x-unit" = "", "x-label" = "Highest odd field harmonic n"))]
     pub field_harmonics: u32,
@@ -108,6 +123,7 @@ impl Default for MotorParams {
             recoil_permeability: 1.05,
             pole_arc_ratio: 0.8,
             slot_opening_m: 0.003,
+            slotting: Slotting::Smooth,
             field_harmonics: 41,
             phase_resistance_ohm: 0.03,
             inductance_h: 0.55e-3,

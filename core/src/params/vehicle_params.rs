@@ -1,6 +1,29 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+/// How the brush tyre's half contact length a follows the vertical tyre load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactLength {
+    /// a is `contact_half_length_m` whatever the load (run-spec versions 1–3).
+    Fixed,
+    /// a = a₀ √(F_z / F_z0) with a₀ = `contact_half_length_m` at the static load F_z0, so the
+    /// slip stiffness 2 k_x a² grows in proportion to F_z (Pacejka, Tyre and Vehicle Dynamics §3.2).
+    LoadDependent,
+}
+
+/// How the tyre's tread turns against the rim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum TyreModel {
+    /// The tread turns with the rim: the brush model's slip is taken at the wheel speed
+    /// (run-spec versions 1–3).
+    Brush,
+    /// Rigid ring (Zegelaar 1998, Maurice 2000, Pacejka §9): the tread ring has its own rotation,
+    /// tied to the rim by a torsional spring and damper; the slip is taken at the ring's speed.
+    RigidRing,
+}
+
 /// Quarter car, air spring and tyre (spec Table 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -53,9 +76,29 @@ pub struct VehicleParams {
     /// Brush tread stiffness per unit contact length k_x (N/m²).
     #[schemars(range(min = 1.0e5, max = 1.0e9), extend("x-unit" = "N/m²", "x-label" = "Tread stiffness k_x"))]
     pub tread_stiffness_n_per_m2: f64,
-    /// Half contact length a (m).
+    /// Half contact length a (m); with a load-dependent contact length, its value a₀ at the static load.
     #[schemars(range(min = 0.005, max = 0.3), extend("x-unit" = "m", "x-label" = "Half contact length a"))]
     pub contact_half_length_m: f64,
+    /// Contact length: fixed, or growing with the vertical tyre load as a = a₀ √(F_z / F_z0), so
+    /// that the slip stiffness is proportional to F_z and, at a mean slip, F_x follows F_z.
+    #[schemars(extend("x-label" = "Contact length"))]
+    pub contact_length: ContactLength,
+    /// Tyre model: the brush tyre on a rigid wheel, or a rigid tread ring turning against the rim
+    /// on a torsional spring and damper (a tread–rim rotational mode).
+    #[schemars(extend("x-label" = "Tyre model"))]
+    pub tyre_model: TyreModel,
+    /// Rotational inertia J_ring of the tread ring (belt and tread) about the axle (kg·m²); the
+    /// rotor and rim keep the rest of motor.inertia_kg_m2. Used only with the rigid-ring tyre.
+    #[schemars(range(min = 0.01, max = 5.0), extend("x-unit" = "kg·m²", "x-label" = "Tread-ring inertia J_ring"))]
+    pub tread_ring_inertia_kg_m2: f64,
+    /// Torsional stiffness k_θ between the rim and the tread ring (N·m/rad). Used only with the
+    /// rigid-ring tyre.
+    #[schemars(range(min = 100.0, max = 1.0e6), extend("x-unit" = "N·m/rad", "x-label" = "Tread-ring torsional stiffness k_θ"))]
+    pub tread_ring_stiffness_n_m_per_rad: f64,
+    /// Torsional damping c_θ between the rim and the tread ring (N·m·s/rad). Used only with the
+    /// rigid-ring tyre.
+    #[schemars(range(min = 0.0, max = 1000.0), extend("x-unit" = "N·m·s/rad", "x-label" = "Tread-ring torsional damping c_θ"))]
+    pub tread_ring_damping_n_m_s_per_rad: f64,
     /// Speed below which the slip denominator is held (m/s), a regularisation.
     #[schemars(range(min = 0.01, max = 5.0), extend("x-unit" = "m/s", "x-label" = "Slip regularisation speed"))]
     pub slip_min_speed_mps: f64,
@@ -70,6 +113,16 @@ pub struct VehicleParams {
     #[schemars(range(min = 0.5, max = 1.5), extend("x-unit" = "kg/m³", "x-label" = "Air density ρ"))]
     pub air_density_kg_per_m3: f64,
 }
+
+/// Tread-ring inertia (kg·m²): half of the default wheel's 0.6 kg·m², the belt-and-tread share
+/// of a passenger-car tyre and rim (`docs/parameters.md`).
+pub const DEFAULT_TREAD_RING_INERTIA_KG_M2: f64 = 0.3;
+/// Tread–rim torsional stiffness (N·m/rad): puts the free tread–rim mode,
+/// (1/2π)√(k_θ (1/J_ring + 1/J_wheel)), at 40.05 Hz with the default inertias (`docs/parameters.md`).
+pub const DEFAULT_TREAD_RING_STIFFNESS_N_M_PER_RAD: f64 = 9500.0;
+/// Tread–rim torsional damping (N·m·s/rad): 5 % of critical for the free mode,
+/// 2 · 0.05 · √(k_θ J_ring J_wheel / (J_ring + J_wheel)) (`docs/parameters.md`).
+pub const DEFAULT_TREAD_RING_DAMPING_N_M_S_PER_RAD: f64 = 3.8;
 
 impl Default for VehicleParams {
     fn default() -> Self {
@@ -91,6 +144,11 @@ impl Default for VehicleParams {
             friction_coeff: 0.8,
             tread_stiffness_n_per_m2: 1.2e7,
             contact_half_length_m: 0.05,
+            contact_length: ContactLength::Fixed,
+            tyre_model: TyreModel::Brush,
+            tread_ring_inertia_kg_m2: DEFAULT_TREAD_RING_INERTIA_KG_M2,
+            tread_ring_stiffness_n_m_per_rad: DEFAULT_TREAD_RING_STIFFNESS_N_M_PER_RAD,
+            tread_ring_damping_n_m_s_per_rad: DEFAULT_TREAD_RING_DAMPING_N_M_S_PER_RAD,
             slip_min_speed_mps: 0.5,
             gravity_mps2: 9.8,
             drag_area_m2: 0.7,

@@ -11,9 +11,10 @@ use crate::model::speed_controller::SpeedController;
 use crate::model::startup_ramp::StartupRamp;
 use crate::model::tire_enveloping::ContactPatchAverage;
 use crate::model::tire_model::TireModel;
+use crate::model::tread_ring::TreadRing;
 use crate::model::ump_model::{UmpModel, shared_ump_model};
-use crate::params::{InverterModel, VehicleParams};
-use crate::spec::{LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
+use crate::params::{InverterModel, TyreModel, VehicleParams};
+use crate::spec::{CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
 
 // State vector layout.
 pub(super) const ZS: usize = 0;
@@ -33,7 +34,11 @@ pub(super) const E_EM: usize = 14;
 /// Vehicle speed (m/s) and distance travelled (m): states only with the longitudinal DOF.
 pub(super) const VEH_V: usize = 15;
 pub(super) const VEH_X: usize = 16;
-pub(super) const N: usize = 17;
+/// Rim-to-tread-ring twist φ = θ_rim − θ_ring (rad) and the ring's speed ω_ring (rad/s): states
+/// only with the rigid-ring tyre.
+pub(super) const RING_TWIST: usize = 17;
+pub(super) const RING_OMEGA: usize = 18;
+pub(super) const N: usize = 19;
 pub(super) type State = [f64; N];
 
 /// Electrical angle past a sector boundary at which the next sector is taken to have begun
@@ -82,6 +87,9 @@ pub(super) struct Plant {
     /// UMP uses the instantaneous eccentricity (HDD-AS) or the static one (traditional).
     pub(super) ump_feedback: bool,
     pub(super) e0_m: f64,
+    /// The rotor-fixed (dynamic) eccentricity e_d (m), `None` when it is zero: the rotor's
+    /// magnetic centre sits e_d from its axis towards the rotor angle θ_m (the magnet d-axis).
+    pub(super) rotor_runout_m: Option<f64>,
     pub(super) air_gap_m: f64,
     pub(super) pole_pairs: f64,
     pub(super) theta_offset_rad: f64,
@@ -89,7 +97,8 @@ pub(super) struct Plant {
     pub(super) resistance_ohm: f64,
     pub(super) inductance_h: f64,
     pub(super) dc_link_v: f64,
-    /// 1/J and 1/L₁: the inner loop multiplies instead of dividing.
+    /// 1/J and 1/L₁: the inner loop multiplies instead of dividing. With the rigid-ring tyre J is
+    /// the rotor and rim's share, J − J_ring.
     pub(super) inv_inertia: f64,
     pub(super) inv_inductance: f64,
     pub(super) friction: f64,
@@ -100,6 +109,11 @@ pub(super) struct Plant {
     pub(super) vehicle: VehicleParams,
     pub(super) inv_quarter_mass: f64,
     pub(super) three_phase_inverter: bool,
+    /// The free-wheel end is found by the quadratic first trial (run-spec version 4 on) or by
+    /// four regula-falsi trials (versions 1–3).
+    pub(super) quadratic_zero_search: bool,
+    /// The tread ring, with the rigid-ring tyre; its 1/J_ring (1/(kg·m²)).
+    pub(super) ring: Option<(TreadRing, f64)>,
     /// The last road evaluation at a prescribed vehicle speed: (t (s), height (m), rate (m/s)).
     /// The road under the tyre is then a function of time alone, and RK4 asks for it twice at
     /// t + h/2 (stages 2 and 3) and again at the next step's start when that equals the last
@@ -135,6 +149,10 @@ impl Plant {
             None => road.height_m(0.0),
             Some(e) => e.height_m(&road, 0.0),
         };
+        let ring = match spec.vehicle.tyre_model {
+            TyreModel::Brush => None,
+            TyreModel::RigidRing => Some(TreadRing::new(&spec.vehicle, m.inertia_kg_m2)),
+        };
         Self {
             spec: spec.clone(),
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
@@ -151,6 +169,7 @@ impl Plant {
             },
             ump_feedback: spec.model == ModelVariant::HddAs,
             e0_m: spec.eccentricity_m(),
+            rotor_runout_m: Some(spec.dynamic_eccentricity_m()).filter(|&e| e != 0.0),
             air_gap_m: m.air_gap_m,
             pole_pairs: m.pole_pairs as f64,
             theta_offset_rad: m.commutation_offset_deg.to_radians(),
@@ -158,7 +177,7 @@ impl Plant {
             resistance_ohm: m.phase_resistance_ohm,
             inductance_h: m.inductance_h,
             dc_link_v: m.dc_link_voltage_v,
-            inv_inertia: 1.0 / m.inertia_kg_m2,
+            inv_inertia: 1.0 / ring.map_or(m.inertia_kg_m2, |r| r.wheel_inertia_kg_m2),
             inv_inductance: 1.0 / m.inductance_h,
             friction: m.friction_n_m_s_per_rad,
             vehicle_speed_mps: v,
@@ -167,6 +186,8 @@ impl Plant {
             vehicle: spec.vehicle.clone(),
             inv_quarter_mass: 1.0 / spec.vehicle.quarter_mass_kg(),
             three_phase_inverter: m.inverter == InverterModel::ThreePhase,
+            quadratic_zero_search: spec.current_zero_search == CurrentZeroSearch::Quadratic,
+            ring: ring.map(|r| (r, 1.0 / r.ring_inertia_kg_m2)),
             road_cache: std::cell::Cell::new((f64::NAN, 0.0, 0.0)),
         }
     }
@@ -203,8 +224,13 @@ impl Plant {
         y[OMEGA] = self.omega_ref_rad_s;
         y[VEH_V] = self.vehicle_speed_mps;
         let drag = if self.vehicle_dof { self.vehicle.quarter_drag_n(self.vehicle_speed_mps) } else { 0.0 };
-        let steady_torque =
-            self.tire.load_torque_nm(drag, self.tire.static_load_n) + self.friction * self.omega_ref_rad_s;
+        let tyre_torque = self.tire.load_torque_nm(drag, self.tire.static_load_n);
+        let steady_torque = tyre_torque + self.friction * self.omega_ref_rad_s;
+        if let Some((ring, _)) = &self.ring {
+            // The ring turns with the rim, twisted by the torque it passes to the road.
+            y[RING_OMEGA] = self.omega_ref_rad_s;
+            y[RING_TWIST] = ring.static_twist_rad(tyre_torque);
+        }
         let current = steady_torque / (2.0 * self.emf_constant);
         let mode = self.mode_for(&y);
         y[IA + mode.high] = current;
@@ -257,7 +283,15 @@ impl Plant {
         let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);
         let ump_eccentricity = if self.ump_feedback { eccentricity_m } else { self.e0_m };
         let currents = [y[IA], y[IA + 1], y[IA + 2]];
-        let ump = self.ump.forces(ump_eccentricity, y[THETA], currents);
+        let ump = match self.rotor_runout_m {
+            None => self.ump.forces(ump_eccentricity, y[THETA], currents),
+            Some(e_d) => {
+                // The rotor's centre is at e_d·(cos θ_m, sin θ_m) from its axis, so the stator's
+                // offset from it is (0, e) − e_d·(cos θ_m, sin θ_m).
+                let (s, c) = y[THETA].sin_cos();
+                self.ump.forces_offset(-e_d * c, ump_eccentricity - e_d * s, y[THETA], currents)
+            }
+        };
 
         let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
         let accel = self.car.accelerations(&vertical, ump.fy_n, fz - self.tire.static_load_n);
@@ -269,9 +303,15 @@ impl Plant {
         dy[VR] = accel[2];
 
         let omega = y[OMEGA];
-        let slip = self.tire.slip_ratio(omega, speed);
+        // With the rigid ring the tyre's forces act on the ring; the rim feels the twist torque.
+        let (tread_omega, ring_torque) = match &self.ring {
+            None => (omega, 0.0),
+            Some((ring, _)) => (y[RING_OMEGA], ring.coupling_torque_nm(y[RING_TWIST], omega - y[RING_OMEGA])),
+        };
+        let slip = self.tire.slip_ratio(tread_omega, speed);
         let fx = self.tire.longitudinal_force_n(slip, fz);
-        let load_torque = self.tire.load_torque_nm(fx, fz);
+        let tyre_torque = self.tire.load_torque_nm(fx, fz);
+        let load_torque = if self.ring.is_some() { ring_torque } else { tyre_torque };
 
         let k = phase_emf_constants(self.emf_constant, self.theta_e(y));
         let emf = k.map(|kx| kx * omega);
@@ -308,6 +348,10 @@ impl Plant {
         };
 
         dy[OMEGA] = (em_torque - load_torque - self.friction * omega) * self.inv_inertia;
+        if let Some((_, inv_ring_inertia)) = &self.ring {
+            dy[RING_TWIST] = omega - y[RING_OMEGA];
+            dy[RING_OMEGA] = (ring_torque - tyre_torque) * inv_ring_inertia;
+        }
         dy[THETA] = omega;
         dy[E_DC] = dc_power;
         dy[E_CU] = r * (currents[0] * currents[0] + currents[1] * currents[1] + currents[2] * currents[2]);
@@ -330,5 +374,57 @@ impl Plant {
             voltage_command_v: u_cmd,
         };
         (dy, aux)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::RoadGenerator;
+
+    fn rigid_ring_spec(longitudinal: LongitudinalModel) -> RunSpec {
+        let mut spec = RunSpec { road_generator: RoadGenerator::Flat, longitudinal, ..RunSpec::default() };
+        spec.vehicle.tyre_model = TyreModel::RigidRing;
+        spec
+    }
+
+    /// On a flat road the run starts twisted by the tyre's steady torque: T = (F_x + f F_z0) r
+    /// (F_x the drag with the vehicle DOF) at φ = T / k_θ, the rim feeling T; with the speed
+    /// prescribed the ring is then in balance and the twist does not change.
+    #[test]
+    fn the_rigid_ring_starts_twisted_by_the_steady_torque_over_k() {
+        for longitudinal in [LongitudinalModel::PrescribedSpeed, LongitudinalModel::VehicleDof] {
+            let spec = rigid_ring_spec(longitudinal);
+            let plant = Plant::new(&spec);
+            let y = plant.initial_state();
+            let v = &spec.vehicle;
+            let drag = if longitudinal == LongitudinalModel::VehicleDof {
+                v.quarter_drag_n(spec.vehicle_speed_mps())
+            } else {
+                0.0
+            };
+            let torque = (drag + v.rolling_resistance_coeff * v.static_tire_load_n()) * v.rolling_radius_m;
+            assert!((y[RING_TWIST] - torque / v.tread_ring_stiffness_n_m_per_rad).abs() < 1e-15, "{longitudinal:?}");
+            let mode = plant.mode_for(&y);
+            let (dy, aux) = plant.derivatives(0.0, &y, &mode);
+            assert_eq!(dy[RING_TWIST], 0.0);
+            assert!((aux.load_torque_nm - torque).abs() < 1e-12 * torque, "the rim feels the twist torque");
+            if longitudinal == LongitudinalModel::PrescribedSpeed {
+                // The ring's torque balance: k_θ φ against the rolling-resistance moment at zero
+                // slip. (With the vehicle DOF the run starts at zero slip too, so the drag's share
+                // of F_x builds up in the first milliseconds, for the brush tyre as well.)
+                assert_eq!(aux.driving_force_n, 0.0);
+                assert!(dy[RING_OMEGA].abs() < 1e-12 * torque / v.tread_ring_inertia_kg_m2, "{}", dy[RING_OMEGA]);
+            }
+        }
+    }
+
+    /// With the brush tyre the ring's states stay out of the run: zero, and zero rates.
+    #[test]
+    fn without_the_rigid_ring_its_states_are_zero() {
+        let plant = Plant::new(&RunSpec::default());
+        let y = plant.initial_state();
+        let (dy, _) = plant.derivatives(0.0, &y, &plant.mode_for(&y));
+        assert_eq!([y[RING_TWIST], y[RING_OMEGA], dy[RING_TWIST], dy[RING_OMEGA]], [0.0; 4]);
     }
 }

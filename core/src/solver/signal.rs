@@ -41,7 +41,7 @@ signals! {
     UmpFx => ("ump_fx_n", "Horizontal UMP", "N", "/ump/fx", "horizontal UMP on the stator"),
     DrivingForce => ("driving_force_n", "Driving force", "N", "/tire/fx", "longitudinal tyre force F_x"),
     SlipRatio => ("slip_ratio", "Slip ratio", "1", "/tire/slip", "longitudinal slip ratio s"),
-    LoadTorque => ("load_torque_nm", "Load torque", "N·m", "/motor/torque/load", "motor load torque T_L = (F_x + f F_z) r"),
+    LoadTorque => ("load_torque_nm", "Load torque", "N·m", "/motor/torque/load", "motor load torque T_L = (F_x + f F_z) r; with the rigid-ring tyre, the rim–ring twist torque"),
     ElectromagneticTorque => ("em_torque_nm", "Electromagnetic torque", "N·m", "/motor/torque/electromagnetic", "electromagnetic torque T_e"),
     CurrentA => ("current_a_a", "Phase-a current", "A", "/motor/current/a", "phase a current"),
     CurrentB => ("current_b_a", "Phase-b current", "A", "/motor/current/b", "phase b current"),

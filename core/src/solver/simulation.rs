@@ -3,7 +3,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, VEH_V, ZR, ZS, ZST};
+use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, THETA, VEH_V, ZR, ZS, ZST};
 use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories, WindowIntegrals};
 use crate::spec::{RunSpec, SpecError};
 
@@ -208,10 +208,18 @@ impl Plant {
         if !aux.ump.fy_n.is_finite() || !aux.tire_vertical_force_n.is_finite() {
             return Err(SimError::NonFinite { time_s: t, what: "forces".into() });
         }
-        if aux.eccentricity_m.abs() >= self.air_gap_m {
+        // With a rotor-fixed eccentricity the gap closes by the whole offset vector.
+        let offset_m = match self.rotor_runout_m {
+            None => aux.eccentricity_m.abs(),
+            Some(e_d) => {
+                let (s, c) = y[THETA].sin_cos();
+                (e_d * c).hypot(aux.eccentricity_m - e_d * s)
+            }
+        };
+        if offset_m >= self.air_gap_m {
             return Err(SimError::RotorStatorContact {
                 time_s: t,
-                eccentricity_mm: aux.eccentricity_m.abs() * 1e3,
+                eccentricity_mm: offset_m * 1e3,
                 air_gap_mm: self.air_gap_m * 1e3,
             });
         }

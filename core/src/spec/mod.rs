@@ -9,7 +9,8 @@ pub mod versions;
 
 pub use run_cost::{BudgetError, BudgetLimit, CostBudget, RunCost};
 pub use run_spec::{
-    LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec,
+    CurrentZeroSearch, LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadEnveloping,
+    RoadGenerator, RunSpec,
 };
 pub use spec_error::{SpecError, range_text};
 pub use versions::{SPEC_VERSION, VERSION_PARAM};

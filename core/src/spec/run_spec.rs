@@ -106,6 +106,19 @@ pub enum LongitudinalModel {
     VehicleDof,
 }
 
+/// How the solver finds the instant a free-wheeling diode's current reaches zero
+/// (`core/src/solver/stepper.rs`; `docs/model-solver.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurrentZeroSearch {
+    /// Run-spec versions 1–3: four regula-falsi trials (RK4 steps of trial lengths) every time.
+    FourSecantTrials,
+    /// A quadratic through the current at the step's start, its slope there and its value at
+    /// the step's end gives the first trial; Illinois regula falsi refines it only while the
+    /// current there is above 10⁻⁴ of the current at the start (one trial in the runs measured).
+    Quadratic,
+}
+
 /// One run, completely described. Each field declares, next to itself, its unit (`x-unit`), its
 /// label (`x-label`), its range and, for the dashboard's sidebar, its control (`x-control`);
 /// the doc comment is its help text. Validation, `/api/schema`, the CLI flags and the page's
@@ -126,6 +139,12 @@ pub struct RunSpec {
     /// Static (assembly) eccentricity e₀ of the stator in the rotor; at most a quarter of the air gap.
     #[schemars(range(min = 0.0, max = 0.5), extend("x-unit" = "mm", "x-label" = "Static eccentricity e₀", "x-control" = "slider"))]
     pub eccentricity_mm: f64,
+    /// Dynamic (rotor-fixed) eccentricity e_d: a runout of the rotor's magnetic centre about its
+    /// axis (bearing or rim runout) that turns with the rotor and adds as a vector to the vertical
+    /// stator–rotor offset, so the UMP gains the once-per-revolution order. e₀ + e_d is at most a
+    /// quarter of the air gap.
+    #[schemars(range(min = 0.0, max = 0.5), extend("x-unit" = "mm", "x-label" = "Dynamic eccentricity e_d"))]
+    pub dynamic_eccentricity_mm: f64,
     /// ISO 8608 road class, A (very good) to H.
     #[schemars(extend("x-label" = "Road class (ISO 8608)", "x-control" = "select"))]
     pub road_class: RoadClass,
@@ -155,6 +174,10 @@ pub struct RunSpec {
     /// Fixed integration step of the RK4 solver.
     #[schemars(range(min = 1.0e-6, max = 5.0e-4), extend("x-unit" = "s", "x-label" = "Time step"))]
     pub time_step_s: f64,
+    /// How the solver finds the end of a free-wheeling interval (a floating phase's current
+    /// reaching zero), which it steps onto exactly.
+    #[schemars(extend("x-label" = "Current-zero search"))]
+    pub current_zero_search: CurrentZeroSearch,
     /// Rate of the recorded time histories; 1/time_step_s must be a whole multiple of it.
     #[schemars(range(min = 10.0, max = 20_000.0), extend("x-unit" = "Hz", "x-label" = "Output rate"))]
     pub output_rate_hz: f64,
@@ -174,6 +197,7 @@ impl Default for RunSpec {
             speed_rpm: 500.0,
             damping_ns_per_m: DEFAULT_DAMPING_NS_PER_M,
             eccentricity_mm: 0.1,
+            dynamic_eccentricity_mm: 0.0,
             road_class: RoadClass::B,
             road_generator: RoadGenerator::FilteredNoise,
             road_cutoff_cycles_per_m: 0.011,
@@ -183,6 +207,7 @@ impl Default for RunSpec {
             duration_s: 10.0,
             transient_s: 2.0,
             time_step_s: DEFAULT_TIME_STEP_S,
+            current_zero_search: CurrentZeroSearch::Quadratic,
             output_rate_hz: 1000.0,
             longitudinal: LongitudinalModel::PrescribedSpeed,
             vehicle: VehicleParams::default(),
@@ -192,7 +217,7 @@ impl Default for RunSpec {
 }
 
 /// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
-/// version 4 of that build), to prove that share links of versions 1 and 2 still reproduce
+/// version 5 of that build), to prove that share links of versions 1 to 4 still reproduce
 /// their runs once a default has moved on.
 #[cfg(not(feature = "altered-defaults"))]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
@@ -237,6 +262,11 @@ impl RunSpec {
     /// Static eccentricity e₀ (m).
     pub fn eccentricity_m(&self) -> f64 {
         self.eccentricity_mm * 1.0e-3
+    }
+
+    /// Dynamic (rotor-fixed) eccentricity e_d (m).
+    pub fn dynamic_eccentricity_m(&self) -> f64 {
+        self.dynamic_eccentricity_mm * 1.0e-3
     }
 
     /// Solver steps between two recorded samples.
@@ -326,7 +356,9 @@ impl RunSpec {
         Self::from_pairs_over(&base, pairs.into_iter().filter(|(k, _)| *k != VERSION_PARAM))
     }
 
-    fn from_pairs_over<'a>(
+    /// [`from_pairs`](Self::from_pairs) over the given defaults instead of today's (a later
+    /// pair wins): the CLI's `--set` over a run-spec version's frozen defaults.
+    pub fn from_pairs_over<'a>(
         base: &RunSpec,
         pairs: impl IntoIterator<Item = (&'a str, &'a str)>,
     ) -> Result<Self, SpecError> {
@@ -389,6 +421,26 @@ impl RunSpec {
         if self.eccentricity_mm > 0.25 * gap_mm {
             return Err(SpecError::out_of_range("eccentricity_mm", self.eccentricity_mm, 0.0, 0.25 * gap_mm, "mm"));
         }
+        // The static and the rotating offsets line up once per turn: |e| reaches e₀ + e_d.
+        if self.eccentricity_mm + self.dynamic_eccentricity_mm > 0.25 * gap_mm {
+            // Shown to the micrometre: 0.5 − 0.1 would print as 0.39999999999999997.
+            let um = |mm: f64| (mm * 1e3).round() / 1e3;
+            let room_mm = um(0.25 * gap_mm - self.eccentricity_mm);
+            return Err(SpecError::invalid(
+                "dynamic_eccentricity_mm",
+                format!("{}", self.dynamic_eccentricity_mm),
+                format!(
+                    "0 to {room_mm} mm (a quarter of the air gap, {} mm, less e₀ = {} mm)",
+                    0.25 * gap_mm,
+                    self.eccentricity_mm
+                ),
+                format!(
+                    "e₀ + e_d = {} mm exceeds a quarter of the air gap ({} mm): the combined eccentricity reaches it once per turn",
+                    um(self.eccentricity_mm + self.dynamic_eccentricity_mm),
+                    um(0.25 * gap_mm)
+                ),
+            ));
+        }
         if self.transient_s >= self.duration_s {
             return Err(SpecError::invalid(
                 "transient_s",
@@ -433,12 +485,52 @@ impl RunSpec {
                 ),
             ));
         }
+        if self.motor.slotting == crate::params::Slotting::SlotOpenings {
+            check_slot_openings(&self.motor)?;
+        }
+        if self.vehicle.tyre_model == crate::params::TyreModel::RigidRing {
+            self.validate_rigid_ring()?;
+        }
         if self.motor.coil_pitch_slots > self.motor.slots {
             return Err(SpecError::invalid(
                 "motor.coil_pitch_slots",
                 self.motor.coil_pitch_slots.to_string(),
                 format!("1 to motor.slots ({})", self.motor.slots),
                 "the coil pitch cannot exceed the number of slots",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The rigid-ring tyre's own rules: the ring is part of the wheel, and the explicit RK4 step
+    /// must resolve the ring's coupling to the road. On the road the ring's speed relaxes to the
+    /// road's at the rate λ = C_s r² / (J_ring v) (1/s; the brush slip's damping, C_s at up to
+    /// twice the static load for a load-dependent contact length, v at least v_min); RK4 is stable
+    /// on a real eigenvalue for λ h < 2.78, and the step is held to λ h ≤ 2.
+    fn validate_rigid_ring(&self) -> Result<(), SpecError> {
+        let v = &self.vehicle;
+        if v.tread_ring_inertia_kg_m2 >= self.motor.inertia_kg_m2 {
+            return Err(SpecError::invalid(
+                "vehicle.tread_ring_inertia_kg_m2",
+                format!("{}", v.tread_ring_inertia_kg_m2),
+                format!("less than motor.inertia_kg_m2 ({} kg·m²)", self.motor.inertia_kg_m2),
+                "the tread ring is part of the wheel: its inertia must be less than the whole wheel's",
+            ));
+        }
+        let load_factor = if v.contact_length == crate::params::ContactLength::LoadDependent { 2.0 } else { 1.0 };
+        let speed = self.vehicle_speed_mps().max(v.slip_min_speed_mps);
+        let rate =
+            load_factor * v.slip_stiffness_n() * v.rolling_radius_m.powi(2) / (v.tread_ring_inertia_kg_m2 * speed);
+        let max_step = 2.0 / rate;
+        if self.time_step_s > max_step {
+            return Err(SpecError::invalid(
+                "time_step_s",
+                format!("{}", self.time_step_s),
+                format!("at most {max_step:.3e} s with the rigid-ring tyre at {} rpm", self.speed_rpm),
+                format!(
+                    "the tread ring's coupling to the road relaxes at {rate:.0} 1/s at this speed, too fast for the step; \
+                     shorten time_step_s, raise speed_rpm or vehicle.tread_ring_inertia_kg_m2"
+                ),
             ));
         }
         Ok(())
@@ -459,6 +551,52 @@ impl RunSpec {
             "versions": versions,
         })
     }
+}
+
+/// With slotting on, the dip of each opening must fit in a slot pitch (1.6 b₀ ≤ t) and keep the
+/// permeance non-negative at the slot centre (1 − 2β ≥ 0), and Q must be a multiple of 2p (the
+/// real-time UMP model's symmetry).
+fn check_slot_openings(motor: &MotorParams) -> Result<(), SpecError> {
+    let lam = crate::model::slot_permeance::SlotPermeance::new(motor);
+    let pitch_mm = 2.0 * std::f64::consts::PI * motor.stator_outer_radius_m / f64::from(motor.slots.max(1)) * 1e3;
+    if !lam.dip_fits() || lam.minimum() < 0.0 {
+        // Carter's σ grows with b₀/δ_eff; bisect for the widest opening both rules allow.
+        let fits = |b0_m: f64| {
+            let l = crate::model::slot_permeance::SlotPermeance::new(&MotorParams {
+                slot_opening_m: b0_m,
+                ..motor.clone()
+            });
+            l.dip_fits() && l.minimum() >= 0.0
+        };
+        let (mut lo, mut hi) = (0.0, motor.slot_opening_m);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid) { lo = mid } else { hi = mid }
+        }
+        return Err(SpecError::invalid(
+            "motor.slot_opening_m",
+            format!("{}", motor.slot_opening_m),
+            format!("0 to {:.6} m with motor.slotting = slot-openings", lo),
+            format!(
+                "a slot opening of {} mm is too wide for the slot-opening permeance (slot pitch {pitch_mm:.2} mm, magnetic gap {:.2} mm)",
+                motor.slot_opening_m * 1e3,
+                motor.effective_gap_m() * 1e3
+            ),
+        ));
+    }
+    if !motor.slots.is_multiple_of(2 * motor.pole_pairs) {
+        return Err(SpecError::invalid(
+            "motor.slotting",
+            "slot-openings",
+            format!("smooth, or motor.slots a multiple of 2p = {}", 2 * motor.pole_pairs),
+            format!(
+                "{} slots are not a multiple of 2p = {}: the real-time UMP model needs the slot orders to be multiples of 2p",
+                motor.slots,
+                2 * motor.pole_pairs
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn path_error(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {

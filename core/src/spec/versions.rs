@@ -14,7 +14,13 @@
 //! Version 2 added the road's start-up ramp (`startup_ramp_s`, 1 s; version 1 had none, 0 s)
 //! and tyre enveloping (`road_enveloping`, default `none` as in version 1). Version 3 lengthened
 //! the RK4 step (`time_step_s`) from 2·10⁻⁴ s to 1/3000 s, inside the accuracy the convergence
-//! test proves (`docs/parameters.md`), for 30 % faster runs.
+//! test proves (`docs/parameters.md`), for 30 % faster runs. Version 4 finds the end of a
+//! free-wheeling interval from a quadratic first trial (`current_zero_search`, `quadratic`;
+//! versions 1–3 ran four regula-falsi trials, `four-secant-trials`): one trial instead of four,
+//! 14 % fewer right-hand sides at 700 rpm, the same indices to 0.001 %; it also added the
+//! mechanisms tried against the paper's findings (`docs/paper-comparison.md`) as fields whose
+//! defaults keep version 3's behaviour: `motor.slotting`, `dynamic_eccentricity_mm`,
+//! `vehicle.contact_length`, `vehicle.tyre_model` and the tread ring's constants.
 
 use serde_json::Value;
 
@@ -22,10 +28,10 @@ use super::{RunSpec, SpecError};
 
 /// The version this build writes into every share link.
 #[cfg(not(feature = "altered-defaults"))]
-pub const SPEC_VERSION: u32 = 3;
-/// A test build whose defaults differ from version 3 (feature `altered-defaults`).
-#[cfg(feature = "altered-defaults")]
 pub const SPEC_VERSION: u32 = 4;
+/// A test build whose defaults differ from version 4 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 5;
 
 /// Query-string name of the version in a share link.
 pub const VERSION_PARAM: &str = "v";
@@ -35,13 +41,34 @@ pub const PUBLISHED: &[(u32, &str)] = &[
     (1, include_str!("../../spec-versions/v1.json")),
     (2, include_str!("../../spec-versions/v2.json")),
     (3, include_str!("../../spec-versions/v3.json")),
+    (4, include_str!("../../spec-versions/v4.json")),
 ];
 
 /// Fields added after version 1: (the first version that has it, its dotted name, the value
 /// that gives the behaviour of every version before). The frozen files of those versions do
 /// not name the field; [`defaults_of`] fills it in with this value.
 pub fn added_fields() -> Vec<(u32, &'static str, Value)> {
-    vec![(2, "road_enveloping", Value::from("none")), (2, "startup_ramp_s", Value::from(0.0))]
+    vec![
+        (2, "road_enveloping", Value::from("none")),
+        (2, "startup_ramp_s", Value::from(0.0)),
+        (4, "current_zero_search", Value::from("four-secant-trials")),
+        (4, "motor.slotting", Value::from("smooth")),
+        (4, "dynamic_eccentricity_mm", Value::from(0.0)),
+        (4, "vehicle.contact_length", Value::from("fixed")),
+        (4, "vehicle.tyre_model", Value::from("brush")),
+        // Used only with the rigid-ring tyre, which versions 1–3 did not have: today's values.
+        (4, "vehicle.tread_ring_inertia_kg_m2", Value::from(crate::params::DEFAULT_TREAD_RING_INERTIA_KG_M2)),
+        (
+            4,
+            "vehicle.tread_ring_stiffness_n_m_per_rad",
+            Value::from(crate::params::DEFAULT_TREAD_RING_STIFFNESS_N_M_PER_RAD),
+        ),
+        (
+            4,
+            "vehicle.tread_ring_damping_n_m_s_per_rad",
+            Value::from(crate::params::DEFAULT_TREAD_RING_DAMPING_N_M_S_PER_RAD),
+        ),
+    ]
 }
 
 /// The defaults links of `version` were written against, if the version is known.
@@ -56,8 +83,20 @@ pub fn defaults_of(version: u32) -> Option<RunSpec> {
     let Value::Object(map) = &mut value else { fail(&"not a JSON object") };
     for (since, name, old) in added_fields() {
         if version < since {
-            // Top-level fields only so far; a frozen file that already names one is a defect.
-            if map.insert(name.to_string(), old).is_some() {
+            // A dotted name is a field of a sub-object (`vehicle.contact_length`); a frozen file
+            // that already names the field is a defect.
+            let (parents, leaf) = match name.rsplit_once('.') {
+                Some((parents, leaf)) => (Some(parents), leaf),
+                None => (None, name),
+            };
+            let mut slot = &mut *map;
+            for key in parents.into_iter().flat_map(|p| p.split('.')) {
+                match slot.get_mut(key) {
+                    Some(Value::Object(inner)) => slot = inner,
+                    _ => fail(&format!("has no object `{key}` for `{name}`")),
+                }
+            }
+            if slot.insert(leaf.to_string(), old).is_some() {
                 fail(&format!("names `{name}`, which version {since} added"));
             }
         }

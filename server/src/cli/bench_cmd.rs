@@ -1,15 +1,20 @@
 //! `hddas bench`: the bench validation (paper Figs. 9–10). A run of the bench preset (or of the
 //! spec given), the rotor (unsprung) acceleration spectrum over 1–70 Hz with its peaks found and
-//! labelled beside the linear model's natural frequencies, and the phase current.
+//! labelled beside the linear model's natural frequencies, and the phase current. With several
+//! `--seeds` its cells are the study's (`hddas_core::analysis::study::bench`, one per seed), and
+//! `--shard K/N` runs one slice of them for `hddas merge`.
 
 use std::path::PathBuf;
 
 use clap::Args;
 use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use hddas_core::analysis::linear_model::{LinearModel, Mode};
-use hddas_core::analysis::study::{Study, StudyRequest};
+use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
+use hddas_core::spec::RunSpec;
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use super::shard_file::ShardArgs;
 use super::study_figure::{Guide, Mark, Panel, Series, render};
 use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
 use super::{CliError, SpecArgs};
@@ -38,8 +43,31 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub out: OutputArgs,
     /// Write the phase current (time_s, current_a_a) as CSV to FILE.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "shard")]
     pub current_csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub sharding: ShardArgs,
+}
+
+/// What a bench validation over several seeds is run on: the spec (the bench preset's unless
+/// given), the Welch segment and the seeds. A shard file carries it so merge can check it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchParams {
+    pub base: RunSpec,
+    pub segment_s: f64,
+    pub seeds: Vec<u64>,
+}
+
+impl BenchParams {
+    /// The study's plan (the one definition in `hddas_core::analysis::study::bench`) on the spec
+    /// as built: one cell per seed.
+    fn plan(&self) -> Result<StudyPlan, CliError> {
+        let mut request = StudyRequest::defaults(Study::Bench);
+        request.set("base", "spec")?;
+        request.set("segment_s", &self.segment_s.to_string())?;
+        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+        Ok(request.plan(&self.base)?)
+    }
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
@@ -60,7 +88,18 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         )));
     }
     if args.seeds.len() > 1 {
-        return run_seeds(args, &spec);
+        if args.current_csv.is_some() {
+            // The phase current is one run's; over several seeds there is no one current to write.
+            return Err(CliError::Usage(
+                "--current-csv writes one run's phase current: give it one seed (--seeds N), not several".into(),
+            ));
+        }
+        return run_seeds(args, spec);
+    }
+    if args.sharding.shard.is_some() {
+        return Err(CliError::Usage(
+            "--shard needs --seeds with at least two seeds: the bench's cells are its seeds".into(),
+        ));
     }
     if let Some(&seed) = args.seeds.first() {
         spec.seed = seed;
@@ -162,24 +201,31 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Several seeds: the bench run on every seed (the one study definition), the ASD's mean and
-/// spread bin by bin, the peaks of the mean ASD, and the phase current of the first seed.
-fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliError> {
-    let mut request = StudyRequest::defaults(Study::Bench);
-    request.set("base", "spec")?;
-    request.set("segment_s", &args.segment_s.to_string())?;
-    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-    let plan = request.plan(spec)?;
-    let cells = plan.run_cells(&(0..plan.cells.len()).collect::<Vec<_>>());
-    let summary = plan.summary(&cells).map_err(CliError::Usage)?;
+/// Several seeds: the bench run on every seed (the one study definition), or the shard's slice
+/// of them.
+fn run_seeds(args: &BenchArgs, base: RunSpec) -> Result<(), CliError> {
+    let params = BenchParams { base, segment_s: args.segment_s, seeds: args.seeds.clone() };
+    match args.sharding.run_plan("bench", &params, &params.plan()?)? {
+        Some(results) => emit(&params, &results, args.json, &args.out),
+        None => Ok(()),
+    }
+}
+
+/// Several seeds' outputs from the params and every cell (a serialised `BenchCell`) in grid
+/// order: the ASD's mean and spread bin by bin, the peaks of the mean ASD, and the phase current
+/// of the first seed that finished. Shared by a whole run and `hddas merge`, so both write the
+/// same bytes.
+pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
+    let (spec, p) = (&params.base, params);
     let modes = LinearModel::for_spec(spec).modes();
     let query = share_query(spec);
     let doc = json!({
         "study": "bench",
         "spec": spec,
         "query": query,
-        "segment_s": args.segment_s,
-        "seeds": args.seeds,
+        "segment_s": p.segment_s,
+        "seeds": p.seeds,
         "band_hz": [BENCH_BAND_HZ.0, BENCH_BAND_HZ.1],
         "peak_min_prominence_db": PEAK_MIN_PROMINENCE_DB,
         "cells": cells,
@@ -205,10 +251,10 @@ fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliErro
             "bench",
             &query,
             &[
-                ("segment_s", args.segment_s.to_string()),
+                ("segment_s", p.segment_s.to_string()),
                 ("band_hz", format!("{};{}", BENCH_BAND_HZ.0, BENCH_BAND_HZ.1)),
                 ("peak_min_prominence_db", PEAK_MIN_PROMINENCE_DB.to_string()),
-                ("seeds", args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("seeds", p.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
                 ("finished_seeds", summary["finished"].to_string()),
                 ("spread", "mean, sample std (n - 1), min, max over the seeds that finished".into()),
                 ("peaks_hz", peaks.iter().map(f64::to_string).collect::<Vec<_>>().join(";")),
@@ -240,7 +286,7 @@ fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliErro
             x_label: "frequency (Hz)".into(),
             y_label: "ASD (dB re 1 m/s²/√Hz)".into(),
             series: vec![
-                Series { name: format!("rotor acceleration (mean of {} seeds)", args.seeds.len()), points: db(&mean) },
+                Series { name: format!("rotor acceleration (mean of {} seeds)", p.seeds.len()), points: db(&mean) },
                 Series { name: "mean − 1 std".into(), points: db(&lower) },
                 Series { name: "mean + 1 std".into(), points: db(&upper) },
             ],
@@ -276,8 +322,8 @@ fn run_seeds(args: &BenchArgs, spec: &hddas_core::RunSpec) -> Result<(), CliErro
         };
         render(&[spectrum, current], 1)
     };
-    write_outputs(&args.out, csv, &doc, svg)?;
-    if args.json {
+    write_outputs(out, csv, &doc, svg)?;
+    if print_json {
         println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         return Ok(());
     }

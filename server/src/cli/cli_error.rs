@@ -15,6 +15,9 @@ pub enum CliError {
     Spec(SpecError),
     /// The run did not finish.
     Sim(SimError),
+    /// A study cell's run did not finish: the error as the cell carries it (`kind`, its fields
+    /// and `message`; see `hddas_core::analysis::study::error_json`).
+    Cell(Value),
     /// Bad usage that clap cannot see (unknown preset, missing static dir, `--set` without `=`).
     Usage(String),
     /// A file or socket could not be used.
@@ -25,7 +28,7 @@ impl CliError {
     pub fn exit_code(&self) -> ExitCode {
         match self {
             Self::Spec(_) | Self::Usage(_) => ExitCode::from(2),
-            Self::Sim(_) | Self::Io(_) => ExitCode::from(1),
+            Self::Sim(_) | Self::Cell(_) | Self::Io(_) => ExitCode::from(1),
         }
     }
 }
@@ -38,6 +41,7 @@ impl CliError {
         match self {
             Self::Spec(e) => spec_error_json(e),
             Self::Sim(e) => sim_error_json(e),
+            Self::Cell(e) => e.clone(),
             Self::Usage(m) => json!({ "kind": "usage", "message": m }),
             Self::Io(m) => json!({ "kind": "io", "message": m }),
         }
@@ -77,6 +81,7 @@ impl fmt::Display for CliError {
                 write!(f, "  allowed: {}", e.allowed)
             }
             Self::Sim(e) => write!(f, "error: the run failed: {e}"),
+            Self::Cell(e) => write!(f, "error: the run failed: {}", e["message"].as_str().unwrap_or("(no message)")),
             Self::Usage(m) | Self::Io(m) => write!(f, "error: {m}"),
         }
     }

@@ -1,12 +1,18 @@
 //! `hddas compare`: the traditional models against HDD-AS under the same road and seed (paper
-//! Fig. 14), as a table, CSV, JSON and a figure of the ratios per index.
+//! Fig. 14), as a table, CSV, JSON and a figure of the ratios per index. Its cells are the study's
+//! (`hddas_core::analysis::study::compare`: models outer, seeds inner), run the same with one seed
+//! or several; `--shard K/N` runs one slice of them for `hddas merge`.
 
 use clap::Args;
 use hddas_core::analysis::indices::INDEX_INFO;
-use hddas_core::analysis::studies::{ModelComparison, compare_models};
-use hddas_core::analysis::study::{Study, StudyRequest};
+use hddas_core::analysis::studies::ModelComparison;
+use hddas_core::analysis::study::compare::CompareCell;
+use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
+use hddas_core::spec::RunSpec;
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use super::shard_file::ShardArgs;
 use super::study_figure::{Guide, Panel, Series, render};
 use super::study_output::{OutputArgs, csv_preamble, write_outputs};
 use super::{CliError, SpecArgs};
@@ -26,22 +32,56 @@ pub struct CompareArgs {
     pub json: bool,
     #[command(flatten)]
     pub out: OutputArgs,
+    #[command(flatten)]
+    pub sharding: ShardArgs,
+}
+
+/// What a comparison is run on: its base spec (its seed already the one `--seeds` gave, if one)
+/// and the seeds. A shard file carries it so merge can check it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareParams {
+    pub base: RunSpec,
+    /// The `--seeds` given (none: the base spec's own seed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
+}
+
+impl CompareParams {
+    /// The study's plan (the one definition in `hddas_core::analysis::study::compare`): models
+    /// outer, seeds inner.
+    pub fn plan(&self) -> Result<StudyPlan, CliError> {
+        let mut request = StudyRequest::defaults(Study::Compare);
+        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+        Ok(request.plan(&self.base)?)
+    }
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let mut base = args.spec.build()?;
-    if args.seeds.len() > 1 {
-        return run_seeds(args, &base);
-    }
-    if let Some(&seed) = args.seeds.first() {
+    if let [seed] = args.seeds[..] {
         base.seed = seed;
         base.validate()?;
     }
-    let cmp = compare_models(&base)?;
-    let query = share_query(&base);
+    let params = CompareParams { base, seeds: args.seeds.clone() };
+    match args.sharding.run_plan("compare", &params, &params.plan()?)? {
+        Some(results) => emit(&params, &results, args.json, &args.out),
+        None => Ok(()),
+    }
+}
+
+/// The comparison's outputs from its params and every cell's result (a serialised
+/// `CompareCell`), in grid order: shared by a whole run and `hddas merge`, so both write the same
+/// bytes.
+pub fn emit(params: &CompareParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    if params.seeds.len() > 1 {
+        return emit_seeds(params, cells, print_json, out);
+    }
+    let cmp = comparison_of(cells)?;
+    let base = &params.base;
+    let query = share_query(base);
     let report = json!({ "study": "compare", "base": base, "query": query, "comparison": cmp });
-    write_outputs(&args.out, || csv(&query, &cmp), &report, || svg(&cmp))?;
-    if args.json {
+    write_outputs(out, || csv(&query, &cmp), &report, || svg(&cmp))?;
+    if print_json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
@@ -50,6 +90,25 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         println!("{name:<30} {r3:>22.4} {r2:>22.4}");
     }
     Ok(())
+}
+
+/// One seed's three cells (HDD-AS, traditional 3-DOF, traditional 2-DOF) as the comparison: the
+/// indices of each and the ratios traditional / HDD-AS. A run that stopped fails the comparison
+/// with its error (the first in model order).
+fn comparison_of(cells: &[Value]) -> Result<ModelComparison, CliError> {
+    let mut indices = Vec::new();
+    for value in cells {
+        let cell: CompareCell = serde_json::from_value(value.clone())
+            .map_err(|e| CliError::Usage(format!("a compare cell cannot be read: {e}")))?;
+        match (cell.indices, cell.error) {
+            (Some(ix), _) => indices.push(ix),
+            (None, error) => return Err(CliError::Cell(error.unwrap_or_default())),
+        }
+    }
+    let [hdd, three, two] = indices[..] else {
+        return Err(CliError::Usage(format!("one seed's comparison has 3 cells, not {}", indices.len())));
+    };
+    Ok(ModelComparison::of(hdd, three, two))
 }
 
 fn csv(query: &str, cmp: &ModelComparison) -> String {
@@ -83,19 +142,16 @@ fn svg(cmp: &ModelComparison) -> Result<String, CliError> {
     render(&[panel], 1)
 }
 
-/// Several seeds: the three models on every seed (the one study definition), each index's and
-/// each ratio's mean and spread over the seeds.
-fn run_seeds(args: &CompareArgs, base: &hddas_core::RunSpec) -> Result<(), CliError> {
-    let mut request = StudyRequest::defaults(Study::Compare);
-    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-    let plan = request.plan(base)?;
-    let cells = plan.run_cells(&(0..plan.cells.len()).collect::<Vec<_>>());
-    let summary = plan.summary(&cells).map_err(CliError::Usage)?;
+/// Several seeds: each index's and each ratio's mean and spread over the seeds.
+fn emit_seeds(params: &CompareParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
+    let (base, seeds) = (&params.base, &params.seeds);
     let query = share_query(base);
-    let report = json!({ "study": "compare", "base": base, "query": query, "seeds": args.seeds, "cells": cells, "summary": summary });
+    let report =
+        json!({ "study": "compare", "base": base, "query": query, "seeds": seeds, "cells": cells, "summary": summary });
     let stat = |v: &Value, k: &str| v[k].as_f64();
     let csv = || {
-        let seeds = args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";");
+        let seeds = seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";");
         let mut text = csv_preamble(
             "compare",
             &query,
@@ -137,7 +193,7 @@ fn run_seeds(args: &CompareArgs, base: &hddas_core::RunSpec) -> Result<(), CliEr
             ("traditional_2dof_over_hdd_as", "traditional-2dof / hdd-as"),
         ] {
             series.push(Series {
-                name: format!("{name} (mean of {} seeds)", args.seeds.len()),
+                name: format!("{name} (mean of {} seeds)", seeds.len()),
                 points: line(key, &|s| stat(s, "mean")),
             });
             series.push(Series {
@@ -161,8 +217,8 @@ fn run_seeds(args: &CompareArgs, base: &hddas_core::RunSpec) -> Result<(), CliEr
         };
         render(&[panel], 1)
     };
-    write_outputs(&args.out, csv, &report, svg)?;
-    if args.json {
+    write_outputs(out, csv, &report, svg)?;
+    if print_json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }

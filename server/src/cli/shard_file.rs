@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use hddas_core::analysis::shard::Shard;
+use hddas_core::analysis::study::StudyPlan;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -40,9 +41,10 @@ pub struct ShardFile {
 /// `--shard K/N` and `--shard-out FILE`, the same on every grid study.
 #[derive(Debug, Clone, Default, Args)]
 pub struct ShardArgs {
-    /// Run only shard K of N of the study's grid (K from 1) and write a shard file for `hddas
+    /// Run only shard K of N of the study's cells (K from 1) and write a shard file for `hddas
     /// merge` (the tables and figure come from the merge, so `--csv`, `--json-out`, `--svg` and
-    /// `--json` are refused).
+    /// `--json` are refused). The cells: sweep speeds × dampings × seeds; campbell speeds ×
+    /// seeds; compare models × seeds; transmissibility and bench their seeds (two or more).
     #[arg(long, value_name = "K/N", value_parser = Shard::parse, conflicts_with_all = ["csv", "json_out", "svg", "json"])]
     pub shard: Option<Shard>,
     /// Where `--shard` writes its shard file (default: STUDY-shard-K-of-N.json).
@@ -54,6 +56,24 @@ impl ShardArgs {
     /// The grid cells (row-major indices) this invocation runs: all of them without `--shard`.
     pub fn cells(&self, total: usize) -> Vec<usize> {
         self.shard.unwrap_or(Shard::ALL).cells(total)
+    }
+
+    /// Runs this invocation's cells of `plan` (all of them without `--shard`): with `--shard`,
+    /// writes them as the shard's file of `study` and gives `None`; without it, gives every
+    /// cell's result in grid order for the study's tables and figure.
+    pub fn run_plan(
+        &self,
+        study: &str,
+        params: &impl Serialize,
+        plan: &StudyPlan,
+    ) -> Result<Option<Vec<Value>>, CliError> {
+        let total = plan.cells.len();
+        let cells = self.cells(total);
+        let results = plan.run_cells(&cells);
+        if self.write_if_sharded(study, params, total, &cells, results.iter().cloned())? {
+            return Ok(None);
+        }
+        Ok(Some(results))
     }
 
     /// With `--shard`, writes the results of `cells` (as [`ShardArgs::cells`] gave them) as the
@@ -151,7 +171,13 @@ pub fn merge_shards(paths: &[PathBuf]) -> Result<(String, Value, Vec<Value>), Cl
     let missing: Vec<String> =
         seen.iter().enumerate().filter(|(_, s)| s.is_none()).map(|(k, _)| format!("{}/{count}", k + 1)).collect();
     if !missing.is_empty() {
-        return Err(CliError::Usage(format!("missing shard(s) {} of the {count}", missing.join(", "))));
+        let given: Vec<String> =
+            files.iter().map(|(path, f)| format!("{} ({}/{count})", path.display(), f.shard.index)).collect();
+        return Err(CliError::Usage(format!(
+            "missing shard(s) {} of the {count}; given: {}",
+            missing.join(", "),
+            given.join(", ")
+        )));
     }
     let mut results: Vec<Option<Value>> = vec![None; first.total_cells];
     for (path, f) in &files {

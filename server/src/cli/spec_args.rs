@@ -19,6 +19,9 @@ use super::CliError;
 /// dashboard link.
 #[derive(Debug, Clone, Default)]
 pub struct SpecArgs {
+    /// Run-spec version whose frozen defaults everything else applies to (what a `v=N` link is
+    /// read over); none: today's defaults.
+    pub spec_version: Option<u32>,
     /// Run spec as JSON; missing fields take their defaults.
     pub spec_file: Option<PathBuf>,
     /// Named case: default, bench, fig15, fig11-…
@@ -62,6 +65,18 @@ impl clap::Args for SpecArgs {
                     .value_name("FILE.json")
                     .value_parser(clap::value_parser!(PathBuf))
                     .help("Run spec as JSON; missing fields take their defaults")
+                    .help_heading("Run spec"),
+            )
+            .arg(
+                Arg::new("spec-version")
+                    .long("spec-version")
+                    .value_name("N")
+                    .value_parser(clap::value_parser!(u32))
+                    .help(
+                        "Start from run-spec version N's frozen defaults (core/spec-versions/vN.json with the \
+                         fields added since set to what version N did), as a `v=N` share link is read; the other \
+                         options change it from there. Default: this version's defaults",
+                    )
                     .help_heading("Run spec"),
             )
             .arg(
@@ -109,6 +124,7 @@ impl FromArgMatches for SpecArgs {
     }
 
     fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        self.spec_version = m.get_one::<u32>("spec-version").copied().or(self.spec_version.take());
         self.spec_file = m.get_one::<PathBuf>("spec").cloned().or(self.spec_file.take());
         self.preset = m.get_one::<String>("preset").cloned().or(self.preset.take());
         if let Some(items) = m.get_many::<String>("set") {
@@ -127,8 +143,20 @@ impl SpecArgs {
     /// The spec these options describe.
     pub fn build(&self) -> Result<RunSpec, CliError> {
         let mut pairs: Vec<(String, String)> = Vec::new();
+        let mut base = match self.spec_version {
+            None => RunSpec::default(),
+            Some(version) => hddas_core::spec::versions::defaults_of(version).ok_or_else(|| {
+                let known: Vec<String> =
+                    hddas_core::spec::versions::known_versions().iter().map(u32::to_string).collect();
+                CliError::Usage(format!(
+                    "--spec-version {version}: not a run-spec version this hddas knows ({})",
+                    known.join(", ")
+                ))
+            })?,
+        };
         if let Some(path) = &self.spec_file {
-            pairs.extend(read_spec_file(path)?.to_pairs_diff());
+            // The file's fields over the base: a field it leaves out keeps the base's value.
+            base = read_spec_file_over(path, &base)?;
         }
         if let Some(name) = &self.preset {
             let preset = Preset::from_name(name).ok_or_else(|| {
@@ -144,19 +172,50 @@ impl SpecArgs {
                 .ok_or_else(|| CliError::Usage(format!("--set expects NAME=VALUE, got `{item}`")))?;
             pairs.push((name.trim().to_string(), value.to_string()));
         }
-        Ok(RunSpec::from_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))?)
+        Ok(RunSpec::from_pairs_over(&base, pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))?)
     }
 }
 
-/// Reads a JSON spec file, refusing one larger than the parser accepts before reading it whole.
-fn read_spec_file(path: &std::path::Path) -> Result<RunSpec, CliError> {
+/// A JSON spec file's fields over `base`: every field the file names replaces base's.
+fn read_spec_file_over(path: &std::path::Path, base: &RunSpec) -> Result<RunSpec, CliError> {
+    fn overlay(base: &mut serde_json::Value, top: serde_json::Value) {
+        match (base, top) {
+            (serde_json::Value::Object(b), serde_json::Value::Object(t)) => {
+                for (k, v) in t {
+                    match b.get_mut(&k) {
+                        Some(slot) => overlay(slot, v),
+                        None => {
+                            b.insert(k, v);
+                        }
+                    }
+                }
+            }
+            (b, t) => *b = t,
+        }
+    }
+    let text = read_spec_text(path)?;
+    let top: serde_json::Value = match serde_json::from_str(&text) {
+        Ok(top) if text.len() <= MAX_SPEC_BYTES => top,
+        // Too large or not JSON: the spec parser's own error.
+        _ => {
+            RunSpec::from_json_str(&text)?;
+            return Err(CliError::Usage(format!("{} is not a run spec", path.display())));
+        }
+    };
+    let mut merged = serde_json::to_value(base).expect("spec serialises");
+    overlay(&mut merged, top);
+    Ok(RunSpec::from_json_value(merged)?)
+}
+
+/// A spec file's text, read no further than one byte past what the parser accepts.
+fn read_spec_text(path: &std::path::Path) -> Result<String, CliError> {
     use std::io::Read;
     let file = std::fs::File::open(path).map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
     let mut text = String::new();
     file.take(MAX_SPEC_BYTES as u64 + 1)
         .read_to_string(&mut text)
         .map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
-    Ok(RunSpec::from_json_str(&text)?)
+    Ok(text)
 }
 
 #[cfg(test)]
@@ -172,6 +231,25 @@ mod tests {
 
     fn parse(args: &[&str]) -> SpecArgs {
         Cli::try_parse_from(std::iter::once("hddas").chain(args.iter().copied())).unwrap().spec
+    }
+
+    #[test]
+    fn a_spec_version_starts_from_its_frozen_defaults_and_a_file_over_it_keeps_them() {
+        use hddas_core::spec::CurrentZeroSearch;
+        use hddas_core::spec::versions::defaults_of;
+        // Version 2's defaults with the fields added since at what version 2 did.
+        assert_eq!(parse(&["--spec-version", "2"]).build().unwrap(), defaults_of(2).unwrap());
+        let v2 = parse(&["--spec-version", "2", "--speed-rpm", "700"]).build().unwrap();
+        assert_eq!((v2.time_step_s, v2.current_zero_search), (2.0e-4, CurrentZeroSearch::FourSecantTrials));
+        assert_eq!(v2.speed_rpm, 700.0);
+        // Version 2's frozen file read as a plain spec takes today's value for a field it does
+        // not name; over --spec-version 2 it is version 2's run.
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../core/spec-versions/v2.json");
+        let plain = parse(&["--spec", file]).build().unwrap();
+        assert_eq!(plain.current_zero_search, RunSpec::default().current_zero_search);
+        assert_eq!(parse(&["--spec-version", "2", "--spec", file]).build().unwrap(), defaults_of(2).unwrap());
+        let err = parse(&["--spec-version", "99"]).build().unwrap_err();
+        assert!(err.to_string().contains("--spec-version 99"), "{err}");
     }
 
     #[test]

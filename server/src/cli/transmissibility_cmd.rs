@@ -1,27 +1,34 @@
 //! `hddas transmissibility`: how road and UMP reach each response (the paper's Figs. 15–16), from
 //! a coupled run (H1 estimate with coherence, or the spectrum ratio) beside the linearised
-//! model's frequency response.
+//! model's frequency response. With several `--seeds` its cells are the study's
+//! (`hddas_core::analysis::study::transmissibility`, one per seed at the spec's damping), and
+//! `--shard K/N` runs one slice of them for `hddas merge`.
 
 use clap::{Args, ValueEnum};
 use hddas_core::analysis::linear_model::{FrfInput, LinearModel};
 use hddas_core::analysis::spectrum::to_db;
 use hddas_core::analysis::study::transmissibility::{LINEAR_FRF_POINTS, RESPONSES, TRANSMISSIBILITY_BAND_HZ};
-use hddas_core::analysis::study::{Study, StudyRequest};
+use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::spec::RunSpec;
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use super::shard_file::ShardArgs;
 use super::study_figure::{Guide, Panel, Series, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum InputArg {
     Road,
     Ump,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum EstimatorArg {
     H1,
     SpectrumRatio,
@@ -52,6 +59,33 @@ pub struct TransmissibilityArgs {
     pub json: bool,
     #[command(flatten)]
     pub out: OutputArgs,
+    #[command(flatten)]
+    pub sharding: ShardArgs,
+}
+
+/// What a transmissibility over several seeds is run on; a shard file carries it so merge can
+/// check it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransmissibilityParams {
+    pub base: RunSpec,
+    pub input: InputArg,
+    pub estimator: EstimatorArg,
+    pub segment_s: f64,
+    pub seeds: Vec<u64>,
+    pub frequencies_hz: Vec<f64>,
+}
+
+impl TransmissibilityParams {
+    /// The study's plan (the one definition in `hddas_core::analysis::study::transmissibility`):
+    /// the spec's own damping, one cell per seed.
+    fn plan(&self) -> Result<StudyPlan, CliError> {
+        let mut request = StudyRequest::defaults(Study::Transmissibility);
+        request.set("input", if self.input == InputArg::Ump { "ump" } else { "road" })?;
+        request.set("estimator", if self.estimator == EstimatorArg::H1 { "h1" } else { "spectrum-ratio" })?;
+        request.set("segment_s", &self.segment_s.to_string())?;
+        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
+        Ok(request.plan(&self.base)?)
+    }
 }
 
 pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
@@ -64,7 +98,12 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         )));
     }
     if args.seeds.len() > 1 {
-        return run_seeds(args, &spec);
+        return run_seeds(args, spec);
+    }
+    if args.sharding.shard.is_some() {
+        return Err(CliError::Usage(
+            "--shard needs --seeds with at least two seeds: the transmissibility's cells are its seeds".into(),
+        ));
     }
     if let Some(&seed) = args.seeds.first() {
         spec.seed = seed;
@@ -201,19 +240,35 @@ fn figure(
     render(&panels, 2)
 }
 
-/// Several seeds: the run on every seed (the one study definition), each response's |H| as its
-/// mean and spread over the seeds bin by bin, beside the linear FRF.
-fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<(), CliError> {
-    let mut request = StudyRequest::defaults(Study::Transmissibility);
-    request.set("input", if args.input == InputArg::Ump { "ump" } else { "road" })?;
-    request.set("estimator", if args.estimator == EstimatorArg::H1 { "h1" } else { "spectrum-ratio" })?;
-    request.set("segment_s", &args.segment_s.to_string())?;
-    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-    let plan = request.plan(spec)?;
-    let cells = plan.run_cells(&(0..plan.cells.len()).collect::<Vec<_>>());
-    let summary = plan.summary(&cells).map_err(CliError::Usage)?;
+/// Several seeds: the run on every seed (the one study definition), or the shard's slice of them.
+fn run_seeds(args: &TransmissibilityArgs, base: RunSpec) -> Result<(), CliError> {
+    let params = TransmissibilityParams {
+        base,
+        input: args.input,
+        estimator: args.estimator,
+        segment_s: args.segment_s,
+        seeds: args.seeds.clone(),
+        frequencies_hz: args.frequencies_hz.clone(),
+    };
+    match args.sharding.run_plan("transmissibility", &params, &params.plan()?)? {
+        Some(results) => emit(&params, &results, args.json, &args.out),
+        None => Ok(()),
+    }
+}
+
+/// Several seeds' outputs from the params and every cell (a serialised `TransmissibilityCell`)
+/// in grid order: each response's |H| as its mean and spread over the seeds bin by bin, beside
+/// the linear FRF. Shared by a whole run and `hddas merge`, so both write the same bytes.
+pub fn emit(
+    params: &TransmissibilityParams,
+    cells: &[Value],
+    print_json: bool,
+    out: &OutputArgs,
+) -> Result<(), CliError> {
+    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
+    let (spec, p) = (&params.base, params);
     let linear = LinearModel::for_spec(spec);
-    let frf_input = if args.input == InputArg::Ump { FrfInput::Ump } else { FrfInput::Road };
+    let frf_input = if p.input == InputArg::Ump { FrfInput::Ump } else { FrfInput::Road };
     let floats = |v: &Value| -> Vec<f64> {
         v.as_array().map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()).unwrap_or_default()
     };
@@ -223,8 +278,8 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
     for (r, (signal, output)) in RESPONSES.iter().enumerate() {
         let m = &at["responses"][r]["magnitude"];
         let (mean, std, min, max) = (floats(&m["mean"]), floats(&m["std"]), floats(&m["min"]), floats(&m["max"]));
-        let lin = linear.frequency_response(frf_input, *output, &args.frequencies_hz);
-        for (k, &f) in args.frequencies_hz.iter().enumerate() {
+        let lin = linear.frequency_response(frf_input, *output, &p.frequencies_hz);
+        for (k, &f) in p.frequencies_hz.iter().enumerate() {
             let j = freqs.iter().enumerate().min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs())).map(|(j, _)| j);
             let pick = |v: &[f64]| j.and_then(|j| v.get(j).copied());
             rows.push((signal.name(), f, pick(&mean), pick(&std), pick(&min), pick(&max), to_db(lin[k].norm())));
@@ -235,10 +290,10 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
         "study": "transmissibility",
         "spec": spec,
         "query": query,
-        "input": format!("{:?}", plan_excitation(args)),
-        "estimator": format!("{:?}", plan_estimator(args)),
-        "segment_s": args.segment_s,
-        "seeds": args.seeds,
+        "input": format!("{:?}", plan_excitation(p)),
+        "estimator": format!("{:?}", plan_estimator(p)),
+        "segment_s": p.segment_s,
+        "seeds": p.seeds,
         "rows": rows.iter().map(|(s, f, mean, std, min, max, l)| json!({ "response": s, "frequency_hz": f, "magnitude_mean": mean, "magnitude_std": std, "magnitude_min": min, "magnitude_max": max, "linear_db": l })).collect::<Vec<_>>(),
         "summary": summary,
     });
@@ -247,11 +302,11 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
             "transmissibility",
             &query,
             &[
-                ("input", format!("{:?}", plan_excitation(args))),
-                ("estimator", format!("{:?}", plan_estimator(args))),
-                ("segment_s", args.segment_s.to_string()),
-                ("frequencies_hz", list(&args.frequencies_hz)),
-                ("seeds", args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("input", format!("{:?}", plan_excitation(p))),
+                ("estimator", format!("{:?}", plan_estimator(p))),
+                ("segment_s", p.segment_s.to_string()),
+                ("frequencies_hz", list(&p.frequencies_hz)),
+                ("seeds", p.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
                 ("finished_seeds", at["finished"].to_string()),
                 ("spread", "mean, sample std (n - 1), min, max of |H| over the seeds that finished".into()),
             ],
@@ -295,7 +350,7 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
                     x_label: "log₁₀ frequency (log₁₀ Hz)".into(),
                     y_label: "transmissibility (dB)".into(),
                     series: vec![
-                        Series { name: format!("run mean of {} seeds", args.seeds.len()), points: curve(mean.clone()) },
+                        Series { name: format!("run mean of {} seeds", p.seeds.len()), points: curve(mean.clone()) },
                         Series {
                             name: "mean − 1 std".into(),
                             points: curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect()),
@@ -316,8 +371,8 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
             .collect();
         render(&panels, 2)
     };
-    write_outputs(&args.out, csv, &report, svg)?;
-    if args.json {
+    write_outputs(out, csv, &report, svg)?;
+    if print_json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
@@ -332,10 +387,10 @@ fn run_seeds(args: &TransmissibilityArgs, spec: &hddas_core::RunSpec) -> Result<
     Ok(())
 }
 
-fn plan_excitation(args: &TransmissibilityArgs) -> Excitation {
-    if args.input == InputArg::Ump { Excitation::Ump } else { Excitation::Road }
+fn plan_excitation(p: &TransmissibilityParams) -> Excitation {
+    if p.input == InputArg::Ump { Excitation::Ump } else { Excitation::Road }
 }
 
-fn plan_estimator(args: &TransmissibilityArgs) -> Estimator {
-    if args.estimator == EstimatorArg::H1 { Estimator::H1 } else { Estimator::SpectrumRatio }
+fn plan_estimator(p: &TransmissibilityParams) -> Estimator {
+    if p.estimator == EstimatorArg::H1 { Estimator::H1 } else { Estimator::SpectrumRatio }
 }

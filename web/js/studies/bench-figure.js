@@ -57,7 +57,7 @@ export class BenchFigure extends FigureBase {
     this.parts.push(this.asd, this.current);
     /** @type {number[]} the frequencies of the peaks labelled (Hz) */
     this.shownPeaks = [];
-    this.draw();
+    this.schedule();
   }
 
   /** The first cell that has numbers (lowest seed index). */

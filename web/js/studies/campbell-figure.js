@@ -2,7 +2,9 @@
 // The Campbell diagram: per signal (e, the vertical UMP, F_x, T_L) a spectrogram of frequency
 // (0 to the figure's maximum) × speed, colour = the ASD in dB (mean over the seeds, top 60 dB of
 // the panel coloured), with the rotor orders (1×, p×, 6p×, the slot order: solid) and the
-// linearised model's natural frequencies (dashed) drawn over it.
+// linearised model's natural frequencies (dashed) drawn over it. With several seeds a choice
+// colours the spread instead: the largest or the smallest seed's ASD, or the width of the
+// min–max band (largest over smallest, in dB).
 
 import { FigureBase } from './figure-base.js';
 import { Heatmap } from './heatmap.js';
@@ -13,6 +15,15 @@ import { modeColor } from '../palette.js';
 const ORDER_COLORS = ['#ffffff', '#e69f00', '#cc79a7', '#d55e00'];
 /** The span of ASD coloured per panel (dB), as the command line's figure. */
 const TOP_DB = 60;
+
+/** What the colour can show, per bin, over the seeds that finished. */
+const STATISTICS = /** @type {const} */ ([
+  ['mean', 'mean of the seeds'],
+  ['max', 'largest of the seeds'],
+  ['min', 'smallest of the seeds'],
+  ['band', 'band width: largest / smallest (dB)'],
+]);
+/** @typedef {typeof STATISTICS[number][0]} Statistic */
 
 export class CampbellFigure extends FigureBase {
   /**
@@ -33,6 +44,19 @@ export class CampbellFigure extends FigureBase {
     this.nSeeds = this.seeds().length;
     /** @type {{name: string, label: string, unit: string}[]} */
     this.signals = plan.signals ?? [];
+    /** @type {Statistic} */
+    this.statistic = 'mean';
+    if (this.nSeeds > 1) {
+      const label = document.createElement('label');
+      label.className = 'hint';
+      label.textContent = `Colour over the ${this.nSeeds} seeds: `;
+      this.picker = document.createElement('select');
+      this.picker.dataset.testid = 'campbell-statistic';
+      for (const [value, text] of STATISTICS) this.picker.append(new Option(text, value));
+      this.picker.addEventListener('change', () => this.setStatistic(/** @type {Statistic} */ (this.picker?.value ?? 'mean')));
+      label.appendChild(this.picker);
+      root.appendChild(label);
+    }
     const host = document.createElement('div');
     host.className = 'study-grid';
     root.appendChild(host);
@@ -43,7 +67,7 @@ export class CampbellFigure extends FigureBase {
           title: `${s.label}: ASD over speed`,
           xLabel: 'Motor speed (rpm)',
           yLabel: 'Frequency (Hz)',
-          valueLabel: `ASD (dB re 1 ${s.unit}${this.nSeeds > 1 ? `, mean of ${this.nSeeds} seeds` : ''}), top ${TOP_DB} dB`,
+          valueLabel: this.valueLabel(s, 'mean'),
           xs: this.speeds,
           ys: this.freqs,
           height: 260,
@@ -51,6 +75,26 @@ export class CampbellFigure extends FigureBase {
         }),
     );
     this.parts.push(...this.maps);
+    this.schedule();
+  }
+
+  /**
+   * @param {{unit: string}} s the signal
+   * @param {Statistic} statistic
+   */
+  valueLabel(s, statistic) {
+    if (statistic === 'band') return `largest / smallest of ${this.nSeeds} seeds (dB)`;
+    const of = this.nSeeds > 1 ? `, ${STATISTICS.find(([v]) => v === statistic)?.[1]}${statistic === 'mean' ? ` (${this.nSeeds})` : ''}` : '';
+    return `ASD (dB re 1 ${s.unit}${of}), top ${TOP_DB} dB`;
+  }
+
+  /** @param {Statistic} statistic */
+  setStatistic(statistic) {
+    this.statistic = statistic;
+    if (this.picker) this.picker.value = statistic;
+    this.signals.forEach((s, n) => this.maps[n].setValueLabel(this.valueLabel(s, statistic)));
+    // Every column is drawn again, and the colour scale follows the new values.
+    for (const m of this.maps) m.values = m.values.map((col) => col.map(() => null));
     this.draw();
   }
 
@@ -91,8 +135,19 @@ export class CampbellFigure extends FigureBase {
           if (Array.isArray(asd)) seeds.push(this.bins.map((b) => asd[b]));
         }
         if (seeds.length === 0) return;
-        const m = spread(seeds, this.bins.length).mean;
-        map.setColumn(i, m.map((v) => (v !== null && v > 0 ? 20 * Math.log10(v) : null)));
+        const sp = spread(seeds, this.bins.length);
+        /** @param {number | null} v */
+        const db = (v) => (v !== null && v > 0 ? 20 * Math.log10(v) : null);
+        /** @type {(number | null)[]} */
+        let column;
+        if (this.statistic === 'band') {
+          column = sp.hi.map((hi, b) => {
+            const h = db(hi);
+            const l = db(sp.lo[b]);
+            return h !== null && l !== null ? h - l : null;
+          });
+        } else column = (this.statistic === 'max' ? sp.hi : this.statistic === 'min' ? sp.lo : sp.mean).map(db);
+        map.setColumn(i, column);
       });
       const stopped = [...this.cells.entries()].filter(([, c]) => c.error).map(([index]) => ({ xi: Math.floor(index / this.nSeeds), yi: 0, text: '✕' }));
       map.setOverlay(lines, stopped);
@@ -130,6 +185,6 @@ export class CampbellFigure extends FigureBase {
 
   /** @override */
   describe() {
-    return { heatmaps: this.maps.map((m) => m.describe()) };
+    return { heatmaps: this.maps.map((m) => m.describe()), statistic: this.statistic };
   }
 }

@@ -1,8 +1,8 @@
 // @ts-check
 // The model comparison (paper Fig. 14): for every index, the ratio traditional / HDD-AS under
 // the same inputs, for both traditional models (bars side by side), with 1 drawn as a guide.
-// With several seeds the ratio is of the means over the seeds, and each seed's own ratio is
-// drawn as a point beside its bar.
+// With several seeds the ratio is of the means over the seeds, and a whisker on each bar spans
+// the seeds' own ratios, from the smallest to the largest.
 
 import { FigureBase, familyColors } from './figure-base.js';
 import { StudyPlot } from './study-plot.js';
@@ -29,10 +29,15 @@ export class CompareFigure extends FigureBase {
     root.appendChild(host);
     /** @type {import('./study-plot.js').CurveSpec[]} */
     const curves = this.others.map((m, i) => ({ label: `${m} / hdd-as${this.nSeeds > 1 ? ` (means of ${this.nSeeds} seeds)` : ''}`, color: colors[i], bars: i === 0 ? 'bars-left' : 'bars-right' }));
+    /** @type {import('./study-plot.js').Whisker[]} */
+    const whiskers = [];
     if (this.nSeeds > 1) {
       this.others.forEach((m, i) => {
-        curves.push({ label: `${m} / hdd-as, largest ratio of one seed`, color: colors[i], points: true, line: false });
-        curves.push({ label: `${m} / hdd-as, smallest ratio of one seed`, color: colors[i], points: true, line: false });
+        // Drawn as the whisker on bar i, not as curves of their own.
+        curves.push({ label: `${m} / hdd-as, largest ratio of one seed`, color: colors[i], line: false, legend: false });
+        curves.push({ label: `${m} / hdd-as, smallest ratio of one seed`, color: colors[i], line: false, legend: false });
+        const hi = this.others.length + 2 * i;
+        whiskers.push({ hi, lo: hi + 1, bar: i });
       });
     }
     this.plot = new StudyPlot(
@@ -45,11 +50,13 @@ export class CompareFigure extends FigureBase {
         curves,
         xTick: (v) => (Number.isInteger(v) && names[v - 1] ? shortName(names[v - 1]) : ''),
         height: 300,
+        whiskers,
+        bandNote: this.nSeeds > 1 ? `Whiskers: from the smallest to the largest ratio of one seed (of the ${this.nSeeds}); the bar is the ratio of the means.` : undefined,
       },
       this.yFix,
     );
     this.parts.push(this.plot);
-    this.draw();
+    this.schedule();
   }
 
   /**

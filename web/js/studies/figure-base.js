@@ -51,7 +51,11 @@ export class FigureBase {
     this.schedule();
   }
 
-  /** Redraws on the next display frame (several cells in one frame cost one redraw). */
+  /**
+   * Redraws on the next display frame (several cells in one frame cost one redraw). The
+   * figures' constructors schedule their first draw too: a figure built with its first cell
+   * (the Studies view's way) is then drawn once, with that cell.
+   */
   schedule() {
     this.dirty = true;
     if (this.frame !== null) return;

@@ -73,15 +73,21 @@ export class Heatmap {
     this.legendBar.setAttribute('aria-hidden', 'true');
     this.legendTicks = document.createElement('div');
     this.legendTicks.className = 'heatmap-legend-ticks';
-    const legendLabel = document.createElement('span');
-    legendLabel.className = 'hint';
-    legendLabel.textContent = `colour: ${spec.valueLabel}`;
-    this.legend.append(legendLabel, this.legendBar, this.legendTicks);
+    this.legendLabel = document.createElement('span');
+    this.legendLabel.className = 'hint';
+    this.legendLabel.textContent = `colour: ${spec.valueLabel}`;
+    this.legend.append(this.legendLabel, this.legendBar, this.legendTicks);
     this.key = document.createElement('p');
     this.key.className = 'hint heatmap-key';
     this.el.append(title, this.canvas, this.legend, this.key);
     parent.appendChild(this.el);
-    this.resizer = new ResizeObserver(() => this.draw());
+    /** the CSS width of the last draw (px) */
+    this.drawnWidth = 0;
+    // Only a new width needs a redraw (the observer's first call, at the figure's first frame,
+    // comes after the figure drew itself at that width).
+    this.resizer = new ResizeObserver(() => {
+      if (Math.max(240, Math.floor(this.el.clientWidth || 400)) !== this.drawnWidth) this.draw();
+    });
     this.resizer.observe(this.el);
   }
 
@@ -97,6 +103,15 @@ export class Heatmap {
   /** @param {number} xi @param {(number | null)[]} column */
   setColumn(xi, column) {
     if (this.values[xi]) this.values[xi] = this.spec.ys.map((_, yi) => column[yi] ?? null);
+  }
+
+  /**
+   * What the colour shows now (the figure changed its statistic).
+   * @param {string} valueLabel
+   */
+  setValueLabel(valueLabel) {
+    this.spec = { ...this.spec, valueLabel };
+    this.legendLabel.textContent = `colour: ${valueLabel}`;
   }
 
   /** @param {[number, number] | null} domain */
@@ -124,6 +139,7 @@ export class Heatmap {
     const { xs, ys } = this.spec;
     const dpr = devicePixelRatio || 1;
     const cssW = Math.max(240, Math.floor(this.el.clientWidth || 400));
+    this.drawnWidth = cssW;
     const cssH = this.spec.height ?? 220;
     this.canvas.style.width = `${cssW}px`;
     this.canvas.style.height = `${cssH}px`;

@@ -20,6 +20,13 @@ import { CampbellFigure } from './campbell-figure.js';
 /** @typedef {import('./study-catalog.js').StudyCatalog} StudyCatalog */
 /** @typedef {import('./study-catalog.js').StudyInfo} StudyInfo */
 
+/**
+ * How long after the plan line the figure waits for the first cell before it is drawn empty
+ * (ms): a 10 s cell of the default sweep takes ~30–50 ms on a debug server, and a figure shown
+ * 150 ms after Run is pressed still reads as at once.
+ */
+const FIGURE_WAIT_MS = 150;
+
 /** The figure of each study; another study gets none (its numbers are in the downloads). */
 const FIGURES = {
   sweep: SweepFigure,
@@ -73,6 +80,11 @@ export class StudiesView {
     this.run = null;
     /** @type {FigureBase | null} */
     this.figure = null;
+    /** whether `warmUp` has run */
+    this.warmed = false;
+    /** builds the figure of a plan whose first cell is slow to come */
+    /** @type {ReturnType<typeof setTimeout> | undefined} */
+    this.figureTimer = undefined;
     /** @type {any} */
     this.plan = null;
     /** @type {any} */
@@ -91,7 +103,7 @@ export class StudiesView {
     /**
      * Every run of this page, for tests: its query, how it ended and the cells it received
      * (a cancelled run's count must not change after the cancel).
-     * @type {{query: string, status: string, cells: number, planCells: number | null, pressedMs: number, firstCellDrawnMs: number | null}[]}
+     * @type {{query: string, status: string, cells: number, planCells: number | null, pressedMs: number, firstCellDrawnMs: number | null, firstCellShownMs: number | null}[]}
      */
     this.log = [];
     /** @type {ReturnType<typeof setInterval> | undefined} */
@@ -190,6 +202,31 @@ export class StudiesView {
     } else {
       this.pick(this.catalog.studies[0]?.name ?? '');
     }
+    // While the form is filled in: see `warmUp`.
+    const idle = window.requestIdleCallback ?? ((/** @type {() => void} */ f) => setTimeout(f, 200));
+    idle(() => this.warmUp(), { timeout: 2000 });
+  }
+
+  /**
+   * Builds and draws a small sweep figure once, off the document, and drops it: the first
+   * figure of a page was 3–5 times slower to build than the next ones (V8 compiling the figure,
+   * uPlot and heatmap code on first use: ~200 ms of a first sweep's first cell at load 9 against
+   * ~40 ms), and that was on the path of the first study's first cell. Skipped while a study
+   * runs (it warms the code itself) and when the page has no indices yet.
+   */
+  warmUp() {
+    const indices = this.host.indices ?? [];
+    if (this.warmed || this.run?.status === 'running' || indices.length === 0) return;
+    this.warmed = true;
+    const grid = { speeds_rpm: [100, 400], dampings_ns_per_m: [1200, 3600], seeds: [1] };
+    const plan = { type: 'plan', study: 'sweep', params: grid, grid, indices, cells: 4, spec: { seed: 1 } };
+    const figure = new SweepFigure(document.createElement('div'), plan, { indices, yFix: new YAxisFix() });
+    const values = Object.fromEntries(indices.map((ix, i) => [ix.name, 1 + i]));
+    figure.addCell({ type: 'cell', index: 0, done: 1, cells: 4, speed_rpm: 100, damping_ns_per_m: 1200, seed: 1, indices: values, error: null });
+    figure.addCell({ type: 'cell', index: 3, done: 2, cells: 4, speed_rpm: 400, damping_ns_per_m: 3600, seed: 1, indices: values, error: { kind: 'rotor-stator-contact', time_s: 0.5, message: '' } });
+    figure.flush();
+    // After the plots' first commit (a microtask).
+    setTimeout(() => figure.destroy(), 0);
   }
 
   /** @param {string} name */
@@ -263,6 +300,7 @@ export class StudiesView {
     this.run?.cancel();
     this.figure?.destroy();
     this.figure = null;
+    clearTimeout(this.figureTimer);
     this.plan = null;
     this.done = null;
     this.shownQuery = query;
@@ -279,7 +317,7 @@ export class StudiesView {
     for (const b of [this.csvButton, this.jsonButton]) b.disabled = true;
     const started = performance.now();
     this.clock = setInterval(() => this.tick(started), 250);
-    const record = { query, status: 'running', cells: 0, planCells: /** @type {number | null} */ (null), pressedMs: this.timing.pressedMs, firstCellDrawnMs: /** @type {number | null} */ (null) };
+    const record = { query, status: 'running', cells: 0, planCells: /** @type {number | null} */ (null), pressedMs: this.timing.pressedMs, firstCellDrawnMs: /** @type {number | null} */ (null), firstCellShownMs: /** @type {number | null} */ (null) };
     this.log.push(record);
     if (this.log.length > 50) this.log.shift();
     const run = new StudyRun(`api/study?${query}`, {
@@ -325,10 +363,10 @@ export class StudiesView {
     this.plan = plan;
     this.timing.planMs = performance.now();
     if (typeof plan.query === 'string' && plan.query) this.shownQuery = plan.query;
-    const Figure = /** @type {Record<string, typeof FigureBase>} */ (FIGURES)[plan.study] ?? FigureBase;
-    this.figure = new Figure(this.figureRoot, plan, { indices: this.host.indices, yFix: this.yFix });
-    // A typed range applies to the new figure's maps too; a locked range stays as it was.
-    if (this.yMode.value === 'typed') this.applyYMode();
+    // The figure is built with the first cell, not here (see `figureFor`), unless that cell is
+    // slow to come: then its empty axes are shown after FIGURE_WAIT_MS.
+    clearTimeout(this.figureTimer);
+    this.figureTimer = setTimeout(() => this.figureFor(plan), FIGURE_WAIT_MS);
     this.setProgress(0, plan.cells);
     this.status.textContent = `Running ${plan.cells} cells…`;
     this.host.writeUrl(this.link(), push);
@@ -339,22 +377,58 @@ export class StudiesView {
   }
 
   /**
+   * The figure of `plan`, built on first use.
+   *
+   * Why not on the plan line: building a figure (six uPlot plots and six heatmaps for a sweep)
+   * takes the page's main thread 20–100 ms, and rendering it empty another frame of ~50 ms
+   * (layout, the plots' first draw, paint, the compositor's commit). The server's first cell
+   * line comes 15–30 ms after the plan (a 2 s cell on a debug server), but it waited in the
+   * browser until the main thread was free: traced, the line was on the socket 30 ms after
+   * Run was pressed and handed to the page at 140 ms, after the empty figure's frame, and
+   * then drawn in a second frame. Built with the first cell and drawn in the same task, the
+   * figure and that cell take one task and one frame (each plot is committed once, with data).
+   * A first cell slower than FIGURE_WAIT_MS gets the empty figure first.
+   * @param {any} plan
+   */
+  figureFor(plan) {
+    clearTimeout(this.figureTimer);
+    if (this.figure || plan !== this.plan) return this.figure;
+    const Figure = /** @type {Record<string, typeof FigureBase>} */ (FIGURES)[plan.study] ?? FigureBase;
+    this.figure = new Figure(this.figureRoot, plan, { indices: this.host.indices, yFix: this.yFix });
+    // A typed range applies to the new figure's maps too; a locked range stays as it was.
+    if (this.yMode.value === 'typed') this.applyYMode();
+    return this.figure;
+  }
+
+  /**
    * @param {any} cell
-   * @param {{firstCellDrawnMs: number | null}} record
+   * @param {{firstCellDrawnMs: number | null, firstCellShownMs: number | null}} record
    */
   onCell(cell, record) {
-    if (!this.figure) return;
+    const received = performance.now();
+    const figure = this.plan ? this.figureFor(this.plan) : null;
+    if (!figure) return;
     this.counters.cells += 1;
+    figure.addCell(cell);
     if (this.counters.cells === 1) {
-      this.timing.firstCellMs = performance.now();
-      // When the first cell is on screen: the frame after the figure drew it.
+      this.timing.firstCellMs = received;
+      // Drawn at once, in the task that built the figure: the plots' first commit (uPlot's, a
+      // microtask) then draws them once, with the cell, and one frame renders it.
+      figure.flush();
+      this.timing.firstCellDrawnMs = performance.now();
+      record.firstCellDrawnMs = this.timing.firstCellDrawnMs;
+      // On screen: the frame that renders it has been laid out, painted and handed to the
+      // compositor (a message posted from its animation callback is taken after those steps).
       requestAnimationFrame(() => {
-        this.figure?.flush();
-        this.timing.firstCellDrawnMs = performance.now();
-        record.firstCellDrawnMs = this.timing.firstCellDrawnMs;
+        const channel = new MessageChannel();
+        channel.port1.onmessage = () => {
+          this.timing.firstCellShownMs = performance.now();
+          record.firstCellShownMs = this.timing.firstCellShownMs;
+          channel.port1.close();
+        };
+        channel.port2.postMessage(null);
       });
     }
-    this.figure.addCell(cell);
     const cells = Number(cell.cells ?? this.plan?.cells ?? 1);
     const done = Number(cell.done ?? this.counters.cells);
     this.setProgress(done, cells);
@@ -369,6 +443,7 @@ export class StudiesView {
   onDone(done) {
     this.done = done;
     this.timing.doneMs = performance.now();
+    if (this.plan) this.figureFor(this.plan);
     this.figure?.setDone(done);
     this.figure?.flush();
     this.setRunning(false);
@@ -385,6 +460,7 @@ export class StudiesView {
     this.setRunning(false);
     this.bar.dataset.state = 'error';
     this.showError(e);
+    if (this.plan) this.figureFor(this.plan);
     this.figure?.flush();
     this.status.textContent = this.plan ? `Stopped after ${this.counters.cells} of ${this.plan.cells} cells: ${e.kind}.` : `Refused: ${e.kind}.`;
   }
@@ -392,6 +468,7 @@ export class StudiesView {
   onCancelled() {
     this.setRunning(false);
     this.bar.dataset.state = 'cancelled';
+    if (this.plan) this.figureFor(this.plan);
     this.figure?.flush();
     const total = this.plan?.cells;
     this.status.textContent = `Cancelled after ${this.counters.cells}${total ? ` of ${total}` : ''} cells; the figure shows those.`;
@@ -465,6 +542,7 @@ export class StudiesView {
 
   /** The study's CSV, as the command line writes it (comment lines first). */
   csv() {
+    if (this.plan) this.figureFor(this.plan);
     if (!this.figure || !this.plan) return '';
     const info = this.info(this.plan.study);
     const names = info ? info.params.map((p) => p.name) : Object.keys(this.plan.params ?? {});
@@ -479,6 +557,7 @@ export class StudiesView {
 
   /** The study's numbers as JSON text. */
   json() {
+    if (this.plan) this.figureFor(this.plan);
     if (!this.figure || !this.plan) return '';
     return JSON.stringify({ study: this.plan.study, query: this.plan.query, complete: !!this.done, ...this.figure.json() }, null, 1) + '\n';
   }

@@ -37,9 +37,42 @@ import uPlot from '../../vendor/uPlot.esm.js';
  * @property {(v: number) => string} [xTick] the x axis's tick texts
  * @property {number} [height]
  * @property {string} [bandNote] what the shaded bands are, shown under the legend
+ * @property {Whisker[]} [whiskers] error bars from one curve to another, at a bar curve's bars
  */
 
-const FONT = '11px system-ui, sans-serif';
+/**
+ * A whisker per x from curve `lo` to curve `hi` (indices from 0, curves; both usually kept out
+ * of the legend and undrawn: `line: false`), centred on the bars of curve `bar`.
+ * @typedef {{lo: number, hi: number, bar: number}} Whisker
+ */
+
+/** The bars' width: this fraction of the space between two x values, at most BAR_MAX_PX. */
+const BAR_FRACTION = 0.3;
+const BAR_MAX_PX = 40;
+/** The whiskers' colour: dark on the bars' fill and on white. */
+const WHISKER_COLOR = '#1d2330';
+
+const SVG_NS = 'http://www.w3.org/2000/svg';
+/** Rows of labels, baseline to baseline (CSS px): the 11 px font's line. */
+const ROW_PX = 13;
+/** Space kept between two label boxes (CSS px). */
+const GAP_PX = 1;
+
+/**
+ * A label to place: its text, colour and the baselines it may sit on, best first, given its
+ * box's width (CSS px in the plot area). `x` is where the text starts.
+ * @typedef {{text: string, color: string, at: (w: number) => {x: number, y: number}[]}} LabelCandidate
+ */
+
+/** @typedef {{x0: number, y0: number, x1: number, y1: number}} Box */
+
+/**
+ * @param {Box} a
+ * @param {Box} b
+ */
+export function boxesOverlap(a, b) {
+  return a.x0 < b.x1 + GAP_PX && b.x0 < a.x1 + GAP_PX && a.y0 < b.y1 + GAP_PX && b.y0 < a.y1 + GAP_PX;
+}
 
 /**
  * @param {number | null | undefined} v
@@ -71,13 +104,19 @@ export class StudyPlot {
     this.guides = { x: [], y: [] };
     /** @type {PointLabel[]} */
     this.labels = [];
+    /** labels the collision pass found no free place for */
+    this.hiddenLabels = 0;
+    /** @type {{x: number, lo: number, hi: number, bar: number | null}[]} the whiskers of the last draw */
+    this.whiskersDrawn = [];
     this.el = document.createElement('div');
     this.el.className = 'panel study-plot';
     this.el.dataset.testid = `study-plot-${spec.id}`;
     this.el.setAttribute('role', 'group');
     this.el.setAttribute('aria-label', spec.title);
     parent.appendChild(this.el);
-    const width = Math.max(260, Math.floor(parent.clientWidth || this.el.clientWidth || 400));
+    // Its own box (the grid's column), so that the resize observer has nothing to change: the
+    // parent's width made every plot of a two-column figure resize and redraw in its first frame.
+    const width = Math.max(260, Math.floor(this.el.clientWidth || parent.clientWidth || 400));
     /** @type {uPlot.Series[]} */
     const series = [
       { label: spec.xLabel, value: (u, v) => fmt(v) },
@@ -87,7 +126,7 @@ export class StudyPlot {
         if (c.dash) s.dash = c.dash;
         if (c.bars) {
           s.fill = c.color;
-          s.paths = uPlot.paths.bars?.({ size: [0.3, 40], align: c.bars === 'bars-left' ? -1 : 1 });
+          s.paths = uPlot.paths.bars?.({ size: [BAR_FRACTION, BAR_MAX_PX], align: c.bars === 'bars-left' ? -1 : 1 });
           s.points = { show: false };
         } else {
           s.points = { show: c.points ?? false, size: 6, fill: c.color };
@@ -122,6 +161,14 @@ export class StudyPlot {
       hooks: { draw: [(u) => this.drawOverlay(u)] },
     };
     this.plot = new uPlot(opts, /** @type {uPlot.AlignedData} */ ([[], ...spec.curves.map(() => [])]), this.el);
+    // The texts over the plot (guide names, point labels) are SVG over the plotting area, placed
+    // by a collision pass so that none covers another (`placeLabels`); lines and dots stay on
+    // the canvas. The canvas's text alternative names them, so the layer is hidden from readers.
+    this.labelLayer = document.createElementNS(SVG_NS, 'svg');
+    this.labelLayer.setAttribute('class', 'plot-labels');
+    this.labelLayer.setAttribute('aria-hidden', 'true');
+    this.labelLayer.dataset.testid = `plot-labels-${spec.id}`;
+    this.plot.over.appendChild(this.labelLayer);
     this.plot.ctx.canvas.setAttribute('role', 'img');
     this.plot.ctx.canvas.setAttribute('aria-label', `${spec.title}: no cells yet.`);
     // The edges of a band stay out of the legend; a line under it says what the band is.
@@ -189,11 +236,44 @@ export class StudyPlot {
     const ctx = u.ctx;
     const dpr = devicePixelRatio || 1;
     const { left, top, width, height } = u.bbox;
+    const W = width / dpr;
+    const H = height / dpr;
+    /** canvas px → CSS px in the plotting area */
+    const cx = (/** @type {number} */ px) => (px - left) / dpr;
+    const cy = (/** @type {number} */ py) => (py - top) / dpr;
+    const clampX = (/** @type {number} */ x, /** @type {number} */ w) => Math.max(0, Math.min(x, W - w));
+    /** @type {LabelCandidate[]} */
+    const labels = [];
     ctx.save();
-    ctx.font = FONT.replace('11px', `${Math.round(11 * dpr)}px`);
     ctx.lineWidth = dpr;
+    // Point labels first: they belong next to their points; the guides' names move instead.
+    let bottom = 0;
+    for (const l of this.labels) {
+      const px = u.valToPos(l.x, 'x', true);
+      // A label without a y (a cell with no value, e.g. contact) sits along the bottom.
+      const onBottom = !Number.isFinite(l.y);
+      const py = onBottom ? top + height - (8 + ROW_PX * (bottom++ % 4)) * dpr : u.valToPos(l.y, 'y', true);
+      if (!(px >= left - 1 && px <= left + width + 1 && py >= top - 1 && py <= top + height + 1)) continue;
+      ctx.fillStyle = l.color;
+      ctx.beginPath();
+      ctx.arc(px, py, 3.5 * dpr, 0, 2 * Math.PI);
+      ctx.fill();
+      const x = cx(px);
+      const y = cy(py);
+      labels.push({
+        text: l.text,
+        color: l.color,
+        at: (w) => {
+          const out = [];
+          for (let k = 0; k * ROW_PX < H; k++) {
+            if (onBottom) out.push({ x: clampX(x - w / 2, w), y: H - 4 - ROW_PX * k });
+            else out.push({ x: clampX(x - w / 2, w), y: y - 6 - ROW_PX * k }, { x: clampX(x - w / 2, w), y: y + 14 + ROW_PX * k });
+          }
+          return out;
+        },
+      });
+    }
     ctx.setLineDash([4 * dpr, 3 * dpr]);
-    let row = 0;
     for (const g of this.guides.x) {
       const px = u.valToPos(g.value, 'x', true);
       if (!(px >= left && px <= left + width)) continue;
@@ -202,8 +282,9 @@ export class StudyPlot {
       ctx.moveTo(px, top);
       ctx.lineTo(px, top + height);
       ctx.stroke();
-      ctx.fillStyle = g.color;
-      ctx.fillText(g.label, Math.min(px + 3 * dpr, left + width - ctx.measureText(g.label).width), top + (12 + 12 * (row++ % 3)) * dpr);
+      const x = cx(px) + 3;
+      // Beside its line, in the first row from the top where it covers no other label.
+      labels.push({ text: g.label, color: g.color, at: (w) => Array.from({ length: Math.max(1, Math.floor(H / ROW_PX)) }, (_, r) => ({ x: clampX(x, w), y: 12 + ROW_PX * r })) });
     }
     for (const g of this.guides.y) {
       const py = u.valToPos(g.value, 'y', true);
@@ -213,24 +294,106 @@ export class StudyPlot {
       ctx.moveTo(left, py);
       ctx.lineTo(left + width, py);
       ctx.stroke();
-      ctx.fillStyle = g.color;
-      ctx.fillText(g.label, left + 4 * dpr, py - 3 * dpr);
+      const y = cy(py) - 3;
+      // Above its line, from the left; further right while it covers another label.
+      labels.push({ text: g.label, color: g.color, at: (w) => Array.from({ length: Math.max(1, Math.floor(W / 24)) }, (_, k) => ({ x: clampX(4 + 24 * k, w), y })) });
     }
-    ctx.setLineDash([]);
-    let bottom = 0;
-    for (const l of this.labels) {
-      const px = u.valToPos(l.x, 'x', true);
-      // A label without a y (a cell with no value, e.g. contact) sits along the bottom.
-      const py = Number.isFinite(l.y) ? u.valToPos(l.y, 'y', true) : top + height - (8 + 13 * (bottom++ % 4)) * dpr;
-      if (!(px >= left - 1 && px <= left + width + 1 && py >= top - 1 && py <= top + height + 1)) continue;
-      ctx.fillStyle = l.color;
-      ctx.beginPath();
-      ctx.arc(px, py, 3.5 * dpr, 0, 2 * Math.PI);
-      ctx.fill();
-      const w = ctx.measureText(l.text).width;
-      ctx.fillText(l.text, Math.max(left, Math.min(px - w / 2, left + width - w)), Math.max(top + 10 * dpr, py - 6 * dpr));
-    }
+    this.drawWhiskers(u);
     ctx.restore();
+    this.placeLabels(labels, W, H);
+  }
+
+  /**
+   * The whiskers: a vertical line from the `lo` curve's value to the `hi` curve's at the centre
+   * of each bar of the `bar` curve, with caps (uPlot's bar geometry: `bars-left` ends at x,
+   * `bars-right` starts there).
+   * @param {uPlot} u
+   */
+  drawWhiskers(u) {
+    /** @type {{x: number, lo: number, hi: number, bar: number | null}[]} */
+    const drawn = [];
+    const specs = this.spec.whiskers ?? [];
+    const xs = /** @type {number[]} */ (u.data[0] ?? []);
+    if (specs.length && xs.length) {
+      const ctx = u.ctx;
+      const dpr = devicePixelRatio || 1;
+      const col = xs.length > 1 ? Math.abs(u.valToPos(xs[1], 'x', true) - u.valToPos(xs[0], 'x', true)) : u.bbox.width;
+      const barPx = Math.max(1, Math.min(col * BAR_FRACTION, BAR_MAX_PX * dpr));
+      ctx.setLineDash([]);
+      ctx.lineWidth = 1.5 * dpr;
+      ctx.strokeStyle = WHISKER_COLOR;
+      for (const w of specs) {
+        const side = this.spec.curves[w.bar]?.bars === 'bars-left' ? -1 : 1;
+        const lo = u.data[w.lo + 1] ?? [];
+        const hi = u.data[w.hi + 1] ?? [];
+        const bar = u.data[w.bar + 1] ?? [];
+        xs.forEach((x, i) => {
+          const a = lo[i];
+          const b = hi[i];
+          if (typeof a !== 'number' || typeof b !== 'number' || !Number.isFinite(a) || !Number.isFinite(b)) return;
+          const px = u.valToPos(x, 'x', true) + (side * barPx) / 2;
+          const y0 = u.valToPos(a, 'y', true);
+          const y1 = u.valToPos(b, 'y', true);
+          const cap = Math.max(3 * dpr, barPx * 0.35);
+          ctx.beginPath();
+          ctx.moveTo(px, y0);
+          ctx.lineTo(px, y1);
+          ctx.moveTo(px - cap, y0);
+          ctx.lineTo(px + cap, y0);
+          ctx.moveTo(px - cap, y1);
+          ctx.lineTo(px + cap, y1);
+          ctx.stroke();
+          const m = bar[i];
+          drawn.push({ x, lo: a, hi: b, bar: typeof m === 'number' ? m : null });
+        });
+      }
+    }
+    this.whiskersDrawn = drawn;
+  }
+
+  /**
+   * The collision pass: each label, in order, takes the first of its places where its box
+   * (measured once with getBBox) is inside the plotting area and meets no label placed before;
+   * a label with no such place is not shown (the canvas's text alternative still names it).
+   * @param {LabelCandidate[]} labels
+   * @param {number} W the plotting area's width (CSS px)
+   * @param {number} H its height (CSS px)
+   */
+  placeLabels(labels, W, H) {
+    const layer = this.labelLayer;
+    if (!layer) return;
+    while (layer.childNodes.length > labels.length) layer.lastChild?.remove();
+    while (layer.childNodes.length < labels.length) layer.appendChild(document.createElementNS(SVG_NS, 'text'));
+    const texts = /** @type {SVGTextElement[]} */ ([...layer.childNodes]);
+    labels.forEach((l, i) => {
+      const t = texts[i];
+      t.textContent = l.text;
+      t.setAttribute('fill', l.color);
+      t.setAttribute('x', '0');
+      t.setAttribute('y', '0');
+      t.removeAttribute('display');
+    });
+    // All measured after all are written: one layout for the lot.
+    const sizes = texts.map((t) => t.getBBox());
+    /** @type {Box[]} */
+    const placed = [];
+    this.hiddenLabels = 0;
+    labels.forEach((l, i) => {
+      const b = sizes[i];
+      const spot = l.at(b.width).find(({ x, y }) => {
+        const box = { x0: x + b.x, y0: y + b.y, x1: x + b.x + b.width, y1: y + b.y + b.height };
+        const inside = box.x0 >= -0.5 && box.x1 <= W + 0.5 && box.y0 >= -0.5 && box.y1 <= H + 0.5;
+        return inside && !placed.some((p) => boxesOverlap(p, box));
+      });
+      if (!spot) {
+        texts[i].setAttribute('display', 'none');
+        this.hiddenLabels += 1;
+        return;
+      }
+      texts[i].setAttribute('x', String(spot.x));
+      texts[i].setAttribute('y', String(spot.y));
+      placed.push({ x0: spot.x + b.x, y0: spot.y + b.y, x1: spot.x + b.x + b.width, y1: spot.y + b.y + b.height });
+    });
   }
 
   /** What the plot shows, for tests. */
@@ -245,6 +408,8 @@ export class StudyPlot {
       yRange: [u.scales.y.min ?? NaN, u.scales.y.max ?? NaN],
       guides: [...this.guides.x, ...this.guides.y].map((g) => g.label),
       labels: this.labels.map((l) => l.text),
+      hiddenLabels: this.hiddenLabels ?? 0,
+      whiskers: this.whiskersDrawn ?? [],
       aria: u.ctx.canvas.getAttribute('aria-label') ?? '',
     };
   }

@@ -71,7 +71,7 @@ export class SweepFigure extends FigureBase {
       this.maps.push(map);
       this.parts.push(map);
     }
-    this.draw();
+    this.schedule();
   }
 
   /**

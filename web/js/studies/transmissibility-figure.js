@@ -92,7 +92,7 @@ export class TransmissibilityFigure extends FigureBase {
       this.plots.push({ mag, phase, coh });
       this.parts.push(mag, phase, coh);
     }
-    this.draw();
+    this.schedule();
   }
 
   /**
