@@ -66,17 +66,11 @@ pub fn eccentric_field_forces(
     length_m: f64,
     n: usize,
 ) -> MagneticForces {
-    let (mut br, mut bt) = field.sample(n);
-    for i in 0..n {
-        let th = 2.0 * PI * i as f64 / n as f64;
-        let lam = match form {
-            PermeanceForm::Exact => relative_permeance(eps, th),
-            PermeanceForm::Linear => linear_relative_permeance(eps, th),
-        };
-        br[i] *= lam;
-        bt[i] *= lam;
-    }
-    maxwell_stress_forces(&br, &bt, radius_m, length_m)
+    let permeance = |th: f64| match form {
+        PermeanceForm::Exact => relative_permeance(eps, th),
+        PermeanceForm::Linear => linear_relative_permeance(eps, th),
+    };
+    permeance_scaled_forces(field, permeance, radius_m, length_m, n)
 }
 
 /// Forces on the stator of a concentric field `field` (on radius `radius_m`) scaled by the exact
@@ -92,11 +86,26 @@ pub fn offset_field_forces(
     length_m: f64,
     n: usize,
 ) -> MagneticForces {
+    let permeance = |th: f64| {
+        let (s, c) = th.sin_cos();
+        1.0 / (1.0 - eps_x * c - eps_y * s) * slot.map_or(1.0, |l| l.value(th))
+    };
+    permeance_scaled_forces(field, permeance, radius_m, length_m, n)
+}
+
+/// The Maxwell-stress forces of `field` times the relative permeance λ(θ) `permeance`, by
+/// quadrature on `n` points θ_i = 2πi/n: B_r and B_θ are both scaled by λ (the field of the
+/// concentric machine under the eccentric or slotted gap's permeance).
+fn permeance_scaled_forces(
+    field: &GapField,
+    permeance: impl Fn(f64) -> f64,
+    radius_m: f64,
+    length_m: f64,
+    n: usize,
+) -> MagneticForces {
     let (mut br, mut bt) = field.sample(n);
     for i in 0..n {
-        let th = 2.0 * PI * i as f64 / n as f64;
-        let (s, c) = th.sin_cos();
-        let lam = 1.0 / (1.0 - eps_x * c - eps_y * s) * slot.map_or(1.0, |l| l.value(th));
+        let lam = permeance(2.0 * PI * i as f64 / n as f64);
         br[i] *= lam;
         bt[i] *= lam;
     }
