@@ -145,3 +145,30 @@ test('tyre enveloping, chosen in the page, smooths what the tyre cannot follow',
   );
   assert.deepEqual([...plain.errors, ...enveloped.errors], []);
 });
+
+test('a contact map the server could not give (busy, or gone) is asked for again until it comes', async () => {
+  // The first two asks answer 503 (as a server that is busy or past a deadline does), then
+  // the real server answers. The page says it will try again, and then shows the map.
+  let asked = 0;
+  await lab.context.route('**/api/contact-map?*', async (route) => {
+    asked += 1;
+    if (asked <= 2) {
+      await route.fulfill({ status: 503, contentType: 'application/json', body: JSON.stringify({ error: { kind: 'busy', message: 'all run slots are taken' } }) });
+    } else {
+      await route.continue();
+    }
+  });
+  try {
+    const { page, errors } = await openPage(lab.context, `${lab.url}?speed_rpm=300`);
+    await page.waitForFunction(() => /trying again in \d+ s/.test(document.getElementById('contact-map-status')?.textContent ?? ''), null, { timeout: 30_000 });
+    assert.match(await page.locator('#contact-map-status').innerText(), /could not be loaded \(all run slots are taken\); trying again in [12] s/);
+    const map = await waitForMap(page);
+    assert.equal(asked, 3, 'two failed asks, then the one that gave the map');
+    assert.equal(map.failures, 0);
+    assert.equal(map.map.cells.length, map.map.speeds_rpm.length * 8);
+    // The two 503s are the browser's own console lines about the failed loads, not page errors.
+    assert.deepEqual(errors.filter((e) => !/status of 503/.test(e)), []);
+  } finally {
+    await lab.context.unroute('**/api/contact-map?*');
+  }
+});

@@ -3,7 +3,9 @@
 // saying where the rotor touches the stator at the current other settings, from the server's
 // `GET /api/contact-map` (a quick sweep, cached on the server by the settings without speed and
 // road class). It is fetched again, debounced, when a setting other than those two changes;
-// moving the speed or the class only moves the highlighted cell.
+// moving the speed or the class only moves the highlighted cell. A map that could not be
+// fetched (the server unreachable or busy, a 5xx) is asked for again: after a growing pause
+// while the settings stay, and at once when the socket reconnects (`retry`).
 
 import { setText, setAttr } from './dom-write.js';
 
@@ -12,6 +14,9 @@ export const MAP_AXES = ['speed_rpm', 'road_class'];
 
 /** Wait after the last settings change before asking for a new map (ms). */
 const DEBOUNCE_MS = 400;
+
+/** Pauses before the tries after a failed fetch (ms); the last one repeats. */
+export const RETRY_DELAYS_MS = [1000, 2000, 4000, 8000, 15000];
 
 /**
  * @typedef {object} ContactCell
@@ -76,9 +81,9 @@ export class ContactMap {
   /**
    * @param {HTMLElement} root where the grid goes
    * @param {HTMLElement} status where the map says what it shows or that it is updating
-   * @param {{debounceMs?: number, fetchImpl?: typeof fetch}} [options]
+   * @param {{debounceMs?: number, fetchImpl?: typeof fetch, retryDelaysMs?: number[]}} [options]
    */
-  constructor(root, status, { debounceMs = DEBOUNCE_MS, fetchImpl = (...a) => fetch(...a) } = {}) {
+  constructor(root, status, { debounceMs = DEBOUNCE_MS, fetchImpl = (...a) => fetch(...a), retryDelaysMs = RETRY_DELAYS_MS } = {}) {
     this.root = root;
     this.status = status;
     this.debounceMs = debounceMs;
@@ -95,6 +100,9 @@ export class ContactMap {
     this.inFlight = null;
     this.speed = NaN;
     this.roadClass = '';
+    this.retryDelaysMs = retryDelaysMs;
+    /** Failed tries in a row for the current query (0: none failed). */
+    this.failures = 0;
     /** Maps received (for tests). */
     this.fetches = 0;
   }
@@ -112,6 +120,7 @@ export class ContactMap {
     this.roadClass = roadClass;
     if (query !== this.query) {
       this.query = query;
+      this.failures = 0;
       clearTimeout(this.timer);
       this.inFlight?.abort();
       this.root.classList.add('stale');
@@ -125,10 +134,36 @@ export class ContactMap {
 
   /** The server refused the run of the current settings: no map for them. */
   refused() {
+    this.failures = 0;
     clearTimeout(this.timer);
     this.inFlight?.abort();
     this.root.classList.add('stale');
     setText(this.status, 'No contact map: the server refused these settings (see the message above).');
+  }
+
+  /**
+   * The socket is connected again: a map that failed to load is asked for at once.
+   */
+  retry() {
+    if (this.failures === 0 || this.query === null || this.inFlight) return;
+    clearTimeout(this.timer);
+    this.load(this.query);
+  }
+
+  /**
+   * A try for `query` failed for a reason that may pass: says so and plans the next try.
+   * @param {string} query
+   * @param {string} why
+   */
+  failed(query, why) {
+    const delay = this.retryDelaysMs[Math.min(this.failures, this.retryDelaysMs.length - 1)];
+    this.failures += 1;
+    this.root.classList.add('stale');
+    setText(this.status, `The contact map could not be loaded (${why}); trying again in ${Math.round(delay / 1000)} s.`);
+    clearTimeout(this.timer);
+    this.timer = setTimeout(() => {
+      if (query === this.query) this.load(query);
+    }, delay);
   }
 
   /** @param {string} query */
@@ -137,21 +172,26 @@ export class ContactMap {
     this.inFlight = ctrl;
     try {
       const res = await this.fetchImpl(`api/contact-map?${query}`, { signal: ctrl.signal });
-      const body = await res.json();
+      const body = await res.json().catch(() => null);
       if (ctrl.signal.aborted || query !== this.query) return;
+      if (res.ok && body === null) return this.failed(query, 'the answer was not JSON');
       if (!res.ok) {
         const e = body?.error ?? {};
-        setText(this.status, `No contact map for these settings: ${e.field ? e.field + ': ' : ''}${e.message ?? res.status}.`);
+        const why = `${e.field ? e.field + ': ' : ''}${e.message ?? res.status}`;
+        // A 5xx (the server busy, a deadline) may pass; a 4xx is about these settings.
+        if (res.status >= 500) return this.failed(query, why);
+        setText(this.status, `No contact map for these settings: ${why}.`);
         this.root.classList.add('stale');
         return;
       }
+      this.failures = 0;
       this.map = /** @type {ContactMapData} */ (body);
       this.shownQuery = query;
       this.fetches += 1;
       this.render();
     } catch (err) {
-      if (ctrl.signal.aborted) return;
-      setText(this.status, `The contact map could not be loaded (${err instanceof Error ? err.message : String(err)}).`);
+      if (ctrl.signal.aborted || query !== this.query) return;
+      this.failed(query, err instanceof Error ? err.message : String(err));
     } finally {
       if (this.inFlight === ctrl) this.inFlight = null;
     }
@@ -244,6 +284,7 @@ export class ContactMap {
       query: this.shownQuery,
       pending: this.query !== this.shownQuery,
       fetches: this.fetches,
+      failures: this.failures,
       label: this.root.getAttribute('aria-label'),
       map: this.map,
     };

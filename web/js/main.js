@@ -216,6 +216,7 @@ function onHello(msg) {
   if (state.view) {
     // A reconnect: the server is the same program, so keep the page and re-run.
     startRuns();
+    contactMap?.retry();
     return;
   }
   state.hello = msg;
