@@ -1,12 +1,21 @@
-//! Same-origin only: the `Host` every request names must be one this server answers to, and
-//! a request that can act (the `/ws` upgrade, any method other than `GET`/`HEAD`/`OPTIONS`)
-//! must come from the dashboard's own origin.
+//! Same-origin only: the `Host` every request names must be one this server answers to; a
+//! request that can act (the `/ws` upgrade, any method other than `GET`/`HEAD`/`OPTIONS`)
+//! must come from the dashboard's own origin; and a browser's `GET` of the API (`/api/…`) from
+//! another site is refused unless it is the user's own navigation.
 //!
 //! Why: a browser lets any page it shows send requests to `127.0.0.1`. Without the `Host`
 //! check a page on `evil.example` can rebind its name to `127.0.0.1` (DNS rebinding) and then
 //! read every answer as same-origin; without the `Origin` check it can open `/ws` or `POST`
-//! to the server directly. Non-browser clients (scripts, the tests) send no `Origin` and are
-//! not affected.
+//! to the server directly. It cannot read the answer to a plain cross-site `GET`, but an
+//! `<img src=".../api/run?...">` still makes the server compute, as often as the page likes,
+//! and takes run slots from the people using the dashboard. The browser names where such a
+//! request comes from in its Fetch Metadata headers (`Sec-Fetch-Site`, `Sec-Fetch-Mode`,
+//! `Sec-Fetch-User`; W3C Fetch Metadata Request Headers, the "resource isolation policy"):
+//! `cross-site` and `same-site` (another port of localhost is the same site) are refused on
+//! `/api/`, except a top-level navigation the user started (a shared `/api/run.csv` link
+//! clicked in a chat). The page itself, and any link to it, is served to every site.
+//! Non-browser clients (scripts, the tests, the Rerun viewer) send none of these headers and
+//! are not affected.
 
 use std::collections::BTreeSet;
 use std::net::{IpAddr, SocketAddr};
@@ -148,6 +157,7 @@ pub fn check(
     allowed: &AllowedHosts,
     method: &Method,
     uri_authority: Option<&str>,
+    path: &str,
     headers: &HeaderMap,
 ) -> Result<(), AccessError> {
     let text = |name: header::HeaderName| headers.get(name).map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
@@ -155,26 +165,36 @@ pub fn check(
     if !allowed.allows(&host) {
         return Err(AccessError::ForbiddenHost { host, allowed: allowed.list().join(", ") });
     }
+    let fetch_metadata = |name: &str| headers.get(name).and_then(|v| v.to_str().ok());
+    let foreign_site = match fetch_metadata("sec-fetch-site") {
+        Some(site @ ("cross-site" | "same-site")) => Some(site.to_string()),
+        _ => None,
+    };
     let acts =
         !matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS) || headers.contains_key(header::UPGRADE);
     if !acts {
-        return Ok(());
+        let users_navigation =
+            fetch_metadata("sec-fetch-mode") == Some("navigate") && fetch_metadata("sec-fetch-user") == Some("?1");
+        return match foreign_site {
+            Some(site) if path.starts_with("/api/") && !users_navigation => Err(AccessError::CrossSite { site }),
+            _ => Ok(()),
+        };
     }
     if let Some(origin) = text(header::ORIGIN)
         && !origin.eq_ignore_ascii_case(&format!("http://{host}"))
     {
         return Err(AccessError::ForbiddenOrigin { origin });
     }
-    match headers.get("sec-fetch-site").and_then(|v| v.to_str().ok()) {
-        Some(site @ ("cross-site" | "same-site")) => Err(AccessError::CrossSite { site: site.to_string() }),
-        _ => Ok(()),
+    match foreign_site {
+        Some(site) => Err(AccessError::CrossSite { site }),
+        None => Ok(()),
     }
 }
 
 /// The middleware in front of every route: [`check`] against the server's allowed hosts.
 pub async fn guard(State(allowed): State<Arc<AllowedHosts>>, request: Request, next: Next) -> Response {
     let authority = request.uri().authority().map(|a| a.as_str());
-    match check(&allowed, request.method(), authority, request.headers()) {
+    match check(&allowed, request.method(), authority, request.uri().path(), request.headers()) {
         Ok(()) => next.run(request).await,
         Err(refused) => refused.into_response(),
     }
@@ -183,6 +203,16 @@ pub async fn guard(State(allowed): State<Arc<AllowedHosts>>, request: Request, n
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A request's headers: `Host: 127.0.0.1:8080` and `pairs`.
+    fn headers(pairs: &[(&'static str, &str)]) -> HeaderMap {
+        let mut map = HeaderMap::new();
+        map.insert(header::HOST, "127.0.0.1:8080".parse().unwrap());
+        for (k, v) in pairs {
+            map.insert(*k, v.parse().unwrap());
+        }
+        map
+    }
 
     fn hosts(addr: &str, extra: &[&str]) -> AllowedHosts {
         AllowedHosts::for_bound(addr.parse().unwrap(), &extra.iter().map(|s| s.to_string()).collect::<Vec<_>>())
@@ -222,30 +252,51 @@ mod tests {
     #[test]
     fn acting_requests_need_the_same_origin() {
         let h = hosts("127.0.0.1:8080", &[]);
-        let headers = |pairs: &[(&'static str, &str)]| {
-            let mut map = HeaderMap::new();
-            map.insert(header::HOST, "127.0.0.1:8080".parse().unwrap());
-            for (k, v) in pairs {
-                map.insert(*k, v.parse().unwrap());
-            }
-            map
-        };
-        assert!(check(&h, &Method::POST, None, &headers(&[])).is_ok());
-        assert!(check(&h, &Method::POST, None, &headers(&[("origin", "http://127.0.0.1:8080")])).is_ok());
-        assert!(check(&h, &Method::GET, None, &headers(&[("origin", "http://evil.example")])).is_ok());
+        assert!(check(&h, &Method::POST, None, "/api/schema", &headers(&[])).is_ok());
+        assert!(
+            check(&h, &Method::POST, None, "/api/schema", &headers(&[("origin", "http://127.0.0.1:8080")])).is_ok()
+        );
+        assert!(check(&h, &Method::GET, None, "/api/schema", &headers(&[("origin", "http://evil.example")])).is_ok());
         for bad in ["http://evil.example", "null", "http://localhost:8080", "https://127.0.0.1:8080"] {
-            let err = check(&h, &Method::POST, None, &headers(&[("origin", bad)])).unwrap_err();
+            let err = check(&h, &Method::POST, None, "/api/schema", &headers(&[("origin", bad)])).unwrap_err();
             assert!(matches!(err, AccessError::ForbiddenOrigin { .. }), "{bad}");
         }
         let ws = headers(&[("upgrade", "websocket"), ("origin", "http://evil.example")]);
-        assert!(matches!(check(&h, &Method::GET, None, &ws), Err(AccessError::ForbiddenOrigin { .. })));
+        assert!(matches!(check(&h, &Method::GET, None, "/api/schema", &ws), Err(AccessError::ForbiddenOrigin { .. })));
         let mut no_host = HeaderMap::new();
-        assert!(matches!(check(&h, &Method::GET, None, &no_host), Err(AccessError::ForbiddenHost { .. })));
-        assert!(check(&h, &Method::GET, Some("localhost:8080"), &no_host).is_ok(), "HTTP/2 :authority");
+        assert!(matches!(
+            check(&h, &Method::GET, None, "/api/schema", &no_host),
+            Err(AccessError::ForbiddenHost { .. })
+        ));
+        assert!(check(&h, &Method::GET, Some("localhost:8080"), "/api/schema", &no_host).is_ok(), "HTTP/2 :authority");
         no_host.insert(header::HOST, "evil.example:8080".parse().unwrap());
-        assert!(check(&h, &Method::GET, Some("localhost:8080"), &no_host).is_err(), "Host wins");
+        assert!(check(&h, &Method::GET, Some("localhost:8080"), "/api/schema", &no_host).is_err(), "Host wins");
         let cross = headers(&[("sec-fetch-site", "cross-site")]);
-        assert!(matches!(check(&h, &Method::POST, None, &cross), Err(AccessError::CrossSite { .. })));
-        assert!(check(&h, &Method::POST, None, &headers(&[("sec-fetch-site", "same-origin")])).is_ok());
+        assert!(matches!(check(&h, &Method::POST, None, "/api/schema", &cross), Err(AccessError::CrossSite { .. })));
+        assert!(check(&h, &Method::POST, None, "/api/schema", &headers(&[("sec-fetch-site", "same-origin")])).is_ok());
+    }
+
+    /// A browser's GET of the API from another site is refused, unless the user navigated there
+    /// themselves; the page is served to every site; scripts (no Fetch Metadata) and the page's
+    /// own requests pass.
+    #[test]
+    fn cross_site_api_reads_are_refused_but_the_users_navigation_and_the_page_pass() {
+        let h = hosts("127.0.0.1:8080", &[]);
+        let get = |path: &str, pairs: &[(&'static str, &str)]| check(&h, &Method::GET, None, path, &headers(pairs));
+        for site in ["cross-site", "same-site"] {
+            for mode in [&[("sec-fetch-mode", "no-cors")][..], &[("sec-fetch-mode", "navigate")], &[]] {
+                let pairs: Vec<_> = [("sec-fetch-site", site)].into_iter().chain(mode.iter().copied()).collect();
+                let err = get("/api/run", &pairs).unwrap_err();
+                assert!(matches!(&err, AccessError::CrossSite { site: s } if s == site), "{pairs:?}");
+                assert!(get("/", &pairs).is_ok(), "the page itself, {pairs:?}");
+                assert!(get("/js/main.js", &pairs).is_ok(), "its modules, {pairs:?}");
+            }
+            let clicked = [("sec-fetch-site", site), ("sec-fetch-mode", "navigate"), ("sec-fetch-user", "?1")];
+            assert!(get("/api/run.csv", &clicked).is_ok(), "a link the user clicked");
+        }
+        for site in ["same-origin", "none"] {
+            assert!(get("/api/run", &[("sec-fetch-site", site), ("sec-fetch-mode", "cors")]).is_ok(), "{site}");
+        }
+        assert!(get("/api/run", &[]).is_ok(), "a script sends no Fetch Metadata");
     }
 }

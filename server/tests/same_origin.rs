@@ -102,6 +102,40 @@ async fn state_changing_requests_refuse_cross_site_callers() {
     assert_eq!(get.status, 200);
 }
 
+/// A page on another site cannot make the server compute: a browser's `GET` of the API that
+/// its Fetch Metadata calls cross-site (an `<img>`, a `fetch` with `no-cors`) or same-site
+/// (another port of localhost) is refused before any run starts; a link the user clicked is
+/// followed, and the page itself is served to every site.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cross_site_api_reads_are_refused_unless_the_user_navigated() {
+    let addr = start_server().await;
+    let host = addr.to_string();
+    let run = "/api/run.csv?duration_s=1&transient_s=0.2";
+    for site in ["cross-site", "same-site"] {
+        let img = [("Sec-Fetch-Site", site), ("Sec-Fetch-Mode", "no-cors"), ("Sec-Fetch-Dest", "image")];
+        let res = http_request(addr, "GET", run, &host, &img).await;
+        assert_eq!(res.status, 403, "{site}: {}", res.text());
+        let error = &res.json()["error"];
+        assert_eq!(error["kind"], "cross-site");
+        assert_eq!(error["sec_fetch_site"], site);
+        assert!(error["message"].as_str().unwrap().contains("only the dashboard's own page"), "{error}");
+        // A navigation the page started without the user (no Sec-Fetch-User) is refused too.
+        let scripted = [("Sec-Fetch-Site", site), ("Sec-Fetch-Mode", "navigate")];
+        assert_eq!(http_request(addr, "GET", run, &host, &scripted).await.status, 403, "{site}");
+        let clicked = [("Sec-Fetch-Site", site), ("Sec-Fetch-Mode", "navigate"), ("Sec-Fetch-User", "?1")];
+        let res = http_request(addr, "GET", run, &host, &clicked).await;
+        assert_eq!(res.status, 200, "{site}: a shared link the user clicked: {}", res.text());
+        assert!(res.text().starts_with("# HDD-AS Lab run"), "the run's CSV");
+        assert_eq!(http_request(addr, "GET", "/", &host, &img).await.status, 200, "{site}: the page");
+    }
+    // The page's own requests, a link typed into the address bar, and scripts.
+    for headers in
+        [&[("Sec-Fetch-Site", "same-origin"), ("Sec-Fetch-Mode", "cors")][..], &[("Sec-Fetch-Site", "none")], &[]]
+    {
+        assert_eq!(http_request(addr, "GET", run, &host, headers).await.status, 200, "{headers:?}");
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_response_carries_the_security_headers() {
     let addr = start_server_embedded().await;
