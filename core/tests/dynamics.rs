@@ -269,3 +269,48 @@ fn with_a_longitudinal_dof_the_tyre_carries_the_drag() {
     let accounted = o.copper_loss_j + o.magnetic_energy_change_j + o.electromagnetic_work_j;
     assert!((o.dc_link_energy_j - accounted).abs() < 0.01 * o.dc_link_energy_j);
 }
+
+/// Why σF_x and σT_L jump at 1000 rpm with the vehicle DOF (`docs/paper-comparison.md` §5):
+/// the drive runs out of voltage. Its steady voltage is more than the ideal DC-motor
+/// u = 2R i + 2k_e ω (the current needs time to build up after each commutation through L₁,
+/// which costs torque per ampere as the sectors get shorter), so with the drag of the vehicle
+/// DOF the controller's command sits at the DC link from about 900 rpm: at 1000 rpm the wheel
+/// cannot hold the reference and the vehicle slows through the run. At 800 rpm it follows.
+#[test]
+fn with_the_vehicle_dof_the_drive_runs_out_of_voltage_at_1000_rpm() {
+    use hddas_core::spec::LongitudinalModel;
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let base = RunSpec { longitudinal: LongitudinalModel::VehicleDof, damping_ns_per_m: 2300.0, ..RunSpec::default() };
+    let u_dc = base.motor.dc_link_voltage_v;
+    for (rpm, limited) in [(800.0, false), (1000.0, true)] {
+        let spec = RunSpec { speed_rpm: rpm, ..base.clone() };
+        let r = run(&spec);
+        let u = r.histories.after(Signal::VoltageCommand, spec.transient_s);
+        let at_limit = u.iter().filter(|&&x| x >= u_dc).count() as f64 / u.len() as f64;
+        let shortfall = 1.0 - r.outcome.rotor_speed_mean_rpm / rpm;
+        // The ideal DC motor's voltage for the steady torque (drag, rolling resistance,
+        // friction) at the reference: a lower bound on what the six-step drive needs.
+        let m = &spec.motor;
+        let v = spec.vehicle_speed_mps();
+        let omega = v / spec.vehicle.rolling_radius_m;
+        let torque = (spec.vehicle.quarter_drag_n(v)
+            + spec.vehicle.rolling_resistance_coeff * spec.vehicle.static_tire_load_n())
+            * spec.vehicle.rolling_radius_m
+            + m.friction_n_m_s_per_rad * omega;
+        let ideal = 2.0 * m.phase_resistance_ohm * torque / (2.0 * m.emf_constant_v_s_per_rad)
+            + 2.0 * m.emf_constant_v_s_per_rad * omega;
+        assert!(ideal < u_dc, "{rpm} rpm: the ideal motor would need only {ideal:.1} V of {u_dc} V");
+        if limited {
+            assert!(
+                at_limit > 0.9,
+                "{rpm} rpm: the command at the DC link in {:.0} % of the samples",
+                at_limit * 100.0
+            );
+            assert!(shortfall > 0.02, "{rpm} rpm: mean speed {:.1} rpm", r.outcome.rotor_speed_mean_rpm);
+        } else {
+            assert_eq!(at_limit, 0.0, "{rpm} rpm: the command never reaches the DC link");
+            assert!(shortfall.abs() < 1e-3, "{rpm} rpm: mean speed {:.2} rpm", r.outcome.rotor_speed_mean_rpm);
+            assert!(mean(u) > 1.05 * ideal, "{rpm} rpm: mean command {:.1} V against the ideal {ideal:.1} V", mean(u));
+        }
+    }
+}
