@@ -333,10 +333,66 @@ fn eccentricity_per_ump_peaks_at_the_rotor_stator_mode() {
     assert_close("mass line", far, (1.0 / v.stator_mass_kg + 1.0 / v.rotor_mass_kg) / (w * w), 0.02);
 }
 
+/// The force the bearing passes on per newton of UMP (the paper's finding 9 read as a force at
+/// the bearing, `docs/paper-comparison.md` §9): statically −k_b/(k_b − k_ump) (the bearing
+/// holds the stator back against the pull: the pair is internal and only the bearing, with the
+/// pull's negative stiffness beside it, deflects); at the rotor–stator mode that times about
+/// 1/(2ζ), a resonant peak of +18 dB at 39 Hz with the defaults; the traditional 3-DOF model
+/// (no pull feedback) statically passes on exactly the pull; the 2-DOF model has no bearing.
+#[test]
+fn bearing_force_per_ump_is_k_b_over_k_b_minus_k_ump_statically_and_peaks_at_the_rotor_stator_mode() {
+    let kb = VehicleParams::default().bearing_stiffness_n_per_m;
+    let hdd = LinearModel::new(&spec(ModelVariant::HddAs, 2300.0), K_UMP);
+    let stat = hdd.frequency_response(FrfInput::Ump, FrfOutput::BearingForce, &[0.0])[0];
+    assert_close("static F_b/UMP, HDD-AS", stat.re, -kb / (kb - K_UMP), 1e-9);
+    let trad = LinearModel::new(&spec(ModelVariant::Traditional3Dof, 2300.0), K_UMP);
+    assert_close(
+        "static F_b/UMP, traditional 3-DOF",
+        trad.frequency_response(FrfInput::Ump, FrfOutput::BearingForce, &[0.0])[0].re,
+        -1.0,
+        1e-9,
+    );
+    let two = LinearModel::new(&spec(ModelVariant::Traditional2Dof, 2300.0), K_UMP);
+    assert_eq!(
+        two.frequency_response(FrfInput::Ump, FrfOutput::BearingForce, &[0.0, 40.0]),
+        vec![Complex64::new(0.0, 0.0); 2]
+    );
+
+    // The peak against the suspension damping, which is most of the rotor–stator mode's damping
+    // (through the stator): it falls as c rises. Printed with --nocapture for the document.
+    let f = log_frequencies_hz(1.0, 200.0, 4000);
+    let mut last_db = f64::INFINITY;
+    for c in [1200.0, 2300.0, 3600.0] {
+        let lm = LinearModel::new(&spec(ModelVariant::HddAs, c), K_UMP);
+        let rs = mode(&lm.modes(), "rotor–stator").clone();
+        let h = lm.frequency_response(FrfInput::Ump, FrfOutput::BearingForce, &f);
+        let (peak, _) = h.iter().enumerate().max_by(|a, b| a.1.norm().total_cmp(&b.1.norm())).unwrap();
+        // Within 10 %: the heavier damping of c = 3600 N·s/m (ζ = 0.15) draws the peak 7 % down.
+        assert_close("peak frequency of |F_b/UMP|", f[peak], rs.natural_frequency_hz, 0.1);
+        let gain = h[peak].norm() / stat.norm();
+        let zeta = rs.damping_ratio;
+        assert!(gain > 0.6 / (2.0 * zeta) && gain < 1.5 / (2.0 * zeta), "c = {c}: gain {gain}, ζ {zeta}");
+        let peak_db = 20.0 * h[peak].norm().log10();
+        eprintln!(
+            "c = {c} N·s/m: |F_b/UMP| peaks at {peak_db:.2} dB at {:.2} Hz (rotor–stator ζ = {zeta:.4}); static {:.2} dB",
+            f[peak],
+            20.0 * stat.norm().log10()
+        );
+        assert!(peak_db > 15.0 && peak_db < 25.0, "c = {c}: {peak_db} dB");
+        assert!(peak_db < last_db, "c = {c}: the peak falls as the damping rises");
+        last_db = peak_db;
+    }
+}
+
 #[test]
 fn frequency_response_agrees_with_a_direct_complex_solve() {
-    let outputs =
-        [FrfOutput::SuspensionDeflection, FrfOutput::TireDynamicLoad, FrfOutput::SprungAccel, FrfOutput::Eccentricity];
+    let outputs = [
+        FrfOutput::SuspensionDeflection,
+        FrfOutput::TireDynamicLoad,
+        FrfOutput::SprungAccel,
+        FrfOutput::Eccentricity,
+        FrfOutput::BearingForce,
+    ];
     for model in ModelVariant::ALL {
         let mut s = spec(model, 1800.0);
         s.vehicle.tire_damping_ns_per_m = 150.0;
@@ -365,7 +421,8 @@ fn frequency_response_agrees_with_a_direct_complex_solve() {
                         }
                         FrfOutput::SprungAccel => -w * w * x[0],
                         FrfOutput::Eccentricity if n == 3 => x[1] - x[2],
-                        FrfOutput::Eccentricity => Complex64::new(0.0, 0.0),
+                        FrfOutput::BearingForce if n == 3 => s.vehicle.bearing_stiffness_n_per_m * (x[2] - x[1]),
+                        FrfOutput::Eccentricity | FrfOutput::BearingForce => Complex64::new(0.0, 0.0),
                     };
                     let err = (got[j] - want).norm();
                     assert!(

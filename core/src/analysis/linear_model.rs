@@ -128,6 +128,10 @@ pub enum FrfOutput {
     SprungAccel,
     /// Eccentricity change z_st − z_r (m); identically 0 for the 2-DOF model, which has no bearing.
     Eccentricity,
+    /// Dynamic force through the bearing, k_b (z_r − z_st) on the stator (N): the physical
+    /// spring k_b, not k_b − k_ump, so with the UMP as the input it is the force the pull makes
+    /// the bearing pass on. Identically 0 for the 2-DOF model, which has no bearing.
+    BearingForce,
 }
 
 /// The linearised quarter car of one run spec. Matrices are in SI units, ordered as `dof_names`.
@@ -156,6 +160,8 @@ pub struct LinearModel {
     /// Net bearing stiffness between stator and rotor, k_b − k_ump for HDD-AS, k_b for the
     /// traditional 3-DOF model, 0 (no bearing) for the 2-DOF model (N/m).
     pub net_bearing_stiffness_n_per_m: f64,
+    /// The bearing's own stiffness k_b, 0 for the 2-DOF model (N/m).
+    pub bearing_stiffness_n_per_m: f64,
     /// Tyre stiffness k_t (N/m).
     pub tire_stiffness_n_per_m: f64,
     /// Tyre damping c_t (N·s/m).
@@ -200,6 +206,10 @@ impl LinearModel {
             air_spring_stiffness_n_per_m: k,
             suspension_damping_ns_per_m: c,
             net_bearing_stiffness_n_per_m: kb,
+            bearing_stiffness_n_per_m: match spec.model {
+                ModelVariant::Traditional2Dof => 0.0,
+                _ => v.bearing_stiffness_n_per_m,
+            },
             tire_stiffness_n_per_m: kt,
             tire_damping_ns_per_m: ct,
             sprung_mass_kg: ms,
@@ -545,7 +555,8 @@ impl LinearModel {
                     }
                     FrfOutput::SprungAccel => -w * w * x[BODY],
                     FrfOutput::Eccentricity if n == 3 => x[STATOR] - x[contact],
-                    FrfOutput::Eccentricity => Complex64::new(0.0, 0.0),
+                    FrfOutput::BearingForce if n == 3 => self.bearing_stiffness_n_per_m * (x[contact] - x[STATOR]),
+                    FrfOutput::Eccentricity | FrfOutput::BearingForce => Complex64::new(0.0, 0.0),
                 }
             })
             .collect()
