@@ -26,6 +26,8 @@ bash scripts/check-web.sh
 rounds="${HDDAS_E2E_ROUNDS:-5}"
 for round in $(seq 1 "$rounds"); do
   echo "browser suite, round $round of $rounds"
-  node --test tests/e2e/
+  # A test that waits for something that never comes fails after 10 minutes, by name, instead
+  # of holding the run until CI's limit.
+  node --test --test-timeout=600000 tests/e2e/
 done
 python3 -m unittest discover -s tests/rerun -p 'test_*.py' -v

@@ -397,15 +397,31 @@ test("a Studies link's base run spec becomes the Run view's settings, run when i
 
 /**
  * Opens a study from another client address (127.0.0.N) and resolves once a line of type
- * `until` has come; `close()` drops the stream (the server stops that study).
+ * `until` has come; `close()` drops the stream (the server stops that study). Resolves with
+ * `got: null` instead if the study ends (or the stream closes) without such a line, and
+ * rejects after `timeoutMs`: a wait here never hangs the suite.
  * @param {number} n
  * @param {string} query
  * @param {string} until
- * @returns {Promise<{close: () => void}>}
+ * @param {number} [timeoutMs]
+ * @returns {Promise<{close: () => void, got: string | null}>}
  */
-function studyFrom(n, query, until) {
+function studyFrom(n, query, until, timeoutMs = 60_000) {
   return new Promise((resolve, reject) => {
     const url = new URL(`api/study?${query}`, lab.url);
+    let settled = false;
+    const settle = (/** @type {string | null} */ got) => {
+      if (settled) return;
+      settled = true;
+      clearTimeout(timer);
+      resolve({ close: () => req.destroy(), got });
+    };
+    const timer = setTimeout(() => {
+      if (settled) return;
+      settled = true;
+      req.destroy();
+      reject(new Error(`client 127.0.0.${n}: no "${until}" line in ${timeoutMs} ms for ${query}`));
+    }, timeoutMs);
     const req = request({ host: url.hostname, port: url.port, path: `${url.pathname}${url.search}`, localAddress: `127.0.0.${n}` }, (res) => {
       let text = '';
       res.setEncoding('utf8');
@@ -413,8 +429,11 @@ function studyFrom(n, query, until) {
         text += piece;
         const lines = text.split('\n');
         text = lines.pop() ?? '';
-        if (lines.some((l) => JSON.parse(l).type === until)) resolve({ close: () => req.destroy() });
+        const types = lines.map((l) => JSON.parse(l).type);
+        if (types.includes(until)) settle(until);
+        else if (types.some((t) => t === 'done' || t === 'error')) settle(null);
       });
+      res.on('end', () => settle(null));
       res.on('error', () => {});
     });
     req.on('error', (e) => (e.code === 'ECONNRESET' ? undefined : reject(e)));
@@ -429,8 +448,18 @@ test('a study waiting for a run slot says its place in the queue on its status l
   const slow = `study=sweep&speeds_rpm=300,400&dampings_ns_per_m=2300&v=${v}&duration_s=60&time_step_s=1e-5`;
   const holders = [await studyFrom(8, slow, 'plan'), await studyFrom(9, slow, 'plan')];
   try {
-    // Both slots are taken once a third client's study is told it waits.
-    (await studyFrom(10, `study=sweep&speeds_rpm=300&dampings_ns_per_m=2300&v=${v}&${SHORT}`, 'queued')).close();
+    // Both slots are taken once a third client's study is told it waits. A holder's cell takes
+    // its slot just after its plan line, so the first probe can come before the second holder
+    // has one and run instead: then it is dropped and asked again.
+    const probe = `study=sweep&speeds_rpm=300&dampings_ns_per_m=2300&v=${v}&${SHORT}`;
+    let queued = false;
+    for (let attempt = 0; attempt < 20 && !queued; attempt++) {
+      const p = await studyFrom(10, probe, 'queued');
+      p.close();
+      queued = p.got === 'queued';
+      if (!queued) await new Promise((r) => setTimeout(r, 100));
+    }
+    assert.ok(queued, 'a third client was never queued behind the two holders');
     await runFromPageNoWait(page, 'sweep', { speeds_rpm: '300', dampings_ns_per_m: '2300', seeds: '' });
     await page.waitForFunction(() => /^Queued: position 1 for a run slot/.test(document.querySelector('[data-testid="study-status"]')?.textContent ?? ''), null, { polling: 20, timeout: 30_000 });
     assert.equal((await studies(page)).cells, 0, 'no cell while queued');
