@@ -37,9 +37,8 @@ use std::f64::consts::PI;
 
 use crate::model::gap_field::{GapField, MagneticForces};
 use crate::model::maxwell_stress::MaxwellReference;
-use crate::model::slot_permeance::SlotPermeance;
 use crate::params::winding::Winding;
-use crate::params::{MU0_H_PER_M, MotorParams, Slotting};
+use crate::params::{MU0_H_PER_M, MotorParams};
 
 /// Nodes of the cross-term table over one electrical period.
 const TABLE_NODES: usize = 2048;
@@ -81,12 +80,10 @@ impl UmpModel {
         let reference = MaxwellReference::new(motor);
         let r = reference.radius_m;
         let l = reference.length_m;
-        let slot = match motor.slotting {
-            Slotting::Smooth => None,
-            Slotting::SlotOpenings => Some(SlotPermeance::new(motor)),
-        };
+        // The reference built the slot permeance already (`None` for a smooth stator).
+        let slot = reference.slot.as_ref();
         // With slotting every mean is that of the slotted fields λ_s·B: ⟨λ_s B, λ_s B'⟩ = ⟨λ_s² B B'⟩.
-        let phases = match &slot {
+        let phases = match slot {
             None => reference.phases.clone(),
             Some(slot) => reference.phases.each_ref().map(|f| slot.modulate(f)),
         };
@@ -102,7 +99,7 @@ impl UmpModel {
         }
         let p = f64::from(motor.pole_pairs.max(1));
         let node_angle = |j: usize| 2.0 * PI * (j as f64 - 1.0) / TABLE_NODES as f64;
-        let (table, slot_pm_table) = match &slot {
+        let (table, slot_pm_table) = match slot {
             None => (
                 (0..TABLE_NODES + 3).map(|j| cross_terms(&reference.pm.rotated(node_angle(j) / p), &phases)).collect(),
                 None,
