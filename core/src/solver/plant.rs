@@ -286,10 +286,8 @@ impl Plant {
         let ump = match self.rotor_runout_m {
             None => self.ump.forces(ump_eccentricity, y[THETA], currents),
             Some(e_d) => {
-                // The rotor's centre is at e_d·(cos θ_m, sin θ_m) from its axis, so the stator's
-                // offset from it is (0, e) − e_d·(cos θ_m, sin θ_m).
-                let (s, c) = y[THETA].sin_cos();
-                self.ump.forces_offset(-e_d * c, ump_eccentricity - e_d * s, y[THETA], currents)
+                let (x, y_off) = stator_offset_m(ump_eccentricity, e_d, y[THETA]);
+                self.ump.forces_offset(x, y_off, y[THETA], currents)
             }
         };
 
@@ -375,6 +373,16 @@ impl Plant {
         };
         (dy, aux)
     }
+}
+
+/// The stator's offset (x, y) (m) from the rotor's magnetic centre, for the vertical
+/// eccentricity `eccentricity_m` and a rotor-fixed runout `runout_m` at the rotor angle
+/// `rotor_angle_rad`: the rotor's centre sits at e_d·(cos θ_m, sin θ_m) from its axis, so the
+/// offset is (0, e) − e_d·(cos θ_m, sin θ_m).
+#[inline(always)]
+pub(super) fn stator_offset_m(eccentricity_m: f64, runout_m: f64, rotor_angle_rad: f64) -> (f64, f64) {
+    let (s, c) = rotor_angle_rad.sin_cos();
+    (-runout_m * c, eccentricity_m - runout_m * s)
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, THETA, VEH_V, ZR, ZS, ZST};
+use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, THETA, VEH_V, ZR, ZS, ZST, stator_offset_m};
 use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories, WindowIntegrals};
 use crate::spec::{RunSpec, SpecError};
 
@@ -212,8 +212,8 @@ impl Plant {
         let offset_m = match self.rotor_runout_m {
             None => aux.eccentricity_m.abs(),
             Some(e_d) => {
-                let (s, c) = y[THETA].sin_cos();
-                (e_d * c).hypot(aux.eccentricity_m - e_d * s)
+                let (x, y_off) = stator_offset_m(aux.eccentricity_m, e_d, y[THETA]);
+                x.hypot(y_off)
             }
         };
         if offset_m >= self.air_gap_m {
