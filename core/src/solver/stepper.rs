@@ -83,13 +83,12 @@ impl Plant {
             if mode.freewheel_terminal_v.is_some() {
                 let f = IA + mode.floating;
                 if next[f] == 0.0 || next[f].signum() != y[f].signum() {
-                    let s = if self.quadratic_zero_search {
-                        let (s, trial) = self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f]);
-                        next = trial;
-                        s
+                    let (s, trial) = if self.quadratic_zero_search {
+                        self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f])
                     } else {
-                        self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, &mut next)
+                        self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, next)
                     };
+                    next = trial;
                     // Land exactly on zero; keep Σ i = 0 by splitting the residue over the pair.
                     let residue = next[f];
                     next[f] = 0.0;
@@ -122,7 +121,8 @@ impl Plant {
     /// Run-spec versions 1–3: the instant in (0, `sub`] where current `f` reaches zero, by
     /// regula-falsi trials from the bracket [0, sub] (each an RK4 step of the trial's length
     /// from `y`), four of them unless the bracket narrows below 10⁻⁶ of the solver step `h`
-    /// (it rarely does: one end stays put); `next` ends as the last trial's state.
+    /// (it rarely does: one end stays put), from the full trial step's state `next`; the last
+    /// trial's instant and state.
     #[allow(clippy::too_many_arguments)]
     fn current_zero_four_trials(
         &self,
@@ -132,8 +132,8 @@ impl Plant {
         k1_now: &State,
         mode: &DriveMode,
         f: usize,
-        next: &mut State,
-    ) -> f64 {
+        mut next: State,
+    ) -> (f64, State) {
         let (mut lo, mut hi) = (0.0, sub);
         let (mut i_lo, mut i_hi) = (y[f], next[f]);
         let mut s = sub;
@@ -147,12 +147,12 @@ impl Plant {
                 hi = s;
                 i_hi = trial[f];
             }
-            *next = trial;
+            next = trial;
             if (hi - lo) < 1e-6 * h {
                 break;
             }
         }
-        s
+        (s, next)
     }
 
     /// The instant in (0, `sub`] where current `f` reaches zero, and the state there, given the
