@@ -557,17 +557,12 @@ impl RunSpec {
 /// permeance non-negative at the slot centre (1 − 2β ≥ 0), and Q must be a multiple of 2p (the
 /// real-time UMP model's symmetry).
 fn check_slot_openings(motor: &MotorParams) -> Result<(), SpecError> {
-    let lam = crate::model::slot_permeance::SlotPermeance::new(motor);
+    use crate::model::slot_permeance::SlotPermeance;
+    let allowed = |lam: &SlotPermeance| lam.dip_fits() && lam.minimum() >= 0.0;
     let pitch_mm = 2.0 * std::f64::consts::PI * motor.stator_outer_radius_m / f64::from(motor.slots.max(1)) * 1e3;
-    if !lam.dip_fits() || lam.minimum() < 0.0 {
+    if !allowed(&SlotPermeance::new(motor)) {
         // Carter's σ grows with b₀/δ_eff; bisect for the widest opening both rules allow.
-        let fits = |b0_m: f64| {
-            let l = crate::model::slot_permeance::SlotPermeance::new(&MotorParams {
-                slot_opening_m: b0_m,
-                ..motor.clone()
-            });
-            l.dip_fits() && l.minimum() >= 0.0
-        };
+        let fits = |b0_m: f64| allowed(&SlotPermeance::new(&MotorParams { slot_opening_m: b0_m, ..motor.clone() }));
         let (mut lo, mut hi) = (0.0, motor.slot_opening_m);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
