@@ -194,9 +194,7 @@ fn fig15_driving_force_over_ump_is_far_below_plus_25_db_near_40_hz() {
     let run = simulate(&Preset::Fig15.spec_over(v2()), &mut ()).expect("the Fig. 15 run finishes");
     for estimator in [Estimator::H1, Estimator::SpectrumRatio] {
         let t = run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0);
-        let band: Vec<usize> =
-            (0..t.frequency_hz.len()).filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k])).collect();
-        let top = band.iter().map(|&k| 20.0 * t.magnitude[k].log10()).fold(f64::MIN, f64::max);
+        let top = t.largest_db_between(35.0, 45.0);
         println!("F_x / UMP, {estimator:?}, largest over 35–45 Hz: {top:.1} dB");
         assert!(top < -10.0, "{estimator:?}: {top} dB");
     }
@@ -212,9 +210,7 @@ fn fig15_driving_force_over_ump_stays_far_below_plus_25_db_with_the_vehicle_dof(
     let run = simulate(&spec, &mut ()).expect("the Fig. 15 run finishes");
     for estimator in [Estimator::H1, Estimator::SpectrumRatio] {
         let t = run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0);
-        let band: Vec<usize> =
-            (0..t.frequency_hz.len()).filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k])).collect();
-        let top = band.iter().map(|&k| 20.0 * t.magnitude[k].log10()).fold(f64::MIN, f64::max);
+        let top = t.largest_db_between(35.0, 45.0);
         println!("vehicle DOF: F_x / UMP, {estimator:?}, largest over 35–45 Hz: {top:.1} dB");
         assert!(top < -10.0, "{estimator:?}: {top} dB");
     }

@@ -66,10 +66,7 @@ fn neither_mechanism_lifts_the_driving_force_over_ump_near_40_hz() {
         let run = simulate(&Preset::Fig15.spec_over(spec), &mut ()).expect("the Fig. 15 run finishes");
         for estimator in [Estimator::H1, Estimator::SpectrumRatio] {
             let t = run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0);
-            let top = (0..t.frequency_hz.len())
-                .filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k]))
-                .map(|k| 20.0 * t.magnitude[k].log10())
-                .fold(f64::MIN, f64::max);
+            let top = t.largest_db_between(35.0, 45.0);
             println!("{name}: F_x / UMP, {estimator:?}, largest over 35–45 Hz: {top:.1} dB");
             assert!(top < -10.0, "{name}, {estimator:?}: {top} dB");
         }

@@ -28,11 +28,7 @@ fn with(contact_length: ContactLength, longitudinal: LongitudinalModel) -> RunSp
 fn driving_force_over_ump_peak_db(spec: &RunSpec) -> [f64; 2] {
     let run = simulate(spec, &mut ()).expect("the Fig. 15 run finishes");
     [Estimator::H1, Estimator::SpectrumRatio].map(|estimator| {
-        let t = run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0);
-        (0..t.frequency_hz.len())
-            .filter(|&k| (35.0..=45.0).contains(&t.frequency_hz[k]))
-            .map(|k| 20.0 * t.magnitude[k].log10())
-            .fold(f64::MIN, f64::max)
+        run_transmissibility(&run, Excitation::Ump, Signal::DrivingForce, estimator, 4.0).largest_db_between(35.0, 45.0)
     })
 }
 

@@ -87,6 +87,19 @@ pub struct TransferEstimate {
     pub coherence: Vec<f64>,
 }
 
+impl TransferEstimate {
+    /// The largest 20 log₁₀|H| (dB) at the frequencies in [`f_min_hz`, `f_max_hz`]; −∞ (f64::MIN)
+    /// if none falls there.
+    pub fn largest_db_between(&self, f_min_hz: f64, f_max_hz: f64) -> f64 {
+        self.frequency_hz
+            .iter()
+            .zip(&self.magnitude)
+            .filter(|(f, _)| (f_min_hz..=f_max_hz).contains(*f))
+            .map(|(_, &m)| to_db(m))
+            .fold(f64::MIN, f64::max)
+    }
+}
+
 /// H1 estimate H1 = S_uy / S_uu from Welch spectra (unbiased by noise on y), with the coherence
 /// γ² = |S_uy|² / (S_uu S_yy). Where S_uu (or S_yy for γ²) is zero the value is reported as 0.
 /// The records are truncated to the shorter one.
