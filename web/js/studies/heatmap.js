@@ -86,7 +86,7 @@ export class Heatmap {
     // Only a new width needs a redraw (the observer's first call, at the figure's first frame,
     // comes after the figure drew itself at that width).
     this.resizer = new ResizeObserver(() => {
-      if (Math.max(240, Math.floor(this.el.clientWidth || 400)) !== this.drawnWidth) this.draw();
+      if (this.cssWidth() !== this.drawnWidth) this.draw();
     });
     this.resizer.observe(this.el);
   }
@@ -135,10 +135,15 @@ export class Heatmap {
     return n;
   }
 
+  /** The width the map is drawn at: its box's (CSS px), at least 240. */
+  cssWidth() {
+    return Math.max(240, Math.floor(this.el.clientWidth || 400));
+  }
+
   draw() {
     const { xs, ys } = this.spec;
     const dpr = devicePixelRatio || 1;
-    const cssW = Math.max(240, Math.floor(this.el.clientWidth || 400));
+    const cssW = this.cssWidth();
     this.drawnWidth = cssW;
     const cssH = this.spec.height ?? 220;
     this.canvas.style.width = `${cssW}px`;

@@ -400,13 +400,18 @@ export class StudiesView {
     return this.figure;
   }
 
+  /** The figure of the shown plan, built now if it was not yet; null before a plan. */
+  currentFigure() {
+    return this.plan ? this.figureFor(this.plan) : null;
+  }
+
   /**
    * @param {any} cell
    * @param {{firstCellDrawnMs: number | null, firstCellShownMs: number | null}} record
    */
   onCell(cell, record) {
     const received = performance.now();
-    const figure = this.plan ? this.figureFor(this.plan) : null;
+    const figure = this.currentFigure();
     if (!figure) return;
     this.counters.cells += 1;
     figure.addCell(cell);
@@ -443,9 +448,9 @@ export class StudiesView {
   onDone(done) {
     this.done = done;
     this.timing.doneMs = performance.now();
-    if (this.plan) this.figureFor(this.plan);
-    this.figure?.setDone(done);
-    this.figure?.flush();
+    const figure = this.currentFigure();
+    figure?.setDone(done);
+    figure?.flush();
     this.setRunning(false);
     const cells = this.plan?.cells ?? this.counters.cells;
     this.setProgress(cells, cells);
@@ -460,16 +465,14 @@ export class StudiesView {
     this.setRunning(false);
     this.bar.dataset.state = 'error';
     this.showError(e);
-    if (this.plan) this.figureFor(this.plan);
-    this.figure?.flush();
+    this.currentFigure()?.flush();
     this.status.textContent = this.plan ? `Stopped after ${this.counters.cells} of ${this.plan.cells} cells: ${e.kind}.` : `Refused: ${e.kind}.`;
   }
 
   onCancelled() {
     this.setRunning(false);
     this.bar.dataset.state = 'cancelled';
-    if (this.plan) this.figureFor(this.plan);
-    this.figure?.flush();
+    this.currentFigure()?.flush();
     const total = this.plan?.cells;
     this.status.textContent = `Cancelled after ${this.counters.cells}${total ? ` of ${total}` : ''} cells; the figure shows those.`;
     this.figureNote.textContent = 'Cancelled: the figure and the downloads hold the cells that came before.';
@@ -542,7 +545,7 @@ export class StudiesView {
 
   /** The study's CSV, as the command line writes it (comment lines first). */
   csv() {
-    if (this.plan) this.figureFor(this.plan);
+    this.currentFigure();
     if (!this.figure || !this.plan) return '';
     const info = this.info(this.plan.study);
     const names = info ? info.params.map((p) => p.name) : Object.keys(this.plan.params ?? {});
@@ -557,7 +560,7 @@ export class StudiesView {
 
   /** The study's numbers as JSON text. */
   json() {
-    if (this.plan) this.figureFor(this.plan);
+    this.currentFigure();
     if (!this.figure || !this.plan) return '';
     return JSON.stringify({ study: this.plan.study, query: this.plan.query, complete: !!this.done, ...this.figure.json() }, null, 1) + '\n';
   }
