@@ -10,7 +10,7 @@
 //! run's thread CPU time (ms, `CLOCK_THREAD_CPUTIME_ID`, one run).
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::{CurrentZeroSearch, RoadClass, RunSpec};
+use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, RoadClass, RunSpec};
 
 fn thread_cpu_s() -> f64 {
     let mut ts = libc_timespec { tv_sec: 0, tv_nsec: 0 };
@@ -41,9 +41,18 @@ fn main() {
         Some(name) => serde_json::from_value(serde_json::Value::from(name)).expect("a current_zero_search name"),
         None => RunSpec::default().current_zero_search,
     };
+    let averaging: IndexAveraging = match args.next() {
+        Some(name) => serde_json::from_value(serde_json::Value::from(name)).expect("an index_averaging name"),
+        None => RunSpec::default().index_averaging,
+    };
     for rpm in speeds {
-        let base =
-            RunSpec { speed_rpm: rpm, road_class: RoadClass::B, current_zero_search: search, ..RunSpec::default() };
+        let base = RunSpec {
+            speed_rpm: rpm,
+            road_class: RoadClass::B,
+            current_zero_search: search,
+            index_averaging: averaging,
+            ..RunSpec::default()
+        };
         let reference =
             Indices::of_run(&hddas_core::simulate(&RunSpec { time_step_s: 25e-6, ..base.clone() }, &mut ()).unwrap());
         for &h in &steps {

@@ -6,7 +6,7 @@
 //! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
 //! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
 //! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3, the `v4-`
-//! cases version 4. `HDDAS_BLESS_GOLDEN=1 cargo test -p
+//! cases version 4, the `v5-` cases version 5. `HDDAS_BLESS_GOLDEN=1 cargo test -p
 //! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
 //! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
 //!
@@ -32,7 +32,31 @@ fn cases() -> Vec<(&'static str, u32, RunSpec)> {
     out.extend(v2_cases().into_iter().map(|(n, s)| (n, 2, s)));
     out.extend(v3_cases().into_iter().map(|(n, s)| (n, 3, s)));
     out.extend(v4_cases().into_iter().map(|(n, s)| (n, 4, s)));
+    out.extend(v5_cases().into_iter().map(|(n, s)| (n, 5, s)));
     out
+}
+
+/// Version 5 (time-averaged indices, the dense-output current zero, the slip-limited 1 ms
+/// step): the defaults, the bench's 700 rpm case, 50 rpm (where the rule takes 1/3 ms), and
+/// the vehicle DOF with the rigid ring (whose step the rule shortens to 1/6 ms at 300 rpm).
+fn v5_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(5).unwrap();
+    vec![
+        ("v5-default", d()),
+        ("v5-700rpm", RunSpec { speed_rpm: 700.0, ..d() }),
+        ("v5-50rpm", RunSpec { speed_rpm: 50.0, ..d() }),
+        ("v5-rigid-ring-vehicle-dof", {
+            let mut s = RunSpec {
+                speed_rpm: 300.0,
+                longitudinal: LongitudinalModel::VehicleDof,
+                duration_s: 3.0,
+                transient_s: 1.0,
+                ..d()
+            };
+            s.vehicle.tyre_model = TyreModel::RigidRing;
+            s
+        }),
+    ]
 }
 
 /// Version 4 (the quadratic current-zero search): the defaults, the bench's 700 rpm case, and

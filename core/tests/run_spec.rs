@@ -100,8 +100,35 @@ fn bad_pairs_name_the_field() {
     assert_eq!(err.field, "motor.slots");
     assert!(err.allowed.contains("24"), "{err:?}");
     RunSpec::from_pairs([("motor.slots", "48"), ("motor.coil_pitch_slots", "6")]).unwrap();
-    let err = RunSpec::from_pairs([("output_rate_hz", "777")]).unwrap_err();
+    // A fixed step must divide the output period; the slip-limited rule divides it itself.
+    let err = RunSpec::from_pairs([("output_rate_hz", "777"), ("time_step_rule", "fixed")]).unwrap_err();
     assert_eq!(err.field, "output_rate_hz");
+    let spec = RunSpec::from_pairs([("output_rate_hz", "777")]).unwrap();
+    assert_eq!(spec.steps_per_output(), 2, "1/777 s in two steps of at most 1 ms");
+    assert!((spec.effective_time_step_s() - 0.5 / 777.0).abs() < 1e-18);
+}
+
+/// The slip-limited rule: the longest whole fraction of the output period with λh ≤ 2, λ the
+/// tyre's slip relaxation rate C_s r²/(J v): at the defaults (C_s = 60 kN, r = 0.27 m,
+/// J = 0.6 kg·m², so λ = 7 290/v) 1 ms from v = 3.645 m/s (129 rpm), 0.5 ms from 1.82 m/s
+/// (64.5 rpm), 1/3 ms from 1.215 m/s (43 rpm); a `time_step_s` that divides the period is kept
+/// as it is when the slip allows it.
+#[test]
+fn the_slip_limited_step_is_the_longest_fraction_of_the_output_period_with_lambda_h_at_most_2() {
+    let at = |rpm: f64| RunSpec { speed_rpm: rpm, ..RunSpec::default() };
+    let lambda = at(100.0).slip_relaxation_rate_per_s();
+    let v = at(100.0).vehicle_speed_mps();
+    assert!((lambda - 60_000.0 * 0.27 * 0.27 / (0.6 * v)).abs() < 1e-9 * lambda, "{lambda}");
+    for (rpm, step) in [(1000.0, 1e-3), (130.0, 1e-3), (128.0, 0.5e-3), (65.0, 0.5e-3), (64.0, 1e-3 / 3.0), (50.0, 1e-3 / 3.0)] {
+        let spec = at(rpm);
+        assert_eq!(spec.effective_time_step_s(), step, "{rpm} rpm");
+        assert!(spec.effective_time_step_s() * spec.slip_relaxation_rate_per_s() <= 2.0, "{rpm} rpm");
+    }
+    for h in [1e-4, 2e-4, 1e-5, 1e-6] {
+        assert_eq!(RunSpec { time_step_s: h, ..at(700.0) }.effective_time_step_s(), 1e-3 / (1e-3 / h).round(), "{h}");
+    }
+    let fixed = RunSpec { time_step_rule: hddas_core::spec::TimeStepRule::Fixed, ..at(50.0) };
+    assert_eq!(fixed.effective_time_step_s(), 1e-3, "a fixed step is taken as it is");
 }
 
 #[test]

@@ -9,7 +9,7 @@
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
-use hddas_core::spec::{CurrentZeroSearch, RoadEnveloping};
+use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
@@ -113,6 +113,37 @@ fn version_four_differs_from_three_only_in_the_current_zero_search_and_reproduce
     assert!(pairs.contains(&("current_zero_search".to_string(), "four-secant-trials".to_string())), "{pairs:?}");
 }
 
+/// Version 5 changed the step (1 ms, slip-limited), the current-zero search (dense output) and
+/// the indices (time averages), and nothing else: with those four set back, its defaults are
+/// version 4's. Its link reproduces its golden run, and a version-4 run written as a link of
+/// this build names what it no longer defaults to.
+#[test]
+fn version_five_differs_from_four_only_in_the_step_the_search_and_the_averaging() {
+    let (v4, v5) = (defaults_of(4).unwrap(), defaults_of(5).unwrap());
+    assert_eq!((v5.time_step_s, v5.time_step_rule), (1.0e-3, TimeStepRule::SlipLimited));
+    assert_eq!((v5.current_zero_search, v5.index_averaging), (CurrentZeroSearch::DenseOutput, IndexAveraging::DenseOutputGauss));
+    assert_eq!((v4.time_step_rule, v4.index_averaging), (TimeStepRule::Fixed, IndexAveraging::StepSamples));
+    let back = RunSpec {
+        time_step_s: v4.time_step_s,
+        time_step_rule: TimeStepRule::Fixed,
+        current_zero_search: CurrentZeroSearch::Quadratic,
+        index_averaging: IndexAveraging::StepSamples,
+        ..v5
+    };
+    assert_eq!(back, v4);
+    let golden = golden();
+    let case = &golden["v5-default"];
+    assert_eq!(case["spec_version"], 5);
+    let spec = link("v=5").unwrap();
+    assert_eq!(as_of(&spec, 5), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+    let pairs = link("v=4&seed=4").unwrap().to_link_pairs();
+    for (name, value) in [("time_step_rule", "fixed"), ("index_averaging", "step-samples"), ("current_zero_search", "quadratic")] {
+        assert!(pairs.contains(&(name.to_string(), value.to_string())), "{name}: {pairs:?}");
+    }
+}
+
 /// A link of version 3 names the v3 defaults plus its pairs, in every build.
 #[test]
 fn a_version_three_link_reproduces_the_golden_run_bit_for_bit() {
@@ -214,9 +245,10 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
 #[cfg(feature = "altered-defaults")]
 #[test]
 fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 5);
-    assert_ne!(RunSpec::default(), defaults_of(4).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=5&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(SPEC_VERSION, 6);
+    assert_ne!(RunSpec::default(), defaults_of(5).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=6&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(link("v=5&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, 2300.0);

@@ -8,7 +8,7 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::run_all;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::{ContactLength, TyreModel};
-use hddas_core::spec::LongitudinalModel;
+use hddas_core::spec::{LongitudinalModel, TimeStepRule};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::{ModelVariant, RunSpec, Signal, simulate};
 
@@ -160,10 +160,17 @@ fn a_rigid_ring_tyre_moves_the_driving_force_peak_to_80_rpm_and_makes_none_at_70
 /// The rigid-ring tyre's own rules refuse a spec clearly, naming the field and what is allowed:
 /// a step too long for the ring's coupling to the road (2 J_ring v / (C_s r²) = 1.94·10⁻⁴ s at
 /// 50 rpm with the defaults), and a ring heavier than the wheel it belongs to. The brush tyre
-/// ignores the ring's fields.
+/// ignores the ring's fields. (A fixed step, as in versions 1–4: the slip-limited rule of
+/// version 5 shortens its step for the ring by itself, which the last lines check.)
 #[test]
 fn the_rigid_ring_refuses_a_step_it_cannot_resolve_and_a_ring_heavier_than_the_wheel() {
-    let mut spec = RunSpec { speed_rpm: 50.0, time_step_s: 2.0e-4, output_rate_hz: 1000.0, ..RunSpec::default() };
+    let mut spec = RunSpec {
+        speed_rpm: 50.0,
+        time_step_s: 2.0e-4,
+        time_step_rule: TimeStepRule::Fixed,
+        output_rate_hz: 1000.0,
+        ..RunSpec::default()
+    };
     spec.vehicle.tyre_model = TyreModel::RigidRing;
     let e = spec.validate().unwrap_err();
     assert_eq!(e.field, "time_step_s");
@@ -176,9 +183,18 @@ fn the_rigid_ring_refuses_a_step_it_cannot_resolve_and_a_ring_heavier_than_the_w
     heavy.time_step_s = 2.0e-4;
     assert!(heavy.validate().is_ok(), "the brush tyre does not read the ring's fields");
     // From the CLI's and the links' text form too.
-    let e = RunSpec::from_pairs([("vehicle.tyre_model", "rigid-ring"), ("speed_rpm", "50"), ("time_step_s", "0.0002")])
-        .unwrap_err();
+    let e = RunSpec::from_pairs([
+        ("vehicle.tyre_model", "rigid-ring"),
+        ("speed_rpm", "50"),
+        ("time_step_s", "0.0002"),
+        ("time_step_rule", "fixed"),
+    ])
+    .unwrap_err();
     assert_eq!(e.field, "time_step_s");
+    // Slip-limited, the same spec takes the longest fraction of 1 ms below 1.939e-4 s: 1/6 ms.
+    let limited = RunSpec { time_step_rule: TimeStepRule::SlipLimited, ..spec.clone() };
+    assert!(limited.validate().is_ok());
+    assert_eq!(limited.effective_time_step_s(), 1e-3 / 6.0);
     let e = RunSpec::from_pairs([("vehicle.tyre_model", "rigid")]).unwrap_err();
     assert!(e.field.contains("tyre_model"), "{}", e.field);
 }

@@ -46,7 +46,7 @@ impl Indices {
     /// gives zeros): RMS = √(Σx² / N) for deflection, tyre load, acceleration and eccentricity,
     /// and the population standard deviation √(M2 / N) for driving force and load torque.
     pub fn from_integrals(w: &WindowIntegrals) -> Self {
-        let n = w.count.max(1) as f64;
+        let n = w.averaging_weight();
         Self {
             suspension_deflection_rms_m: (w.suspension_deflection_sum_sq_m2 / n).sqrt(),
             tire_dynamic_load_rms_n: (w.tire_dynamic_load_sum_sq_n2 / n).sqrt(),

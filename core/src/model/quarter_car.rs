@@ -76,11 +76,24 @@ impl QuarterCar {
         }
     }
 
+    /// The suspension's force on the body F = F_air(z_st − z_s) − c (ż_s − ż_st) (N, upwards):
+    /// the air spring's part beyond the static load, and the damper.
+    #[inline]
+    pub fn suspension_force_n(&self, s: &VerticalState) -> f64 {
+        self.air_spring.dynamic_force_n(s.z_st - s.z_s) - self.damping_ns_per_m * (s.v_s - s.v_st)
+    }
+
+    /// The body's acceleration z̈_s = F / m_s (m/s²), the first of [`Self::accelerations`].
+    #[inline]
+    pub fn sprung_acceleration_mps2(&self, s: &VerticalState) -> f64 {
+        self.suspension_force_n(s) * self.inv_mass[0]
+    }
+
     /// Accelerations (z̈_s, z̈_st, z̈_r) in m/s² for a state, the vertical UMP on the stator
     /// `ump_on_stator_n` (N) and the tyre's dynamic force F_z − F_t0 (N).
     #[inline]
     pub fn accelerations(&self, s: &VerticalState, ump_on_stator_n: f64, tire_dynamic_force_n: f64) -> [f64; 3] {
-        let suspension = self.air_spring.dynamic_force_n(s.z_st - s.z_s) - self.damping_ns_per_m * (s.v_s - s.v_st);
+        let suspension = self.suspension_force_n(s);
         let a_s = suspension * self.inv_mass[0];
         match self.topology {
             Topology::ThreeMass => {

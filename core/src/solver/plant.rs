@@ -109,9 +109,9 @@ pub(super) struct Plant {
     pub(super) vehicle: VehicleParams,
     pub(super) inv_quarter_mass: f64,
     pub(super) three_phase_inverter: bool,
-    /// The free-wheel end is found by the quadratic first trial (run-spec version 4 on) or by
-    /// four regula-falsi trials (versions 1–3).
-    pub(super) quadratic_zero_search: bool,
+    /// How the free-wheel end is found: four regula-falsi trials (run-spec versions 1–3), the
+    /// quadratic first trial (version 4) or the step's dense output (version 5 on).
+    pub(super) zero_search: CurrentZeroSearch,
     /// The tread ring, with the rigid-ring tyre; its 1/J_ring (1/(kg·m²)).
     pub(super) ring: Option<(TreadRing, f64)>,
     /// The last road evaluation at a prescribed vehicle speed: (t (s), height (m), rate (m/s)).
@@ -186,7 +186,7 @@ impl Plant {
             vehicle: spec.vehicle.clone(),
             inv_quarter_mass: 1.0 / spec.vehicle.quarter_mass_kg(),
             three_phase_inverter: m.inverter == InverterModel::ThreePhase,
-            quadratic_zero_search: spec.current_zero_search == CurrentZeroSearch::Quadratic,
+            zero_search: spec.current_zero_search,
             ring: ring.map(|r| (r, 1.0 / r.ring_inertia_kg_m2)),
             road_cache: std::cell::Cell::new((f64::NAN, 0.0, 0.0)),
         }
@@ -260,11 +260,7 @@ impl Plant {
     #[inline(always)]
     pub(super) fn derivatives(&self, t_s: f64, y: &State, mode: &DriveMode) -> (State, Aux) {
         let mut dy = [0.0; N];
-        let (speed, x_m) = if self.vehicle_dof {
-            (y[VEH_V], y[VEH_X])
-        } else {
-            (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s)
-        };
+        let (speed, x_m) = self.speed_and_distance(t_s, y);
         let (road_m, road_rate) = if self.vehicle_dof {
             self.road_under_tire(t_s, x_m, speed)
         } else {
@@ -278,7 +274,7 @@ impl Plant {
                 (height, rate)
             }
         };
-        let vertical = VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] };
+        let vertical = vertical_state(y);
 
         let eccentricity_m = self.e0_m + (y[ZST] - y[ZR]);
         let ump_eccentricity = if self.ump_feedback { eccentricity_m } else { self.e0_m };
@@ -301,15 +297,8 @@ impl Plant {
         dy[VR] = accel[2];
 
         let omega = y[OMEGA];
-        // With the rigid ring the tyre's forces act on the ring; the rim feels the twist torque.
-        let (tread_omega, ring_torque) = match &self.ring {
-            None => (omega, 0.0),
-            Some((ring, _)) => (y[RING_OMEGA], ring.coupling_torque_nm(y[RING_TWIST], omega - y[RING_OMEGA])),
-        };
-        let slip = self.tire.slip_ratio(tread_omega, speed);
-        let fx = self.tire.longitudinal_force_n(slip, fz);
-        let tyre_torque = self.tire.load_torque_nm(fx, fz);
-        let load_torque = if self.ring.is_some() { ring_torque } else { tyre_torque };
+        let TyreForces { slip, driving_force_n: fx, tyre_torque_nm: tyre_torque, load_torque_nm: load_torque } =
+            self.tyre_forces(y, speed, fz);
 
         let k = phase_emf_constants(self.emf_constant, self.theta_e(y));
         let emf = k.map(|kx| kx * omega);
@@ -348,7 +337,7 @@ impl Plant {
         dy[OMEGA] = (em_torque - load_torque - self.friction * omega) * self.inv_inertia;
         if let Some((_, inv_ring_inertia)) = &self.ring {
             dy[RING_TWIST] = omega - y[RING_OMEGA];
-            dy[RING_OMEGA] = (ring_torque - tyre_torque) * inv_ring_inertia;
+            dy[RING_OMEGA] = (load_torque - tyre_torque) * inv_ring_inertia;
         }
         dy[THETA] = omega;
         dy[E_DC] = dc_power;
@@ -373,6 +362,72 @@ impl Plant {
         };
         (dy, aux)
     }
+}
+
+impl Plant {
+    /// Vehicle speed (m/s) and distance travelled (m) at time `t_s`: states with the
+    /// longitudinal DOF, the prescribed speed and v·t without.
+    #[inline(always)]
+    fn speed_and_distance(&self, t_s: f64, y: &State) -> (f64, f64) {
+        if self.vehicle_dof { (y[VEH_V], y[VEH_X]) } else { (self.vehicle_speed_mps, self.vehicle_speed_mps * t_s) }
+    }
+
+    /// The tyre's longitudinal response at state `y`, vehicle speed `speed_mps` and vertical
+    /// load `fz_n`: slip s from the tread's speed (the rim's, or the ring's with the rigid-ring
+    /// tyre), F_x(s, F_z) from the brush model, the tyre's moment (F_x + f F_z) r, and the load
+    /// torque on the rotor (that moment, or the ring's twist torque k_θ φ + c_θ φ̇).
+    #[inline(always)]
+    fn tyre_forces(&self, y: &State, speed_mps: f64, fz_n: f64) -> TyreForces {
+        let omega = y[OMEGA];
+        // With the rigid ring the tyre's forces act on the ring; the rim feels the twist torque.
+        let (tread_omega, ring_torque) = match &self.ring {
+            None => (omega, 0.0),
+            Some((ring, _)) => (y[RING_OMEGA], ring.coupling_torque_nm(y[RING_TWIST], omega - y[RING_OMEGA])),
+        };
+        let slip = self.tire.slip_ratio(tread_omega, speed_mps);
+        let fx = self.tire.longitudinal_force_n(slip, fz_n);
+        let tyre_torque = self.tire.load_torque_nm(fx, fz_n);
+        let load_torque = if self.ring.is_some() { ring_torque } else { tyre_torque };
+        TyreForces { slip, driving_force_n: fx, tyre_torque_nm: tyre_torque, load_torque_nm: load_torque }
+    }
+
+    /// The six index signals at time `t_s` and state `y`, in [`WindowIntegrals::push`]'s order:
+    /// z_s − z_st (m), F_t0 − F_z (N), z̈_s (m/s²), e (m), F_x (N), T_L (N·m). The same
+    /// expressions as [`Self::derivatives`] without the motor, the field and the stages' road
+    /// cache: what the time-averaged indices need at a quadrature node.
+    ///
+    /// [`WindowIntegrals::push`]: super::WindowIntegrals::push
+    pub(super) fn index_signals(&self, t_s: f64, y: &State) -> [f64; 6] {
+        let (speed, x_m) = self.speed_and_distance(t_s, y);
+        let (road_m, road_rate) = self.road_under_tire(t_s, x_m, speed);
+        let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
+        let tyre = self.tyre_forces(y, speed, fz);
+        [
+            y[ZS] - y[ZST],
+            self.tire.static_load_n - fz,
+            self.car.sprung_acceleration_mps2(&vertical_state(y)),
+            self.e0_m + (y[ZST] - y[ZR]),
+            tyre.driving_force_n,
+            tyre.load_torque_nm,
+        ]
+    }
+}
+
+/// What [`Plant::tyre_forces`] gives.
+struct TyreForces {
+    slip: f64,
+    /// F_x (N).
+    driving_force_n: f64,
+    /// (F_x + f F_z) r (N·m).
+    tyre_torque_nm: f64,
+    /// The torque the tyre (or the ring) puts on the rotor (N·m).
+    load_torque_nm: f64,
+}
+
+/// The quarter car's vertical positions (m) and speeds (m/s) in `y`.
+#[inline(always)]
+fn vertical_state(y: &State) -> VerticalState {
+    VerticalState { z_s: y[ZS], v_s: y[VS], z_st: y[ZST], v_st: y[VST], z_r: y[ZR], v_r: y[VR] }
 }
 
 /// The stator's offset (x, y) (m) from the rotor's magnetic centre, for the vertical

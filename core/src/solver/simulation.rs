@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, THETA, VEH_V, ZR, ZS, ZST, stator_offset_m};
 use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories, WindowIntegrals};
-use crate::spec::{RunSpec, SpecError};
+use crate::spec::{IndexAveraging, RunSpec, SpecError};
 
 /// Receives the run as it is computed.
 pub trait RunObserver {
@@ -133,7 +133,7 @@ pub fn simulate_with(
 impl Plant {
     fn run(&self, options: SimOptions, observer: &mut dyn RunObserver) -> Result<RunResult, SimError> {
         let spec = &self.spec;
-        let h = spec.time_step_s;
+        let h = spec.effective_time_step_s();
         let steps = spec.total_steps();
         let per_output = spec.steps_per_output();
         let samples = spec.total_samples();
@@ -146,6 +146,7 @@ impl Plant {
         let mut integrals = WindowIntegrals::default();
         let (mut e_sum, mut rpm_sum, mut e_max, mut lift_off) = (0.0, 0.0, 0.0f64, false);
         let window_start_step = (spec.transient_s / h).round() as usize;
+        let time_averages = spec.index_averaging == IndexAveraging::DenseOutputGauss;
 
         let mut y = self.initial_state();
         let initial_magnetic = self.magnetic_energy_j(&y);
@@ -156,7 +157,8 @@ impl Plant {
             self.check_state(t, &y, &aux)?;
             e_max = e_max.max(aux.eccentricity_m.abs());
             lift_off |= aux.tire_vertical_force_n <= 0.0;
-            if n >= window_start_step {
+            let in_window = n >= window_start_step;
+            if in_window && !time_averages {
                 integrals.push(
                     y[ZS] - y[ZST],
                     self.tire.static_load_n - aux.tire_vertical_force_n,
@@ -165,6 +167,12 @@ impl Plant {
                     aux.driving_force_n,
                     aux.load_torque_nm,
                 );
+            }
+            if in_window {
+                if time_averages {
+                    // The sums come from the sub-steps (in `advance`); the step is still counted.
+                    integrals.count += 1;
+                }
                 e_sum += aux.eccentricity_m;
                 rpm_sum += y[OMEGA] * 30.0 / std::f64::consts::PI;
             }
@@ -176,7 +184,7 @@ impl Plant {
                     self.emit(&mut chunk, &mut histories, observer, (n + 1) as f64 / steps as f64, t)?;
                 }
             }
-            self.advance(t, &mut y, h, k1);
+            self.advance(t, &mut y, h, k1, (in_window && time_averages).then_some(&mut integrals));
         }
         if !chunk.is_empty() {
             self.emit(&mut chunk, &mut histories, observer, 1.0, spec.duration_s)?;

@@ -1,13 +1,22 @@
 //! Time stepping: classical RK4 at a fixed step, split exactly at commutation instants and
 //! where a free-wheeling diode's current reaches zero.
 
+use super::WindowIntegrals;
 use super::plant::{BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, RING_TWIST, State, VEH_V};
 use crate::model::commutation::next_boundary_rad;
+use crate::spec::CurrentZeroSearch;
+
+/// Stages k₂, k₃, k₄ of one RK4 step (k₁ is the caller's), for its dense output.
+type Stages = [State; 3];
+
+/// Two-point Gauss–Legendre nodes on [0, 1] and their weights (summing to 1): exact for
+/// polynomials of degree 3. The nodes sit at ½ ∓ √3/6.
+const GAUSS_NODES: [(f64, f64); 2] = [(0.5 - 0.288_675_134_594_812_9, 0.5), (0.5 + 0.288_675_134_594_812_9, 0.5)];
 
 impl Plant {
     /// One classical RK4 step of length `h` from (t, y) with the first stage `k1` given.
     #[inline]
-    fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode) -> State {
+    fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode) -> (State, Stages) {
         // Without the longitudinal DOF the vehicle speed and distance, and without the rigid-ring
         // tyre the ring's twist and speed, have zero rates, y + a·0 = y, so the combinations skip
         // them: the same state, their work saved (the vehicle's 2 of 17 components were 2.8 % of
@@ -29,7 +38,7 @@ impl Plant {
         h: f64,
         k1: &State,
         mode: &DriveMode,
-    ) -> State {
+    ) -> (State, Stages) {
         let stage = |base: &State, k: &State, a: f64| -> State {
             let mut out = *base;
             for j in 0..A {
@@ -50,13 +59,42 @@ impl Plant {
         for j in B..N {
             out[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
         }
-        out
+        (out, [k2, k3, k4])
+    }
+
+    /// Adds [t, t + `span`] of a sub-step from `y` to the time-averaged indices: the index
+    /// signals at the three Gauss nodes of that span, read from the dense output of the RK4
+    /// step of length `len` ≥ `span` (k₁ and `stages`; [`dense_output`]). A sub-step never spans
+    /// a switching event, so the solution is smooth over it and the quadrature converges fast.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate_indices(
+        &self,
+        t: f64,
+        y: &State,
+        (len, span): (f64, f64),
+        k1: &State,
+        stages: &Stages,
+        w: &mut WindowIntegrals,
+    ) {
+        for (node, weight) in GAUSS_NODES {
+            let at = dense_output(y, len, node * span / len, k1, stages);
+            w.push_weighted(weight * span, self.index_signals(t + node * span, &at));
+        }
     }
 
     /// Advances `y` from `t` over one solver step `h`, splitting the step at commutation
     /// instants and where a free-wheeling current reaches zero, so that no switching event is
     /// smeared over a step (this keeps the result converging as the step is refined).
-    pub(super) fn advance(&self, t0: f64, y: &mut State, h: f64, k1_at_t0: State) {
+    ///
+    /// With `indices` given, every sub-step taken is added to those time-averaged indices.
+    pub(super) fn advance(
+        &self,
+        t0: f64,
+        y: &mut State,
+        h: f64,
+        k1_at_t0: State,
+        mut indices: Option<&mut WindowIntegrals>,
+    ) {
         let t_end = t0 + h;
         let mut t = t0;
         let mut k1 = Some(k1_at_t0);
@@ -79,16 +117,30 @@ impl Plant {
                     commutates = true;
                 }
             }
-            let mut next = self.rk4(t, y, sub, &k1_now, &mode);
+            let (mut next, mut stages) = self.rk4(t, y, sub, &k1_now, &mode);
+            // The RK4 step whose dense output covers the sub-step taken, [t, t + sub].
+            let mut step_len = sub;
             if mode.freewheel_terminal_v.is_some() {
                 let f = IA + mode.floating;
                 if next[f] == 0.0 || next[f].signum() != y[f].signum() {
-                    let (s, trial) = if self.quadratic_zero_search {
-                        self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f])
-                    } else {
-                        self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, next)
+                    let s = match self.zero_search {
+                        CurrentZeroSearch::FourSecantTrials => {
+                            let (s, trial) =
+                                self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, (next, stages));
+                            ((next, stages), step_len) = (trial, s);
+                            s
+                        }
+                        CurrentZeroSearch::Quadratic => {
+                            let (s, trial) = self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f]);
+                            ((next, stages), step_len) = (trial, s);
+                            s
+                        }
+                        CurrentZeroSearch::DenseOutput => {
+                            let theta = dense_output_zero(y, sub, &k1_now, &stages, f);
+                            next = dense_output(y, sub, theta, &k1_now, &stages);
+                            theta * sub
+                        }
                     };
-                    next = trial;
                     // Land exactly on zero; keep Σ i = 0 by splitting the residue over the pair.
                     let residue = next[f];
                     next[f] = 0.0;
@@ -97,6 +149,9 @@ impl Plant {
                     sub = s;
                     commutates = false;
                 }
+            }
+            if let Some(w) = indices.as_deref_mut() {
+                self.integrate_indices(t, y, (step_len, sub), &k1_now, &stages, w);
             }
             t += sub;
             *y = next;
@@ -132,20 +187,21 @@ impl Plant {
         k1_now: &State,
         mode: &DriveMode,
         f: usize,
-        mut next: State,
-    ) -> (f64, State) {
+        mut next: (State, Stages),
+    ) -> (f64, (State, Stages)) {
         let (mut lo, mut hi) = (0.0, sub);
-        let (mut i_lo, mut i_hi) = (y[f], next[f]);
+        let (mut i_lo, mut i_hi) = (y[f], next.0[f]);
         let mut s = sub;
         for _ in 0..4 {
             s = lo + (hi - lo) * i_lo / (i_lo - i_hi);
             let trial = self.rk4(t, y, s, k1_now, mode);
-            if trial[f] != 0.0 && trial[f].signum() == y[f].signum() {
+            let i = trial.0[f];
+            if i != 0.0 && i.signum() == y[f].signum() {
                 lo = s;
-                i_lo = trial[f];
+                i_lo = i;
             } else {
                 hi = s;
-                i_hi = trial[f];
+                i_hi = i;
             }
             next = trial;
             if (hi - lo) < 1e-6 * h {
@@ -179,7 +235,7 @@ impl Plant {
         mode: &DriveMode,
         f: usize,
         i_end: f64,
-    ) -> (f64, State) {
+    ) -> (f64, (State, Stages)) {
         const RELATIVE_TOLERANCE: f64 = 1e-4;
         const MAX_TRIALS: usize = 8;
         let (i0, slope) = (y[f], k1_now[f]);
@@ -193,17 +249,18 @@ impl Plant {
         let mut moved = 0;
         let mut trial = self.rk4(t, y, s, k1_now, mode);
         for _ in 1..MAX_TRIALS {
-            if trial[f].abs() <= tolerance {
+            let i = trial.0[f];
+            if i.abs() <= tolerance {
                 break;
             }
-            if trial[f].signum() == i0.signum() {
-                (lo, i_lo) = (s, trial[f]);
+            if i.signum() == i0.signum() {
+                (lo, i_lo) = (s, i);
                 if moved == -1 {
                     i_hi *= 0.5;
                 }
                 moved = -1;
             } else {
-                (hi, i_hi) = (s, trial[f]);
+                (hi, i_hi) = (s, i);
                 if moved == 1 {
                     i_lo *= 0.5;
                 }
@@ -214,6 +271,76 @@ impl Plant {
         }
         (s, trial)
     }
+}
+
+/// The state at t + θ·`len` inside the RK4 step of length `len` from `y` with stages k₁ and
+/// `stages`, from the step's continuous extension
+///
+/// ```text
+/// y(t + θ len) = y + len [b₁(θ) k₁ + b₂(θ) (k₂ + k₃) + b₄(θ) k₄]
+/// b₁ = θ − 3θ²/2 + 2θ³/3,  b₂ = θ² − 2θ³/3,  b₄ = −θ²/2 + 2θ³/3
+/// ```
+///
+/// the dense output of classical RK4, third order (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+/// §II.6), which at θ = 1 is the step's own result.
+#[inline]
+fn dense_output(y: &State, len: f64, theta: f64, k1: &State, stages: &Stages) -> State {
+    let [k2, k3, k4] = stages;
+    let (b1, b2, b4) = dense_weights(theta);
+    let (b1, b2, b4) = (len * b1, len * b2, len * b4);
+    let mut at = *y;
+    for j in 0..N {
+        at[j] += b1 * k1[j] + b2 * (k2[j] + k3[j]) + b4 * k4[j];
+    }
+    at
+}
+
+/// The weights (b₁, b₂ = b₃, b₄) of [`dense_output`] at θ.
+#[inline]
+fn dense_weights(theta: f64) -> (f64, f64, f64) {
+    let (t2, t3) = (theta * theta, theta * theta * theta);
+    (theta - 1.5 * t2 + t3 * (2.0 / 3.0), t2 - t3 * (2.0 / 3.0), t3 * (2.0 / 3.0) - 0.5 * t2)
+}
+
+/// The fraction θ ∈ (0, 1] of the RK4 step of length `len` at which component `f` of its dense
+/// output ([`dense_output`]) is zero, given that the step's end has it at zero or past it:
+/// safeguarded Newton on the cubic (a Newton step that leaves the bracket is replaced by the
+/// bracket's midpoint), from the linear estimate, to 10⁻¹⁴ in θ. The cubic is the current's
+/// path to third order, so no trial step is spent on the search (run-spec version 5; versions
+/// 1–4 take one or four RK4 trials instead).
+fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize) -> f64 {
+    let [k2, k3, k4] = stages;
+    let (i0, a, b, d) = (y[f], len * k1[f], len * (k2[f] + k3[f]), len * k4[f]);
+    let current = |theta: f64| {
+        let (b1, b2, b4) = dense_weights(theta);
+        i0 + b1 * a + b2 * b + b4 * d
+    };
+    // d/dθ of the weights: b₁′ = 1 − 3θ + 2θ², b₂′ = 2θ − 2θ², b₄′ = 2θ² − θ.
+    let slope = |theta: f64| {
+        let t2 = theta * theta;
+        (1.0 - 3.0 * theta + 2.0 * t2) * a + (2.0 * theta - 2.0 * t2) * b + (2.0 * t2 - theta) * d
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let i_end = current(1.0);
+    let mut theta = if i0 != i_end { i0 / (i0 - i_end) } else { 1.0 };
+    for _ in 0..50 {
+        let i = current(theta);
+        if i == 0.0 {
+            return theta;
+        }
+        if i.signum() == i0.signum() {
+            lo = theta;
+        } else {
+            hi = theta;
+        }
+        let newton = theta - i / slope(theta);
+        let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if (next - theta).abs() <= 1e-14 {
+            return next;
+        }
+        theta = next;
+    }
+    theta
 }
 
 /// The smallest root in (0, `sub`] of i₀ + b s + c s², if it has one (the two forms of the

@@ -1,6 +1,6 @@
 //! The running sums the solver accumulates over the index window, at its own step rate.
 //!
-//! Every solver step n with t_n = n h ≥ `transient_s` (up to `duration_s`, excluded) adds one
+//! With `index_averaging = step-samples` (run-spec versions 1–4) every solver step n with t_n = n h ≥ `transient_s` (up to `duration_s`, excluded) adds one
 //! sample of the six index signals, from the state and the algebraic values of the step's first
 //! stage. After N such steps the sums are
 //!
@@ -14,6 +14,18 @@
 //! `analysis::indices`). Welford's update keeps the variance accurate over long runs, where the
 //! textbook Σx² − N·mean² would cancel. Accumulating at the step rate makes the indices
 //! independent of the output rate.
+//!
+//! With `index_averaging = dense-output-gauss` the sums are time integrals instead: each RK4
+//! sub-step [t, t + s] adds its three Gauss–Legendre nodes t + s(½ ± √(3/20)), t + s/2 with
+//! weights w = s·(5/18, 5/18, 8/18), the signals read from the step's dense output, and
+//!
+//! ```text
+//! W       = Σ w                                     (s: the window's length)
+//! Σ_sq[x] = Σ w x²                                  (the unit of x² times s)
+//! mean   += (w / W) (x − mean),  M2 += w (x − mean_old) (x − mean_new)   (West 1979)
+//! ```
+//!
+//! so that RMS = √(Σ_sq / W) and σ = √(M2 / W) are the time averages over the window.
 
 /// Welford's running mean and sum of squared deviations of one signal.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -32,6 +44,14 @@ impl RunningMoments {
         self.mean += d / count;
         self.m2 += d * (x - self.mean);
     }
+
+    /// Adds `x` with weight `w` (> 0), `total` the weights so far including `w` (West 1979).
+    #[inline]
+    fn push_weighted(&mut self, x: f64, w: f64, total: f64) {
+        let d = x - self.mean;
+        self.mean += d * (w / total);
+        self.m2 += w * d * (x - self.mean);
+    }
 }
 
 /// The window integrals of a run: sums of squares of the four RMS signals and running moments
@@ -40,6 +60,9 @@ impl RunningMoments {
 pub struct WindowIntegrals {
     /// Solver steps in the window, N (-).
     pub count: u64,
+    /// The summed weights W (s) of time averages (`index_averaging = dense-output-gauss`): the
+    /// window's length; 0 when the sums are of step samples.
+    pub window_s: f64,
     /// Σ (z_s − z_st)² of the suspension deflection (m²).
     pub suspension_deflection_sum_sq_m2: f64,
     /// Σ (F_t0 − F_z)² of the tyre dynamic load (N²).
@@ -67,5 +90,24 @@ impl WindowIntegrals {
         let n = self.count as f64;
         self.driving_force_n.push(fx_n, n);
         self.load_torque_nm.push(tl_nm, n);
+    }
+
+    /// Adds the index signals `x` (as for [`Self::push`], in that order) at one quadrature
+    /// node of weight `w_s` (s).
+    #[inline]
+    pub fn push_weighted(&mut self, w_s: f64, x: [f64; 6]) {
+        let [deflection_m, tire_load_n, accel_mps2, ecc_m, fx_n, tl_nm] = x;
+        self.window_s += w_s;
+        self.suspension_deflection_sum_sq_m2 += w_s * deflection_m * deflection_m;
+        self.tire_dynamic_load_sum_sq_n2 += w_s * tire_load_n * tire_load_n;
+        self.sprung_accel_sum_sq_m2ps4 += w_s * accel_mps2 * accel_mps2;
+        self.eccentricity_sum_sq_m2 += w_s * ecc_m * ecc_m;
+        self.driving_force_n.push_weighted(fx_n, w_s, self.window_s);
+        self.load_torque_nm.push_weighted(tl_nm, w_s, self.window_s);
+    }
+
+    /// The divisor of the index averages: W (s) for time averages, N (at least 1) for samples.
+    pub fn averaging_weight(&self) -> f64 {
+        if self.window_s > 0.0 { self.window_s } else { self.count.max(1) as f64 }
     }
 }

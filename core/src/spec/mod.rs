@@ -9,7 +9,7 @@ pub mod versions;
 
 pub use run_cost::{BudgetError, BudgetLimit, CostBudget, RunCost};
 pub use run_spec::{
-    CurrentZeroSearch, LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadEnveloping,
+    CurrentZeroSearch, IndexAveraging, LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass, RoadEnveloping, TimeStepRule,
     RoadGenerator, RunSpec,
 };
 pub use spec_error::{SpecError, range_text};

@@ -117,6 +117,39 @@ pub enum CurrentZeroSearch {
     /// the step's end gives the first trial; Illinois regula falsi refines it only while the
     /// current there is above 10⁻⁴ of the current at the start (one trial in the runs measured).
     Quadratic,
+    /// The root of the current's cubic in the step's dense output: no trial step at all; the
+    /// state at the root is read from the same dense output.
+    DenseOutput,
+}
+
+/// How the solver's RK4 step follows from `time_step_s` (`docs/parameters.md`, `time_step_rule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeStepRule {
+    /// Run-spec versions 1–4: the step is `time_step_s`, whose rate must be a whole multiple of
+    /// the output rate.
+    Fixed,
+    /// The longest whole fraction of the output period that is at most `time_step_s` and keeps
+    /// λh ≤ 2 for the rate λ at which the tyre's slip relaxes (RK4 is stable on a real
+    /// eigenvalue for λh < 2.79): λ = C_s r²/(J v) (+ C_s/(m v) with the vehicle DOF), J the
+    /// inertia the tyre turns (the wheel's, or the tread ring's), v the reference speed. At
+    /// the defaults that is 1 ms from 130 rpm, 0.5 ms from 65 rpm and 1/3 ms below.
+    SlipLimited,
+}
+
+/// How the six indices average their signals over the index window
+/// (`core/src/solver/window_integrals.rs`; `docs/model-solver.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum IndexAveraging {
+    /// Run-spec versions 1–4: one sample at the start of every solver step. A ripple whose
+    /// period is a whole number of steps (500 rpm at a 0.5 ms step) folds onto the mean square,
+    /// so the step has to stay short for the indices, not for the solution.
+    StepSamples,
+    /// Time averages: three-point Gauss–Legendre quadrature on every RK4 sub-step's dense
+    /// output (between switching events, where the solution is smooth), so the indices are
+    /// integrals over time and no longer depend on where the steps fall in the ripple.
+    DenseOutputGauss,
 }
 
 /// One run, completely described. Each field declares, next to itself, its unit (`x-unit`), its
@@ -171,13 +204,22 @@ pub struct RunSpec {
     /// Start-up transient dropped from the indices and spectra; shorter than the run by at least 0.5 s.
     #[schemars(range(min = 0.0, max = 30.0), extend("x-unit" = "s", "x-label" = "Start-up transient"))]
     pub transient_s: f64,
-    /// Fixed integration step of the RK4 solver.
-    #[schemars(range(min = 1.0e-6, max = 5.0e-4), extend("x-unit" = "s", "x-label" = "Time step"))]
+    /// Integration step of the RK4 solver: the step itself, or its upper bound when the time-step
+    /// rule limits it further.
+    #[schemars(range(min = 1.0e-6, max = 1.0e-3), extend("x-unit" = "s", "x-label" = "Time step"))]
     pub time_step_s: f64,
+    /// Whether the step is `time_step_s` as given, or the longest whole fraction of the output
+    /// period up to it that the tyre's slip dynamics allow at this speed.
+    #[schemars(extend("x-label" = "Time-step rule"))]
+    pub time_step_rule: TimeStepRule,
     /// How the solver finds the end of a free-wheeling interval (a floating phase's current
     /// reaching zero), which it steps onto exactly.
     #[schemars(extend("x-label" = "Current-zero search"))]
     pub current_zero_search: CurrentZeroSearch,
+    /// How the indices average over the window: samples at the solver steps, or time integrals
+    /// of the solution between the steps.
+    #[schemars(extend("x-label" = "Index averaging"))]
+    pub index_averaging: IndexAveraging,
     /// Rate of the recorded time histories; 1/time_step_s must be a whole multiple of it.
     #[schemars(range(min = 10.0, max = 20_000.0), extend("x-unit" = "Hz", "x-label" = "Output rate"))]
     pub output_rate_hz: f64,
@@ -207,7 +249,9 @@ impl Default for RunSpec {
             duration_s: 10.0,
             transient_s: 2.0,
             time_step_s: DEFAULT_TIME_STEP_S,
-            current_zero_search: CurrentZeroSearch::Quadratic,
+            time_step_rule: TimeStepRule::SlipLimited,
+            current_zero_search: CurrentZeroSearch::DenseOutput,
+            index_averaging: IndexAveraging::DenseOutputGauss,
             output_rate_hz: 1000.0,
             longitudinal: LongitudinalModel::PrescribedSpeed,
             vehicle: VehicleParams::default(),
@@ -217,18 +261,20 @@ impl Default for RunSpec {
 }
 
 /// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
-/// version 5 of that build), to prove that share links of versions 1 to 4 still reproduce
+/// version 6 of that build), to prove that share links of versions 1 to 5 still reproduce
 /// their runs once a default has moved on.
 #[cfg(not(feature = "altered-defaults"))]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
 #[cfg(feature = "altered-defaults")]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2600.0;
 
-/// Default RK4 step (s), since run-spec version 3 (versions 1 and 2: 2·10⁻⁴ s): 1/3000 s, three
-/// steps per sample of the 1 kHz output. Against a step 13⅓ times finer (25 µs) every default index
-/// at 50–1000 rpm is within 0.16 % (within 0.03 % from 100 rpm on), a third of the 0.5 % the
-/// convergence test allows, and a run takes 30 % less time (`docs/parameters.md`).
-pub const DEFAULT_TIME_STEP_S: f64 = 1.0 / 3000.0;
+/// Default longest RK4 step (s), since run-spec version 5 (versions 1 and 2: 2·10⁻⁴ s, 3 and 4:
+/// 1/3000 s, both fixed): 1 ms, one step per sample of the 1 kHz output, shortened at low
+/// speed by the slip-limited rule. With the indices as time averages of the dense output and the
+/// free-wheel ends read from it, every default index at 50–1000 rpm is within 0.23 % of a 25 µs
+/// step (measured every 10 rpm, `docs/parameters.md`), under half the 0.5 % the convergence
+/// test allows, and a 700 rpm run takes about 0.6 of version 4's time.
+pub const DEFAULT_TIME_STEP_S: f64 = 1.0e-3;
 
 /// Default start-up ramp (s), since run-spec version 2 (version 1 had none: 0 s).
 pub const DEFAULT_STARTUP_RAMP_S: f64 = 1.0;
@@ -269,9 +315,42 @@ impl RunSpec {
         self.dynamic_eccentricity_mm * 1.0e-3
     }
 
+    /// The RK4 step the solver takes (s): `time_step_s`, or what [`TimeStepRule::SlipLimited`]
+    /// makes of it.
+    pub fn effective_time_step_s(&self) -> f64 {
+        match self.time_step_rule {
+            TimeStepRule::Fixed => self.time_step_s,
+            TimeStepRule::SlipLimited => {
+                let period = 1.0 / self.output_rate_hz;
+                let longest = self.time_step_s.min(2.0 / self.slip_relaxation_rate_per_s());
+                // The fewest steps per sample that keep the step within `longest`; the small
+                // margin keeps a `time_step_s` that divides the period exactly from rounding up.
+                let per_sample = (period / longest * (1.0 - 1e-12)).ceil().max(1.0);
+                period / per_sample
+            }
+        }
+    }
+
+    /// The rate λ = C_s r²/(J v) (1/s) at which the tyre's slip relaxes: the wheel's inertia J
+    /// (the tread ring's with the rigid-ring tyre) turned by the slip stiffness C_s (at twice
+    /// the static load with a load-dependent contact length) at the reference speed v (at least
+    /// `vehicle.slip_min_speed_mps`); with the vehicle DOF the vehicle's mass adds C_s/(m v).
+    pub fn slip_relaxation_rate_per_s(&self) -> f64 {
+        let v = &self.vehicle;
+        let load_factor = if v.contact_length == crate::params::ContactLength::LoadDependent { 2.0 } else { 1.0 };
+        let speed = self.vehicle_speed_mps().max(v.slip_min_speed_mps);
+        let inertia = match v.tyre_model {
+            crate::params::TyreModel::Brush => self.motor.inertia_kg_m2,
+            crate::params::TyreModel::RigidRing => v.tread_ring_inertia_kg_m2,
+        };
+        let stiffness = load_factor * v.slip_stiffness_n();
+        let vehicle = if self.longitudinal == LongitudinalModel::VehicleDof { 1.0 / v.quarter_mass_kg() } else { 0.0 };
+        stiffness / speed * (v.rolling_radius_m.powi(2) / inertia + vehicle)
+    }
+
     /// Solver steps between two recorded samples.
     pub fn steps_per_output(&self) -> usize {
-        (1.0 / (self.output_rate_hz * self.time_step_s)).round().max(1.0) as usize
+        (1.0 / (self.output_rate_hz * self.effective_time_step_s())).round().max(1.0) as usize
     }
 
     /// Number of recorded samples of the run (one every `steps_per_output` steps from t = 0).
@@ -281,7 +360,7 @@ impl RunSpec {
 
     /// Number of solver steps of the run.
     pub fn total_steps(&self) -> usize {
-        (self.duration_s / self.time_step_s).round() as usize
+        (self.duration_s / self.effective_time_step_s()).round() as usize
     }
 
     /// What the run costs in compute and output (see [`super::run_cost`]).
@@ -458,7 +537,8 @@ impl RunSpec {
             ));
         }
         let ratio = 1.0 / (self.output_rate_hz * self.time_step_s);
-        if ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+        // The slip-limited rule makes its step a whole fraction of the output period itself.
+        if self.time_step_rule == TimeStepRule::Fixed && (ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio) {
             return Err(SpecError::invalid(
                 "output_rate_hz",
                 format!("{}", self.output_rate_hz),
@@ -522,7 +602,8 @@ impl RunSpec {
         let rate =
             load_factor * v.slip_stiffness_n() * v.rolling_radius_m.powi(2) / (v.tread_ring_inertia_kg_m2 * speed);
         let max_step = 2.0 / rate;
-        if self.time_step_s > max_step {
+        // The slip-limited rule keeps λh ≤ 2 for this λ by itself (its rate is at least this one).
+        if self.effective_time_step_s() > max_step * (1.0 + 1e-12) {
             return Err(SpecError::invalid(
                 "time_step_s",
                 format!("{}", self.time_step_s),

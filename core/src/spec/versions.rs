@@ -20,7 +20,13 @@
 //! 14 % fewer right-hand sides at 700 rpm, the same indices to 0.001 %; it also added the
 //! mechanisms tried against the paper's findings (`docs/paper-comparison.md`) as fields whose
 //! defaults keep version 3's behaviour: `motor.slotting`, `dynamic_eccentricity_mm`,
-//! `vehicle.contact_length`, `vehicle.tyre_model` and the tread ring's constants.
+//! `vehicle.contact_length`, `vehicle.tyre_model` and the tread ring's constants. Version 5
+//! takes the indices as time averages of the RK4 dense output (`index_averaging`,
+//! `dense-output-gauss`; versions 1–4 sampled the step starts, `step-samples`), reads each
+//! free-wheel end from the same dense output (`current_zero_search`, `dense-output`) and
+//! lengthens the step to 1 ms under a rule that shortens it where the tyre's slip relaxes
+//! fast (`time_step_s` 1 ms, `time_step_rule`, `slip-limited`; versions 1–4: `fixed`): every
+//! index within 0.23 % of a 25 µs step at 50–1000 rpm, a 700 rpm run in about 0.6 of the time.
 
 use serde_json::Value;
 
@@ -28,10 +34,10 @@ use super::{RunSpec, SpecError};
 
 /// The version this build writes into every share link.
 #[cfg(not(feature = "altered-defaults"))]
-pub const SPEC_VERSION: u32 = 4;
-/// A test build whose defaults differ from version 4 (feature `altered-defaults`).
-#[cfg(feature = "altered-defaults")]
 pub const SPEC_VERSION: u32 = 5;
+/// A test build whose defaults differ from version 5 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 6;
 
 /// Query-string name of the version in a share link.
 pub const VERSION_PARAM: &str = "v";
@@ -42,6 +48,7 @@ pub const PUBLISHED: &[(u32, &str)] = &[
     (2, include_str!("../../spec-versions/v2.json")),
     (3, include_str!("../../spec-versions/v3.json")),
     (4, include_str!("../../spec-versions/v4.json")),
+    (5, include_str!("../../spec-versions/v5.json")),
 ];
 
 /// Fields added after version 1: (the first version that has it, its dotted name, the value
@@ -68,6 +75,8 @@ pub fn added_fields() -> Vec<(u32, &'static str, Value)> {
             "vehicle.tread_ring_damping_n_m_s_per_rad",
             Value::from(crate::params::DEFAULT_TREAD_RING_DAMPING_N_M_S_PER_RAD),
         ),
+        (5, "time_step_rule", Value::from("fixed")),
+        (5, "index_averaging", Value::from("step-samples")),
     ]
 }
 

@@ -220,7 +220,7 @@ impl ServerMessage<'_> {
             spec,
             query: share_query(spec),
             // The rate the histories really have (the output rate rounded to whole steps).
-            sample_rate_hz: 1.0 / (spec.time_step_s * spec.steps_per_output() as f64),
+            sample_rate_hz: 1.0 / (spec.effective_time_step_s() * spec.steps_per_output() as f64),
             total_samples,
             n_signals: Signal::ALL.len(),
             modes,
