@@ -4,10 +4,12 @@
 //! ```sh
 //! cargo run --release -p hddas-core --example step_accuracy -- 50,100,500,700,1000 0.000333333,0.0005,0.001
 //! ```
-//! First argument: speeds (rpm); second: steps (s); third (optional): the `current_zero_search`
-//! (default: today's). The reference is a 25 µs step. Prints, per
-//! speed and step, the largest relative change over the six indices (and which index), and the
-//! run's thread CPU time (ms, `CLOCK_THREAD_CPUTIME_ID`, one run).
+//! First argument: speeds (rpm); second: values of `time_step_s` (s; the default slip-limited
+//! rule may shorten them, and the printed h is the step taken); then, optional, the
+//! `current_zero_search`, the `index_averaging` and the road class (defaults: today's, ISO B).
+//! The reference is a 25 µs step. Prints, per speed and step, the largest relative change over
+//! the six indices (and which index), and the run's thread CPU time (ms,
+//! `CLOCK_THREAD_CPUTIME_ID`, one run).
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, RoadClass, RunSpec};
@@ -45,10 +47,14 @@ fn main() {
         Some(name) => serde_json::from_value(serde_json::Value::from(name)).expect("an index_averaging name"),
         None => RunSpec::default().index_averaging,
     };
+    let road: RoadClass = match args.next() {
+        Some(name) => serde_json::from_value(serde_json::Value::from(name)).expect("a road class"),
+        None => RoadClass::B,
+    };
     for rpm in speeds {
         let base = RunSpec {
             speed_rpm: rpm,
-            road_class: RoadClass::B,
+            road_class: road,
             current_zero_search: search,
             index_averaging: averaging,
             ..RunSpec::default()
@@ -73,7 +79,7 @@ fn main() {
             }
             println!(
                 "{rpm:6} rpm  h={:.3} ms  {ms:7.2} ms cpu  worst {:.3} % ({which}) |{all}",
-                h * 1e3,
+                spec.effective_time_step_s() * 1e3,
                 worst * 100.0
             );
         }

@@ -2,7 +2,8 @@
 //! and the paper's Fig. 11 trends.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::{CurrentZeroSearch, ModelVariant, RoadClass, RoadGenerator, RunSpec};
+use hddas_core::spec::versions::defaults_of;
+use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, ModelVariant, RoadClass, RoadGenerator, RunSpec, TimeStepRule};
 use hddas_core::{Signal, SimError, simulate};
 
 fn run(spec: &RunSpec) -> hddas_core::RunResult {
@@ -45,15 +46,19 @@ fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
     }
 }
 
-/// The default step (1/3000 s since run-spec version 3) against one eight times finer, from the
-/// lowest speed (where the tyre's slip time constant is shortest) to the highest: every index
-/// within the 0.5 % of the halving test. Measured: 0.16 % at 50 rpm (F_x and T_L spreads),
-/// ≤ 0.03 % from 100 rpm on, the vertical indices ≤ 0.005 % (`docs/parameters.md`).
+/// The default step (slip-limited, at most 1 ms, since run-spec version 5) against one eight
+/// times finer, from the lowest speed (where the tyre's slip time constant is shortest and the
+/// rule takes 1/3 ms) to the highest: every index within the 0.5 % of the halving test
+/// (`docs/parameters.md` has the fine grid against a 25 µs step: ≤ 0.23 %).
 #[test]
 fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
     for rpm in [50.0, 100.0, 500.0, 1000.0] {
         let default = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
-        let fine = RunSpec { time_step_s: default.time_step_s / 8.0, ..default.clone() };
+        let fine = RunSpec {
+            time_step_s: default.effective_time_step_s() / 8.0,
+            time_step_rule: TimeStepRule::Fixed,
+            ..default.clone()
+        };
         let (a, b) = (Indices::of_run(&run(&default)), Indices::of_run(&run(&fine)));
         for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
             let d = relative_change(x, y);
@@ -70,7 +75,7 @@ fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
 fn the_quadratic_current_zero_search_gives_the_indices_of_the_four_trials() {
     for rpm in [50.0, 100.0, 700.0, 1000.0] {
         let quadratic =
-            RunSpec { speed_rpm: rpm, current_zero_search: CurrentZeroSearch::Quadratic, ..RunSpec::default() };
+            RunSpec { speed_rpm: rpm, current_zero_search: CurrentZeroSearch::Quadratic, ..defaults_of(4).unwrap() };
         let four = RunSpec { current_zero_search: CurrentZeroSearch::FourSecantTrials, ..quadratic.clone() };
         let (a, b) = (run(&quadratic), run(&four));
         assert_ne!(a.integrals, b.integrals, "{rpm} rpm: the two searches are different arithmetic");
@@ -83,6 +88,62 @@ fn the_quadratic_current_zero_search_gives_the_indices_of_the_four_trials() {
             / o.dc_link_energy_j.abs();
         assert!(err < 0.01, "{rpm} rpm: energy balance off by {:.4} %", err * 100.0);
     }
+}
+
+/// Version 5 reads each free-wheel end from the dense output of the step that went past it,
+/// with no trial step. At version 5's step (slip-limited: 1 ms, 0.5 ms at 100 rpm, 1/3 ms at
+/// 50 rpm) it stays, like version 4's quadratic trial, within 0.3 % of a 25 µs step, and the
+/// energy balance closes as tightly. Measured (worst index, dense output / quadratic trial):
+/// 50 rpm 0.025 / 0.003 %, 100 rpm 0.017 / 0.013 %, 700 rpm 0.12 / 0.06 %, 1000 rpm 0.13 / 0.12 %.
+#[test]
+fn the_dense_output_current_zero_stays_as_accurate_as_the_quadratic_trial() {
+    for rpm in [50.0, 100.0, 700.0, 1000.0] {
+        let dense = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
+        assert_eq!(dense.current_zero_search, CurrentZeroSearch::DenseOutput);
+        let quadratic = RunSpec { current_zero_search: CurrentZeroSearch::Quadratic, ..dense.clone() };
+        let reference =
+            Indices::of_run(&run(&RunSpec { time_step_s: 25e-6, time_step_rule: TimeStepRule::Fixed, ..dense.clone() }));
+        let (a, b) = (run(&dense), run(&quadratic));
+        for (search, r) in [("dense output", &a), ("quadratic", &b)] {
+            for ((name, x), (_, y)) in Indices::of_run(r).entries().into_iter().zip(reference.entries()) {
+                let d = relative_change(x, y);
+                assert!(d < 3e-3, "{rpm} rpm, {search}: {name} {x} vs {y} at 25 µs ({:.4} %)", d * 100.0);
+            }
+        }
+        let o = a.outcome;
+        let err = (o.dc_link_energy_j - o.copper_loss_j - o.magnetic_energy_change_j - o.electromagnetic_work_j).abs()
+            / o.dc_link_energy_j.abs();
+        assert!(err < 0.01, "{rpm} rpm: energy balance off by {:.4} %", err * 100.0);
+    }
+}
+
+/// At 500 rpm the commutation ripple (6p × 8.33 Hz = 200 Hz, p = 4) repeats every ten 0.5 ms
+/// steps, so samples at the step starts see the same ten phases of it in every period and its
+/// harmonics fold onto the mean square: σT_L 0.48 % and σF_x 0.22 % off a 25 µs step, as far as
+/// the exact solution sampled at 2 kHz is (measured). Version 5's time averages of the dense
+/// output do not sample the ripple at fixed phases: every index within 0.02 % (measured
+/// 0.012 %). This is what lets the step grow from 1/3000 s to 1 ms.
+#[test]
+fn time_averages_do_not_fold_the_commutation_ripple_onto_the_indices() {
+    let averaged = RunSpec {
+        speed_rpm: 500.0,
+        time_step_s: 5e-4,
+        time_step_rule: TimeStepRule::Fixed,
+        ..RunSpec::default()
+    };
+    assert_eq!(averaged.index_averaging, IndexAveraging::DenseOutputGauss);
+    let sampled = RunSpec { index_averaging: IndexAveraging::StepSamples, ..averaged.clone() };
+    let reference = Indices::of_run(&run(&RunSpec { time_step_s: 25e-6, ..averaged.clone() }));
+    let (a, s) = (Indices::of_run(&run(&averaged)), Indices::of_run(&run(&sampled)));
+    let folded = relative_change(s.load_torque_std_nm, reference.load_torque_std_nm);
+    assert!(folded > 3e-3, "the step samples fold the ripple: σT_L {:.3} % off", folded * 100.0);
+    for ((name, x), (_, y)) in a.entries().into_iter().zip(reference.entries()) {
+        let d = relative_change(x, y);
+        assert!(d < 2e-4, "{name}: {x} vs {y} at 25 µs ({:.4} %)", d * 100.0);
+    }
+    // The window's weights add up to its length: the averages are over [transient_s, duration_s).
+    let w = run(&averaged).integrals;
+    assert!((w.window_s - (averaged.duration_s - averaged.transient_s)).abs() < 1e-9, "{}", w.window_s);
 }
 
 #[test]

@@ -133,11 +133,14 @@ test('a v=1 link, and one without v, run version 1’s run to the last digit in 
   const v = await current();
   // Version 2 added the road's start-up ramp (1 s); a version-1 link has none. Version 3
   // lengthened the step from 0.2 ms; a version-1 or -2 link keeps it. Version 4 changed the
-  // current-zero search; older links keep the four regula-falsi trials.
+  // current-zero search; older links keep the four regula-falsi trials. Version 5 made the
+  // step slip-limited and the indices time averages; older links keep a fixed step and samples.
   const older = [
     '&startup_ramp_s=0',
     v >= 3 ? '&time_step_s=0.0002' : '',
+    v >= 5 ? '&time_step_rule=fixed' : '',
     v >= 4 ? '&current_zero_search=four-secant-trials' : '',
+    v >= 5 ? '&index_averaging=step-samples' : '',
   ].join('');
   const rewritten = v === 1 ? '?v=1&damping_ns_per_m=3000&seed=3' : `?v=${v}&damping_ns_per_m=3000&seed=3${older}`;
   for (const query of ['v=1&damping_ns_per_m=3000&seed=3', 'seed=3&damping_ns_per_m=3000']) {

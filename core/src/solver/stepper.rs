@@ -362,7 +362,64 @@ fn quadratic_root(i0: f64, b: f64, c: f64, sub: f64) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::quadratic_root;
+    use super::{N, State, dense_output, dense_output_zero, quadratic_root};
+
+    /// One classical RK4 step of y′ = λy in component 0: the result and the stages.
+    fn rk4_linear(y0: f64, lambda: f64, h: f64) -> (State, State, [State; 3], State) {
+        let at = |v: f64| {
+            let mut s = [0.0; N];
+            s[0] = v;
+            s
+        };
+        let k1 = lambda * y0;
+        let k2 = lambda * (y0 + 0.5 * h * k1);
+        let k3 = lambda * (y0 + 0.5 * h * k2);
+        let k4 = lambda * (y0 + h * k3);
+        let y1 = y0 + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+        (at(y0), at(k1), [at(k2), at(k3), at(k4)], at(y1))
+    }
+
+    /// The dense output ends on the step itself, and inside it is third order: its error at
+    /// mid-step on y′ = −y shrinks by 2⁴ = 16 (a local error of O(h⁴)) when the step halves.
+    #[test]
+    fn the_dense_output_ends_on_the_step_and_is_third_order_inside_it() {
+        let mid_error = |h: f64| {
+            let (y, k1, stages, y1) = rk4_linear(1.0, -1.0, h);
+            assert!((dense_output(&y, h, 1.0, &k1, &stages)[0] - y1[0]).abs() < 1e-16);
+            assert_eq!(dense_output(&y, h, 0.0, &k1, &stages), y);
+            (dense_output(&y, h, 0.5, &k1, &stages)[0] - (-0.5 * h).exp()).abs()
+        };
+        for h in [0.4, 0.2, 0.1] {
+            let ratio = mid_error(h) / mid_error(h / 2.0);
+            assert!((14.0..18.0).contains(&ratio), "h = {h}: error ratio {ratio}");
+        }
+    }
+
+    /// The free-wheel end read from the dense output: on a straight decay i′ = −c the root is
+    /// i₀/(c·len) exactly; on a curved path the cubic's value there is zero to rounding, and the
+    /// root is the first one in the step.
+    #[test]
+    fn the_dense_output_zero_is_the_root_of_the_currents_cubic() {
+        let mut y = [0.0; N];
+        let f = 7;
+        y[f] = 3.0;
+        let constant = |v: f64| {
+            let mut s = [0.0; N];
+            s[f] = v;
+            s
+        };
+        let k = constant(-10.0);
+        let theta = dense_output_zero(&y, 0.5, &k, &[k, k, k], f);
+        assert!((theta - 0.6).abs() < 1e-15, "{theta}");
+        // A curving decay: stages −4, −6, −6, −9 over len 1 (the path of a growing slope).
+        let (k1, stages) = (constant(-4.0), [constant(-6.0), constant(-6.0), constant(-9.0)]);
+        y[f] = 2.5;
+        let theta = dense_output_zero(&y, 1.0, &k1, &stages, f);
+        let i = |t: f64| dense_output(&y, 1.0, t, &k1, &stages)[f];
+        assert!(i(theta).abs() < 1e-14, "i(θ = {theta}) = {}", i(theta));
+        assert!(theta > 0.0 && theta <= 1.0 && i(1.0) < 0.0);
+        assert!((1..100).all(|j| i(theta * j as f64 / 100.0) > 0.0), "the first root");
+    }
 
     #[test]
     fn the_quadratic_root_is_the_first_root_inside_the_sub_step() {

@@ -107,7 +107,7 @@ pub enum LongitudinalModel {
 }
 
 /// How the solver finds the instant a free-wheeling diode's current reaches zero
-/// (`core/src/solver/stepper.rs`; `docs/model-solver.md`).
+/// (`core/src/solver/stepper.rs`; `docs/model.md` §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum CurrentZeroSearch {
@@ -138,7 +138,7 @@ pub enum TimeStepRule {
 }
 
 /// How the six indices average their signals over the index window
-/// (`core/src/solver/window_integrals.rs`; `docs/model-solver.md`).
+/// (`core/src/solver/window_integrals.rs`; `docs/model.md` §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum IndexAveraging {
