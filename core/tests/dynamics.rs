@@ -122,7 +122,7 @@ fn the_dense_output_current_zero_stays_as_accurate_as_the_quadratic_trial() {
 /// harmonics fold onto the mean square: σT_L 0.48 % and σF_x 0.22 % off a 25 µs step, as far as
 /// the exact solution sampled at 2 kHz is (measured). Version 5's time averages of the dense
 /// output do not sample the ripple at fixed phases: every index within 0.02 % (measured
-/// 0.012 %). This is what lets the step grow from 1/3000 s to 1 ms.
+/// 0.001 %). This is what lets the step grow from 1/3000 s to 1 ms.
 #[test]
 fn time_averages_do_not_fold_the_commutation_ripple_onto_the_indices() {
     let averaged = RunSpec {
