@@ -3,7 +3,9 @@
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, ModelVariant, RoadClass, RoadGenerator, RunSpec, TimeStepRule};
+use hddas_core::spec::{
+    CurrentZeroSearch, IndexAveraging, ModelVariant, RoadClass, RoadGenerator, RunSpec, TimeStepRule,
+};
 use hddas_core::{Signal, SimError, simulate};
 
 fn run(spec: &RunSpec) -> hddas_core::RunResult {
@@ -101,8 +103,11 @@ fn the_dense_output_current_zero_stays_as_accurate_as_the_quadratic_trial() {
         let dense = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
         assert_eq!(dense.current_zero_search, CurrentZeroSearch::DenseOutput);
         let quadratic = RunSpec { current_zero_search: CurrentZeroSearch::Quadratic, ..dense.clone() };
-        let reference =
-            Indices::of_run(&run(&RunSpec { time_step_s: 25e-6, time_step_rule: TimeStepRule::Fixed, ..dense.clone() }));
+        let reference = Indices::of_run(&run(&RunSpec {
+            time_step_s: 25e-6,
+            time_step_rule: TimeStepRule::Fixed,
+            ..dense.clone()
+        }));
         let (a, b) = (run(&dense), run(&quadratic));
         for (search, r) in [("dense output", &a), ("quadratic", &b)] {
             for ((name, x), (_, y)) in Indices::of_run(r).entries().into_iter().zip(reference.entries()) {
@@ -125,12 +130,8 @@ fn the_dense_output_current_zero_stays_as_accurate_as_the_quadratic_trial() {
 /// 0.001 %). This is what lets the step grow from 1/3000 s to 1 ms.
 #[test]
 fn time_averages_do_not_fold_the_commutation_ripple_onto_the_indices() {
-    let averaged = RunSpec {
-        speed_rpm: 500.0,
-        time_step_s: 5e-4,
-        time_step_rule: TimeStepRule::Fixed,
-        ..RunSpec::default()
-    };
+    let averaged =
+        RunSpec { speed_rpm: 500.0, time_step_s: 5e-4, time_step_rule: TimeStepRule::Fixed, ..RunSpec::default() };
     assert_eq!(averaged.index_averaging, IndexAveraging::DenseOutputGauss);
     let sampled = RunSpec { index_averaging: IndexAveraging::StepSamples, ..averaged.clone() };
     let reference = Indices::of_run(&run(&RunSpec { time_step_s: 25e-6, ..averaged.clone() }));

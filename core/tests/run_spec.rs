@@ -119,7 +119,9 @@ fn the_slip_limited_step_is_the_longest_fraction_of_the_output_period_with_lambd
     let lambda = at(100.0).slip_relaxation_rate_per_s();
     let v = at(100.0).vehicle_speed_mps();
     assert!((lambda - 60_000.0 * 0.27 * 0.27 / (0.6 * v)).abs() < 1e-9 * lambda, "{lambda}");
-    for (rpm, step) in [(1000.0, 1e-3), (130.0, 1e-3), (128.0, 0.5e-3), (65.0, 0.5e-3), (64.0, 1e-3 / 3.0), (50.0, 1e-3 / 3.0)] {
+    for (rpm, step) in
+        [(1000.0, 1e-3), (130.0, 1e-3), (128.0, 0.5e-3), (65.0, 0.5e-3), (64.0, 1e-3 / 3.0), (50.0, 1e-3 / 3.0)]
+    {
         let spec = at(rpm);
         assert_eq!(spec.effective_time_step_s(), step, "{rpm} rpm");
         assert!(spec.effective_time_step_s() * spec.slip_relaxation_rate_per_s() <= 2.0, "{rpm} rpm");

@@ -121,7 +121,10 @@ fn version_four_differs_from_three_only_in_the_current_zero_search_and_reproduce
 fn version_five_differs_from_four_only_in_the_step_the_search_and_the_averaging() {
     let (v4, v5) = (defaults_of(4).unwrap(), defaults_of(5).unwrap());
     assert_eq!((v5.time_step_s, v5.time_step_rule), (1.0e-3, TimeStepRule::SlipLimited));
-    assert_eq!((v5.current_zero_search, v5.index_averaging), (CurrentZeroSearch::DenseOutput, IndexAveraging::DenseOutputGauss));
+    assert_eq!(
+        (v5.current_zero_search, v5.index_averaging),
+        (CurrentZeroSearch::DenseOutput, IndexAveraging::DenseOutputGauss)
+    );
     assert_eq!((v4.time_step_rule, v4.index_averaging), (TimeStepRule::Fixed, IndexAveraging::StepSamples));
     let back = RunSpec {
         time_step_s: v4.time_step_s,
@@ -139,7 +142,9 @@ fn version_five_differs_from_four_only_in_the_step_the_search_and_the_averaging(
     let run = simulate(&spec, &mut ()).unwrap();
     assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
     let pairs = link("v=4&seed=4").unwrap().to_link_pairs();
-    for (name, value) in [("time_step_rule", "fixed"), ("index_averaging", "step-samples"), ("current_zero_search", "quadratic")] {
+    for (name, value) in
+        [("time_step_rule", "fixed"), ("index_averaging", "step-samples"), ("current_zero_search", "quadratic")]
+    {
         assert!(pairs.contains(&(name.to_string(), value.to_string())), "{name}: {pairs:?}");
     }
 }

@@ -83,12 +83,6 @@ impl QuarterCar {
         self.air_spring.dynamic_force_n(s.z_st - s.z_s) - self.damping_ns_per_m * (s.v_s - s.v_st)
     }
 
-    /// The body's acceleration z̈_s = F / m_s (m/s²), the first of [`Self::accelerations`].
-    #[inline]
-    pub fn sprung_acceleration_mps2(&self, s: &VerticalState) -> f64 {
-        self.suspension_force_n(s) * self.inv_mass[0]
-    }
-
     /// Accelerations (z̈_s, z̈_st, z̈_r) in m/s² for a state, the vertical UMP on the stator
     /// `ump_on_stator_n` (N) and the tyre's dynamic force F_z − F_t0 (N).
     #[inline]

@@ -392,12 +392,13 @@ impl Plant {
     }
 
     /// The six index signals at time `t_s` and state `y`, in [`WindowIntegrals::push`]'s order:
-    /// z_s − z_st (m), F_t0 − F_z (N), z̈_s (m/s²), e (m), F_x (N), T_L (N·m). The same
+    /// z_s − z_st (m), F_t0 − F_z (N), z̈_s (m/s², given: the caller has it from the dense
+    /// output's derivative), e (m), F_x (N), T_L (N·m). The same
     /// expressions as [`Self::derivatives`] without the motor, the field and the stages' road
     /// cache: what the time-averaged indices need at a quadrature node.
     ///
     /// [`WindowIntegrals::push`]: super::WindowIntegrals::push
-    pub(super) fn index_signals(&self, t_s: f64, y: &State) -> [f64; 6] {
+    pub(super) fn index_signals(&self, t_s: f64, y: &State, sprung_accel_mps2: f64) -> [f64; 6] {
         let (speed, x_m) = self.speed_and_distance(t_s, y);
         let (road_m, road_rate) = self.road_under_tire(t_s, x_m, speed);
         let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
@@ -405,7 +406,7 @@ impl Plant {
         [
             y[ZS] - y[ZST],
             self.tire.static_load_n - fz,
-            self.car.sprung_acceleration_mps2(&vertical_state(y)),
+            sprung_accel_mps2,
             self.e0_m + (y[ZST] - y[ZR]),
             tyre.driving_force_n,
             tyre.load_torque_nm,

@@ -2,7 +2,10 @@
 //! where a free-wheeling diode's current reaches zero.
 
 use super::WindowIntegrals;
-use super::plant::{BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, RING_TWIST, State, VEH_V};
+use super::plant::{
+    BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, RING_OMEGA, RING_TWIST, State, VEH_V, VEH_X, VR, VS, VST,
+    ZR, ZS, ZST,
+};
 use crate::model::commutation::next_boundary_rad;
 use crate::spec::CurrentZeroSearch;
 
@@ -16,16 +19,20 @@ const GAUSS_NODES: [(f64, f64); 2] = [(0.5 - 0.288_675_134_594_812_9, 0.5), (0.5
 impl Plant {
     /// One classical RK4 step of length `h` from (t, y) with the first stage `k1` given.
     #[inline]
-    fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode) -> (State, Stages) {
+    ///
+    /// The stages k₂ … k₄ are written into `stages` (the caller keeps one buffer for every
+    /// trial of a sub-step, so the accepted one's stages are the last written; returning them
+    /// moved 456 bytes a call through memory).
+    fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode, stages: &mut Stages) -> State {
         // Without the longitudinal DOF the vehicle speed and distance, and without the rigid-ring
         // tyre the ring's twist and speed, have zero rates, y + a·0 = y, so the combinations skip
         // them: the same state, their work saved (the vehicle's 2 of 17 components were 2.8 % of
         // the bench case's instructions, callgrind).
         match (self.vehicle_dof, self.ring.is_some()) {
-            (false, false) => self.rk4_parts::<VEH_V, N>(t, y, h, k1, mode),
-            (true, false) => self.rk4_parts::<RING_TWIST, N>(t, y, h, k1, mode),
-            (false, true) => self.rk4_parts::<VEH_V, RING_TWIST>(t, y, h, k1, mode),
-            (true, true) => self.rk4_parts::<N, N>(t, y, h, k1, mode),
+            (false, false) => self.rk4_parts::<VEH_V, N>(t, y, h, k1, mode, stages),
+            (true, false) => self.rk4_parts::<RING_TWIST, N>(t, y, h, k1, mode, stages),
+            (false, true) => self.rk4_parts::<VEH_V, RING_TWIST>(t, y, h, k1, mode, stages),
+            (true, true) => self.rk4_parts::<N, N>(t, y, h, k1, mode, stages),
         }
     }
 
@@ -38,7 +45,8 @@ impl Plant {
         h: f64,
         k1: &State,
         mode: &DriveMode,
-    ) -> (State, Stages) {
+        stages: &mut Stages,
+    ) -> State {
         let stage = |base: &State, k: &State, a: f64| -> State {
             let mut out = *base;
             for j in 0..A {
@@ -59,7 +67,8 @@ impl Plant {
         for j in B..N {
             out[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
         }
-        (out, [k2, k3, k4])
+        *stages = [k2, k3, k4];
+        out
     }
 
     /// Adds [t, t + `span`] of a sub-step from `y` to the time-averaged indices: the index
@@ -76,9 +85,24 @@ impl Plant {
         stages: &Stages,
         w: &mut WindowIntegrals,
     ) {
+        let [k2, k3, k4] = stages;
         for (node, weight) in GAUSS_NODES {
-            let at = dense_output(y, len, node * span / len, k1, stages);
-            w.push_weighted(weight * span, self.index_signals(t + node * span, &at));
+            // The dense output of the components the index signals read (the vertical states, the
+            // rotor's speed, the vehicle's and the ring's states), the others left at zero.
+            let theta = node * span / len;
+            let (b1, b2, b4) = dense_weights(theta);
+            let (b1, b2, b4) = (len * b1, len * b2, len * b4);
+            let mut at = [0.0; N];
+            let mut put = |j: usize| at[j] = y[j] + b1 * k1[j] + b2 * (k2[j] + k3[j]) + b4 * k4[j];
+            for j in [ZS, VS, ZST, VST, ZR, VR, OMEGA, VEH_V, VEH_X, RING_TWIST, RING_OMEGA] {
+                put(j);
+            }
+            // z̈_s is the derivative of the interpolated v_s: Σ bᵢ′(θ) kᵢ (bᵢ′ = dbᵢ/dθ), which
+            // spares the air spring at the node.
+            let t2 = theta * theta;
+            let (d1, d2, d4) = (1.0 - 3.0 * theta + 2.0 * t2, 2.0 * theta - 2.0 * t2, 2.0 * t2 - theta);
+            let accel = d1 * k1[VS] + d2 * (k2[VS] + k3[VS]) + d4 * k4[VS];
+            w.push_weighted(weight * span, self.index_signals(t + node * span, &at, accel));
         }
     }
 
@@ -117,7 +141,8 @@ impl Plant {
                     commutates = true;
                 }
             }
-            let (mut next, mut stages) = self.rk4(t, y, sub, &k1_now, &mode);
+            let mut stages = [[0.0; N]; 3];
+            let mut next = self.rk4(t, y, sub, &k1_now, &mode, &mut stages);
             // The RK4 step whose dense output covers the sub-step taken, [t, t + sub].
             let mut step_len = sub;
             if mode.freewheel_terminal_v.is_some() {
@@ -126,13 +151,14 @@ impl Plant {
                     let s = match self.zero_search {
                         CurrentZeroSearch::FourSecantTrials => {
                             let (s, trial) =
-                                self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, (next, stages));
-                            ((next, stages), step_len) = (trial, s);
+                                self.current_zero_four_trials(t, y, (sub, h), &k1_now, &mode, f, next, &mut stages);
+                            (next, step_len) = (trial, s);
                             s
                         }
                         CurrentZeroSearch::Quadratic => {
-                            let (s, trial) = self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f]);
-                            ((next, stages), step_len) = (trial, s);
+                            let (s, trial) =
+                                self.current_zero_quadratic(t, y, sub, &k1_now, &mode, f, next[f], &mut stages);
+                            (next, step_len) = (trial, s);
                             s
                         }
                         CurrentZeroSearch::DenseOutput => {
@@ -187,15 +213,16 @@ impl Plant {
         k1_now: &State,
         mode: &DriveMode,
         f: usize,
-        mut next: (State, Stages),
-    ) -> (f64, (State, Stages)) {
+        mut next: State,
+        stages: &mut Stages,
+    ) -> (f64, State) {
         let (mut lo, mut hi) = (0.0, sub);
-        let (mut i_lo, mut i_hi) = (y[f], next.0[f]);
+        let (mut i_lo, mut i_hi) = (y[f], next[f]);
         let mut s = sub;
         for _ in 0..4 {
             s = lo + (hi - lo) * i_lo / (i_lo - i_hi);
-            let trial = self.rk4(t, y, s, k1_now, mode);
-            let i = trial.0[f];
+            let trial = self.rk4(t, y, s, k1_now, mode, stages);
+            let i = trial[f];
             if i != 0.0 && i.signum() == y[f].signum() {
                 lo = s;
                 i_lo = i;
@@ -235,7 +262,8 @@ impl Plant {
         mode: &DriveMode,
         f: usize,
         i_end: f64,
-    ) -> (f64, (State, Stages)) {
+        stages: &mut Stages,
+    ) -> (f64, State) {
         const RELATIVE_TOLERANCE: f64 = 1e-4;
         const MAX_TRIALS: usize = 8;
         let (i0, slope) = (y[f], k1_now[f]);
@@ -247,9 +275,9 @@ impl Plant {
             .unwrap_or_else(|| secant(lo, hi, i_lo, i_hi));
         // Which end moved last: −1 the low end, +1 the high end, 0 none yet.
         let mut moved = 0;
-        let mut trial = self.rk4(t, y, s, k1_now, mode);
+        let mut trial = self.rk4(t, y, s, k1_now, mode, stages);
         for _ in 1..MAX_TRIALS {
-            let i = trial.0[f];
+            let i = trial[f];
             if i.abs() <= tolerance {
                 break;
             }
@@ -267,7 +295,7 @@ impl Plant {
                 moved = 1;
             }
             s = secant(lo, hi, i_lo, i_hi);
-            trial = self.rk4(t, y, s, k1_now, mode);
+            trial = self.rk4(t, y, s, k1_now, mode, stages);
         }
         (s, trial)
     }
@@ -305,7 +333,7 @@ fn dense_weights(theta: f64) -> (f64, f64, f64) {
 /// The fraction θ ∈ (0, 1] of the RK4 step of length `len` at which component `f` of its dense
 /// output ([`dense_output`]) is zero, given that the step's end has it at zero or past it:
 /// safeguarded Newton on the cubic (a Newton step that leaves the bracket is replaced by the
-/// bracket's midpoint), from the linear estimate, to 10⁻¹⁴ in θ. The cubic is the current's
+/// bracket's midpoint), from the quadratic estimate, to 10⁻¹² in θ. The cubic is the current's
 /// path to third order, so no trial step is spent on the search (run-spec version 5; versions
 /// 1–4 take one or four RK4 trials instead).
 fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize) -> f64 {
@@ -322,7 +350,10 @@ fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize)
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let i_end = current(1.0);
-    let mut theta = if i0 != i_end { i0 / (i0 - i_end) } else { 1.0 };
+    // Start from version 4's quadratic through i₀, its slope and i_end (within O(Δ³) of the
+    // root), else the secant: Newton then needs one or two steps.
+    let mut theta =
+        quadratic_root(i0, a, i_end - i0 - a, 1.0).unwrap_or(if i0 != i_end { i0 / (i0 - i_end) } else { 1.0 });
     for _ in 0..50 {
         let i = current(theta);
         if i == 0.0 {
@@ -335,7 +366,7 @@ fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize)
         }
         let newton = theta - i / slope(theta);
         let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - theta).abs() <= 1e-14 {
+        if (next - theta).abs() <= 1e-12 {
             return next;
         }
         theta = next;

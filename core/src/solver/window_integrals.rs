@@ -45,11 +45,12 @@ impl RunningMoments {
         self.m2 += d * (x - self.mean);
     }
 
-    /// Adds `x` with weight `w` (> 0), `total` the weights so far including `w` (West 1979).
+    /// Adds `x` with weight `w` (> 0), `share` = w / (the weights so far including `w`)
+    /// (West 1979).
     #[inline]
-    fn push_weighted(&mut self, x: f64, w: f64, total: f64) {
+    fn push_weighted(&mut self, x: f64, w: f64, share: f64) {
         let d = x - self.mean;
-        self.mean += d * (w / total);
+        self.mean += d * share;
         self.m2 += w * d * (x - self.mean);
     }
 }
@@ -102,8 +103,9 @@ impl WindowIntegrals {
         self.tire_dynamic_load_sum_sq_n2 += w_s * tire_load_n * tire_load_n;
         self.sprung_accel_sum_sq_m2ps4 += w_s * accel_mps2 * accel_mps2;
         self.eccentricity_sum_sq_m2 += w_s * ecc_m * ecc_m;
-        self.driving_force_n.push_weighted(fx_n, w_s, self.window_s);
-        self.load_torque_nm.push_weighted(tl_nm, w_s, self.window_s);
+        let share = w_s / self.window_s;
+        self.driving_force_n.push_weighted(fx_n, w_s, share);
+        self.load_torque_nm.push_weighted(tl_nm, w_s, share);
     }
 
     /// The divisor of the index averages: W (s) for time averages, N (at least 1) for samples.

@@ -538,7 +538,8 @@ impl RunSpec {
         }
         let ratio = 1.0 / (self.output_rate_hz * self.time_step_s);
         // The slip-limited rule makes its step a whole fraction of the output period itself.
-        if self.time_step_rule == TimeStepRule::Fixed && (ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio) {
+        if self.time_step_rule == TimeStepRule::Fixed && (ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio)
+        {
             return Err(SpecError::invalid(
                 "output_rate_hz",
                 format!("{}", self.output_rate_hz),
