@@ -1,7 +1,8 @@
 //! What a run costs, and the budget a server holds runs to.
 //!
 //! A run costs compute and output. **Compute** is counted in solver steps: the integration takes
-//! `duration_s / time_step_s` RK4 steps at a cost that does not depend on the motor (the UMP is
+//! `duration_s / h` RK4 steps (h the step the run takes, `RunSpec::effective_time_step_s`) at a
+//! cost that does not depend on the motor (the UMP is
 //! read from a table, see `model::ump_model`), plus the one-off preparation of the motor model,
 //! which grows with the number of armature-field orders `pole_pairs × field_harmonics` and
 //! the winding's coils (`slots`); it is counted as [`SETUP_STEPS_PER_ORDER_SLOT`] steps per
@@ -25,7 +26,7 @@ pub const SETUP_STEPS_PER_ORDER_SLOT: f64 = 0.4;
 /// What one run costs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RunCost {
-    /// Solver steps, `duration_s / time_step_s`.
+    /// Solver steps, `duration_s / h` (h = `RunSpec::effective_time_step_s`).
     pub steps: u64,
     /// The motor model's preparation, in solver steps.
     pub setup_steps: u64,
