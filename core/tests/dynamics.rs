@@ -16,6 +16,20 @@ fn relative_change(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs())
 }
 
+/// Asserts every index of `a` within the relative `tolerance` of `b`'s, naming `what`.
+fn assert_indices_within(a: &Indices, b: &Indices, tolerance: f64, what: &str) {
+    for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
+        let d = relative_change(x, y);
+        assert!(d < tolerance, "{what}: {name} {x} vs {y} ({:.4} %)", d * 100.0);
+    }
+}
+
+/// How far the run's energy balance is from closing, |E_dc − E_cu − ΔE_mag − W_em| / |E_dc| (-).
+fn energy_balance_error(o: &hddas_core::RunOutcome) -> f64 {
+    (o.dc_link_energy_j - o.copper_loss_j - o.magnetic_energy_change_j - o.electromagnetic_work_j).abs()
+        / o.dc_link_energy_j.abs()
+}
+
 #[test]
 fn flat_road_without_eccentricity_stays_at_equilibrium() {
     for model in ModelVariant::ALL {
@@ -36,22 +50,23 @@ fn flat_road_without_eccentricity_stays_at_equilibrium() {
 
 #[test]
 fn halving_the_time_step_changes_every_index_by_less_than_half_a_percent() {
-    for rpm in [100.0, 500.0] {
-        let coarse = RunSpec { speed_rpm: rpm, ..RunSpec::default() };
-        let fine =
-            RunSpec { time_step_s: coarse.time_step_s / 2.0, output_rate_hz: coarse.output_rate_hz, ..coarse.clone() };
+    // 900 rpm on road A is where the default step is furthest from a 25 µs one (0.41 %,
+    // `docs/parameters.md`).
+    for (rpm, road_class) in [(100.0, RoadClass::B), (500.0, RoadClass::B), (900.0, RoadClass::A)] {
+        let coarse = RunSpec { speed_rpm: rpm, road_class, ..RunSpec::default() };
+        // Halve the step the run takes (the slip-limited rule may already have shortened it).
+        let fine = RunSpec { time_step_s: coarse.effective_time_step_s() / 2.0, ..coarse.clone() };
+        assert_eq!(fine.effective_time_step_s(), coarse.effective_time_step_s() / 2.0, "{rpm} rpm");
         let (a, b) = (Indices::of_run(&run(&coarse)), Indices::of_run(&run(&fine)));
-        for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
-            let d = relative_change(x, y);
-            assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
-        }
+        assert_indices_within(&a, &b, 0.005, &format!("{rpm} rpm"));
     }
 }
 
 /// The default step (slip-limited, at most 1 ms, since run-spec version 5) against one eight
 /// times finer, from the lowest speed (where the tyre's slip time constant is shortest and the
 /// rule takes 1/3 ms) to the highest: every index within the 0.5 % of the halving test
-/// (`docs/parameters.md` has the fine grid against a 25 µs step: ≤ 0.23 %).
+/// (`docs/parameters.md` has the fine grid against a 25 µs step: ≤ 0.23 % on road B, ≤ 0.41 %
+/// on road A).
 #[test]
 fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
     for rpm in [50.0, 100.0, 500.0, 1000.0] {
@@ -62,10 +77,7 @@ fn the_default_step_is_within_half_a_percent_of_a_step_eight_times_finer() {
             ..default.clone()
         };
         let (a, b) = (Indices::of_run(&run(&default)), Indices::of_run(&run(&fine)));
-        for ((name, x), (_, y)) in a.entries().into_iter().zip(b.entries()) {
-            let d = relative_change(x, y);
-            assert!(d < 0.005, "{rpm} rpm {name}: {x} vs {y} ({:.3} %)", d * 100.0);
-        }
+        assert_indices_within(&a, &b, 0.005, &format!("{rpm} rpm"));
     }
 }
 
@@ -81,13 +93,8 @@ fn the_quadratic_current_zero_search_gives_the_indices_of_the_four_trials() {
         let four = RunSpec { current_zero_search: CurrentZeroSearch::FourSecantTrials, ..quadratic.clone() };
         let (a, b) = (run(&quadratic), run(&four));
         assert_ne!(a.integrals, b.integrals, "{rpm} rpm: the two searches are different arithmetic");
-        for ((name, x), (_, y)) in Indices::of_run(&a).entries().into_iter().zip(Indices::of_run(&b).entries()) {
-            let d = relative_change(x, y);
-            assert!(d < 1e-4, "{rpm} rpm {name}: {x} vs {y} ({:.5} %)", d * 100.0);
-        }
-        let o = a.outcome;
-        let err = (o.dc_link_energy_j - o.copper_loss_j - o.magnetic_energy_change_j - o.electromagnetic_work_j).abs()
-            / o.dc_link_energy_j.abs();
+        assert_indices_within(&Indices::of_run(&a), &Indices::of_run(&b), 1e-4, &format!("{rpm} rpm"));
+        let err = energy_balance_error(&a.outcome);
         assert!(err < 0.01, "{rpm} rpm: energy balance off by {:.4} %", err * 100.0);
     }
 }
@@ -110,14 +117,14 @@ fn the_dense_output_current_zero_stays_as_accurate_as_the_quadratic_trial() {
         }));
         let (a, b) = (run(&dense), run(&quadratic));
         for (search, r) in [("dense output", &a), ("quadratic", &b)] {
-            for ((name, x), (_, y)) in Indices::of_run(r).entries().into_iter().zip(reference.entries()) {
-                let d = relative_change(x, y);
-                assert!(d < 3e-3, "{rpm} rpm, {search}: {name} {x} vs {y} at 25 µs ({:.4} %)", d * 100.0);
-            }
+            assert_indices_within(
+                &Indices::of_run(r),
+                &reference,
+                3e-3,
+                &format!("{rpm} rpm, {search}, against 25 µs"),
+            );
         }
-        let o = a.outcome;
-        let err = (o.dc_link_energy_j - o.copper_loss_j - o.magnetic_energy_change_j - o.electromagnetic_work_j).abs()
-            / o.dc_link_energy_j.abs();
+        let err = energy_balance_error(&a.outcome);
         assert!(err < 0.01, "{rpm} rpm: energy balance off by {:.4} %", err * 100.0);
     }
 }
@@ -138,10 +145,7 @@ fn time_averages_do_not_fold_the_commutation_ripple_onto_the_indices() {
     let (a, s) = (Indices::of_run(&run(&averaged)), Indices::of_run(&run(&sampled)));
     let folded = relative_change(s.load_torque_std_nm, reference.load_torque_std_nm);
     assert!(folded > 3e-3, "the step samples fold the ripple: σT_L {:.3} % off", folded * 100.0);
-    for ((name, x), (_, y)) in a.entries().into_iter().zip(reference.entries()) {
-        let d = relative_change(x, y);
-        assert!(d < 2e-4, "{name}: {x} vs {y} at 25 µs ({:.4} %)", d * 100.0);
-    }
+    assert_indices_within(&a, &reference, 2e-4, "time averages against 25 µs");
     // The window's weights add up to its length: the averages are over [transient_s, duration_s).
     let w = run(&averaged).integrals;
     assert!((w.window_s - (averaged.duration_s - averaged.transient_s)).abs() < 1e-9, "{}", w.window_s);
