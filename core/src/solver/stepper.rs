@@ -18,11 +18,10 @@ const GAUSS_NODES: [(f64, f64); 2] = [(0.5 - 0.288_675_134_594_812_9, 0.5), (0.5
 
 impl Plant {
     /// One classical RK4 step of length `h` from (t, y) with the first stage `k1` given.
-    #[inline]
     ///
     /// The stages k₂ … k₄ are written into `stages` (the caller keeps one buffer for every
-    /// trial of a sub-step, so the accepted one's stages are the last written; returning them
-    /// moved 456 bytes a call through memory).
+    /// trial of a sub-step, so the accepted one's stages are the last written).
+    #[inline]
     fn rk4(&self, t: f64, y: &State, h: f64, k1: &State, mode: &DriveMode, stages: &mut Stages) -> State {
         // Without the longitudinal DOF the vehicle speed and distance, and without the rigid-ring
         // tyre the ring's twist and speed, have zero rates, y + a·0 = y, so the combinations skip
@@ -72,7 +71,7 @@ impl Plant {
     }
 
     /// Adds [t, t + `span`] of a sub-step from `y` to the time-averaged indices: the index
-    /// signals at the three Gauss nodes of that span, read from the dense output of the RK4
+    /// signals at the two Gauss nodes of that span, read from the dense output of the RK4
     /// step of length `len` ≥ `span` (k₁ and `stages`; [`dense_output`]). A sub-step never spans
     /// a switching event, so the solution is smooth over it and the quadrature converges fast.
     #[allow(clippy::too_many_arguments)]

@@ -1,8 +1,9 @@
-//! The running sums the solver accumulates over the index window, at its own step rate.
+//! The running sums the solver accumulates over the index window.
 //!
-//! With `index_averaging = step-samples` (run-spec versions 1–4) every solver step n with t_n = n h ≥ `transient_s` (up to `duration_s`, excluded) adds one
-//! sample of the six index signals, from the state and the algebraic values of the step's first
-//! stage. After N such steps the sums are
+//! With `index_averaging = step-samples` (run-spec versions 1–4) every solver step n with
+//! t_n = n h ≥ `transient_s` (up to `duration_s`, excluded) adds one sample of the six index
+//! signals, from the state and the algebraic values of the step's first stage. After N such
+//! steps the sums are
 //!
 //! ```text
 //! Σ_sq[x] = Σ_{n=1..N} x_n²                     for x ∈ {z_s − z_st, F_t0 − F_z, z̈_s, e}
@@ -16,8 +17,9 @@
 //! independent of the output rate.
 //!
 //! With `index_averaging = dense-output-gauss` the sums are time integrals instead: each RK4
-//! sub-step [t, t + s] adds its three Gauss–Legendre nodes t + s(½ ± √(3/20)), t + s/2 with
-//! weights w = s·(5/18, 5/18, 8/18), the signals read from the step's dense output, and
+//! sub-step [t, t + s] adds its two Gauss–Legendre nodes t + s(½ ∓ √3/6) with weights
+//! w = s/2 each, the signals read from the step's dense output (z̈_s as the derivative of v_s's
+//! cubic), and
 //!
 //! ```text
 //! W       = Σ w                                     (s: the window's length)

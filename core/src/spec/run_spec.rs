@@ -146,7 +146,7 @@ pub enum IndexAveraging {
     /// period is a whole number of steps (500 rpm at a 0.5 ms step) folds onto the mean square,
     /// so the step has to stay short for the indices, not for the solution.
     StepSamples,
-    /// Time averages: three-point Gauss–Legendre quadrature on every RK4 sub-step's dense
+    /// Time averages: two-point Gauss–Legendre quadrature on every RK4 sub-step's dense
     /// output (between switching events, where the solution is smooth), so the indices are
     /// integrals over time and no longer depend on where the steps fall in the ripple.
     DenseOutputGauss,
