@@ -36,15 +36,17 @@ impl Indices {
         ]
     }
 
-    /// Indices of a finished run, from the window integrals its solver accumulated at the step
-    /// rate over [transient_s, duration_s]; see [`Self::from_integrals`].
+    /// Indices of a finished run, from the window integrals its solver accumulated over
+    /// [transient_s, duration_s]; see [`Self::from_integrals`].
     pub fn of_run(run: &RunResult) -> Self {
         Self::from_integrals(&run.integrals)
     }
 
-    /// Indices from window integrals over N steps (N taken as 1 for an empty window, which
+    /// Indices from window integrals over N steps, or over a window of W seconds for time
+    /// averages ([`WindowIntegrals::averaging_weight`]; N taken as 1 for an empty window, which
     /// gives zeros): RMS = √(Σx² / N) for deflection, tyre load, acceleration and eccentricity,
-    /// and the population standard deviation √(M2 / N) for driving force and load torque.
+    /// and the population standard deviation √(M2 / N) for driving force and load torque (W in
+    /// place of N for time averages).
     pub fn from_integrals(w: &WindowIntegrals) -> Self {
         let n = w.averaging_weight();
         Self {

@@ -58,7 +58,8 @@ impl RunningMoments {
 }
 
 /// The window integrals of a run: sums of squares of the four RMS signals and running moments
-/// of the two fluctuating ones, over the solver steps in [transient_s, duration_s).
+/// of the two fluctuating ones, over [transient_s, duration_s): of the solver steps' samples, or
+/// (time averages) weighted by time, each sum's unit then times s.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WindowIntegrals {
     /// Solver steps in the window, N (-).
