@@ -321,8 +321,10 @@ test('campbell: four spectrograms filled by every speed, orders and modes over t
 
 test('a study is cancelled mid-way: no more cells arrive and the page says cancelled', async () => {
   const v = await version();
-  // Opened from a link (it runs at once): 20 cells of 20 s runs, seconds of work.
-  const { page, errors } = await openPage(lab.context, `${lab.url}?view=studies&study=sweep&speeds_rpm=100,200,300,400,500,600,700,800,900,1000&dampings_ns_per_m=1200,3600&v=${v}&duration_s=20`);
+  // Opened from a link (it runs at once): 20 cells of 20 s runs at a 50 µs step, about a second
+  // of work each. (At the default step the whole study took under a second, and could end
+  // before the cancel landed.)
+  const { page, errors } = await openPage(lab.context, `${lab.url}?view=studies&study=sweep&speeds_rpm=100,200,300,400,500,600,700,800,900,1000&dampings_ns_per_m=1200,3600&v=${v}&duration_s=20&time_step_s=0.00005`);
   await page.waitForFunction(() => window.__hddas?.studies()?.cells >= 1, null, { polling: 20, timeout: 60_000 });
   await page.getByTestId('study-cancel').click();
   const st = await waitForStudy(page, 'cancelled');
