@@ -158,20 +158,19 @@ impl Plant {
             e_max = e_max.max(aux.eccentricity_m.abs());
             lift_off |= aux.tire_vertical_force_n <= 0.0;
             let in_window = n >= window_start_step;
-            if in_window && !time_averages {
-                integrals.push(
-                    y[ZS] - y[ZST],
-                    self.tire.static_load_n - aux.tire_vertical_force_n,
-                    aux.accel_mps2[0],
-                    aux.eccentricity_m,
-                    aux.driving_force_n,
-                    aux.load_torque_nm,
-                );
-            }
             if in_window {
                 if time_averages {
                     // The sums come from the sub-steps (in `advance`); the step is still counted.
                     integrals.count += 1;
+                } else {
+                    integrals.push(
+                        y[ZS] - y[ZST],
+                        self.tire.static_load_n - aux.tire_vertical_force_n,
+                        aux.accel_mps2[0],
+                        aux.eccentricity_m,
+                        aux.driving_force_n,
+                        aux.load_torque_nm,
+                    );
                 }
                 e_sum += aux.eccentricity_m;
                 rpm_sum += y[OMEGA] * 30.0 / std::f64::consts::PI;

@@ -74,7 +74,6 @@ impl Plant {
     /// signals at the two Gauss nodes of that span, read from the dense output of the RK4
     /// step of length `len` ≥ `span` (k₁ and `stages`; [`dense_output`]). A sub-step never spans
     /// a switching event, so the solution is smooth over it and the quadrature converges fast.
-    #[allow(clippy::too_many_arguments)]
     fn integrate_indices(
         &self,
         t: f64,
@@ -96,10 +95,9 @@ impl Plant {
             for j in [ZS, VS, ZST, VST, ZR, VR, OMEGA, VEH_V, VEH_X, RING_TWIST, RING_OMEGA] {
                 put(j);
             }
-            // z̈_s is the derivative of the interpolated v_s: Σ bᵢ′(θ) kᵢ (bᵢ′ = dbᵢ/dθ), which
-            // spares the air spring at the node.
-            let t2 = theta * theta;
-            let (d1, d2, d4) = (1.0 - 3.0 * theta + 2.0 * t2, 2.0 * theta - 2.0 * t2, 2.0 * t2 - theta);
+            // z̈_s is the derivative of the interpolated v_s: Σ bᵢ′(θ) kᵢ, which spares the air
+            // spring at the node.
+            let (d1, d2, d4) = dense_slope_weights(theta);
             let accel = d1 * k1[VS] + d2 * (k2[VS] + k3[VS]) + d4 * k4[VS];
             w.push_weighted(weight * span, self.index_signals(t + node * span, &at, accel));
         }
@@ -122,6 +120,8 @@ impl Plant {
         let mut t = t0;
         let mut k1 = Some(k1_at_t0);
         let mut mode = self.mode_for(y);
+        // Every RK4 call writes its stages here; the sub-step's dense output reads the last.
+        let mut stages = [[0.0; N]; 3];
         // A bound on sub-steps guards against a degenerate event loop.
         for _ in 0..64 {
             let remaining = t_end - t;
@@ -140,7 +140,6 @@ impl Plant {
                     commutates = true;
                 }
             }
-            let mut stages = [[0.0; N]; 3];
             let mut next = self.rk4(t, y, sub, &k1_now, &mode, &mut stages);
             // The RK4 step whose dense output covers the sub-step taken, [t, t + sub].
             let mut step_len = sub;
@@ -329,6 +328,13 @@ fn dense_weights(theta: f64) -> (f64, f64, f64) {
     (theta - 1.5 * t2 + t3 * (2.0 / 3.0), t2 - t3 * (2.0 / 3.0), t3 * (2.0 / 3.0) - 0.5 * t2)
 }
 
+/// The derivatives d/dθ of [`dense_weights`]: b₁′ = 1 − 3θ + 2θ², b₂′ = 2θ − 2θ², b₄′ = 2θ² − θ.
+#[inline]
+fn dense_slope_weights(theta: f64) -> (f64, f64, f64) {
+    let t2 = theta * theta;
+    (1.0 - 3.0 * theta + 2.0 * t2, 2.0 * theta - 2.0 * t2, 2.0 * t2 - theta)
+}
+
 /// The fraction θ ∈ (0, 1] of the RK4 step of length `len` at which component `f` of its dense
 /// output ([`dense_output`]) is zero, given that the step's end has it at zero or past it:
 /// safeguarded Newton on the cubic (a Newton step that leaves the bracket is replaced by the
@@ -342,10 +348,9 @@ fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize)
         let (b1, b2, b4) = dense_weights(theta);
         i0 + b1 * a + b2 * b + b4 * d
     };
-    // d/dθ of the weights: b₁′ = 1 − 3θ + 2θ², b₂′ = 2θ − 2θ², b₄′ = 2θ² − θ.
     let slope = |theta: f64| {
-        let t2 = theta * theta;
-        (1.0 - 3.0 * theta + 2.0 * t2) * a + (2.0 * theta - 2.0 * t2) * b + (2.0 * t2 - theta) * d
+        let (d1, d2, d4) = dense_slope_weights(theta);
+        d1 * a + d2 * b + d4 * d
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let i_end = current(1.0);

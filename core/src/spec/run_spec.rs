@@ -336,16 +336,22 @@ impl RunSpec {
     /// the static load with a load-dependent contact length) at the reference speed v (at least
     /// `vehicle.slip_min_speed_mps`); with the vehicle DOF the vehicle's mass adds C_s/(m v).
     pub fn slip_relaxation_rate_per_s(&self) -> f64 {
+        let inertia = match self.vehicle.tyre_model {
+            crate::params::TyreModel::Brush => self.motor.inertia_kg_m2,
+            crate::params::TyreModel::RigidRing => self.vehicle.tread_ring_inertia_kg_m2,
+        };
+        self.slip_rate_per_s(inertia, self.longitudinal == LongitudinalModel::VehicleDof)
+    }
+
+    /// λ = C_s r²/(J v) (1/s) for the inertia `inertia_kg_m2` the tyre turns, plus C_s/(m v) of
+    /// the vehicle's mass if `with_vehicle`; C_s and v as in [`Self::slip_relaxation_rate_per_s`].
+    fn slip_rate_per_s(&self, inertia_kg_m2: f64, with_vehicle: bool) -> f64 {
         let v = &self.vehicle;
         let load_factor = if v.contact_length == crate::params::ContactLength::LoadDependent { 2.0 } else { 1.0 };
         let speed = self.vehicle_speed_mps().max(v.slip_min_speed_mps);
-        let inertia = match v.tyre_model {
-            crate::params::TyreModel::Brush => self.motor.inertia_kg_m2,
-            crate::params::TyreModel::RigidRing => v.tread_ring_inertia_kg_m2,
-        };
         let stiffness = load_factor * v.slip_stiffness_n();
-        let vehicle = if self.longitudinal == LongitudinalModel::VehicleDof { 1.0 / v.quarter_mass_kg() } else { 0.0 };
-        stiffness / speed * (v.rolling_radius_m.powi(2) / inertia + vehicle)
+        let wheel = stiffness * v.rolling_radius_m.powi(2) / (inertia_kg_m2 * speed);
+        if with_vehicle { wheel + stiffness / (v.quarter_mass_kg() * speed) } else { wheel }
     }
 
     /// Solver steps between two recorded samples.
@@ -598,10 +604,7 @@ impl RunSpec {
                 "the tread ring is part of the wheel: its inertia must be less than the whole wheel's",
             ));
         }
-        let load_factor = if v.contact_length == crate::params::ContactLength::LoadDependent { 2.0 } else { 1.0 };
-        let speed = self.vehicle_speed_mps().max(v.slip_min_speed_mps);
-        let rate =
-            load_factor * v.slip_stiffness_n() * v.rolling_radius_m.powi(2) / (v.tread_ring_inertia_kg_m2 * speed);
+        let rate = self.slip_rate_per_s(v.tread_ring_inertia_kg_m2, false);
         let max_step = 2.0 / rate;
         // The slip-limited rule keeps λh ≤ 2 for this λ by itself (its rate is at least this one).
         if self.effective_time_step_s() > max_step * (1.0 + 1e-12) {
