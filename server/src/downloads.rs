@@ -273,15 +273,21 @@ fn closed() -> mpsc::Receiver<Piece> {
     mpsc::channel(1).1
 }
 
-/// The CSV's head: `#` lines naming the run, as the study CSVs do (`# query:` its share query,
-/// which opens the page on it after `?`; `# spec:` the full spec that ran, as JSON), then the
-/// header line of signal names.
+/// The CSV's head: `#` lines naming the run ([`csv_comment_lines`]), then the header line of
+/// signal names.
 pub fn csv_header(spec: &RunSpec, w: &mut impl Write) -> io::Result<()> {
-    writeln!(w, "# HDD-AS Lab run: time histories at {} Hz", spec.output_rate_hz)?;
-    writeln!(w, "# query: {}", crate::share_query::share_query(spec))?;
-    writeln!(w, "# spec: {}", serde_json::to_string(spec).expect("a spec serialises"))?;
+    csv_comment_lines(spec, w)?;
     let header: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
     writeln!(w, "{}", header.join(","))
+}
+
+/// The `#` lines a run's CSV opens with, here and in `hddas simulate --csv`, as the study CSVs
+/// do: `# query:` its share query (which opens the page on it after `?`), `# spec:` the full spec
+/// that ran, as JSON. (`pandas.read_csv(…, comment="#")` skips them.)
+pub fn csv_comment_lines(spec: &RunSpec, w: &mut impl Write) -> io::Result<()> {
+    writeln!(w, "# HDD-AS Lab run: time histories at {} Hz", spec.output_rate_hz)?;
+    writeln!(w, "# query: {}", crate::share_query::share_query(spec))?;
+    writeln!(w, "# spec: {}", serde_json::to_string(spec).expect("a spec serialises"))
 }
 
 /// One CSV line per sample of `chunk`, columns in signal order, as

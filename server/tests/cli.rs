@@ -113,8 +113,13 @@ fn csv_file_has_a_row_per_sample() {
     let out = hddas(&["simulate", "--duration-s", "1", "--set", "transient_s=0.25", "--csv", path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.starts_with("time_s,road_height_m,"));
-    assert_eq!(text.lines().count(), 1 + 1000, "header + 1 s at 1 kHz");
+    // The `#` lines of `/api/run.csv`, then the header and the rows.
+    let spec = RunSpec::from_pairs([("duration_s", "1"), ("transient_s", "0.25")]).unwrap();
+    let mut head = Vec::new();
+    hddas_server::downloads::csv_header(&spec, &mut head).unwrap();
+    assert!(text.starts_with(std::str::from_utf8(&head).unwrap()), "{}", &text[..400]);
+    assert!(text.lines().nth(3).unwrap().starts_with("time_s,road_height_m,"));
+    assert_eq!(text.lines().count(), 3 + 1 + 1000, "3 # lines, header, 1 s at 1 kHz");
     assert!(String::from_utf8_lossy(&out.stdout).contains("sprung_accel_rms_mps2"));
     let _ = std::fs::remove_file(path);
 }

@@ -26,8 +26,8 @@ const CURRENT_FIGURE_S: f64 = 0.5;
 
 #[derive(Debug, Clone, Args)]
 pub struct BenchArgs {
-    /// The spec options; without `--preset` or `--spec-file` the bench preset is the base, and
-    /// without `--spec-file` the run lasts 30 s unless `--duration-s` says otherwise.
+    /// The spec options; without `--preset`, `--spec` or `--link` the bench preset is the base, and
+    /// without `--spec` or `--link` the run lasts 30 s unless `--duration-s` says otherwise.
     #[command(flatten)]
     pub spec: SpecArgs,
     /// Welch segment length (s): 2 s gives 0.5 Hz bins and ~27 averages in the default 28 s window.
@@ -72,7 +72,9 @@ impl BenchParams {
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let mut spec_args = args.spec.clone();
-    if spec_args.spec_file.is_none() {
+    // A spec file or a link names the whole spec (a bench-preset study link is run without its
+    // link: see `link_args::study_flags`).
+    if spec_args.spec_file.is_none() && spec_args.link.is_none() {
         if spec_args.preset.is_none() {
             spec_args.preset = Some("bench".into());
         }
@@ -183,18 +185,19 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         write_file("--current-csv", path, &text)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         return Ok(());
     }
-    println!(
+    say!(
         "rotor acceleration peaks over {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
-        BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+        BENCH_BAND_HZ.0,
+        BENCH_BAND_HZ.1
     );
-    println!("{:>10} {:>14} {:>16}", "f (Hz)", "ASD dB", "prominence dB");
+    say!("{:>10} {:>14} {:>16}", "f (Hz)", "ASD dB", "prominence dB");
     for p in &report.peaks {
-        println!("{:>10.2} {:>14.2} {:>16.2}", p.x, p.value, p.prominence);
+        say!("{:>10.2} {:>14.2} {:>16.2}", p.x, p.value, p.prominence);
     }
-    println!(
+    say!(
         "linear model: {}",
         modes.iter().map(|m| format!("{} {:.2} Hz", m.name, m.natural_frequency_hz)).collect::<Vec<_>>().join(", ")
     );
@@ -324,19 +327,17 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
     };
     write_outputs(out, csv, &doc, svg)?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         return Ok(());
     }
-    println!(
+    say!(
         "rotor acceleration peaks of the mean over {} seeds, {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
-        summary["finished"], BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+        summary["finished"],
+        BENCH_BAND_HZ.0,
+        BENCH_BAND_HZ.1
     );
     for p in summary["peaks_of_mean"].as_array().into_iter().flatten() {
-        println!(
-            "{:>10.2} Hz {:>10.2} dB",
-            p["x"].as_f64().unwrap_or(f64::NAN),
-            p["value"].as_f64().unwrap_or(f64::NAN)
-        );
+        say!("{:>10.2} Hz {:>10.2} dB", p["x"].as_f64().unwrap_or(f64::NAN), p["value"].as_f64().unwrap_or(f64::NAN));
     }
     Ok(())
 }

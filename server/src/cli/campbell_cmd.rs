@@ -204,17 +204,17 @@ pub fn emit(
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!(
+    say!(
         "campbell: {} speeds × {} seeds, {} bins of {} Hz; peak ASD per speed (frequency Hz):",
         params.speeds_rpm.len(),
         params.seeds.len(),
         freqs.len(),
         1.0 / CAMPBELL_SEGMENT_S
     );
-    println!("{:>8} {:>6} {}", "rpm", "seeds", CAMPBELL_SIGNALS.map(|s| format!("{:>22}", s.name())).join(""));
+    say!("{:>8} {:>6} {}", "rpm", "seeds", CAMPBELL_SIGNALS.map(|s| format!("{:>22}", s.name())).join(""));
     for (j, n) in params.speeds_rpm.iter().enumerate() {
         let peaks: Vec<String> = table
             .iter()
@@ -223,7 +223,7 @@ pub fn emit(
                 format!("{:>22}", format!("{:.1}", freqs[k]))
             })
             .collect();
-        println!("{n:>8.1} {:>6} {}", finished[j], peaks.join(""));
+        say!("{n:>8.1} {:>6} {}", finished[j], peaks.join(""));
     }
     Ok(())
 }

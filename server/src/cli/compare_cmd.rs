@@ -82,12 +82,12 @@ pub fn emit(params: &CompareParams, cells: &[Value], print_json: bool, out: &Out
     let report = json!({ "study": "compare", "base": base, "query": query, "comparison": cmp });
     write_outputs(out, || csv(&query, &cmp), &report, || svg(&cmp))?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!("{:<30} {:>22} {:>22}", "index", "traditional-3dof/hdd-as", "traditional-2dof/hdd-as");
+    say!("{:<30} {:>22} {:>22}", "index", "traditional-3dof/hdd-as", "traditional-2dof/hdd-as");
     for (name, r3, r2) in &cmp.ratios {
-        println!("{name:<30} {r3:>22.4} {r2:>22.4}");
+        say!("{name:<30} {r3:>22.4} {r2:>22.4}");
     }
     Ok(())
 }
@@ -219,16 +219,16 @@ fn emit_seeds(params: &CompareParams, cells: &[Value], print_json: bool, out: &O
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!("{:<30} {:>26} {:>26}", "index", "trad-3dof/hdd-as mean±std", "trad-2dof/hdd-as mean±std");
+    say!("{:<30} {:>26} {:>26}", "index", "trad-3dof/hdd-as mean±std", "trad-2dof/hdd-as mean±std");
     for (k, info) in INDEX_INFO.iter().enumerate() {
         let r = &summary["ratios"][k];
         let show = |s: &Value| {
             format!("{:.4} ± {:.4}", stat(s, "mean").unwrap_or(f64::NAN), stat(s, "std").unwrap_or(f64::NAN))
         };
-        println!(
+        say!(
             "{:<30} {:>26} {:>26}",
             info.name,
             show(&r["traditional_3dof_over_hdd_as"]),

@@ -21,13 +21,13 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     let modes = LinearModel::for_spec(&spec).modes();
     if args.json {
         let report = json!({ "spec": spec, "query": share_query(&spec), "modes": modes });
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!("{:<16} {:>12} {:>8}  {:<44}  shape", "mode", "f_n (Hz)", "ζ", "damped motion (f_d or time constants)");
+    say!("{:<16} {:>12} {:>8}  {:<44}  shape", "mode", "f_n (Hz)", "ζ", "damped motion (f_d or time constants)");
     for m in &modes {
         let shape: Vec<String> = m.dofs.iter().zip(&m.shape).map(|(d, v)| format!("{d} {v:+.3}")).collect();
-        println!(
+        say!(
             "{:<16} {:>12.4} {:>8.4}  {:<44}  {}",
             m.name,
             m.natural_frequency_hz,

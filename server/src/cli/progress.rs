@@ -1,30 +1,27 @@
-//! A percentage on stderr while a run computes.
+//! A percentage on stderr while a run computes, only for a person watching: while standard
+//! error is a terminal, and not with `--quiet`. A script's log (stderr to a file or a pipe)
+//! gets none.
 
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 
 use hddas_core::{RunObserver, SignalChunk};
 
-/// Runs at least this long (simulated s) report progress even when stderr is not a terminal.
-const LONG_RUN_S: f64 = 30.0;
-
-/// Prints `simulating… 42%` on stderr: rewritten in place on a terminal, one line per 10 %
-/// otherwise (and then only for long runs, so scripts' logs stay short).
+/// Prints `simulating… 42%` on stderr, rewritten in place, when stderr is a terminal.
 pub struct Progress {
-    terminal: bool,
     enabled: bool,
     last_percent: Option<u32>,
 }
 
 impl Progress {
-    pub fn new(duration_s: f64) -> Self {
-        let terminal = std::io::stderr().is_terminal();
-        Self { terminal, enabled: terminal || duration_s >= LONG_RUN_S, last_percent: None }
+    /// Shown unless `quiet` or standard error is not a terminal.
+    pub fn new(quiet: bool) -> Self {
+        Self { enabled: !quiet && std::io::stderr().is_terminal(), last_percent: None }
     }
 
     /// Clears the in-place line.
     pub fn finish(&self) {
-        if self.enabled && self.terminal && self.last_percent.is_some() {
+        if self.enabled && self.last_percent.is_some() {
             eprint!("\r\x1b[K");
         }
     }
@@ -36,15 +33,10 @@ impl RunObserver for Progress {
             return ControlFlow::Continue(());
         }
         let percent = (fraction_done * 100.0).clamp(0.0, 100.0) as u32;
-        let step = if self.terminal { 1 } else { 10 };
-        if self.last_percent.is_none_or(|last| percent >= last + step) {
+        if self.last_percent.is_none_or(|last| percent > last) {
             self.last_percent = Some(percent);
             let mut err = std::io::stderr().lock();
-            if self.terminal {
-                let _ = write!(err, "\rsimulating… {percent:3}%");
-            } else {
-                let _ = writeln!(err, "simulating… {percent}%");
-            }
+            let _ = write!(err, "\rsimulating… {percent:3}%");
             let _ = err.flush();
         }
         ControlFlow::Continue(())

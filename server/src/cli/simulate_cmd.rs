@@ -8,6 +8,7 @@ use serde_json::json;
 
 use super::progress::Progress;
 use super::{CliError, SpecArgs};
+use crate::downloads::csv_comment_lines;
 use crate::report::RunReport;
 use crate::share_query::share_link;
 
@@ -15,13 +16,18 @@ use crate::share_query::share_link;
 pub struct SimulateArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Print `{spec, query, link, indices, natural_frequencies, outcome, wall_time_s}` as JSON.
+    /// Print `{spec, query, link, indices, natural_frequencies, outcome, wall_time_s}` as JSON
+    /// (on standard error when `--csv -` takes standard output); a failure as `{"error": …}`.
     #[arg(long)]
     pub json: bool,
+    /// No progress line (it is shown only while standard error is a terminal).
+    #[arg(long, short)]
+    pub quiet: bool,
     /// Address of the dashboard the printed share link points at.
     #[arg(long, value_name = "URL", default_value = "http://127.0.0.1:8080/")]
     pub link_base: String,
-    /// Also write the time histories as CSV (`-` for stdout).
+    /// Also write the time histories as CSV (`-`: standard output, and the summary goes to
+    /// standard error), opening with the `#` lines of `/api/run.csv` (the share query, the spec).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
     /// Also write a Rerun recording (`.rrd`) of the run (needs the `rerun` feature).
@@ -33,20 +39,8 @@ pub struct SimulateArgs {
     pub rerun_connect: Option<String>,
 }
 
-/// Runs the command; with `--json`, a failure is also printed on stdout as
-/// `{"error": {"kind", "message", ...}}` (the HTTP endpoints' error body), so a script reading
-/// stdout always gets JSON. The exit code is the error's either way.
+/// Runs the command (with `--json`, `cli::main` prints a failure as JSON on stdout).
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
-    let outcome = run_and_report(args);
-    if args.json
-        && let Err(err) = &outcome
-    {
-        println!("{}", serde_json::to_string_pretty(&json!({ "error": err.json_body() })).unwrap_or_default());
-    }
-    outcome
-}
-
-fn run_and_report(args: &SimulateArgs) -> Result<(), CliError> {
     let spec = args.spec.build()?;
     // Refuse before the run, not after it.
     if !cfg!(feature = "rerun") && (args.rrd.is_some() || args.rerun_connect.is_some()) {
@@ -58,13 +52,14 @@ fn run_and_report(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(path) = &args.rrd {
         check_writable("--rrd", path)?;
     }
-    let mut progress = Progress::new(spec.duration_s);
+    let mut progress = Progress::new(args.quiet);
     let outcome = simulate(&spec, &mut progress);
     progress.finish();
     let result = outcome?;
     if let Some(path) = &args.csv {
         write_csv(&result, path)?;
     }
+    // `--csv -`: standard output carries the CSV and `say!` writes to standard error.
     #[cfg(feature = "rerun")]
     record(&result, args)?;
     let report = RunReport::new(&result);
@@ -79,10 +74,10 @@ fn run_and_report(args: &SimulateArgs) -> Result<(), CliError> {
             "wall_time_s": report.wall_time_s,
             "samples": result.histories.len(),
         });
-        println!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&value).unwrap_or_default());
     } else {
         print_summary(&report);
-        println!("link: {}", share_link(&args.link_base, &report.spec));
+        say!("link: {}", share_link(&args.link_base, &report.spec));
     }
     Ok(())
 }
@@ -130,18 +125,26 @@ fn check_writable(flag: &str, path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The run's CSV: the `#` lines `/api/run.csv` opens with (one function writes both), then the
+/// histories, one row per recorded sample.
 fn write_csv(result: &RunResult, path: &PathBuf) -> Result<(), CliError> {
-    let failed = |e: std::io::Error| CliError::Io(format!("cannot write {}: {e}", path.display()));
-    if path.as_os_str() == "-" {
-        return result.histories.write_csv(std::io::stdout().lock()).map_err(failed);
+    use std::io::Write;
+    let failed = |e: std::io::Error| CliError::Io(format!("--csv {}: cannot write: {e}", path.display()));
+    let write = |mut w: Box<dyn Write>| -> std::io::Result<()> {
+        csv_comment_lines(&result.spec, &mut w)?;
+        result.histories.write_csv(&mut w)?;
+        w.flush()
+    };
+    if super::is_stdout(path) {
+        return write(Box::new(std::io::BufWriter::new(std::io::stdout().lock()))).map_err(failed);
     }
     let file = std::fs::File::create(path).map_err(failed)?;
-    result.histories.write_csv(std::io::BufWriter::new(file)).map_err(failed)
+    write(Box::new(std::io::BufWriter::new(file))).map_err(failed)
 }
 
 fn print_summary(r: &RunReport) {
     let s = &r.spec;
-    println!(
+    say!(
         "HDD-AS Lab run: {} model, {} rpm ({:.1} km/h), c = {} N·s/m, e₀ = {} mm, ISO {} road, seed {}, {} s",
         s.model.name(),
         s.speed_rpm,
@@ -152,22 +155,22 @@ fn print_summary(r: &RunReport) {
         s.seed,
         s.duration_s
     );
-    println!("share query: {}", if r.query.is_empty() { "(defaults)" } else { &r.query });
-    println!("indices over [{} s, {} s]:", s.transient_s, s.duration_s);
+    say!("share query: {}", if r.query.is_empty() { "(defaults)" } else { &r.query });
+    say!("indices over [{} s, {} s]:", s.transient_s, s.duration_s);
     for (name, value) in r.indices.entries() {
-        println!("  {name:<30} {value}");
+        say!("  {name:<30} {value}");
     }
-    println!("natural frequencies of the linearised model:");
+    say!("natural frequencies of the linearised model:");
     for m in &r.modes {
-        println!("  {:<16} {:>9.4} Hz   ζ = {:.4}", m.name, m.natural_frequency_hz, m.damping_ratio);
+        say!("  {:<16} {:>9.4} Hz   ζ = {:.4}", m.name, m.natural_frequency_hz, m.damping_ratio);
     }
     let o = &r.outcome;
-    println!(
+    say!(
         "eccentricity: mean {:.6} mm, max |e| {:.6} mm; mean rotor speed {:.3} rpm; tyre lift-off: {}",
         o.eccentricity_mean_m * 1e3,
         o.eccentricity_max_abs_m * 1e3,
         o.rotor_speed_mean_rpm,
         if o.tire_lift_off { "yes" } else { "no" }
     );
-    println!("{} steps in {:.3} s wall time", o.steps, r.wall_time_s);
+    say!("{} steps in {:.3} s wall time", o.steps, r.wall_time_s);
 }

@@ -22,8 +22,11 @@ pub struct SpecArgs {
     /// Run-spec version whose frozen defaults everything else applies to (what a `v=N` link is
     /// read over); none: today's defaults.
     pub spec_version: Option<u32>,
-    /// Run spec as JSON; missing fields take their defaults.
+    /// Run spec as JSON (`-`: standard input); missing fields take their defaults.
     pub spec_file: Option<PathBuf>,
+    /// A page's share link (the whole address or its query), read as the server reads it; see
+    /// [`super::link_args`].
+    pub link: Option<String>,
     /// Named case: default, bench, fig15, fig11-…
     pub preset: Option<String>,
     /// `NAME=VALUE` items, in order.
@@ -64,7 +67,20 @@ impl clap::Args for SpecArgs {
                     .long("spec")
                     .value_name("FILE.json")
                     .value_parser(clap::value_parser!(PathBuf))
-                    .help("Run spec as JSON; missing fields take their defaults")
+                    .help("Run spec as JSON (`-`: read it from standard input); missing fields take their defaults")
+                    .help_heading("Run spec"),
+            )
+            .arg(
+                Arg::new("link")
+                    .long("link")
+                    .value_name("URL")
+                    .conflicts_with_all(["spec", "spec-version", "preset"])
+                    .help(
+                        "A share link copied from the page (the whole address, or its query): runs what the page \
+                         runs, its pairs read over the run-spec version its `v` names; a Studies-view link also \
+                         gives the study's parameters (to that study's command). Field flags and --set change it \
+                         from there",
+                    )
                     .help_heading("Run spec"),
             )
             .arg(
@@ -126,6 +142,7 @@ impl FromArgMatches for SpecArgs {
     fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
         self.spec_version = m.get_one::<u32>("spec-version").copied().or(self.spec_version.take());
         self.spec_file = m.get_one::<PathBuf>("spec").cloned().or(self.spec_file.take());
+        self.link = m.get_one::<String>("link").cloned().or(self.link.take());
         self.preset = m.get_one::<String>("preset").cloned().or(self.preset.take());
         if let Some(items) = m.get_many::<String>("set") {
             self.set = items.cloned().collect();
@@ -144,6 +161,8 @@ impl SpecArgs {
     pub fn build(&self) -> Result<RunSpec, CliError> {
         let mut pairs: Vec<(String, String)> = Vec::new();
         let mut base = match self.spec_version {
+            // Clap refuses `--link` beside `--spec-version`, `--spec` and `--preset`.
+            None if self.link.is_some() => super::link_args::parse_link(self.link.as_deref().unwrap_or(""))?.spec()?,
             None => RunSpec::default(),
             Some(version) => hddas_core::spec::versions::defaults_of(version).ok_or_else(|| {
                 let known: Vec<String> =
@@ -194,27 +213,72 @@ fn read_spec_file_over(path: &std::path::Path, base: &RunSpec) -> Result<RunSpec
         }
     }
     let text = read_spec_text(path)?;
-    let top: serde_json::Value = match serde_json::from_str(&text) {
-        Ok(top) if text.len() <= MAX_SPEC_BYTES => top,
-        // Too large or not JSON: the spec parser's own error.
-        _ => {
-            RunSpec::from_json_str(&text)?;
-            return Err(CliError::Usage(format!("{} is not a run spec", path.display())));
-        }
-    };
+    if text.len() > MAX_SPEC_BYTES {
+        // Too large: the spec parser's own error.
+        RunSpec::from_json_str(&text)?;
+    }
+    let top: serde_json::Value = serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text))
+        .map_err(|e| located(path, &text, e))?;
     let mut merged = serde_json::to_value(base).expect("spec serialises");
     overlay(&mut merged, top);
-    Ok(RunSpec::from_json_value(merged)?)
+    RunSpec::from_json_value(merged).map_err(|err| {
+        // A value of the wrong type: the same text read as a spec locates it in the file.
+        let typed: Result<RunSpec, _> =
+            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text));
+        match typed {
+            Err(e) => located(path, &text, e),
+            // The file reads as a spec: the merged spec broke a range or rule.
+            Ok(_) => CliError::Spec(err),
+        }
+    })
 }
 
-/// A spec file's text, read no further than one byte past what the parser accepts.
+/// A spec file's JSON error as a spec error that names the field (its path, as far as the
+/// parser got), the line and column, and the line's text as the value. (The spec parser's own
+/// error drops serde_json's position, which a request body's error does not need; a file's
+/// does.)
+fn located(path: &std::path::Path, text: &str, err: serde_path_to_error::Error<serde_json::Error>) -> CliError {
+    let field = err.path().to_string();
+    let inner = err.into_inner();
+    let (line, column) = (inner.line(), inner.column());
+    // serde_json's message ends in " at line L column C"; said once, below, with the file.
+    let message = inner.to_string();
+    let message = message.split(" at line ").next().unwrap_or_default();
+    // `?` stands for a key the parser had not read yet: the field is the object around it.
+    let field = field.trim_end_matches('?').trim_end_matches('.');
+    let field = if field.is_empty() { "(spec)" } else { field };
+    let line_text = text.lines().nth(line.saturating_sub(1)).unwrap_or_default().trim();
+    let line_text: String = line_text.chars().take(120).collect();
+    let shown = if path.as_os_str() == "-" { "standard input".to_string() } else { path.display().to_string() };
+    let allowed = if inner.is_syntax() || inner.is_eof() {
+        "JSON (RFC 8259): an object of the run spec's fields".to_string()
+    } else {
+        // The field's own range or choices, as a flag's help gives them.
+        hddas_core::spec::field_table::fields()
+            .iter()
+            .find(|f| f.name == field)
+            .map_or_else(|| "a field of the run spec (see `--help`)".to_string(), |f| f.allowed())
+    };
+    CliError::Spec(hddas_core::SpecError::invalid(
+        field,
+        line_text,
+        allowed,
+        format!("{shown}, line {line}, column {column}: {message}"),
+    ))
+}
+
+/// A spec file's text (`-`: standard input), read no further than one byte past what the
+/// parser accepts.
 fn read_spec_text(path: &std::path::Path) -> Result<String, CliError> {
     use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
+    let failed = |e: std::io::Error| CliError::Io(format!("cannot read {}: {e}", path.display()));
+    let source: Box<dyn Read> = if path.as_os_str() == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        Box::new(std::fs::File::open(path).map_err(failed)?)
+    };
     let mut text = String::new();
-    file.take(MAX_SPEC_BYTES as u64 + 1)
-        .read_to_string(&mut text)
-        .map_err(|e| CliError::Io(format!("cannot read {}: {e}", path.display())))?;
+    source.take(MAX_SPEC_BYTES as u64 + 1).read_to_string(&mut text).map_err(failed)?;
     Ok(text)
 }
 

@@ -6,23 +6,46 @@
 //! never separated from what produced it. Numbers are written with Rust's shortest round-trip
 //! form of an f64, so a CSV read back gives the very same values.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 
 use super::CliError;
 
+/// Standard output carries a data file (an output flag given `-`): summaries go to standard error.
+static SUMMARY_TO_STDERR: AtomicBool = AtomicBool::new(false);
+
+/// Sends the command's summary (table or `--json` report) to standard error from now on, so
+/// that standard output carries only the data file; set once, before the command runs.
+pub fn summary_to_stderr(yes: bool) {
+    SUMMARY_TO_STDERR.store(yes, Ordering::Relaxed);
+}
+
+/// One line of a command's summary (the `say!` macro): standard output, or standard error while
+/// standard output carries data. A closed pipe (`| head`) ends nothing: the line is dropped.
+pub fn say(line: std::fmt::Arguments<'_>) {
+    if SUMMARY_TO_STDERR.load(Ordering::Relaxed) {
+        let _ = writeln!(std::io::stderr().lock(), "{line}");
+    } else {
+        let _ = writeln!(std::io::stdout().lock(), "{line}");
+    }
+}
+
 /// Where a study writes its numbers and its figure; any combination, or none (a table on
 /// standard output).
 #[derive(Debug, Clone, Default, Args)]
 pub struct OutputArgs {
-    /// Write the study's numbers as CSV to FILE (comment lines first: share-link query, parameters).
+    /// Write the study's numbers as CSV to FILE, `-` for standard output (comment lines first:
+    /// share-link query, parameters).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Write the study's numbers as JSON to FILE (the same document `--json` prints).
+    /// Write the study's numbers as JSON to FILE, `-` for standard output (the same document
+    /// `--json` prints).
     #[arg(long, value_name = "FILE")]
     pub json_out: Option<PathBuf>,
-    /// Write the study's figure as SVG to FILE.
+    /// Write the study's figure as SVG to FILE, `-` for standard output.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
 }
@@ -51,9 +74,14 @@ pub fn cell(value: Option<f64>) -> String {
     }
 }
 
-/// Writes `contents` to `path`; a failure names the flag it came from.
+/// Writes `contents` to `path` (`-`: standard output); a failure names the flag it came from.
 pub fn write_file(flag: &str, path: &Path, contents: &str) -> Result<(), CliError> {
-    std::fs::write(path, contents).map_err(|e| CliError::Io(format!("{flag} {}: {e}", path.display())))
+    let failed = |e: std::io::Error| CliError::Io(format!("{flag} {}: {e}", path.display()));
+    if super::is_stdout(path) {
+        let mut out = std::io::stdout().lock();
+        return out.write_all(contents.as_bytes()).and_then(|()| out.flush()).map_err(failed);
+    }
+    std::fs::write(path, contents).map_err(failed)
 }
 
 /// Writes whichever of the CSV, JSON and SVG outputs were asked for; `svg` is only drawn if asked.

@@ -128,7 +128,7 @@ pub fn emit(params: &SweepParams, points: &[Value], print_json: bool, out: &Outp
         report["spread"] = json!(spread.iter().map(GridSpread::to_json).collect::<Vec<_>>());
         write_outputs(out, || spread_csv(params, &query, &spread), &report, || spread_svg(params, &spread))?;
         if print_json {
-            println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+            say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         } else {
             print_table(points);
         }
@@ -136,7 +136,7 @@ pub fn emit(params: &SweepParams, points: &[Value], print_json: bool, out: &Outp
     }
     write_outputs(out, || csv(params, &query, points), &report, || svg(params, points))?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
     } else {
         print_table(points);
     }
@@ -237,14 +237,21 @@ fn svg(params: &SweepParams, points: &[Value]) -> Result<String, CliError> {
 }
 
 fn print_table(points: &[Value]) {
-    println!(
+    say!(
         "{:>8} {:>8} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
-        "rpm", "c N·s/m", "f_d RMS mm", "F_d RMS N", "z̈_s m/s²", "e RMS mm", "σ F_x N", "σ T_L N·m"
+        "rpm",
+        "c N·s/m",
+        "f_d RMS mm",
+        "F_d RMS N",
+        "z̈_s m/s²",
+        "e RMS mm",
+        "σ F_x N",
+        "σ T_L N·m"
     );
     for p in points {
         let (n, c) = (p["speed_rpm"].as_f64().unwrap_or(f64::NAN), p["damping_ns_per_m"].as_f64().unwrap_or(f64::NAN));
         match indices_of(p) {
-            Some(ix) => println!(
+            Some(ix) => say!(
                 "{n:>8.0} {c:>8.0} {:>12.4} {:>12.2} {:>12.4} {:>12.4} {:>12.3} {:>12.4}",
                 ix[0] * 1e3,
                 ix[1],
@@ -254,8 +261,8 @@ fn print_table(points: &[Value]) {
                 ix[5]
             ),
             None => match contact_time_s(p) {
-                Some(t) => println!("{n:>8.0} {c:>8.0}  run stopped: rotor touches the stator at t = {t:.4} s"),
-                None => println!("{n:>8.0} {c:>8.0}  run stopped: {}", stopped(p)),
+                Some(t) => say!("{n:>8.0} {c:>8.0}  run stopped: rotor touches the stator at t = {t:.4} s"),
+                None => say!("{n:>8.0} {c:>8.0}  run stopped: {}", stopped(p)),
             },
         }
     }

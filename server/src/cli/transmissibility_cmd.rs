@@ -169,17 +169,17 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
     let svg = || figure(&run, &linear, excitation, frf_input, estimator, args.segment_s);
     write_outputs(&args.out, csv, &report, svg)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
     let per = match excitation {
         Excitation::Road => "per m of road",
         Excitation::Ump => "per N of UMP",
     };
-    println!("transmissibility {per} (dB re 1 unit of the response; run: {estimator:?}, linear: FRF)");
-    println!("{:<28} {:>9} {:>10} {:>10} {:>10}", "response", "f (Hz)", "run dB", "coherence", "linear dB");
+    say!("transmissibility {per} (dB re 1 unit of the response; run: {estimator:?}, linear: FRF)");
+    say!("{:<28} {:>9} {:>10} {:>10} {:>10}", "response", "f (Hz)", "run dB", "coherence", "linear dB");
     for (s, f, r, c, l) in rows {
-        println!("{s:<28} {f:>9.2} {r:>10.2} {c:>10.3} {l:>10.2}");
+        say!("{s:<28} {f:>9.2} {r:>10.2} {c:>10.3} {l:>10.2}");
     }
     Ok(())
 }
@@ -373,16 +373,12 @@ pub fn emit(
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {
-        println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
-    println!("{:<28} {:>9} {:>12} {:>12} {:>10}", "response", "f (Hz)", "mean dB", "std |H|", "linear dB");
+    say!("{:<28} {:>9} {:>12} {:>12} {:>10}", "response", "f (Hz)", "mean dB", "std |H|", "linear dB");
     for (s, f, mean, std, _, _, l) in rows {
-        println!(
-            "{s:<28} {f:>9.2} {:>12.2} {:>12.4e} {l:>10.2}",
-            mean.map_or(f64::NAN, to_db),
-            std.unwrap_or(f64::NAN)
-        );
+        say!("{s:<28} {f:>9.2} {:>12.2} {:>12.4e} {l:>10.2}", mean.map_or(f64::NAN, to_db), std.unwrap_or(f64::NAN));
     }
     Ok(())
 }
