@@ -1,5 +1,5 @@
 //! The docs' command lines are the binary's: every `hddas …` (or `target/…/hddas …`, `cargo run
-//! --release -- …`) command shown in README.md and docs/*.md, in a code block or inline, names
+//! --release -- …`) command shown in README.md and the Markdown under docs/, in a code block or inline, names
 //! only flags that its subcommand's `--help` lists; every complete one (no `…`) parses as the
 //! binary parses it (values included); the cheap ones (`--help`, `modes`) run and exit 0. Every
 //! inline flag (`` `--spec run.json` ``) is a flag of some subcommand, or of one of the other tools
@@ -17,25 +17,8 @@ const BIN: &str = env!("CARGO_BIN_EXE_hddas");
 const SUBCOMMANDS: [&str; 9] =
     ["serve", "simulate", "modes", "sweep", "compare", "transmissibility", "bench", "campbell", "merge"];
 
-/// Flags of other tools written inline in the docs (cargo, node, curl, npm, Slurm, kubectl, the
-/// example binaries): not `hddas` flags.
-const OTHER_TOOLS_FLAGS: [&str; 15] = [
-    "--dependency",
-    "--release",
-    "--features",
-    "--bench",
-    "--example",
-    "--test",
-    "--lib",
-    "--no-audit",
-    "--no-fund",
-    "--array",
-    "--for",
-    "--path",
-    "--no-default-features",
-    "--locked",
-    "--all",
-];
+/// Flags of other tools written inline in the docs (Slurm's `sbatch`), not `hddas` flags.
+const OTHER_TOOLS_FLAGS: [&str; 2] = ["--array", "--dependency"];
 
 /// One command shown in the docs.
 #[derive(Debug)]
@@ -52,15 +35,21 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
 }
 
+/// README.md and every Markdown file under docs/ (docs/model/ included).
 fn doc_files() -> Vec<PathBuf> {
+    fn markdown_under(dir: &Path, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+        entries.sort();
+        for path in entries {
+            if path.is_dir() {
+                markdown_under(&path, out);
+            } else if path.extension().is_some_and(|e| e == "md") {
+                out.push(path);
+            }
+        }
+    }
     let mut files = vec![repo().join("README.md")];
-    let mut docs: Vec<PathBuf> = std::fs::read_dir(repo().join("docs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "md"))
-        .collect();
-    docs.sort();
-    files.extend(docs);
+    markdown_under(&repo().join("docs"), &mut files);
     files
 }
 
