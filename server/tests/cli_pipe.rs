@@ -177,6 +177,18 @@ fn a_study_s_csv_on_stdout_is_alone_there() {
     assert_eq!(rows.len(), 2, "header and one cell: {csv}");
     // The table went to stderr.
     assert!(text(&out.stderr).contains("f_d RMS mm"), "{}", text(&out.stderr));
+    // `--json-out -`: the document `--json` prints, alone on stdout; `--svg -`: the figure alone.
+    let json_out = hddas(&[&args[..], &["--json-out", "-"]].concat());
+    assert!(json_out.status.success(), "{}", text(&json_out.stderr));
+    let printed = hddas(&[&args[..], &["--json"]].concat());
+    assert_eq!(
+        serde_json::from_slice::<Value>(&json_out.stdout).unwrap(),
+        serde_json::from_slice::<Value>(&printed.stdout).unwrap()
+    );
+    let svg = hddas(&[&args[..], &["--svg", "-"]].concat());
+    assert!(svg.status.success(), "{}", text(&svg.stderr));
+    let svg = text(&svg.stdout);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{}", &svg[..200.min(svg.len())]);
     // Two outputs on stdout are refused before any run.
     let out = hddas(&[&args[..], &["--csv", "-", "--svg", "-", "--json"]].concat());
     assert_eq!(out.status.code(), Some(2));
@@ -263,6 +275,11 @@ fn a_page_link_runs_bit_for_bit_as_the_server_runs_it() {
             assert_eq!(mine.to_bits(), value.as_f64().unwrap().to_bits(), "cell {k} {name}");
         }
     }
+    // `modes` reads the same link: the linear model of the link's spec.
+    let out = hddas(&["modes", "--link", &link, "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(serde_json::from_slice::<Value>(&out.stdout).unwrap()["spec"], serde_json::to_value(&old).unwrap());
+
     // A study link is its study's: `simulate` and another study refuse it, naming the command.
     let out = hddas(&["simulate", "--link", &format!("?view=studies&{study}")]);
     assert_eq!(out.status.code(), Some(2));
