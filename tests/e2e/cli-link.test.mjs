@@ -1,10 +1,12 @@
 // A link copied from the page runs from the command line: `hddas simulate --link '<the copied
 // link>'` gives the indices the page shows, bit for bit (the same f64s), for a link the page made
-// and for an older-version link the page opened.
+// and for an older-version link the page opened; `hddas sweep --link '<the Studies view's link>'`
+// gives every cell the page's study computed.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFile } from 'node:child_process';
+import { readFileSync } from 'node:fs';
 import { promisify } from 'node:util';
 import { join } from 'node:path';
 import { useServerAndBrowser, openPage, waitForRuns, waitForSpec, readIndices, ROOT } from './harness.mjs';
@@ -72,6 +74,45 @@ test('an older-version link the page opened runs the same from the command line'
   assert.notEqual(rewritten, link);
   assert.deepEqual(await cliIndices(link), shown, link);
   assert.deepEqual(await cliIndices(rewritten), shown, rewritten);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('hddas sweep --link with the Studies view\'s link gives every cell of the page\'s study bit for bit', async () => {
+  const version = (await (await fetch(new URL('api/schema', lab.url))).json())['x-version'];
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${version}&duration_s=2&transient_s=0.5&seed=4`);
+  await waitForRuns(page, 1);
+  // The Run view's contact map is computed before the study, not beside it.
+  await page.waitForFunction(() => {
+    const m = window.__hddas.contactMap();
+    return m && !m.pending && m.fetches >= 1;
+  });
+  await page.getByTestId('tab-studies').click();
+  await page.waitForFunction(() => document.querySelectorAll('[data-testid="study-picker"] option').length >= 5);
+  await page.getByTestId('study-picker').selectOption('sweep');
+  await page.getByTestId('study-param-speeds_rpm').fill('300,600');
+  await page.getByTestId('study-param-dampings_ns_per_m').fill('1200,3600');
+  await page.getByTestId('study-run').click();
+  await page.waitForFunction(() => {
+    const st = window.__hddas.studies();
+    return st && st.log.length > 0 && st.log[st.log.length - 1].status === 'done';
+  }, null, { timeout: 120_000, polling: 50 });
+  const link = await page.getByTestId('study-share-url').inputValue();
+  assert.equal(new URL(link).searchParams.get('view'), 'studies');
+  const [d] = await Promise.all([page.waitForEvent('download'), page.getByTestId('study-json').click()]);
+  const shown = JSON.parse(readFileSync(await d.path(), 'utf8'));
+  assert.equal(shown.cells.length, 4);
+
+  const { stdout } = await run(HDDAS, ['sweep', '--link', link, '--json'], { maxBuffer: 1 << 24 });
+  const cli = JSON.parse(stdout);
+  assert.equal(cli.points.length, 4);
+  for (const cell of shown.cells) {
+    const point = cli.points[cell.index];
+    assert.equal(point.speed_rpm, cell.speed_rpm);
+    assert.equal(point.damping_ns_per_m, cell.damping_ns_per_m);
+    assert.equal(cli.base.seed, 4, 'the base spec of the link');
+    assert.deepEqual(point.indices.Ok, cell.indices, `cell ${cell.index}`);
+  }
   assert.deepEqual(errors, []);
   await page.close();
 });
