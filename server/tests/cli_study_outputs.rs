@@ -5,7 +5,7 @@ use serde_json::Value;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;
-use study_cli::{hddas, path, read, scratch, series_count, write_shards};
+use study_cli::{bar_count, hddas, path, read, scratch, series_count, write_shards};
 
 fn texts_starting(svg: &str, prefix: &str) -> usize {
     let doc = roxmltree::Document::parse(svg).unwrap();
@@ -178,7 +178,7 @@ fn compare_writes_its_ratios_as_csv_json_and_svg() {
         assert_eq!(cells[5].parse::<f64>().unwrap(), ratio[1].as_f64().unwrap());
         assert_eq!(cells[6].parse::<f64>().unwrap(), ratio[2].as_f64().unwrap());
     }
-    assert_eq!(series_count(&read(&svg)), 2);
+    assert_eq!(bar_count(&read(&svg)), 6 * 2, "per index, a bar per traditional model");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use serde_json::Value;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;
-use study_cli::{hddas, read, scratch, series_count, write_shards};
+use study_cli::{bar_count, hddas, read, scratch, series_count, write_shards};
 
 /// Mean and sample standard deviation, the closed forms the CSV must hold.
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -128,7 +128,7 @@ fn compare_bench_and_transmissibility_with_seeds_report_the_spread() {
     let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()].parse::<f64>().unwrap();
     assert!((col("traditional_2dof_over_hdd_as_mean") - mean).abs() <= 1e-14 * mean);
     assert!((col("traditional_2dof_over_hdd_as_std") - std).abs() <= 1e-12 * mean);
-    assert_eq!(series_count(&read(&svg)), 2 * 3, "each ratio with its band");
+    assert_eq!(bar_count(&read(&svg)), 6 * 2, "each ratio's mean as a bar (its spread a whisker)");
 
     let (csv, svg) = (f("b.csv"), f("b.svg"));
     let mut args = vec!["bench"];

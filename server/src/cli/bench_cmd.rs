@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
-use super::study_figure::{Guide, Mark, Panel, Series, render};
+use super::study_figure::{Axis, Figure, Guide, Mark, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
@@ -141,37 +141,22 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .zip(&report.accel_asd_mps2_per_sqrt_hz)
             .map(|(f, a)| (*f, 20.0 * a.log10()))
             .collect();
-        let spectrum = Panel {
-            title: "Rotor (unsprung) acceleration spectrum".into(),
-            x_label: "frequency (Hz)".into(),
-            y_label: "ASD (dB re 1 m/s²/√Hz)".into(),
-            series: vec![Series { name: "rotor acceleration".into(), points: db }],
-            marks: report
-                .peaks
-                .iter()
-                .map(|p| Mark { x: p.x, y: p.value, label: format!("peak {:.1} Hz", p.x) })
-                .collect(),
-            guides: mode_guides(&modes),
-        };
+        let peaks = report.peaks.iter().map(|p| peak_mark(p.x, p.value)).collect();
+        let spectrum = spectrum_panel(vec![Series::line("rotor acceleration ASD", 0, db)], peaks, &modes);
         let t0 = report.time_s.first().copied().unwrap_or(0.0);
-        let current = Panel {
-            title: "Phase-a current".into(),
-            x_label: "time (s)".into(),
-            y_label: "current (A)".into(),
-            series: vec![Series {
-                name: "i_a".into(),
-                points: report
-                    .time_s
-                    .iter()
-                    .zip(&report.current_a_a)
-                    .take_while(|(t, _)| **t - t0 <= CURRENT_FIGURE_S)
-                    .map(|(t, i)| (*t, *i))
-                    .collect(),
-            }],
-            marks: Vec::new(),
-            guides: Vec::new(),
-        };
-        render(&[spectrum, current], 1)
+        let current: Vec<(f64, f64)> = report
+            .time_s
+            .iter()
+            .zip(&report.current_a_a)
+            .take_while(|(t, _)| **t - t0 <= CURRENT_FIGURE_S)
+            .map(|(t, i)| (*t, *i))
+            .collect();
+        let current = current_panel("Phase-a current", current);
+        render(&Figure {
+            panels: vec![spectrum, current],
+            columns: 1,
+            caption: figure_caption(&spec, args.segment_s, &args.seeds),
+        })
     };
     write_outputs(&args.out, csv, &doc, svg)?;
     if let Some(path) = &args.current_csv {
@@ -281,46 +266,32 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
         };
         let lower: Vec<f64> = mean.iter().zip(&std).map(|(m, s)| m - s).collect();
         let upper: Vec<f64> = mean.iter().zip(&std).map(|(m, s)| m + s).collect();
-        let spectrum = Panel {
-            title: "Rotor (unsprung) acceleration spectrum".into(),
-            x_label: "frequency (Hz)".into(),
-            y_label: "ASD (dB re 1 m/s²/√Hz)".into(),
-            series: vec![
-                Series { name: format!("rotor acceleration (mean of {} seeds)", p.seeds.len()), points: db(&mean) },
-                Series { name: "mean − 1 std".into(), points: db(&lower) },
-                Series { name: "mean + 1 std".into(), points: db(&upper) },
+        let marks = summary["peaks_of_mean"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|p| Some(peak_mark(p["x"].as_f64()?, p["value"].as_f64()?))).collect())
+            .unwrap_or_default();
+        let spectrum = spectrum_panel(
+            vec![
+                Series::line(format!("rotor acceleration ASD, mean of {} seeds", p.seeds.len()), 0, db(&mean)),
+                Series::band_edge(0, db(&lower)),
+                Series::band_edge(0, db(&upper)),
+                Series::legend_note("mean ± 1 std (dashed)", 0),
             ],
-            marks: summary["peaks_of_mean"]
-                .as_array()
-                .map(|a| {
-                    a.iter()
-                        .filter_map(|p| {
-                            Some(Mark {
-                                x: p["x"].as_f64()?,
-                                y: p["value"].as_f64()?,
-                                label: format!("peak {:.1} Hz", p["x"].as_f64()?),
-                            })
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
-            guides: mode_guides(&modes),
-        };
+            marks,
+            &modes,
+        );
         let first = cells.iter().find(|c| c["error"].is_null());
-        let current = Panel {
-            title: "Phase-a current (first seed that finished)".into(),
-            x_label: "time (s)".into(),
-            y_label: "current (A)".into(),
-            series: vec![Series {
-                name: "i_a".into(),
-                points: first
-                    .map(|c| floats(&c["time_s"]).into_iter().zip(floats(&c["current_a_a"])).collect())
-                    .unwrap_or_default(),
-            }],
-            marks: Vec::new(),
-            guides: Vec::new(),
-        };
-        render(&[spectrum, current], 1)
+        let current = current_panel(
+            "Phase-a current (first seed that finished)",
+            first
+                .map(|c| floats(&c["time_s"]).into_iter().zip(floats(&c["current_a_a"])).collect())
+                .unwrap_or_default(),
+        );
+        render(&Figure {
+            panels: vec![spectrum, current],
+            columns: 1,
+            caption: figure_caption(spec, p.segment_s, &p.seeds),
+        })
     };
     write_outputs(out, csv, &doc, svg)?;
     if print_json {
@@ -341,6 +312,42 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
     Ok(())
 }
 
+/// A peak of the spectrum: its marker at the peak, its label above the plot.
+fn peak_mark(x: f64, value_db: f64) -> Mark {
+    Mark { x, y: Some(value_db), label: format!("peak {x:.1} Hz"), color: 3 }
+}
+
+/// The spectrum panel: on a log frequency axis over the bench band, with the peaks and modes.
+fn spectrum_panel(series: Vec<Series>, marks: Vec<Mark>, modes: &[Mode]) -> Panel {
+    Panel {
+        title: "Rotor (unsprung) acceleration spectrum".into(),
+        x: Axis::log("frequency (Hz)"),
+        y: Axis::linear("ASD (dB re 1 (m/s²)/√Hz)"),
+        series,
+        marks,
+        guides: mode_guides(modes),
+        ..Panel::default()
+    }
+}
+
+fn current_panel(title: &str, points: Vec<(f64, f64)>) -> Panel {
+    Panel {
+        title: title.into(),
+        x: Axis::linear("time (s)"),
+        y: Axis::linear("phase-a current i_a (A)"),
+        series: vec![Series::line("i_a", 0, points)],
+        ..Panel::default()
+    }
+}
+
+fn figure_caption(spec: &RunSpec, segment_s: f64, seeds: &[u64]) -> Vec<String> {
+    let grid = format!(
+        "speed {} rpm, ASD of the rotor acceleration (Welch, {segment_s} s segments) over {}–{} Hz, peaks of prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB; phase current over {CURRENT_FIGURE_S} s from the index window's start",
+        spec.speed_rpm, BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+    );
+    caption("bench", &grid, spec, seeds, &share_query(spec))
+}
+
 /// The linear model's modes inside the bench band, as vertical guides on the spectrum.
 fn mode_guides(modes: &[Mode]) -> Vec<Guide> {
     modes
@@ -349,7 +356,7 @@ fn mode_guides(modes: &[Mode]) -> Vec<Guide> {
         .map(|m| Guide {
             vertical: true,
             at: m.natural_frequency_hz,
-            label: format!("{} f_n {:.2} Hz", m.name, m.natural_frequency_hz),
+            label: format!("{} f_n = {:.2} Hz", m.name, m.natural_frequency_hz),
         })
         .collect()
 }

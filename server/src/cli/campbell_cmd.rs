@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
-use super::study_figure::{Heatmap, Series, render_heatmaps};
+use super::study_figure::{Axis, Figure, Heat, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
@@ -162,16 +162,13 @@ pub fn emit(
     };
     let svg = || {
         let shown: Vec<usize> = (0..freqs.len()).filter(|&k| freqs[k] <= params.figure_max_hz).collect();
+        // The rotor orders are rays from the origin: drawn over the whole speed range and clipped
+        // by the plot, each labelled where it leaves it.
         let mut lines: Vec<Series> = (0..4)
             .map(|o| Series {
                 name: orders.first().map_or(String::new(), |first| first[o].0.clone()),
-                points: params
-                    .speeds_rpm
-                    .iter()
-                    .zip(&orders)
-                    .map(|(n, ord)| (*n, ord[o].1))
-                    .filter(|p| p.1 <= params.figure_max_hz)
-                    .collect(),
+                points: params.speeds_rpm.iter().zip(&orders).map(|(n, ord)| (*n, ord[o].1)).collect(),
+                ..Series::default()
             })
             .collect();
         let modes = naturals.first().map_or(0, Vec::len);
@@ -185,22 +182,43 @@ pub fn emit(
                     .map(|(n, nat)| (*n, nat[m].1))
                     .filter(|p| p.1 >= 0.0 && p.1 <= params.figure_max_hz)
                     .collect(),
+                dashed: true,
+                ..Series::default()
             }
         }));
-        let panels: Vec<Heatmap> = CAMPBELL_SIGNALS
+        let panels: Vec<Panel> = CAMPBELL_SIGNALS
             .iter()
             .zip(&table)
-            .map(|(s, t)| Heatmap {
-                title: format!("{} ASD (dB re 1 {}/√Hz)", s.label(), s.unit()),
-                x_label: "motor speed (rpm)".into(),
-                y_label: "frequency (Hz)".into(),
-                x: params.speeds_rpm.clone(),
-                y: shown.iter().map(|&k| freqs[k]).collect(),
-                z: t.iter().map(|row| shown.iter().map(|&k| 20.0 * row[k].log10()).collect()).collect(),
-                lines: lines.clone(),
+            .map(|(s, t)| {
+                // The Run view's units (mm for the eccentricity): 20 log₁₀ of the scaled ASD.
+                let (scale, unit) = display_unit(s.unit());
+                Panel {
+                    title: format!("{} ASD", s.label()),
+                    x: Axis::linear("motor speed (rpm)"),
+                    y: Axis::linear("frequency (Hz)"),
+                    series: lines.clone(),
+                    heat: Some(Heat {
+                        x: params.speeds_rpm.clone(),
+                        y: shown.iter().map(|&k| freqs[k]).collect(),
+                        z_db: t
+                            .iter()
+                            .map(|row| shown.iter().map(|&k| 20.0 * (row[k] * scale).log10()).collect())
+                            .collect(),
+                        span_db: 60.0,
+                        unit: format!("ASD (dB re 1 {unit}/√Hz)"),
+                    }),
+                    ..Panel::default()
+                }
             })
             .collect();
-        render_heatmaps(&panels, 2)
+        let grid = format!(
+            "speed {} × {} (mean ASD), Welch {} s segments; colour over each panel's top 60 dB",
+            list_caption(&params.speeds_rpm, "rpm"),
+            if params.seeds.len() == 1 { "1 seed".to_string() } else { format!("{} seeds", params.seeds.len()) },
+            CAMPBELL_SEGMENT_S
+        );
+        let caption = caption("campbell", &grid, &params.base, &params.seeds, &query);
+        render(&Figure { panels, columns: 2, caption })
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {

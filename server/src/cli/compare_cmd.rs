@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
-use super::study_figure::{Guide, Panel, Series, render};
+use super::study_figure::{Axis, BarMember, Bars, Figure, Guide, Panel, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
@@ -80,7 +80,7 @@ pub fn emit(params: &CompareParams, cells: &[Value], print_json: bool, out: &Out
     let base = &params.base;
     let query = share_query(base);
     let report = json!({ "study": "compare", "base": base, "query": query, "comparison": cmp });
-    write_outputs(out, || csv(&query, &cmp), &report, || svg(&cmp))?;
+    write_outputs(out, || csv(&query, &cmp), &report, || svg(params, &cmp))?;
     if print_json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
@@ -121,25 +121,42 @@ fn csv(query: &str, cmp: &ModelComparison) -> String {
     text
 }
 
-/// One panel: each traditional model's ratio against the index number (1–6, report order), with
-/// the ratio 1 (same as HDD-AS) drawn as a guide.
-fn svg(cmp: &ModelComparison) -> Result<String, CliError> {
-    let line = |pick: fn(&(String, f64, f64)) -> f64| -> Vec<(f64, f64)> {
-        cmp.ratios.iter().enumerate().map(|(k, r)| ((k + 1) as f64, pick(r))).collect()
+/// The comparison's figure: per index (a group, its full name under it), one bar per traditional
+/// model, its ratio to HDD-AS (with `spread`, a whisker per bar), from 0, the ratio 1 dashed.
+fn ratio_figure(
+    params: &CompareParams,
+    members: Vec<BarMember>,
+    spread_note: Option<String>,
+) -> Result<String, CliError> {
+    let base = &params.base;
+    let grid = match spread_note {
+        Some(note) => format!("models hdd-as, traditional-3dof, traditional-2dof; {note}"),
+        None => "models hdd-as, traditional-3dof, traditional-2dof".into(),
     };
-    let names: Vec<String> = INDEX_INFO.iter().enumerate().map(|(k, i)| format!("{} = {}", k + 1, i.label)).collect();
     let panel = Panel {
-        title: "Traditional / HDD-AS index ratio".into(),
-        x_label: format!("index (1–6: {})", names.join("; ")),
-        y_label: "ratio (1)".into(),
-        series: vec![
-            Series { name: "traditional-3dof / hdd-as".into(), points: line(|r| r.1) },
-            Series { name: "traditional-2dof / hdd-as".into(), points: line(|r| r.2) },
-        ],
-        marks: Vec::new(),
-        guides: vec![Guide { vertical: false, at: 1.0, label: "same as HDD-AS".into() }],
+        title: "Traditional models against HDD-AS: index ratio".into(),
+        x: Axis::linear("index"),
+        y: Axis::from_zero("traditional / HDD-AS (ratio, 1)"),
+        bars: Some(Bars { categories: INDEX_INFO.iter().map(|i| i.label.to_string()).collect(), members }),
+        guides: vec![Guide { vertical: false, at: 1.0, label: "ratio 1: same as HDD-AS".into() }],
+        ..Panel::default()
     };
-    render(&[panel], 1)
+    let caption = caption("compare", &grid, base, &params.seeds, &share_query(base));
+    render(&Figure { panels: vec![panel], columns: 1, caption })
+}
+
+/// One seed: each traditional model's ratio per index.
+fn svg(params: &CompareParams, cmp: &ModelComparison) -> Result<String, CliError> {
+    let member = |name: &str, pick: fn(&(String, f64, f64)) -> f64| BarMember {
+        name: name.into(),
+        values: cmp.ratios.iter().map(pick).collect(),
+        spread: None,
+    };
+    ratio_figure(
+        params,
+        vec![member("traditional-3dof / hdd-as", |r| r.1), member("traditional-2dof / hdd-as", |r| r.2)],
+        None,
+    )
 }
 
 /// Several seeds: each index's and each ratio's mean and spread over the seeds.
@@ -184,38 +201,26 @@ fn emit_seeds(params: &CompareParams, cells: &[Value], print_json: bool, out: &O
         text
     };
     let svg = || {
-        let line = |key: &str, pick: &dyn Fn(&Value) -> Option<f64>| -> Vec<(f64, f64)> {
-            (0..INDEX_INFO.len()).filter_map(|k| Some(((k + 1) as f64, pick(&summary["ratios"][k][key])?))).collect()
+        let member = |key: &str, name: &str| {
+            let at = |k: usize, stat_name: &str| stat(&summary["ratios"][k][key], stat_name).unwrap_or(f64::NAN);
+            BarMember {
+                name: format!("{name} (mean)"),
+                values: (0..INDEX_INFO.len()).map(|k| at(k, "mean")).collect(),
+                spread: Some(
+                    (0..INDEX_INFO.len())
+                        .map(|k| (at(k, "mean") - at(k, "std"), at(k, "mean") + at(k, "std")))
+                        .collect(),
+                ),
+            }
         };
-        let mut series = Vec::new();
-        for (key, name) in [
-            ("traditional_3dof_over_hdd_as", "traditional-3dof / hdd-as"),
-            ("traditional_2dof_over_hdd_as", "traditional-2dof / hdd-as"),
-        ] {
-            series.push(Series {
-                name: format!("{name} (mean of {} seeds)", seeds.len()),
-                points: line(key, &|s| stat(s, "mean")),
-            });
-            series.push(Series {
-                name: format!("{name}: mean − 1 std"),
-                points: line(key, &|s| Some(stat(s, "mean")? - stat(s, "std")?)),
-            });
-            series.push(Series {
-                name: format!("{name}: mean + 1 std"),
-                points: line(key, &|s| Some(stat(s, "mean")? + stat(s, "std")?)),
-            });
-        }
-        let names: Vec<String> =
-            INDEX_INFO.iter().enumerate().map(|(k, i)| format!("{} = {}", k + 1, i.label)).collect();
-        let panel = Panel {
-            title: "Traditional / HDD-AS index ratio".into(),
-            x_label: format!("index (1–6: {})", names.join("; ")),
-            y_label: "ratio (1)".into(),
-            series,
-            marks: Vec::new(),
-            guides: vec![Guide { vertical: false, at: 1.0, label: "same as HDD-AS".into() }],
-        };
-        render(&[panel], 1)
+        ratio_figure(
+            params,
+            vec![
+                member("traditional_3dof_over_hdd_as", "traditional-3dof / hdd-as"),
+                member("traditional_2dof_over_hdd_as", "traditional-2dof / hdd-as"),
+            ],
+            Some(format!("bars the mean over {} seeds, whiskers ± 1 sample std", seeds.len())),
+        )
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {

@@ -14,6 +14,7 @@ mod spec_args;
 mod study_figure;
 mod study_output;
 mod sweep_cmd;
+mod text_metrics;
 mod transmissibility_cmd;
 
 use std::process::ExitCode;

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
-use super::study_figure::{Mark, Panel, Series, render};
+use super::study_figure::{Axis, Figure, Mark, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
@@ -187,53 +187,63 @@ fn csv(params: &SweepParams, query: &str, points: &[Value]) -> String {
     text
 }
 
-/// Display scale of an index: lengths in mm (the paper's axes), the rest in their SI unit.
-fn display(unit: &str) -> (f64, &str) {
-    if unit == "m" { (1e3, "mm") } else { (1.0, unit) }
+/// The figure's caption: the grid, road, seeds, model, version and the share-link query.
+fn figure_caption(params: &SweepParams) -> Vec<String> {
+    let grid = format!(
+        "speed {} × damping {}",
+        list_caption(&params.speeds_rpm, "rpm"),
+        list_caption(&params.dampings_ns_per_m, "N·s/m")
+    );
+    caption("sweep", &grid, &params.base, &params.seeds, &share_query(&params.base))
 }
 
-/// Six panels, one per index: one line per damping against speed, contact cells marked.
+/// Six panels, one per index (in the Run view's units: lengths in mm): one line per damping
+/// against speed; the cells whose rotor touched the stator marked at the top of the plot with
+/// the time of contact, in their damping's colour.
 fn svg(params: &SweepParams, points: &[Value]) -> Result<String, CliError> {
     let d = params.dampings_ns_per_m.len();
     let panels: Vec<Panel> = INDEX_INFO
         .iter()
         .enumerate()
         .map(|(k, info)| {
-            let (scale, unit) = display(info.unit);
+            let (scale, unit) = display_unit(info.unit);
             let series: Vec<Series> = params
                 .dampings_ns_per_m
                 .iter()
                 .enumerate()
-                .map(|(j, c)| Series {
-                    name: format!("c = {c} N·s/m"),
-                    points: points
-                        .iter()
-                        .skip(j)
-                        .step_by(d)
-                        .filter_map(|p| Some((p["speed_rpm"].as_f64()?, indices_of(p)?[k] * scale)))
-                        .collect(),
+                .map(|(j, c)| {
+                    Series::line(
+                        format!("c = {c} N·s/m"),
+                        j,
+                        points
+                            .iter()
+                            .skip(j)
+                            .step_by(d)
+                            .filter_map(|p| Some((p["speed_rpm"].as_f64()?, indices_of(p)?[k] * scale)))
+                            .collect(),
+                    )
                 })
                 .collect();
-            let top = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0_f64, f64::max);
             let marks = points
                 .iter()
-                .filter_map(|p| {
+                .enumerate()
+                .filter_map(|(i, p)| {
                     let t = contact_time_s(p)?;
                     let label = format!("contact {t:.2} s (c = {})", p["damping_ns_per_m"].as_f64()?);
-                    Some(Mark { x: p["speed_rpm"].as_f64()?, y: top, label })
+                    Some(Mark { x: p["speed_rpm"].as_f64()?, y: None, label, color: i % d })
                 })
                 .collect();
             Panel {
                 title: info.label.to_string(),
-                x_label: "motor speed (rpm)".into(),
-                y_label: format!("{} ({unit})", info.label),
+                x: Axis::linear("motor speed (rpm)"),
+                y: Axis::linear(format!("{} ({unit})", info.label)),
                 series,
                 marks,
-                guides: Vec::new(),
+                ..Panel::default()
             }
         })
         .collect();
-    render(&panels, 2)
+    render(&Figure { panels, columns: 2, caption: figure_caption(params) })
 }
 
 fn print_table(points: &[Value]) {
@@ -333,40 +343,33 @@ fn spread_csv(params: &SweepParams, query: &str, spread: &[GridSpread]) -> Strin
 }
 
 /// With several seeds: per index, one mean line per damping against speed, and its band (mean ±
-/// one sample standard deviation) as two lines.
+/// one sample standard deviation) as two dashed lines in its colour.
 fn spread_svg(params: &SweepParams, spread: &[GridSpread]) -> Result<String, CliError> {
     let d = params.dampings_ns_per_m.len();
     let panels: Vec<Panel> = INDEX_INFO
         .iter()
         .enumerate()
         .map(|(k, info)| {
-            let (scale, unit) = display(info.unit);
+            let (scale, unit) = display_unit(info.unit);
             let mut series = Vec::new();
             for (j, c) in params.dampings_ns_per_m.iter().enumerate() {
                 let column = || spread.iter().skip(j).step_by(d);
                 let line = |pick: &dyn Fn(&Spread) -> Option<f64>| -> Vec<(f64, f64)> {
                     column().filter_map(|g| Some((g.speed_rpm, pick(&g.indices[k])? * scale))).collect()
                 };
-                series.push(Series {
-                    name: format!("c = {c} N·s/m (mean of {} seeds)", params.seeds.len()),
-                    points: line(&|s| s.mean),
-                });
-                series
-                    .push(Series {
-                        name: format!("c = {c}: mean − 1 std"), points: line(&|s| s.band().map(|b| b.0))
-                    });
-                series
-                    .push(Series { name: format!("c = {c}: mean + 1 std"), points: line(&|s| s.band().map(|b| b.1)) });
+                series.push(Series::line(format!("c = {c} N·s/m"), j, line(&|s| s.mean)));
+                series.push(Series::band_edge(j, line(&|s| s.band().map(|b| b.0))));
+                series.push(Series::band_edge(j, line(&|s| s.band().map(|b| b.1))));
             }
+            series.push(Series::legend_note(format!("mean ± 1 std over {} seeds (dashed)", params.seeds.len()), 7));
             Panel {
                 title: info.label.to_string(),
-                x_label: "motor speed (rpm)".into(),
-                y_label: format!("{} ({unit})", info.label),
+                x: Axis::linear("motor speed (rpm)"),
+                y: Axis::linear(format!("{} ({unit})", info.label)),
                 series,
-                marks: Vec::new(),
-                guides: Vec::new(),
+                ..Panel::default()
             }
         })
         .collect();
-    render(&panels, 2)
+    render(&Figure { panels, columns: 2, caption: figure_caption(params) })
 }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
-use super::study_figure::{Guide, Panel, Series, render};
+use super::study_figure::{Axis, Figure, Guide, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
@@ -166,7 +166,7 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         }
         text
     };
-    let svg = || figure(&run, &linear, excitation, frf_input, estimator, args.segment_s);
+    let svg = || figure(&run, &spec, &linear, (excitation, frf_input), estimator, args.segment_s, &args.seeds);
     write_outputs(&args.out, csv, &report, svg)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
@@ -189,28 +189,92 @@ const FIGURE_RANGE_HZ: (f64, f64) = TRANSMISSIBILITY_BAND_HZ;
 /// Points of the linear FRF curve in the figure (log-spaced over the range).
 const FIGURE_FRF_POINTS: usize = LINEAR_FRF_POINTS;
 
-/// One panel per response: the run's estimate (dB, its bins inside the range) and the linear
-/// FRF (dB) against log₁₀ of frequency, the linear model's natural frequencies as guides.
-fn figure(
-    run: &hddas_core::RunResult,
-    linear: &LinearModel,
+/// The input of a transmissibility as the figure names it, and its unit.
+fn input_words(excitation: Excitation) -> (&'static str, &'static str) {
+    match excitation {
+        Excitation::Road => ("road height q", "m"),
+        Excitation::Ump => ("vertical UMP F_y", "N"),
+    }
+}
+
+fn estimator_words(estimator: Estimator) -> &'static str {
+    match estimator {
+        Estimator::H1 => "H1 estimate (cross-spectrum / input auto-spectrum)",
+        Estimator::SpectrumRatio => "spectrum ratio (output ASD / input ASD)",
+    }
+}
+
+/// A unit as the numerator or denominator of a ratio: "m", "(m/s²)".
+fn ratio_part(unit: &str) -> String {
+    if unit.contains('/') { format!("({unit})") } else { unit.to_string() }
+}
+
+/// One response's panel: its title names output and input, its y axis the dB reference.
+fn response_panel(
+    signal: hddas_core::solver::Signal,
     excitation: Excitation,
-    frf_input: FrfInput,
-    estimator: Estimator,
-    segment_s: f64,
-) -> Result<String, CliError> {
+    series: Vec<Series>,
+    guides: &[Guide],
+) -> Panel {
+    let (input, in_unit) = input_words(excitation);
+    Panel {
+        title: format!("{} per {input}", signal.label()),
+        x: Axis::log("frequency (Hz)"),
+        y: Axis::linear(format!("|H| (dB re 1 {}/{in_unit})", ratio_part(signal.unit()))),
+        series,
+        guides: guides.to_vec(),
+        ..Panel::default()
+    }
+}
+
+/// The linear model's natural frequencies inside the band, as vertical guides.
+fn mode_guides(linear: &LinearModel) -> Vec<Guide> {
     let (lo, hi) = FIGURE_RANGE_HZ;
-    let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
-    let guides: Vec<Guide> = linear
+    linear
         .modes()
         .iter()
         .filter(|m| m.natural_frequency_hz >= lo && m.natural_frequency_hz <= hi)
         .map(|m| Guide {
             vertical: true,
-            at: m.natural_frequency_hz.log10(),
+            at: m.natural_frequency_hz,
             label: format!("{} {:.2} Hz", m.name, m.natural_frequency_hz),
         })
-        .collect();
+        .collect()
+}
+
+fn figure_caption(
+    spec: &RunSpec,
+    excitation: Excitation,
+    estimator: Estimator,
+    segment_s: f64,
+    seeds: &[u64],
+) -> Vec<String> {
+    let (input, in_unit) = input_words(excitation);
+    let grid = format!(
+        "input {input} ({in_unit}), run {}, Welch segment {segment_s} s; linear FRF of the linearised model; dB = 20 log₁₀ |H|",
+        estimator_words(estimator)
+    );
+    caption("transmissibility", &grid, spec, seeds, &share_query(spec))
+}
+
+/// One panel per response: the run's estimate (dB, its bins inside the band) and the linear
+/// FRF (dB) on a log frequency axis, the linear model's natural frequencies as guides.
+fn figure(
+    run: &hddas_core::RunResult,
+    spec: &RunSpec,
+    linear: &LinearModel,
+    (excitation, frf_input): (Excitation, FrfInput),
+    estimator: Estimator,
+    segment_s: f64,
+    seeds: &[u64],
+) -> Result<String, CliError> {
+    let (lo, hi) = FIGURE_RANGE_HZ;
+    let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
+    let guides = mode_guides(linear);
+    let run_name = match estimator {
+        Estimator::H1 => "coupled run, H1 estimate",
+        Estimator::SpectrumRatio => "coupled run, spectrum ratio",
+    };
     let panels = RESPONSES
         .iter()
         .map(|&(signal, output)| {
@@ -220,24 +284,15 @@ fn figure(
                 .iter()
                 .zip(&est.magnitude)
                 .filter(|(f, m)| **f >= lo && **f <= hi && **m > 0.0)
-                .map(|(f, m)| (f.log10(), to_db(*m)))
+                .map(|(f, m)| (*f, to_db(*m)))
                 .collect();
             let lin = linear.frequency_response(frf_input, output, &grid);
-            let lin_points = grid.iter().zip(&lin).map(|(f, h)| (f.log10(), to_db(h.norm()))).collect();
-            Panel {
-                title: format!("{} ({})", signal.label(), signal.unit()),
-                x_label: "log₁₀ frequency (log₁₀ Hz)".into(),
-                y_label: "transmissibility (dB)".into(),
-                series: vec![
-                    Series { name: format!("run ({estimator:?})"), points: run_points },
-                    Series { name: "linear model FRF".into(), points: lin_points },
-                ],
-                marks: Vec::new(),
-                guides: guides.clone(),
-            }
+            let lin_points = grid.iter().zip(&lin).map(|(f, h)| (*f, to_db(h.norm()))).collect();
+            let series = vec![Series::line(run_name, 0, run_points), Series::line("linear model FRF", 1, lin_points)];
+            response_panel(signal, excitation, series, &guides)
         })
         .collect::<Vec<_>>();
-    render(&panels, 2)
+    render(&Figure { panels, columns: 2, caption: figure_caption(spec, excitation, estimator, segment_s, seeds) })
 }
 
 /// Several seeds: the run on every seed (the one study definition), or the shard's slice of them.
@@ -330,6 +385,7 @@ pub fn emit(
     let svg = || {
         let (lo, hi) = FIGURE_RANGE_HZ;
         let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
+        let guides = mode_guides(&linear);
         let panels: Vec<Panel> = RESPONSES
             .iter()
             .enumerate()
@@ -341,35 +397,26 @@ pub fn emit(
                         .iter()
                         .zip(v)
                         .filter(|(f, a)| **f >= lo && **f <= hi && *a > 0.0)
-                        .map(|(f, a)| (f.log10(), to_db(a)))
+                        .map(|(f, a)| (*f, to_db(a)))
                         .collect()
                 };
                 let lin = linear.frequency_response(frf_input, output, &grid);
-                Panel {
-                    title: format!("{} ({})", signal.label(), signal.unit()),
-                    x_label: "log₁₀ frequency (log₁₀ Hz)".into(),
-                    y_label: "transmissibility (dB)".into(),
-                    series: vec![
-                        Series { name: format!("run mean of {} seeds", p.seeds.len()), points: curve(mean.clone()) },
-                        Series {
-                            name: "mean − 1 std".into(),
-                            points: curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect()),
-                        },
-                        Series {
-                            name: "mean + 1 std".into(),
-                            points: curve(mean.iter().zip(&std).map(|(a, s)| a + s).collect()),
-                        },
-                        Series {
-                            name: "linear model FRF".into(),
-                            points: grid.iter().zip(&lin).map(|(f, h)| (f.log10(), to_db(h.norm()))).collect(),
-                        },
-                    ],
-                    marks: Vec::new(),
-                    guides: Vec::new(),
-                }
+                let series = vec![
+                    Series::line(format!("coupled run, mean |H| of {} seeds", p.seeds.len()), 0, curve(mean.clone())),
+                    Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect())),
+                    Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a + s).collect())),
+                    Series::line(
+                        "linear model FRF",
+                        1,
+                        grid.iter().zip(&lin).map(|(f, h)| (*f, to_db(h.norm()))).collect(),
+                    ),
+                    Series::legend_note("mean ± 1 std (dashed)", 0),
+                ];
+                response_panel(signal, plan_excitation(p), series, &guides)
             })
             .collect();
-        render(&panels, 2)
+        let caption = figure_caption(spec, plan_excitation(p), plan_estimator(p), p.segment_s, &p.seeds);
+        render(&Figure { panels, columns: 2, caption })
     };
     write_outputs(out, csv, &report, svg)?;
     if print_json {

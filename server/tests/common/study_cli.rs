@@ -41,6 +41,12 @@ pub fn series_count(svg: &str) -> usize {
     doc.descendants().filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2")).count()
 }
 
+/// The bars of a study figure (`compare`'s grouped bars).
+pub fn bar_count(svg: &str) -> usize {
+    let doc = roxmltree::Document::parse(svg).expect("the SVG is well-formed XML");
+    doc.descendants().filter(|n| n.has_tag_name("rect") && n.attribute("class") == Some("bar")).count()
+}
+
 /// Runs shard K of N of `args` into `files[K − 1]` (`--shard K/N --shard-out FILE`, N = the number
 /// of files), asserting each succeeds; returns each shard file's JSON.
 pub fn write_shards(args: &[&str], files: &[String]) -> Vec<serde_json::Value> {
