@@ -422,7 +422,7 @@ fn the_campbell_diagram_is_images_with_colour_bars_and_every_line_labelled() {
         let info = reader.info();
         assert_eq!((info.width, info.height), (61, 201), "one pixel per speed × 1 Hz bin to 200 Hz");
     }
-    assert_eq!(doc.descendants().filter(|n| n.has_tag_name("rect")).count() < 100, true, "no rect per cell");
+    assert!(doc.descendants().filter(|n| n.has_tag_name("rect")).count() < 100, "no rect per cell");
     let fig = parse(&svg);
     // Every order and mode line labelled in each of the four panels.
     for line in ["1×", "p× (4)", "6p× (24)", "slot order (24×)", "f_n body", "f_n wheel hop", "f_n rotor–stator"]

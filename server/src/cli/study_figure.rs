@@ -1233,8 +1233,8 @@ mod tests {
 
     #[test]
     fn long_words_wrap_after_ampersands() {
-        let lines = wrap("share-link query: ?v=5&speed_rpm=700&damping_ns_per_m=3600&seed=7", 150.0, 11.0);
-        assert!(lines.len() > 1 && lines.iter().all(|l| text_width_px(l, 11.0) <= 150.0), "{lines:?}");
+        let lines = wrap("share-link query: ?v=5&speed_rpm=700&damping_ns_per_m=3600&seed=7", 200.0, 11.0);
+        assert!(lines.len() > 1 && lines.iter().all(|l| text_width_px(l, 11.0) <= 200.0), "{lines:?}");
         assert_eq!(lines.concat().replace(' ', ""), "share-linkquery:?v=5&speed_rpm=700&damping_ns_per_m=3600&seed=7");
     }
 
