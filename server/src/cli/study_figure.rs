@@ -814,7 +814,7 @@ fn layout(panel: &Panel) -> Layout {
     let left = GAP + y_title.len() as f64 * AXIS_PX * 1.25 + GAP + y_tick_w + GAP + TICK;
     let right = match &panel.heat {
         Some(h) => {
-            let lane = panel.series.iter().map(|s| text_width_px(&s.name, LABEL_PX)).fold(0.0, f64::max);
+            let lane = right_lane_w(panel, h);
             let (floor, top) = heat_range(h);
             let ticks = linear_ticks(floor, top, PLOT_H, false, |_| line_gap);
             let tick_w = ticks
@@ -852,6 +852,18 @@ fn lane_labels(panel: &Panel, layout: &Layout, plot: &Rect) -> Vec<LaneLabel> {
         }
     }
     labels
+}
+
+/// Width of the labels right of a heatmap (px): those of its lines that stay below its top
+/// edge, and so leave through the right edge.
+fn right_lane_w(panel: &Panel, heat: &Heat) -> f64 {
+    let top = edges(&heat.y).last().copied().unwrap_or(0.0);
+    panel
+        .series
+        .iter()
+        .filter(|s| s.points.iter().all(|p| p.1 <= top))
+        .map(|s| text_width_px(&s.name, LABEL_PX))
+        .fold(0.0, f64::max)
 }
 
 /// The text colour of heatmap line k's label (on white): its line colour, darkened where light.
@@ -1161,7 +1173,7 @@ fn draw_panel(
         }
 
         // The colour bar: the ramp from the floor (bottom) to the top, ticks in dB, its unit.
-        let lane = panel.series.iter().map(|s| text_width_px(&s.name, LABEL_PX)).fold(0.0, f64::max);
+        let lane = right_lane_w(panel, heat);
         let bx = x + lane + 2.0 * GAP;
         let (floor, top) = heat_range(heat);
         let id = format!("ramp{}", c.clip_count);
