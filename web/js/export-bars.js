@@ -4,7 +4,7 @@
 // are rebuilt when a run is pinned or unpinned; the bars follow (a MutationObserver puts one on
 // every panel that lacks it).
 
-import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng, tableCells, tableCsv, tableSvg } from './plot-export.js';
+import { downloadName, plotCsv, plotSvg, saveBlob, standaloneSvg, svgToPng, tableCells, tableCsv, tableCsvCells, tableSvg } from './plot-export.js';
 /** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 
@@ -61,7 +61,7 @@ export class ExportBars {
     const info = this.runInfo();
     const name = downloadName(t.id, info.query, kind);
     if (kind === 'csv') {
-      this.save(new Blob([tableCsv(rows, { title, link: info.link, spec: info.spec })], { type: 'text/csv' }), name);
+      this.save(new Blob([tableCsv(tableCsvCells(table), { title, link: info.link, spec: info.spec })], { type: 'text/csv' }), name);
       return;
     }
     const svg = tableSvg(rows, title);

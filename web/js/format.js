@@ -2,6 +2,8 @@
 // Number formatting for people, and the exact number texts of a JSON message for tests and
 // for anyone comparing two runs digit by digit.
 
+import { displayUnit, unitSuffix } from './units.js';
+
 /**
  * Four significant digits, switching to exponent form outside 1e-3 ..< 1e5.
  * @param {number | null | undefined} v
@@ -84,26 +86,15 @@ export function rawNumberMembers(text, key) {
 }
 
 /**
- * Display scale for a unit: lengths in metres read better in millimetres.
- * @param {string | undefined} unit SI unit as the server names it
- * @returns {{factor: number, unit: string}}
- */
-export function displayUnit(unit) {
-  if (unit === 'm') return { factor: 1e3, unit: 'mm' };
-  return { factor: 1, unit: unit === '1' ? '–' : (unit ?? '') };
-}
-
-/**
- * A curve's legend label: the signal's human label and its display unit, e.g. "Body
- * acceleration (m/s²)", "Suspension deflection, run A (mm)". The label and unit come from
+ * A curve's legend label: the signal's human label and its display unit (units.js), e.g. "Body
+ * acceleration (m/s²)", "Suspension deflection, run A (mm)". The label comes from
  * `hello.signals`; the signal's name stands in only when the server gave no label.
- * @param {{label?: string, unit?: string} | undefined} info the signal's entry in `hello.signals`
+ * @param {{label?: string} | undefined} info the signal's entry in `hello.signals`
  * @param {string} name the signal's name
  * @param {string} [run] which run the curve is ("this run", "run A"), empty for none
  */
 export function seriesLabel(info, name, run = '') {
-  const unit = displayUnit(info?.unit).unit;
-  return `${info?.label ?? name}${run ? `, ${run}` : ''}${unit ? ` (${unit})` : ''}`;
+  return `${info?.label ?? name}${run ? `, ${run}` : ''}${unitSuffix(displayUnit(name))}`;
 }
 
 /**
@@ -130,7 +121,7 @@ export function rmsFrom(y, from = 0) {
 /**
  * "RMS 3.214 mm" in the display unit.
  * @param {number} rms in the signal's SI unit
- * @param {{factor: number, unit: string}} disp from displayUnit
+ * @param {{factor: number, unit: string}} disp from units.js's displayUnit
  */
 export function describeRms(rms, disp) {
   const unit = disp.unit && disp.unit !== '–' ? ` ${disp.unit}` : '';
@@ -138,16 +129,16 @@ export function describeRms(rms, disp) {
 }
 
 /**
- * A row of the run-outcome table in words: the member's label and display unit as the server
- * names them in `hello.outcome`, and its value in that unit ("Largest |eccentricity|", "mm",
- * "1.039"). A member the server did not describe shows its name and no unit.
+ * A row of the run-outcome table in words: the member's label as the server names it in
+ * `hello.outcome`, its display unit (units.js) and its value in that unit ("Largest
+ * |eccentricity|", "mm", "1.039"). A member the server did not describe shows its name and no unit.
  * @param {string} key e.g. `eccentricity_max_abs_m`
  * @param {unknown} value
  * @param {import('./protocol.js').OutcomeInfo | undefined} info
  * @returns {{label: string, unit: string, text: string}}
  */
 export function outcomeRow(key, value, info) {
-  const disp = displayUnit(info?.unit || undefined);
+  const disp = displayUnit(key);
   const text =
     typeof value === 'number' ? formatValue(value * disp.factor, 6) : typeof value === 'boolean' ? (value ? 'yes' : 'no') : JSON.stringify(value);
   return { label: info?.label ?? key, unit: info?.unit ? disp.unit : '', text };

@@ -5,7 +5,8 @@
 
 import uPlot from '../vendor/uPlot.esm.js';
 import { RunHistory, overlayStyle } from './run-history.js';
-import { displayUnit, formatValue, seriesLabel } from './format.js';
+import { formatValue, seriesLabel } from './format.js';
+import { displayUnit } from './units.js';
 import { logAxisRange } from './model-panels.js';
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
@@ -115,7 +116,7 @@ export class HistoryPanel {
       return;
     }
     const info = this.meta.get(name);
-    const disp = displayUnit(info?.unit);
+    const disp = displayUnit(name);
     const spectrum = kind.value !== 'time';
     /** @type {uPlot.AlignedData[]} */
     const tables = [];

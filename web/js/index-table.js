@@ -2,7 +2,8 @@
 // The six evaluation indices: this run, its change against the previous run, the pinned run A.
 // Each value cell carries the exact JSON number text in data-value (and on hover).
 
-import { formatValue, formatPercent, relativeChangePercent, displayUnit } from './format.js';
+import { formatValue, formatPercent, relativeChangePercent } from './format.js';
+import { displayUnit } from './units.js';
 
 /**
  * A table row: `factor` scales the SI value to the displayed unit.
@@ -25,7 +26,7 @@ export class IndexTable {
     this.body = body;
     /** @type {Row[]} */
     this.rows = indices.map((ix) => {
-      const disp = displayUnit(ix.unit);
+      const disp = displayUnit(ix.name);
       return { key: ix.name, label: ix.label, unit: disp.unit, factor: disp.factor, siUnit: ix.unit };
     });
     this.render(null, null, null);
@@ -87,6 +88,8 @@ function valueCell(v, raw, row, testid, extraClass) {
   const td = cell(typeof v === 'number' ? formatValue(v * row.factor) : '—', `value mono${extraClass ? ' ' + extraClass : ''}`);
   td.dataset.testid = testid;
   td.id = testid;
+  // The CSV export's number: full precision, in the row's display unit.
+  if (typeof v === 'number') td.dataset.csv = String(v * row.factor);
   if (raw !== undefined) {
     td.dataset.value = raw;
     td.title = `${raw} ${row.siUnit}`.trim();

@@ -25,6 +25,7 @@ import { RerunButtons } from './rerun-buttons.js';
 import { ContactMap, MAP_AXES } from './contact-map.js';
 import { setText, setProp, setAttr } from './dom-write.js';
 import { state } from './state.js';
+import { setDisplayUnits } from './units.js';
 import { mountStudies } from './studies/studies-page.js';
 import { buildTeaching, openLessonAt, settingsOf, pageSuffix, lessonNotes } from './teaching.js';
 
@@ -220,6 +221,9 @@ function onHello(msg) {
     return;
   }
   state.hello = msg;
+  // The display units (mm for metres) of every signal, index and outcome member, as the
+  // server's signal table defines them: every panel, table and export reads them (units.js).
+  setDisplayUnits(msg);
   state.schema = new SpecSchema(msg.schema);
   state.view = buildPage(msg, state.schema);
   teaching = buildTeaching(hook, state.view, state.schema, {

@@ -182,13 +182,30 @@ export function plotSvg(u, title) {
 }
 
 /**
- * The plotted data as CSV: x, then every series (shown or not), headed by their labels.
+ * The plotted data as CSV: x, then every series (shown or not), headed by their labels. The
+ * numbers are the plot's own data, in the unit its axes name (the panels draw in display units,
+ * units.js); a label that names no unit of its own ("run 3", "H1 estimate") is followed by its
+ * axis's label ("run 3: Eccentricity (mm)").
  * @param {uPlot} u
  * @param {{title: string, link: string, spec: unknown}} head
  */
 export function plotCsv(u, head) {
-  const names = u.series.map((s, i) => String(s.label ?? (i === 0 ? 'x' : `series ${i}`)));
+  const names = u.series.map((s, i) => csvHeader(u, i));
   return csvText(head, names, /** @type {ArrayLike<number | null>[]} */ (u.data));
+}
+
+/**
+ * A CSV column's header: the series' label, with its axis's label when the series' names no unit.
+ * @param {uPlot} u
+ * @param {number} i series index (0 is x)
+ */
+export function csvHeader(u, i) {
+  const label = String(u.series[i].label ?? (i === 0 ? 'x' : `series ${i}`));
+  if (/\([^()]*\)\s*$/.test(label)) return label;
+  const scale = i === 0 ? 'x' : (u.series[i].scale ?? 'y');
+  const axis = u.axes.find((a, k) => (a.scale ?? (k === 0 ? 'x' : 'y')) === scale && a.show !== false);
+  const axisLabel = axis && typeof axis.label === 'string' ? axis.label : '';
+  return axisLabel && axisLabel !== label ? `${label}: ${axisLabel}` : label;
 }
 
 /** Properties copied inline when an SVG of the page leaves it (its classes' styles stay behind). */
@@ -298,8 +315,20 @@ export function tableSvg(rows, title) {
 }
 
 /**
+ * The cells of a table for its CSV: a cell's `data-csv` (the full-precision number in the
+ * unit of its row or column, which the index table sets) where it has one, else its text.
+ * @param {HTMLTableElement} table
+ * @returns {string[][]}
+ */
+export function tableCsvCells(table) {
+  return [...table.rows].map((r) =>
+    [...r.cells].map((c) => (c instanceof HTMLElement && c.dataset.csv !== undefined ? c.dataset.csv : (c.textContent ?? '').replace(/\s+/g, ' ').trim())),
+  );
+}
+
+/**
  * A table as CSV, headed by the run's spec and link like every CSV of the page.
- * @param {string[][]} rows cells, the first row the header
+ * @param {string[][]} rows cells, the first row the header (tableCsvCells)
  * @param {{title: string, link: string, spec: unknown}} head
  */
 export function tableCsv(rows, head) {

@@ -42,7 +42,9 @@
 /**
  * @typedef {object} SignalInfo a recorded signal, in chunk column order
  * @property {string} name
- * @property {string} unit
+ * @property {string} unit SI unit, the unit of the chunk frames' numbers
+ * @property {string} [display_unit] the unit the page shows it in ("mm" for "m"); units.js
+ * @property {number} [display_factor] SI value × this = value in `display_unit`
  * @property {string} [label]
  * @property {string} [description]
  */
@@ -70,8 +72,12 @@
  * @property {string} absent_because why the panels left out are not in this model
  */
 
-/** @typedef {{ name: string, label: string, unit: string }} IndexInfo */
-/** @typedef {{ name: string, label: string, unit: string }} OutcomeInfo one member of a result's `outcome` */
+/**
+ * An index (`hello.indices`): its name, label, SI unit and the display unit of the signals in
+ * that SI unit, with the factor SI value × `display_factor` = value in `display_unit`.
+ * @typedef {{ name: string, label: string, unit: string, display_unit?: string, display_factor?: number }} IndexInfo
+ */
+/** @typedef {IndexInfo} OutcomeInfo one member of a result's `outcome`, described as an index is */
 
 /** @typedef {{ name: string, description: string, query: string }} Preset */
 

@@ -1,8 +1,11 @@
 // @ts-check
-// Amplitude spectra on log–log axes, with the model's natural frequencies marked.
+// Amplitude spectra on log–log axes, with the model's natural frequencies marked. A plot's data
+// are in its signal's display unit (units.js): the amplitude spectrum of a signal shown in mm
+// is in mm, as its axis, tooltips and exports say.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { displayUnit, formatValue, formatLogTick, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { formatValue, formatLogTick, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { displayUnit, scaleColumn } from './units.js';
 import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels, emptyData, modeLabelsOf } from './mode-markers.js';
@@ -98,9 +101,9 @@ export class SpectrumPanels extends ModeMarkedPanels {
     el.setAttribute('role', 'group');
     el.setAttribute('aria-label', `${panel.title} — amplitude spectrum`);
     this.grid.appendChild(el);
-    const disp = displayUnit(this.meta.get(panel.signals[0])?.unit);
+    const disp = displayUnit(panel.signals[0]);
     /** @type {(u: uPlot, v: number | null) => string} */
-    const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
+    const valueFmt = (u, v) => (v == null ? '—' : formatValue(v));
     const colors = plotColors(panel.signals.length);
     const drawn = drawnCurves(panel.signals.length, this.withPinned);
     const label = (/** @type {string} */ name, /** @type {string} */ run) => {
@@ -145,7 +148,7 @@ export class SpectrumPanels extends ModeMarkedPanels {
         label: `amplitude (${disp.unit})`,
         labelSize: 16,
         size: 62,
-        values: (u, splits) => splits.map(logTick(disp.factor)),
+        values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))),
         // Spectra span many decades: grid lines at decades only keep the plot readable.
         grid: { filter: decadesOnly, stroke: 'rgba(0,0,0,0.09)', width: 1 },
         ticks: { filter: decadesOnly },
@@ -176,9 +179,11 @@ export class SpectrumPanels extends ModeMarkedPanels {
       }
       /** @type {[number[], ...(number | null)[][]]} */
       const data = [current.x];
-      for (const name of panel.signals) data.push(current.cols[name] ?? empty());
+      /** @param {string} name @param {(number | null)[]} col SI amplitudes */
+      const shown = (name, col) => /** @type {(number | null)[]} */ (scaleColumn(col, displayUnit(name).factor));
+      for (const name of panel.signals) data.push(shown(name, current.cols[name] ?? empty()));
       if (this.withPinned) {
-        for (const name of panel.signals) data.push(pinned ? alignSpectrum(pinned, name, current.x) : empty());
+        for (const name of panel.signals) data.push(shown(name, pinned ? alignSpectrum(pinned, name, current.x) : empty()));
       }
       plot.setData(data);
       plot.ctx.canvas.setAttribute('aria-label', this.summary(panel, current, pinned, runs));
@@ -195,7 +200,7 @@ export class SpectrumPanels extends ModeMarkedPanels {
    */
   summary(panel, current, pinned, runs) {
     const name = panel.signals[0];
-    const disp = displayUnit(this.meta.get(name)?.unit);
+    const disp = displayUnit(name);
     const unit = disp.unit && disp.unit !== '–' ? ` ${disp.unit}` : '';
     const rmsOf = (/** @type {RunBuffer | null | undefined} */ run) => {
       if (!run) return 'RMS not available';
@@ -246,11 +251,6 @@ export class SpectrumPanels extends ModeMarkedPanels {
  */
 function decadesOnly(u, splits) {
   return splits.map((v) => (v > 0 && Math.abs(Math.log10(v) - Math.round(Math.log10(v))) < 1e-9 ? v : null));
-}
-
-/** @param {number} factor */
-function logTick(factor) {
-  return (/** @type {number | null} */ v) => (v == null ? null : formatLogTick(v * factor));
 }
 
 /**

@@ -7,9 +7,12 @@
 // composite of the two on the same time grid). The y-axes can be locked, so that a smaller
 // amplitude looks smaller. A panel whose signal is a fast periodic waveform (the phase currents)
 // opens on its last few periods, where the waveform can be read; the full run is a solid band.
+// A plot's data are in the display unit its axis names (units.js: mm for metres), so that its
+// tooltips, ticks and exports (CSV, SVG) all read the same numbers.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { displayUnit, formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { displayUnit, scaleColumn } from './units.js';
 import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
 import { PanelPresence } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
@@ -66,6 +69,8 @@ export class TimePanels {
     this.windowRunId = null;
     /** @type {Map<string, Float64Array>} reused buffers of the composite frames */
     this.scratch = new Map();
+    /** @type {Map<string, Float64Array | (number | null)[]>} reused buffers of the columns in display units */
+    this.shown = new Map();
     /** @type {Item[]} */
     this.items = [];
     this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
@@ -105,9 +110,26 @@ export class TimePanels {
     this.presence.mark(this.items);
   }
 
-  /** @param {string} name */
+  /**
+   * The display unit of a signal (units.js).
+   * @param {string} name
+   */
   unitOf(name) {
-    return displayUnit(this.meta.get(name)?.unit);
+    return displayUnit(name);
+  }
+
+  /**
+   * A column in its signal's display unit, in a buffer reused from the last redraw.
+   * @param {string} key which curve (`b:<name>` this run, `a:<name>` run A)
+   * @param {string} name the signal
+   * @param {Float64Array | (number | null)[]} col SI values
+   */
+  inDisplay(key, name, col) {
+    const factor = this.unitOf(name).factor;
+    if (factor === 1) return col;
+    const out = /** @type {Float64Array | (number | null)[]} */ (scaleColumn(col, factor, this.shown.get(key)));
+    this.shown.set(key, out);
+    return out;
   }
 
   /**
@@ -124,7 +146,7 @@ export class TimePanels {
     this.grid.appendChild(el);
     const disp = this.unitOf(panel.signals[0]);
     /** @type {ValueFormat} */
-    const valueFmt = (u, v) => (v == null ? '—' : formatValue(v * disp.factor));
+    const valueFmt = (u, v) => (v == null ? '—' : formatValue(v));
     /** @type {uPlot.Series[]} */
     const series = [{ label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) }];
     const colors = plotColors(panel.signals.length);
@@ -178,7 +200,7 @@ export class TimePanels {
           label: disp.unit,
           labelSize: 16,
           size: 58,
-          values: (u, splits) => splits.map((v) => formatTick(v * disp.factor)),
+          values: (u, splits) => splits.map((v) => formatTick(v)),
         },
       ],
       legend: { live: true },
@@ -321,10 +343,10 @@ export class TimePanels {
       /** @type {[Float64Array, ...(Float64Array | (number | null)[])[]]} */
       const data = [x];
       for (const name of panel.signals) {
-        data.push(base ? this.composite(name, current, base) : current.column(name) ?? new Float64Array(n));
+        data.push(this.inDisplay(`b:${name}`, name, base ? this.composite(name, current, base) : current.column(name) ?? new Float64Array(n)));
       }
       if (this.withPinned) {
-        for (const name of panel.signals) data.push(pinned ? alignPinned(pinned, name, n, shown.sampleRateHz) : nulls(n));
+        for (const name of panel.signals) data.push(this.inDisplay(`a:${name}`, name, pinned ? alignPinned(pinned, name, n, shown.sampleRateHz) : nulls(n)));
       }
       plot.setData(data);
       if (drawnKey !== null && item.described !== drawnKey) {

@@ -9,6 +9,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue } from './format.js';
 import { socketUrl } from './connection.js';
+import { displayUnit, unitSuffix } from './units.js';
 import { SWEEP_DELAY_MS, SWEEP_POINTS, TRADEOFF_INDICES, pointQuery, sweepKey, sweepValues } from './tradeoff-sweep.js';
 /** @typedef {import('./protocol.js').FieldInfo} FieldInfo */
 
@@ -157,12 +158,13 @@ export class TradeoffPanel {
     title.textContent = `Against ${f.label ?? f.name}${unit}, the other settings as they are`;
     const xs = points.map((p) => p.value);
     for (const ix of TRADEOFF_INDICES) {
+      const disp = displayUnit(ix.key);
       const el = document.createElement('div');
       el.className = 'tradeoff-plot';
       el.id = `tradeoff-${ix.key}`;
       el.dataset.testid = `tradeoff-${ix.key}`;
       root.append(el);
-      const ys = points.map((p) => (p.indices ? p.indices[ix.key] * ix.factor : null));
+      const ys = points.map((p) => (p.indices ? p.indices[ix.key] * disp.factor : null));
       /** @type {uPlot.Plugin} */
       const marker = {
         hooks: {
@@ -184,14 +186,18 @@ export class TradeoffPanel {
       };
       /** @type {uPlot.Options} */
       const opts = {
-        title: `${ix.label} (${ix.unit})`,
+        title: `${ix.label}${unitSuffix(disp)}`,
         width: Math.max(200, root.clientWidth || 260),
         height: 110,
         scales: { x: { time: false, range: () => [f.min ?? 0, f.max ?? 1] } },
         axes: [{ size: 26 }, { size: 46, values: (u, s) => s.map((v) => (v == null ? '' : formatValue(v, 3))) }],
         legend: { show: false },
         cursor: { show: false },
-        series: [{}, { stroke: '#004488', width: 1.5, points: { show: true, size: 5 }, spanGaps: false }],
+        // The labels head the plot's CSV and SVG legend (the plot itself shows no legend).
+        series: [
+          { label: `${f.label ?? f.name}${unit}` },
+          { label: `${ix.label}${unitSuffix(disp)}`, stroke: '#004488', width: 1.5, points: { show: true, size: 5 }, spanGaps: false },
+        ],
         plugins: [marker],
       };
       const u = new uPlot(opts, /** @type {uPlot.AlignedData} */ ([xs, ys]), el);

@@ -7,11 +7,11 @@ export const SWEEP_POINTS = 9;
 /** Wait after the last change before a sweep starts (ms): a drag sends its own runs first. */
 export const SWEEP_DELAY_MS = 600;
 
-/** The indices drawn: result key, label, display factor and unit. */
+/** The indices drawn: result key and label (their display units come from the hello, units.js). */
 export const TRADEOFF_INDICES = [
-  { key: 'suspension_deflection_rms_m', label: 'Suspension deflection RMS', factor: 1e3, unit: 'mm' },
-  { key: 'sprung_accel_rms_mps2', label: 'Body acceleration RMS', factor: 1, unit: 'm/s²' },
-  { key: 'tire_dynamic_load_rms_n', label: 'Tyre dynamic load RMS', factor: 1, unit: 'N' },
+  { key: 'suspension_deflection_rms_m', label: 'Suspension deflection RMS' },
+  { key: 'sprung_accel_rms_mps2', label: 'Body acceleration RMS' },
+  { key: 'tire_dynamic_load_rms_n', label: 'Tyre dynamic load RMS' },
 ];
 
 /**

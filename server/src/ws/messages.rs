@@ -1,6 +1,6 @@
 //! The JSON messages of the websocket protocol (`docs/protocol.md`), both directions.
 
-use hddas_core::analysis::indices::{INDEX_INFO, IndexInfo, Indices};
+use hddas_core::analysis::indices::{INDEX_INFO, Indices};
 use hddas_core::analysis::linear_model::Mode;
 use hddas_core::solver::{OUTCOME_INFO, QuantityInfo};
 use hddas_core::{Preset, RunOutcome, RunSpec, Signal, SimError, SpecError};
@@ -78,8 +78,35 @@ impl ProtocolError {
 pub struct SignalInfo {
     pub name: &'static str,
     pub label: &'static str,
+    /// SI unit (the unit of the chunk frames' numbers).
     pub unit: &'static str,
+    /// The unit the page shows and exports the signal in ([`Signal::display_unit`]).
+    pub display_unit: &'static str,
+    /// SI value × this = value in `display_unit` ([`Signal::display_factor`]).
+    pub display_factor: f64,
     pub description: &'static str,
+}
+
+/// One entry of `hello.indices` and `hello.outcome`: the quantity's name, label and SI unit, and
+/// the display unit of the signals in that SI unit ([`Signal::display_of_unit`]), so that an index of
+/// the eccentricity reads in the eccentricity's unit.
+#[derive(Debug, Serialize)]
+pub struct QuantityDisplayInfo {
+    pub name: &'static str,
+    pub label: &'static str,
+    /// SI unit ("" for a count or a yes/no).
+    pub unit: &'static str,
+    /// The unit the page shows it in (the SI unit where no signal has that unit).
+    pub display_unit: &'static str,
+    /// SI value × this = value in `display_unit`.
+    pub display_factor: f64,
+}
+
+impl QuantityDisplayInfo {
+    fn of(q: &QuantityInfo) -> Self {
+        let (display_unit, display_factor) = Signal::display_of_unit(q.unit).unwrap_or((q.unit, 1.0));
+        Self { name: q.name, label: q.label, unit: q.unit, display_unit, display_factor }
+    }
 }
 
 /// `hello.rerun`: which Rerun endpoints this server has.
@@ -117,10 +144,10 @@ pub enum ServerMessage<'a> {
         signals: Vec<SignalInfo>,
         /// The plots and the signals each one draws.
         panels: Panels,
-        /// The six indices in report order, with labels and units.
-        indices: &'static [IndexInfo],
-        /// Every field of a result's `outcome`, in order, with labels and units.
-        outcome: &'static [QuantityInfo],
+        /// The six indices in report order, with labels, SI and display units.
+        indices: Vec<QuantityDisplayInfo>,
+        /// Every field of a result's `outcome`, in order, with labels, SI and display units.
+        outcome: Vec<QuantityDisplayInfo>,
         /// The run spec's field table ([`RunSpec::field_table_json`]).
         schema: Value,
         presets: Vec<PresetInfo>,
@@ -237,11 +264,18 @@ pub fn hello_message(rerun: RerunCapabilities) -> String {
         server: concat!("hddas ", env!("CARGO_PKG_VERSION")),
         signals: Signal::ALL
             .iter()
-            .map(|s| SignalInfo { name: s.name(), label: s.label(), unit: s.unit(), description: s.description() })
+            .map(|s| SignalInfo {
+                name: s.name(),
+                label: s.label(),
+                unit: s.unit(),
+                display_unit: s.display_unit(),
+                display_factor: s.display_factor(),
+                description: s.description(),
+            })
             .collect(),
         panels: Panels::dashboard(),
-        indices: &INDEX_INFO,
-        outcome: &OUTCOME_INFO,
+        indices: INDEX_INFO.iter().map(QuantityDisplayInfo::of).collect(),
+        outcome: OUTCOME_INFO.iter().map(QuantityDisplayInfo::of).collect(),
         schema: RunSpec::field_table_json(),
         presets: Preset::ALL
             .into_iter()
@@ -314,6 +348,25 @@ mod tests {
         assert_eq!(v["indices"][2]["name"], "sprung_accel_rms_mps2");
         assert_eq!(v["outcome"][0]["name"], "eccentricity_mean_m");
         assert_eq!(v["outcome"][0]["unit"], "m");
+        // Display units from the signal table: lengths in mm, the rest as they are.
+        let ecc = v["signals"].as_array().unwrap().iter().find(|s| s["name"] == "eccentricity_m").unwrap();
+        assert_eq!((ecc["display_unit"].as_str(), ecc["display_factor"].as_f64()), (Some("mm"), Some(1e3)));
+        assert_eq!(
+            (v["indices"][0]["display_unit"].as_str(), v["indices"][0]["display_factor"].as_f64()),
+            (Some("mm"), Some(1e3))
+        );
+        assert_eq!(
+            (v["indices"][2]["display_unit"].as_str(), v["indices"][2]["display_factor"].as_f64()),
+            (Some("m/s²"), Some(1.0))
+        );
+        assert_eq!(
+            (v["outcome"][0]["display_unit"].as_str(), v["outcome"][0]["display_factor"].as_f64()),
+            (Some("mm"), Some(1e3))
+        );
+        assert_eq!(
+            (v["outcome"][4]["display_unit"].as_str(), v["outcome"][4]["display_factor"].as_f64()),
+            (Some("J"), Some(1.0))
+        );
         assert_eq!(v["rerun"]["send"], false);
         assert_eq!(v["rerun"]["rrd"], cfg!(feature = "rerun"));
     }
