@@ -212,8 +212,8 @@ test('every slider steps by about 1 % of its range per arrow key and 10 % per Pa
   await page.close();
 });
 
-/** The display unit the page shows a SI unit in (lengths in mm, a pure number as –). */
-const displayUnit = (unit) => (unit === 'm' ? 'mm' : unit === '1' ? '–' : unit);
+/** The display unit the page shows a quantity in: the one the hello gives beside it (the signal table's). */
+const displayUnit = (q) => q.display_unit;
 
 test('every legend and table names its quantity and unit in words, never a signal id', async () => {
   const { page, errors } = await openPage(lab.context, lab.url);
@@ -232,13 +232,13 @@ test('every legend and table names its quantity and unit in words, never a signa
     const p = plots.find((d) => d.kind === 'time' && d.id === group.id);
     group.signals.forEach((name, i) => {
       const s = signal.get(name);
-      assert.equal(p.series[1 + i], `${s.label} (${displayUnit(s.unit)})`, `${group.id} legend`);
+      assert.equal(p.series[1 + i], `${s.label} (${displayUnit(s)})`, `${group.id} legend`);
     });
   }
   for (const group of hello.panels.spectra) {
     const p = plots.find((d) => d.kind === 'spectrum' && d.id === group.id);
     const s = signal.get(group.signals[0]);
-    assert.equal(p.series[1], `${s.label} amplitude (${displayUnit(s.unit)})`);
+    assert.equal(p.series[1], `${s.label} amplitude (${displayUnit(s)})`);
   }
   for (const input of hello.panels.transmissibility.inputs) {
     for (const o of hello.panels.transmissibility.outputs) {
@@ -249,14 +249,14 @@ test('every legend and table names its quantity and unit in words, never a signa
   }
   // The indices: label and display unit per row; the run outcome: labels and units, no ids.
   const rows = await page.$$eval('#indices tbody tr', (trs) => trs.map((tr) => [...tr.cells].slice(0, 2).map((c) => c.textContent)));
-  assert.deepEqual(rows, hello.indices.map((ix) => [ix.label, displayUnit(ix.unit)]));
+  assert.deepEqual(rows, hello.indices.map((ix) => [ix.label, displayUnit(ix)]));
   const outcome = await page.$$eval('#outcome tbody tr', (trs) => trs.map((tr) => [...tr.cells].map((c) => c.textContent)));
   assert.ok(outcome.length > 3, 'the outcome table has rows');
   for (const cells of outcome) assert.ok(!cells.some((c) => /[a-z]_[a-z]/.test(c)), `outcome row in words: ${cells}`);
   // Each row as hello.outcome describes it, in the display unit.
   assert.deepEqual(
     outcome.map(([label, unit]) => [label, unit]),
-    hello.outcome.map((o) => [o.label, o.unit ? displayUnit(o.unit) : '']),
+    hello.outcome.map((o) => [o.label, o.unit ? displayUnit(o) : '']),
   );
   assert.ok(outcome.some(([label, unit]) => /eccentricity/i.test(label) && unit === 'mm'), JSON.stringify(outcome));
   assert.deepEqual(errors, []);
