@@ -69,7 +69,12 @@ export class TimePanels {
     this.windowRunId = null;
     /** @type {Map<string, Float64Array>} reused buffers of the composite frames */
     this.scratch = new Map();
-    /** @type {Map<string, Float64Array | (number | null)[]>} reused buffers of the columns in display units */
+    /**
+     * The columns in display units, per curve: `of` the run column they scale (its buffer) and
+     * how many of its samples are done, so that a run's samples are each scaled once, as they
+     * arrive; `out` the reused buffer.
+     * @type {Map<string, {of: ArrayBufferLike | null, done: number, out: Float64Array | (number | null)[]}>}
+     */
     this.shown = new Map();
     /** @type {Item[]} */
     this.items = [];
@@ -119,16 +124,31 @@ export class TimePanels {
   }
 
   /**
-   * A column in its signal's display unit, in a buffer reused from the last redraw.
+   * A column in its signal's display unit. A run's own column (a prefix of its buffer, which
+   * only grows) is scaled once per sample, as the samples arrive, into a buffer of the run's
+   * length; anything else (a composite frame, an interpolated run A) is scaled whole into a
+   * reused buffer. Measured (scaleColumn in Chromium, 50 repeats on a loaded 2-core machine):
+   * the six length signals of a default run, 10⁴ samples each, take 0.1–0.2 ms to scale whole.
    * @param {string} key which curve (`b:<name>` this run, `a:<name>` run A)
    * @param {string} name the signal
    * @param {Float64Array | (number | null)[]} col SI values
+   * @param {boolean} runColumn `col` is a run's column (`RunBuffer.column`, a prefix of its buffer)
+   * @returns {Float64Array | (number | null)[]}
    */
-  inDisplay(key, name, col) {
+  inDisplay(key, name, col, runColumn) {
     const factor = this.unitOf(name).factor;
     if (factor === 1) return col;
-    const out = /** @type {Float64Array | (number | null)[]} */ (scaleColumn(col, factor, this.shown.get(key)));
-    this.shown.set(key, out);
+    const last = this.shown.get(key);
+    if (runColumn && col instanceof Float64Array) {
+      const full = col.buffer.byteLength / Float64Array.BYTES_PER_ELEMENT;
+      const reuse = last && last.of === col.buffer && last.out instanceof Float64Array && last.done <= col.length;
+      const out = reuse && last.out instanceof Float64Array ? last.out : new Float64Array(full);
+      for (let i = reuse && last ? last.done : 0; i < col.length; i++) out[i] = col[i] * factor;
+      this.shown.set(key, { of: col.buffer, done: col.length, out });
+      return out.subarray(0, col.length);
+    }
+    const out = /** @type {Float64Array | (number | null)[]} */ (scaleColumn(col, factor, last?.of === null ? last.out : undefined));
+    this.shown.set(key, { of: null, done: 0, out });
     return out;
   }
 
@@ -343,10 +363,15 @@ export class TimePanels {
       /** @type {[Float64Array, ...(Float64Array | (number | null)[])[]]} */
       const data = [x];
       for (const name of panel.signals) {
-        data.push(this.inDisplay(`b:${name}`, name, base ? this.composite(name, current, base) : current.column(name) ?? new Float64Array(n)));
+        const own = !base ? current.column(name) : null;
+        data.push(this.inDisplay(`b:${name}`, name, base ? this.composite(name, current, base) : own ?? new Float64Array(n), own !== null));
       }
       if (this.withPinned) {
-        for (const name of panel.signals) data.push(this.inDisplay(`a:${name}`, name, pinned ? alignPinned(pinned, name, n, shown.sampleRateHz) : nulls(n)));
+        for (const name of panel.signals) {
+          const a = pinned ? alignPinned(pinned, name, n, shown.sampleRateHz) : nulls(n);
+          // A view of A's own column when the rates agree (alignPinned), else a new array.
+          data.push(this.inDisplay(`a:${name}`, name, a, !!pinned && a instanceof Float64Array && a.buffer === pinned.column(name)?.buffer));
+        }
       }
       plot.setData(data);
       if (drawnKey !== null && item.described !== drawnKey) {
