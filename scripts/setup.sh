@@ -18,3 +18,7 @@ npm ci --no-audit --no-fund
 if [[ "$(python3 -c 'import importlib.metadata as m; print(m.version("rerun-sdk"))' 2>/dev/null)" != "0.36.3" ]]; then
   python3 -m pip install --quiet --disable-pip-version-check "rerun-sdk==0.36.3"
 fi
+# pandas reads the page's exported CSVs back in tests/e2e/exports-units.test.mjs, as a user would.
+if ! python3 -c 'import pandas' 2>/dev/null; then
+  python3 -m pip install --quiet --disable-pip-version-check "pandas>=2"
+fi

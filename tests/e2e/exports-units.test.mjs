@@ -255,3 +255,37 @@ test('the run-history overlay and the indices table export in the unit they name
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the responses’ CSVs are in the dB their headers name: a transmissibility panel and the run’s FRF', async () => {
+  const { page, errors } = await openPage(lab.context, lab.url);
+  await waitForRuns(page, 1);
+  const hello = await readHello(page);
+  const result = await page.evaluate(() => window.__hddas.lastResult());
+  const input = hello.panels.transmissibility.inputs.find((i) => i.id === 'road');
+  const bar = page.getByTestId('export-transmissibility-road-suspension_deflection_m');
+  await bar.scrollIntoViewIfNeeded();
+  const t = parseCsv((await download(page, bar.locator('button[data-kind="csv"]'))).text);
+  assert.deepEqual(t.header, ['f (Hz)', `Suspension deflection (dB re 1 m/${input.per_unit})`]);
+  const want = result.transmissibility.road.suspension_deflection_m;
+  assert.deepEqual(t.columns[0], result.transmissibility.frequency_hz);
+  assert.ok(t.columns[1].every((v, k) => (typeof want[k] === 'number' ? v === want[k] : Number.isNaN(v))), 'the result’s dB, as sent');
+
+  // The run's FRF, opened: its magnitude CSV names the dB reference after each reading.
+  await page.getByTestId('frf-details').locator('summary').click();
+  await page.waitForFunction(() => window.__hddas.frf().length === 3);
+  const frf = await page.evaluate(async () => (await fetch(`api/frf?${window.__hddas.lastQuery()}`)).json());
+  const output = await page.getByTestId('frf-output').inputValue();
+  const mag = page.getByTestId('export-frf-magnitude');
+  await mag.scrollIntoViewIfNeeded();
+  const m = parseCsv((await download(page, mag.locator('button[data-kind="csv"]'))).text);
+  const unit = hello.signals.find((s) => s.name === output).unit;
+  assert.equal(m.header[0], 'f (Hz)');
+  assert.equal(m.header[1], `linearised model: FRF H(f): dB re 1 ${unit}/${input.per_unit}`);
+  assert.match(m.header[2], new RegExp(`^this run: H1 .*: dB re 1 ${unit}/${input.per_unit.replace('/', '\\/')}$`));
+  const k = Math.floor(frf.linear.frequency_hz.length / 2);
+  const row = m.columns[0].indexOf(frf.linear.frequency_hz[k]);
+  assert.ok(row >= 0, 'the linear FRF’s frequencies are rows of the CSV');
+  assert.equal(m.columns[1][row], frf.linear.road[output].db[k]);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

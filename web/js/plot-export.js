@@ -195,17 +195,20 @@ export function plotCsv(u, head) {
 }
 
 /**
- * A CSV column's header: the series' label, with its axis's label when the series' names no unit.
+ * A CSV column's header: the series' label when it ends with its axis's unit in parentheses
+ * ("Eccentricity (mm)" on an axis "mm", "f (Hz)" on "frequency (Hz)"), else the label and the
+ * axis's label ("linearised model: FRF H(f): dB re 1 m/m", "defaults: Eccentricity (mm)").
  * @param {uPlot} u
  * @param {number} i series index (0 is x)
  */
 export function csvHeader(u, i) {
   const label = String(u.series[i].label ?? (i === 0 ? 'x' : `series ${i}`));
-  if (/\([^()]*\)\s*$/.test(label)) return label;
   const scale = i === 0 ? 'x' : (u.series[i].scale ?? 'y');
   const axis = u.axes.find((a, k) => (a.scale ?? (k === 0 ? 'x' : 'y')) === scale && a.show !== false);
   const axisLabel = axis && typeof axis.label === 'string' ? axis.label : '';
-  return axisLabel && axisLabel !== label ? `${label}: ${axisLabel}` : label;
+  if (!axisLabel) return label;
+  const unit = /\(([^()]*)\)\s*$/.exec(axisLabel)?.[1] ?? axisLabel;
+  return label.endsWith(`(${unit})`) ? label : `${label}: ${axisLabel}`;
 }
 
 /** Properties copied inline when an SVG of the page leaves it (its classes' styles stay behind). */

@@ -2,7 +2,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { downloadName, csvText, escapeXml } from '../js/plot-export.js';
+import { downloadName, csvText, csvHeader, escapeXml } from '../js/plot-export.js';
 
 test('a download name carries the version and every setting that differs, in file-safe characters', () => {
   assert.equal(downloadName('spectrum-sprung_accel_mps2', 'v=2&damping_ns_per_m=3600&seed=7', 'png'), 'hddas-spectrum-sprung_accel_mps2-v2_damping_ns_per_m-3600_seed-7.png');
@@ -29,4 +29,18 @@ test('a table becomes an SVG with every cell as text in columns, and a CSV heade
   assert.ok(Number(xs[1][1]) > Number(xs[0][1]) + 7 * 'a < b & "c"'.length, xs.map((m) => m[1]).join(' '));
   const csv = tableCsv(rows, { title: 'Evaluation indices', link: 'http://h/?v=3', spec: { seed: 1 } });
   assert.equal(csv, '# HDD-AS Lab: Evaluation indices\n# link: http://h/?v=3\n# spec: {"seed":1}\nindex,value\nf_d RMS,3.6 mm\n"a < b & ""c""","1,5"\n');
+});
+
+test('a CSV column is headed by its series and, when that names no unit of its axis, the axis label', () => {
+  /** @param {object[]} series @param {object[]} axes */
+  const plot = (series, axes) => /** @type {any} */ ({ series, axes });
+  const time = plot([{ label: 't (s)' }, { label: 'Eccentricity (mm)' }], [{ label: 'time (s)' }, { label: 'mm' }]);
+  assert.deepEqual([0, 1].map((i) => csvHeader(time, i)), ['t (s)', 'Eccentricity (mm)']);
+  const overlay = plot([{ label: 't (s)' }, { label: 'defaults' }], [{ label: 'time (s)' }, { label: 'Eccentricity (mm)' }]);
+  assert.equal(csvHeader(overlay, 1), 'defaults: Eccentricity (mm)');
+  // A label ending in parentheses that are not the axis's unit still gets the axis label.
+  const frf = plot([{ label: 'f (Hz)' }, { label: 'linearised model: FRF H(f)' }], [{ label: 'frequency (Hz)' }, { label: 'dB re 1 m/m' }]);
+  assert.deepEqual([0, 1].map((i) => csvHeader(frf, i)), ['f (Hz)', 'linearised model: FRF H(f): dB re 1 m/m']);
+  // No axis label: the series' own.
+  assert.equal(csvHeader(plot([{}, { label: 'Body acceleration RMS (m/s²)' }], [{}, {}]), 1), 'Body acceleration RMS (m/s²)');
 });
