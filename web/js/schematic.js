@@ -7,6 +7,7 @@
 //   body m_s ── air spring ‖ damper c ── stator on the axle ── bearing k_b (+ magnetic pull)
 //   ── rotor + wheel ── tyre spring k_t ── road q
 
+import { displayUnit } from './units.js';
 import { equilibriumEccentricityM, modeExtremes, modeInstant, modeSlowdown } from './mode-animation.js';
 
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -34,7 +35,15 @@ const ECC_BUDGET = 0.6;
 const AIR_X = CX - 48;
 const PLATE_PX = 5;
 /** The readout beside the body, one line per quantity; # is the value. */
-const READOUT_LINES = ['z_s  # mm', 'z_st # mm', 'z_r  # mm', 'q    # mm', 'e   # mm', 'F_ump # N'];
+/** The readout's lines: symbol, the signal shown (its display unit, units.js) and decimals. */
+const READOUT_LINES = /** @type {const} */ ([
+  ['z_s ', 'sprung_displacement_m', 2],
+  ['z_st', 'stator_displacement_m', 2],
+  ['z_r ', 'rotor_displacement_m', 2],
+  ['q   ', 'road_height_m', 2],
+  ['e  ', 'eccentricity_m', 3],
+  ['F_ump', 'ump_fy_n', 0],
+]);
 /** Top of the strip below the drawing: the air gap to scale and the e/g gauge (px). */
 const STRIP_Y = H + 4;
 /** The air-gap inset: its left and top, the drawn air gap g (px), magnet and stator heights. */
@@ -503,9 +512,12 @@ export class Schematic {
     this.put(el.labStator, 'y', (statorY - 28).toFixed(1));
     this.put(el.labBearing, 'y', (statorY + 4).toFixed(1));
     this.put(el.labRotor, 'y', (rotorY + RIM_R - 14).toFixed(1));
-    const mm = (/** @type {number} */ v) => (v * 1e3).toFixed(2).padStart(6);
-    const lines = [mm(zs), mm(zst), mm(zr), mm(q), (e * 1e3).toFixed(3).padStart(6), Number.isFinite(fUmp) ? fUmp.toFixed(0).padStart(5) : '  —'];
-    lines.forEach((v, i) => this.put(el.readoutLines[i], null, READOUT_LINES[i].replace('#', v)));
+    [zs, zst, zr, q, e, fUmp].forEach((v, i) => {
+      const [symbol, name, decimals] = READOUT_LINES[i];
+      const disp = displayUnit(name);
+      const text = Number.isFinite(v) ? (v * disp.factor).toFixed(decimals).padStart(6) : '     —';
+      this.put(el.readoutLines[i], null, `${symbol} ${text} ${disp.unit}`);
+    });
     this.drawUmp(statorY, fUmp);
     this.drawGap(e, gap);
   }
