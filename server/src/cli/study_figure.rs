@@ -27,6 +27,7 @@
 use std::fmt::Write as _;
 
 use base64::Engine as _;
+use hddas_core::solver::Signal;
 use hddas_core::spec::RunSpec;
 
 use super::CliError;
@@ -223,12 +224,13 @@ pub fn list_caption(values: &[f64], unit: &str) -> String {
     }
 }
 
-/// The display unit of a signal unit and the factor SI values are multiplied by, as the Run view
-/// shows them: lengths in mm (deflection, eccentricity), everything else in its SI unit.
+/// The display unit of an SI unit and the factor SI values are multiplied by, as the Run view
+/// shows them: the signal table's choice for the signals of that unit
+/// ([`Signal::display_of_unit`]: lengths in mm), else the SI unit itself.
 pub fn display_unit(unit: &str) -> (f64, String) {
-    match unit {
-        "m" => (1e3, "mm".into()),
-        other => (1.0, other.into()),
+    match Signal::display_of_unit(unit) {
+        Some((shown, factor)) => (factor, shown.to_string()),
+        None => (1.0, unit.to_string()),
     }
 }
 
