@@ -46,6 +46,7 @@ export class BenchFigure extends FigureBase {
         bands: many ? [[1, 2]] : [],
         bandNote: many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds.` : undefined,
         height: 260,
+        logX: true,
       },
       this.yFix,
     );

@@ -6,7 +6,7 @@
 // colours the spread instead: the largest or the smallest seed's ASD, or the width of the
 // min–max band (largest over smallest, in dB).
 
-import { FigureBase } from './figure-base.js';
+import { FigureBase, studyDisplayUnit } from './figure-base.js';
 import { Heatmap } from './heatmap.js';
 import { spread } from './spread.js';
 import { modeColor } from '../palette.js';
@@ -70,8 +70,9 @@ export class CampbellFigure extends FigureBase {
           valueLabel: this.valueLabel(s, 'mean'),
           xs: this.speeds,
           ys: this.freqs,
-          height: 260,
+          height: 280,
           topSpan: TOP_DB,
+          valueUnit: 'dB',
         }),
     );
     this.parts.push(...this.maps);
@@ -85,7 +86,7 @@ export class CampbellFigure extends FigureBase {
   valueLabel(s, statistic) {
     if (statistic === 'band') return `largest / smallest of ${this.nSeeds} seeds (dB)`;
     const of = this.nSeeds > 1 ? `, ${STATISTICS.find(([v]) => v === statistic)?.[1]}${statistic === 'mean' ? ` (${this.nSeeds})` : ''}` : '';
-    return `ASD (dB re 1 ${s.unit}${of}), top ${TOP_DB} dB`;
+    return `ASD in dB re 1 ${studyDisplayUnit(s.unit).unit}${of}, top ${TOP_DB} dB`;
   }
 
   /** @param {Statistic} statistic */
@@ -100,25 +101,26 @@ export class CampbellFigure extends FigureBase {
 
   /** The order and mode lines over speed. */
   lines() {
-    /** @type {Map<string, {label: string, color: string, points: [number, number][]}>} */
+    /** @type {Map<string, {label: string, color: string, points: [number, number][], dashed: boolean}>} */
     const lines = new Map();
     /**
      * @param {any[][] | undefined} perSpeed
      * @param {(name: string, k: number) => string} color
      * @param {string} suffix
+     * @param {boolean} dashed
      */
-    const add = (perSpeed, color, suffix) => {
+    const add = (perSpeed, color, suffix, dashed) => {
       (perSpeed ?? []).forEach((list, i) => {
         (list ?? []).forEach((o, k) => {
           if (typeof o?.frequency_hz !== 'number') return;
           const key = `${suffix}:${o.name}`;
-          if (!lines.has(key)) lines.set(key, { label: `${o.name}${suffix}`, color: color(o.name, k), points: [] });
+          if (!lines.has(key)) lines.set(key, { label: `${o.name}${suffix}`, color: color(o.name, k), points: [], dashed });
           lines.get(key)?.points.push([this.speeds[i], o.frequency_hz]);
         });
       });
     };
-    add(this.plan.rotor_orders_hz, (_, k) => ORDER_COLORS[k % ORDER_COLORS.length], '');
-    add(this.plan.natural_frequencies_hz, (name) => modeColor(name), ' mode');
+    add(this.plan.rotor_orders_hz, (_, k) => ORDER_COLORS[k % ORDER_COLORS.length], '', false);
+    add(this.plan.natural_frequencies_hz, (name) => modeColor(name), ' mode', true);
     return [...lines.values()];
   }
 
@@ -127,6 +129,8 @@ export class CampbellFigure extends FigureBase {
     const lines = this.lines();
     this.signals.forEach((s, n) => {
       const map = this.maps[n];
+      // dB re 1 of the display unit (re 1 mm/√Hz: 60 dB above re 1 m/√Hz).
+      const offset = 20 * Math.log10(studyDisplayUnit(s.unit).factor);
       this.speeds.forEach((_, i) => {
         /** @type {(number | null)[][]} */
         const seeds = [];
@@ -137,7 +141,7 @@ export class CampbellFigure extends FigureBase {
         if (seeds.length === 0) return;
         const sp = spread(seeds, this.bins.length);
         /** @param {number | null} v */
-        const db = (v) => (v !== null && v > 0 ? 20 * Math.log10(v) : null);
+        const db = (v) => (v !== null && v > 0 ? 20 * Math.log10(v) + offset : null);
         /** @type {(number | null)[]} */
         let column;
         if (this.statistic === 'band') {

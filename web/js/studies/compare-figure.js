@@ -48,8 +48,9 @@ export class CompareFigure extends FigureBase {
         xLabel: 'Index',
         yLabel: 'Ratio traditional / HDD-AS (1)',
         curves,
-        xTick: (v) => (Number.isInteger(v) && names[v - 1] ? shortName(names[v - 1]) : ''),
-        height: 300,
+        categories: names,
+        yFromZero: true,
+        height: 340,
         whiskers,
         bandNote: this.nSeeds > 1 ? `Whiskers: from the smallest to the largest ratio of one seed (of the ${this.nSeeds}); the bar is the ratio of the means.` : undefined,
       },
@@ -128,15 +129,4 @@ export class CompareFigure extends FigureBase {
   describe() {
     return { plots: [this.plot.describe()], ratios: this.ratios() };
   }
-}
-
-/**
- * "Suspension deflection RMS" → "Susp. defl. RMS": an axis tick's words.
- * @param {string} label
- */
-function shortName(label) {
-  return label
-    .split(' ')
-    .map((w) => (w.length > 6 && w !== w.toUpperCase() ? w.slice(0, 5) + '.' : w))
-    .join(' ');
 }

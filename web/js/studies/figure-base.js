@@ -7,6 +7,8 @@
 import { YAxisFix } from './y-axis-fix.js';
 import { plotColors } from '../palette.js';
 import { viridis, rgbHex } from './color-scale.js';
+import { displayUnit } from '../format.js';
+import { textWidth } from './figure-svg.js';
 
 /**
  * @typedef {object} Table
@@ -114,6 +116,15 @@ export class FigureBase {
     return { plan, cells, summary: this.summary };
   }
 
+  /**
+   * The plots and maps of the figure in the order the file shows them, and how many to a row.
+   * @returns {{parts: {svgPart: (width: number) => import('./figure-svg.js').Part}[], columns: number}}
+   */
+  exportLayout() {
+    const parts = /** @type {any[]} */ (this.parts).filter((p) => typeof p.svgPart === 'function');
+    return { parts, columns: parts.length > 1 ? 2 : 1 };
+  }
+
   /** What the figure shows, for tests. @returns {any} */
   describe() {
     return {};
@@ -139,12 +150,53 @@ export function familyColors(n) {
 }
 
 /**
+ * The unit a study figure shows a quantity in, and the factor from the server's SI unit: the
+ * Run view's display units (metres as millimetres), also under a spectral density's "/√Hz".
+ * The one place the study figures ask for a display unit: when the signal table sends the
+ * display unit beside each signal, this call is the one to switch to it.
+ * @param {string} unit the server's unit ("m", "m/√Hz", "N")
+ * @returns {{factor: number, unit: string}}
+ */
+export function studyDisplayUnit(unit) {
+  const density = /\/√Hz$/.exec(unit ?? '');
+  const base = density ? unit.slice(0, density.index) : unit;
+  const d = displayUnit(base);
+  const shown = d.unit === '–' ? '1' : d.unit;
+  return { factor: d.factor, unit: density ? `${shown}/√Hz` : shown };
+}
+
+/**
+ * Values times a display factor (null stays null).
+ * @param {(number | null)[]} values
+ * @param {number} factor
+ */
+export function scaled(values, factor) {
+  return factor === 1 ? values : values.map((v) => (v === null ? null : v * factor));
+}
+
+/**
  * The unit as written after a label: "Suspension deflection RMS (m)".
  * @param {string} label
  * @param {string} unit
  */
 export function withUnit(label, unit) {
   return unit ? `${label} (${unit})` : label;
+}
+
+/**
+ * An axis title that fits along `lengthPx`: the label with its unit, or its last words with
+ * the unit ("RMS (m/s²)") when the whole is longer (the plot's title has it whole).
+ * @param {string} label
+ * @param {string} unit
+ * @param {number} lengthPx
+ */
+export function fittingLabel(label, unit, lengthPx) {
+  const words = label.split(' ');
+  for (let k = 0; k < words.length; k++) {
+    const t = withUnit(words.slice(k).join(' '), unit);
+    if (textWidth(t, 12, true) <= lengthPx) return t;
+  }
+  return withUnit(words[words.length - 1], unit);
 }
 
 /**

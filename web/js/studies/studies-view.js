@@ -16,6 +16,8 @@ import { CompareFigure } from './compare-figure.js';
 import { TransmissibilityFigure } from './transmissibility-figure.js';
 import { BenchFigure } from './bench-figure.js';
 import { CampbellFigure } from './campbell-figure.js';
+import { figureSvg } from './figure-svg.js';
+import { downloadName, saveBlob, svgToPng } from '../plot-export.js';
 
 /** @typedef {import('./study-catalog.js').StudyCatalog} StudyCatalog */
 /** @typedef {import('./study-catalog.js').StudyInfo} StudyInfo */
@@ -134,12 +136,16 @@ export class StudiesView {
     this.yHint = h('span', { class: 'hint', id: 'study-y-hint', text: 'in the plots’ y units (the maps’ colour scale too)' });
     this.csvButton = h('button', { type: 'button', testid: 'study-csv', text: 'CSV' });
     this.jsonButton = h('button', { type: 'button', testid: 'study-json', text: 'JSON' });
+    this.pngButton = h('button', { type: 'button', testid: 'study-png', text: 'PNG', title: 'The figure as a PNG at twice its size, with a caption of its settings (for slides)' });
+    this.svgButton = h('button', { type: 'button', testid: 'study-svg', text: 'SVG', title: 'The figure as SVG, with a caption of its settings' });
+    /** @type {string | null} the name of the last figure file saved (for tests) */
+    this.lastSaved = null;
     this.shareBox = h('input', { type: 'text', readonly: '', 'aria-label': 'link to this study', testid: 'study-share-url' });
     this.copyButton = h('button', { type: 'button', testid: 'study-copy-link', text: 'Copy link' });
     this.copyFeedback = h('span', { class: 'hint', 'aria-live': 'polite' });
     this.figureRoot = h('div', { class: 'study-figure', testid: 'study-figure' });
     this.figureNote = h('p', { class: 'hint', testid: 'study-figure-note', text: 'The figure is drawn as the cells arrive.' });
-    for (const b of [this.csvButton, this.jsonButton, this.copyButton]) b.disabled = true;
+    for (const b of [this.csvButton, this.jsonButton, this.pngButton, this.svgButton, this.copyButton]) b.disabled = true;
 
     const side = h('aside', { class: 'sidebar studies-sidebar' }, [
       h('section', {}, [
@@ -164,7 +170,7 @@ export class StudiesView {
           h('label', { for: 'study-y-range', class: 'visually-hidden', text: 'y range typed (min, max)' }),
           this.yRange,
           this.yHint,
-          h('span', { class: 'buttons' }, [h('span', { class: 'hint', text: 'Download' }), this.csvButton, this.jsonButton]),
+          h('span', { class: 'buttons' }, [h('span', { class: 'hint', text: 'Download' }), this.pngButton, this.svgButton, this.csvButton, this.jsonButton]),
         ]),
         h('div', { class: 'buttons study-share' }, [this.shareBox, this.copyButton, this.copyFeedback]),
         this.figureNote,
@@ -181,6 +187,8 @@ export class StudiesView {
     this.yRange.addEventListener('keydown', (ev) => ev.key === 'Enter' && this.applyYMode());
     this.csvButton.addEventListener('click', () => this.download('csv'));
     this.jsonButton.addEventListener('click', () => this.download('json'));
+    this.pngButton.addEventListener('click', () => this.saveFigure('png'));
+    this.svgButton.addEventListener('click', () => this.saveFigure('svg'));
     this.copyButton.addEventListener('click', () => this.copyLink());
   }
 
@@ -314,7 +322,7 @@ export class StudiesView {
     this.count.textContent = '';
     this.status.textContent = 'Starting the study…';
     this.figureNote.textContent = 'The figure is drawn as the cells arrive.';
-    for (const b of [this.csvButton, this.jsonButton]) b.disabled = true;
+    for (const b of [this.csvButton, this.jsonButton, this.pngButton, this.svgButton]) b.disabled = true;
     const started = performance.now();
     this.clock = setInterval(() => this.tick(started), 250);
     const record = { query, status: 'running', cells: 0, planCells: /** @type {number | null} */ (null), pressedMs: this.timing.pressedMs, firstCellDrawnMs: /** @type {number | null} */ (null), firstCellShownMs: /** @type {number | null} */ (null) };
@@ -373,7 +381,7 @@ export class StudiesView {
     const url = `${location.origin}${location.pathname}${this.link()}`;
     this.shareBox.value = url;
     this.copyButton.disabled = false;
-    for (const b of [this.csvButton, this.jsonButton]) b.disabled = false;
+    for (const b of [this.csvButton, this.jsonButton, this.pngButton, this.svgButton]) b.disabled = false;
   }
 
   /**
@@ -563,6 +571,64 @@ export class StudiesView {
     this.currentFigure();
     if (!this.figure || !this.plan) return '';
     return JSON.stringify({ study: this.plan.study, query: this.plan.query, complete: !!this.done, ...this.figure.json() }, null, 1) + '\n';
+  }
+
+  /**
+   * The caption of the figure's file: what was run, on what, and the link that runs it again.
+   * @returns {string[]}
+   */
+  caption() {
+    const plan = this.plan;
+    if (!plan) return [];
+    const info = this.info(plan.study);
+    const names = info ? info.params.map((p) => p.name) : Object.keys(plan.params ?? {});
+    const params = plan.params ?? {};
+    const grid = names
+      .filter((n) => n in params)
+      .map((n) => `${n} = ${Array.isArray(params[n]) ? params[n].join(', ') : String(params[n])}`)
+      .join('; ');
+    const spec = plan.spec ?? {};
+    const version = new URLSearchParams(plan.query ?? '').get('v') ?? '?';
+    const seeds = this.figure?.seeds() ?? [spec.seed];
+    const road = `road class ${spec.road_class ?? '?'}${spec.road_generator ? ` (${spec.road_generator})` : ''}, seed${seeds.length > 1 ? 's' : ''} ${seeds.join(', ')}`;
+    const base = [
+      `model ${spec.model ?? '?'}`,
+      road,
+      spec.speed_rpm !== undefined ? `speed ${spec.speed_rpm} rpm` : '',
+      spec.damping_ns_per_m !== undefined ? `damping ${spec.damping_ns_per_m} N·s/m` : '',
+      spec.duration_s !== undefined ? `${spec.duration_s} s runs, first ${spec.transient_s} s left out` : '',
+      spec.time_step_s !== undefined ? `step ${spec.time_step_s} s` : '',
+    ].filter(Boolean);
+    const cells = this.figure?.cells.size ?? 0;
+    const state = this.done ? `${cells} of ${plan.cells} cells` : `incomplete: ${cells} of ${plan.cells} cells (${this.run?.status ?? 'running'})`;
+    return [
+      `HDD-AS Lab study "${plan.study}", run-spec version ${version}; ${state}.`,
+      `Grid: ${grid || 'none'}.`,
+      `Base run: ${base.join('; ')}.`,
+      `Link: ${location.origin}${location.pathname}${this.link()}`,
+    ];
+  }
+
+  /** The figure as one SVG document with its caption; '' before a plan. */
+  figureSvgText() {
+    const figure = this.currentFigure();
+    if (!figure || !this.plan) return '';
+    figure.flush();
+    const info = this.info(this.plan.study);
+    const { parts, columns } = figure.exportLayout();
+    const width = columns >= 3 ? 520 : columns === 2 ? 600 : 960;
+    const title = `${info?.title ?? this.plan.study}${info?.figure && /\w/.test(info.figure) ? ` (${info.figure})` : ''}`;
+    return figureSvg(title, parts.map((p) => p.svgPart(width)), this.caption(), columns);
+  }
+
+  /** @param {'png' | 'svg'} kind */
+  async saveFigure(kind) {
+    const svg = this.figureSvgText();
+    if (!svg || !this.plan) return;
+    const name = downloadName(`study-${this.plan.study}`, this.plan.query ?? this.shownQuery, kind);
+    const blob = kind === 'svg' ? new Blob([svg], { type: 'image/svg+xml' }) : await svgToPng(svg, 2);
+    this.lastSaved = name;
+    saveBlob(blob, name);
   }
 
   /** @param {'csv' | 'json'} kind */

@@ -5,6 +5,7 @@
 // from the figure's fixed-y option, and a text alternative on its canvas.
 
 import uPlot from '../../vendor/uPlot.esm.js';
+import { axisTicks, plotPart } from './figure-svg.js';
 
 /** @typedef {import('./y-axis-fix.js').YAxisFix} YAxisFix */
 
@@ -34,10 +35,12 @@ import uPlot from '../../vendor/uPlot.esm.js';
  * @property {boolean} [logX]
  * @property {boolean} [logY]
  * @property {[number, number][]} [bands] [upper curve, lower curve] indices (from 0, curves), filled between
- * @property {(v: number) => string} [xTick] the x axis's tick texts
  * @property {number} [height]
  * @property {string} [bandNote] what the shaded bands are, shown under the legend
  * @property {Whisker[]} [whiskers] error bars from one curve to another, at a bar curve's bars
+ * @property {string[]} [categories] a categorical x axis: category i at x = i + 1, its full name
+ *   as the tick (wrapped), the axis from 0.5 to n + 0.5 so that every bar is inside
+ * @property {boolean} [yFromZero] the y axis starts at 0 (bars: their length is their value)
  */
 
 /**
@@ -84,11 +87,44 @@ function fmt(v) {
 }
 
 /**
- * An axis tick: three significant digits, no exponent down to 1e-6 ("0.0006", not "6.000e-4").
- * @param {number} v
+ * The axis options of a scale: ticks.js's round ticks, the same as the exported SVG's.
+ * @param {'x' | 'y'} scale
+ * @param {PlotSpec} spec
+ * @returns {Partial<uPlot.Axis>}
  */
-function tick(v) {
-  return String(Number(v.toPrecision(3)));
+function roundAxis(scale, spec) {
+  const log = scale === 'x' ? !!spec.logX : !!spec.logY;
+  const categories = scale === 'x' ? spec.categories : undefined;
+  /** @type {Map<number, string>} */
+  let texts = new Map();
+  return {
+    splits: (u, _i, min, max) => {
+      const len = scale === 'x' ? u.bbox.width / (devicePixelRatio || 1) : u.bbox.height / (devicePixelRatio || 1);
+      const t = axisTicks({ min, max, log, categories: categories?.map((c) => wrapName(c)) }, len, scale === 'x' ? 64 : 34);
+      texts = new Map(t.map((k) => [k.value, k.text]));
+      return t.map((k) => k.value);
+    },
+    values: (u, splits) => splits.map((v) => (v == null ? '' : texts.get(v) ?? '')),
+    ...(categories ? { size: 30 + 13 * Math.max(1, ...categories.map((c) => wrapName(c).split('\n').length)), grid: { show: false } } : {}),
+  };
+}
+
+/**
+ * A category's name in lines of at most 14 characters (the axis's multi-line tick).
+ * @param {string} name
+ */
+function wrapName(name) {
+  /** @type {string[]} */
+  const lines = [];
+  let cur = '';
+  for (const w of name.split(' ')) {
+    if (cur && (cur + ' ' + w).length > 14) {
+      lines.push(cur);
+      cur = w;
+    } else cur = cur ? `${cur} ${w}` : w;
+  }
+  if (cur) lines.push(cur);
+  return lines.join('\n');
 }
 
 export class StudyPlot {
@@ -145,7 +181,7 @@ export class StudyPlot {
       series,
       bands,
       scales: {
-        x: spec.logX ? { distr: 3, log: 10, time: false } : { time: false },
+        x: spec.logX ? { distr: 3, log: 10, time: false } : spec.categories ? { time: false, range: () => [0.5, /** @type {string[]} */ (spec.categories).length + 0.5] } : { time: false },
         y: {
           distr: spec.logY ? 3 : 1,
           log: 10,
@@ -153,8 +189,8 @@ export class StudyPlot {
         },
       },
       axes: [
-        { label: spec.xLabel, labelSize: 16, values: spec.xTick ? (u, splits) => splits.map((v) => (v == null ? '' : /** @type {(v: number) => string} */ (spec.xTick)(v))) : undefined },
-        { label: spec.yLabel, labelSize: 16, size: 60, values: (u, splits) => splits.map((v) => (v == null ? '' : tick(v))) },
+        { label: spec.xLabel, labelSize: 16, ...roundAxis('x', spec) },
+        { label: spec.yLabel, labelSize: 16, size: 60, ...roundAxis('y', spec) },
       ],
       legend: { live: true },
       cursor: { drag: { x: false, y: false } },
@@ -201,7 +237,8 @@ export class StudyPlot {
     let auto;
     if (min == null || max == null || !Number.isFinite(min) || !Number.isFinite(max)) auto = log ? [0.1, 10] : [0, 1];
     else if (log) auto = /** @type {[number, number]} */ (uPlot.rangeLog(Math.max(min, 1e-300), Math.max(max, 1e-300), 10, true));
-    else auto = /** @type {[number, number]} */ (uPlot.rangeNum(min, max, 0.1, true));
+    else auto = /** @type {[number, number]} */ (uPlot.rangeNum(this.spec.yFromZero ? Math.min(0, min) : min, max, 0.1, true));
+    if (this.spec.yFromZero && !log) auto = [Math.min(0, auto[0]), auto[1]];
     return this.yFix.range(this.spec.id, auto, { log });
   }
 
@@ -394,6 +431,37 @@ export class StudyPlot {
       texts[i].setAttribute('y', String(spot.y));
       placed.push({ x0: spot.x + b.x, y0: spot.y + b.y, x1: spot.x + b.x + b.width, y1: spot.y + b.y + b.height });
     });
+  }
+
+  /**
+   * The plot as a part of the figure's SVG: its data, its scales' ranges, its guides and
+   * labels, redrawn by figure-svg.js (legend under the axes, guide names above them).
+   * @param {number} width px
+   * @returns {import('./figure-svg.js').Part}
+   */
+  svgPart(width) {
+    const u = this.plot;
+    const sx = u.scales.x;
+    const sy = u.scales.y;
+    return plotPart(
+      {
+        title: this.spec.title,
+        xLabel: this.spec.xLabel,
+        yLabel: this.spec.yLabel,
+        x: Array.from(/** @type {number[]} */ (u.data[0] ?? [])),
+        curves: this.spec.curves.map((c, i) => ({ ...c, bars: !!c.bars, y: Array.from(/** @type {(number | null)[]} */ (u.data[i + 1] ?? [])) })),
+        xAxis: { min: sx.min ?? 0, max: sx.max ?? 1, log: !!this.spec.logX, categories: this.spec.categories },
+        yAxis: { min: sy.min ?? 0, max: sy.max ?? 1, log: !!this.spec.logY },
+        bands: this.spec.bands,
+        whiskers: this.spec.whiskers,
+        xGuides: this.guides.x,
+        yGuides: this.guides.y,
+        labels: this.labels,
+        note: this.spec.bandNote,
+      },
+      width,
+      Math.max(150, (this.spec.height ?? 220) - 60),
+    );
   }
 
   /** What the plot shows, for tests. */

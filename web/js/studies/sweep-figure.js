@@ -4,7 +4,7 @@
 // min–max band) and as a heatmap (speed × damping, colour = the index, mean over the seeds).
 // Cells whose rotor touched the stator are marked with their contact time on both.
 
-import { FigureBase, familyColors, withUnit, contactTime, stoppedText } from './figure-base.js';
+import { FigureBase, familyColors, withUnit, contactTime, stoppedText, studyDisplayUnit, scaled, fittingLabel } from './figure-base.js';
 import { StudyPlot } from './study-plot.js';
 import { Heatmap } from './heatmap.js';
 import { spread } from './spread.js';
@@ -40,6 +40,7 @@ export class SweepFigure extends FigureBase {
     /** @type {Heatmap[]} */
     this.maps = [];
     for (const ix of this.indices()) {
+      const unit = studyDisplayUnit(ix.unit).unit;
       /** @type {import('./study-plot.js').CurveSpec[]} */
       const curves = [];
       /** @type {[number, number][]} */
@@ -55,7 +56,8 @@ export class SweepFigure extends FigureBase {
           bands.push([hi, hi + 1]);
         });
       }
-      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: withUnit(ix.label, ix.unit), xLabel: 'Motor speed (rpm)', yLabel: ix.label.length <= 24 ? withUnit(ix.label, ix.unit) : withUnit('value', ix.unit), curves, bands, bandNote: many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds.` : undefined }, this.yFix);
+      const height = 240;
+      const plot = new StudyPlot(lines, { id: `sweep-${ix.name}`, title: withUnit(ix.label, unit), xLabel: 'Motor speed (rpm)', yLabel: fittingLabel(ix.label, unit, height - 100), curves, bands, height, bandNote: many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds.` : undefined }, this.yFix);
       this.plots.push(plot);
       this.parts.push(plot);
       const map = new Heatmap(maps, {
@@ -63,7 +65,8 @@ export class SweepFigure extends FigureBase {
         title: ix.label,
         xLabel: 'Motor speed (rpm)',
         yLabel: 'Damping (N·s/m)',
-        valueLabel: withUnit(ix.label, ix.unit) + (many ? `, mean of ${this.nSeeds} seeds` : ''),
+        valueLabel: withUnit(ix.label, unit) + (many ? `, mean of ${this.nSeeds} seeds` : ''),
+        valueUnit: unit,
         xs: this.speeds,
         ys: this.dampings,
         height: Math.max(140, Math.min(260, 40 + 26 * this.dampings.length)),
@@ -111,6 +114,7 @@ export class SweepFigure extends FigureBase {
     }
     const colors = familyColors(D);
     this.indices().forEach((ix, n) => {
+      const factor = studyDisplayUnit(ix.unit).factor;
       /** @type {(number | null)[][]} */
       const means = [];
       /** @type {(number | null)[][]} */
@@ -120,9 +124,10 @@ export class SweepFigure extends FigureBase {
         const bySeed = Array.from({ length: this.nSeeds }, () => /** @type {(number | null)[]} */ ([]));
         for (let i = 0; i < S; i++) this.seedValues(ix.name, i, j).forEach((v, k) => bySeed[k].push(v));
         const s = spread(bySeed, S);
-        means.push(s.mean);
-        if (this.nSeeds > 1) extra.push(s.hi, s.lo);
-        for (let i = 0; i < S; i++) this.maps[n].set(i, j, s.mean[i]);
+        const mean = scaled(s.mean, factor);
+        means.push(mean);
+        if (this.nSeeds > 1) extra.push(scaled(s.hi, factor), scaled(s.lo, factor));
+        for (let i = 0; i < S; i++) this.maps[n].set(i, j, mean[i]);
       }
       const finite = means.flat().filter((v) => v !== null).length;
       this.plots[n].setData(this.speeds, [...means, ...extra], `${finite} of ${S * D} points${stopped.length ? `; stopped: ${stopped.map((s) => s.text).join(', ')}` : ''}.`);
@@ -154,6 +159,11 @@ export class SweepFigure extends FigureBase {
       columns: ['speed_rpm', 'damping_ns_per_m', 'seed', ...names, 'contact_time_s', 'stopped'],
       rows: this.ordered().map((c) => [c.speed_rpm, c.damping_ns_per_m, c.seed, ...names.map((n) => c.indices?.[n] ?? null), contactTime(c), c.error ? c.error.kind : '']),
     };
+  }
+
+  /** @override */
+  exportLayout() {
+    return { parts: [...this.plots, ...this.maps], columns: 2 };
   }
 
   /** @override */

@@ -32,6 +32,72 @@ function deg(v) {
   return typeof v === 'number' && Number.isFinite(v) ? (v * 180) / Math.PI : null;
 }
 
+/** The coherence under which a run's phase is not drawn (its phase is noise there). */
+export const PHASE_COHERENCE_MIN = 0.5;
+
+/**
+ * A phase in degrees unwrapped along frequency: each jump of more than 180° between two
+ * neighbours is taken out by whole turns (a gap, null, restarts nothing: the next value is
+ * unwrapped against the last one drawn).
+ * @param {(number | null)[]} phase
+ * @returns {(number | null)[]}
+ */
+export function unwrapDeg(phase) {
+  /** @type {number | null} */
+  let last = null;
+  return phase.map((v) => {
+    if (v === null) return null;
+    const u = last === null ? v : v - 360 * Math.round((v - last) / 360);
+    last = u;
+    return u;
+  });
+}
+
+/**
+ * A run's phase where its coherence is at least PHASE_COHERENCE_MIN, unwrapped stretch by
+ * stretch, each stretch moved by whole turns to lie nearest the linearised model's (unwrapped)
+ * phase at its first frequency.
+ * @param {number[]} f the run's frequencies
+ * @param {(number | null)[]} phase deg
+ * @param {(number | null)[]} coherence
+ * @param {number[]} lf the model's frequencies
+ * @param {(number | null)[]} lphase the model's unwrapped phase (deg)
+ */
+export function shownPhase(f, phase, coherence, lf, lphase) {
+  /** @type {(number | null)[]} */
+  const out = phase.map((v, i) => (v !== null && (coherence[i] ?? 0) >= PHASE_COHERENCE_MIN ? v : null));
+  let i = 0;
+  while (i < out.length) {
+    if (out[i] === null) {
+      i++;
+      continue;
+    }
+    let j = i;
+    while (j < out.length && out[j] !== null) j++;
+    const stretch = unwrapDeg(out.slice(i, j));
+    const ref = interpolate(lf, lphase, f[i]);
+    const shift = ref === null ? 0 : 360 * Math.round((ref - /** @type {number} */ (stretch[0])) / 360);
+    for (let k = i; k < j; k++) out[k] = /** @type {number} */ (stretch[k - i]) + shift;
+    i = j;
+  }
+  return out;
+}
+
+/**
+ * @param {number[]} xs increasing
+ * @param {(number | null)[]} ys
+ * @param {number} x
+ */
+function interpolate(xs, ys, x) {
+  let k = 0;
+  while (k < xs.length - 1 && xs[k + 1] < x) k++;
+  const a = ys[k];
+  const b = ys[Math.min(k + 1, xs.length - 1)];
+  if (a === null || b === null) return a ?? b ?? null;
+  const span = xs[Math.min(k + 1, xs.length - 1)] - xs[k];
+  return span > 0 ? a + ((b - a) * (x - xs[k])) / span : a;
+}
+
 export class TransmissibilityFigure extends FigureBase {
   /**
    * @param {HTMLElement} root
@@ -46,6 +112,7 @@ export class TransmissibilityFigure extends FigureBase {
     /** @type {{name: string, label: string, unit: string}[]} */
     this.responses = plan.responses ?? [];
     const input = String(plan.params?.input ?? 'road');
+    const inputName = input === 'ump' ? 'UMP pair' : 'road elevation';
     this.estimator = String(plan.params?.estimator ?? 'h1') === 'h1' ? 'H1' : 'spectrum ratio';
     const colors = familyColors(this.dampings.length);
     const many = this.nSeeds > 1;
@@ -56,7 +123,7 @@ export class TransmissibilityFigure extends FigureBase {
       group.className = 'study-grid';
       group.dataset.testid = `transmissibility-${r.name}`;
       const h = document.createElement('h3');
-      h.textContent = `${r.label}: ${input === 'ump' ? 'UMP pair' : 'road'} → ${r.label.toLowerCase()}`;
+      h.textContent = `Input ${inputName} → output ${r.label.toLowerCase()}`;
       root.append(h, group);
       /**
        * @param {'mag' | 'phase' | 'coh'} what
@@ -86,9 +153,10 @@ export class TransmissibilityFigure extends FigureBase {
       // The server's unit says per what: "m per m of road".
       const unit = r.unit;
       const note = many ? `Shaded: from the smallest to the largest of the ${this.nSeeds} seeds' estimates.` : undefined;
-      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `${r.label}: magnitude, dB re 1 ${unit}`, xLabel: 'Frequency (Hz)', yLabel: '|H| (dB)', curves: curves('mag'), bands: bands('mag'), bandNote: note, logX: true }, this.yFix);
-      const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `${r.label}: phase`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true }, this.yFix);
-      const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `${r.label}: coherence of the run's estimate`, xLabel: 'Frequency (Hz)', yLabel: 'Coherence γ² (1)', curves: curves('coh'), bands: bands('coh'), bandNote: note, logX: true, height: 160 }, this.yFix);
+      const io = `${inputName} → ${r.label.toLowerCase()}`;
+      const mag = new StudyPlot(group, { id: `tr-${r.name}-mag`, title: `|H|, ${io}: dB re 1 ${unit}`, xLabel: 'Frequency (Hz)', yLabel: `|H| (dB re 1 ${unit})`.length <= 30 ? `|H| (dB re 1 ${unit})` : '|H| (dB)', curves: curves('mag'), bands: bands('mag'), bandNote: note, logX: true }, this.yFix);
+      const phase = new StudyPlot(group, { id: `tr-${r.name}-phase`, title: `Phase, ${io}`, xLabel: 'Frequency (Hz)', yLabel: 'Phase (°)', curves: curves('phase'), logX: true, bandNote: `The model's phase unwrapped; the run's only where γ² ≥ ${PHASE_COHERENCE_MIN}, unwrapped and moved by whole turns next to the model's.` }, this.yFix);
+      const coh = new StudyPlot(group, { id: `tr-${r.name}-coh`, title: `Coherence γ² of the run's estimate, ${io}`, xLabel: 'Frequency (Hz)', yLabel: 'γ² (1)', curves: curves('coh'), bands: bands('coh'), bandNote: note, logX: true, height: 180 }, this.yFix);
       this.plots.push({ mag, phase, coh });
       this.parts.push(mag, phase, coh);
     }
@@ -132,12 +200,16 @@ export class TransmissibilityFigure extends FigureBase {
           const lin = this.plan.linear[j];
           const lx = lin.frequency_hz;
           const lr = responseOf(lin.responses, r.name);
-          if (what !== 'coh') tables.push([lx, (what === 'mag' ? lr?.magnitude : lr?.phase_rad ?? []).map(what === 'mag' ? db : deg)]);
+          const linPhase = unwrapDeg((lr?.phase_rad ?? []).map(deg));
+          if (what !== 'coh') tables.push([lx, what === 'mag' ? (lr?.magnitude ?? []).map(db) : linPhase]);
           const est = this.estimate(r.name, j, what === 'mag' ? 'magnitude' : what === 'phase' ? 'phase_rad' : 'coherence');
           cellsShown += est.seeds.length;
           const s = spread(est.seeds, est.x.length);
           const conv = what === 'mag' ? db : what === 'phase' ? deg : (/** @type {number | null} */ v) => v;
-          tables.push([est.x, s.mean.map(conv)]);
+          if (what === 'phase') {
+            const coh = spread(this.estimate(r.name, j, 'coherence').seeds, est.x.length).mean;
+            tables.push([est.x, shownPhase(est.x, s.mean.map(conv), coh, lx, linPhase)]);
+          } else tables.push([est.x, s.mean.map(conv)]);
           if (many && what !== 'phase') bandTables.push([est.x, s.hi.map(conv)], [est.x, s.lo.map(conv)]);
         });
         const joined = uPlot.join([...tables, ...bandTables].map((t) => (t[0].length ? t : [[NaN], [null]])));
@@ -176,6 +248,11 @@ export class TransmissibilityFigure extends FigureBase {
       if (cell.error) rows.push(['run', cell.damping_ns_per_m, cell.seed, '', '', '', '', '', cell.error.kind]);
     }
     return { columns: ['source', 'damping_ns_per_m', 'seed', 'response', 'frequency_hz', 'magnitude', 'phase_rad', 'coherence', 'stopped'], rows };
+  }
+
+  /** @override: magnitude, phase and coherence of a response side by side */
+  exportLayout() {
+    return { parts: this.plots.flatMap((p) => [p.mag, p.phase, p.coh]), columns: 3 };
   }
 
   /** @override */
