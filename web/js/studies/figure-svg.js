@@ -18,6 +18,8 @@ const SVG_NS = 'http://www.w3.org/2000/svg';
 export const FONT = 'DejaVu Sans, Arial, sans-serif';
 const FONT_PX = 11;
 const ROW_PX = 14;
+/** The x ticks' baseline under the axes (px): clear of the lowest y tick's text. */
+const X_TICK_PX = 17;
 /** Room kept between two text boxes (px). */
 const PAD = 2;
 
@@ -163,8 +165,8 @@ export function plotPart(p, W, plotH) {
   // y ticks first: their widths set the left margin.
   const yTicks = axisTicks(p.yAxis, plotH, 34);
   const yTickW = Math.max(0, ...yTicks.map((t) => textWidth(t.text)));
-  const yLabelLines = wrap(p.yLabel, plotH - 4);
-  const left = 6 + ROW_PX * yLabelLines.length + yTickW + 6;
+  const yLabelLines = wrap(p.yLabel, plotH - 12, FONT_PX, true);
+  const left = 6 + ROW_PX * yLabelLines.length + yTickW + 9;
   const right = 10;
   const pw = W - left - right;
   const xTicksRaw = axisTicks(p.xAxis, pw, 64);
@@ -188,7 +190,7 @@ export function plotPart(p, W, plotH) {
     names.push({ text: g.label, color: g.color, x, row, w });
   }
   const nameRows = names.length ? Math.max(...names.map((n) => n.row)) + 1 : 0;
-  const top = y + 6 + nameRows * ROW_PX + (nameRows ? 2 : 0);
+  const top = y + 10 + nameRows * ROW_PX + (nameRows ? 2 : 0);
   const ox = left;
   const oy = top;
   for (const n of names) out.push(svgText(ox + n.x, top - 4 - (nameRows - 1 - n.row) * ROW_PX, n.text, { fill: n.color, role: 'guide' }));
@@ -209,9 +211,9 @@ export function plotPart(p, W, plotH) {
     if (!(tx >= ox - 0.5 && tx <= ox + pw + 0.5)) continue;
     if (!p.xAxis.categories) out.push(`<line x1="${tx.toFixed(1)}" x2="${tx.toFixed(1)}" y1="${oy}" y2="${oy + plotH}" stroke="#0000001a"/>`);
     xTickRows = Math.max(xTickRows, t.lines.length);
-    t.lines.forEach((line, k) => out.push(svgText(tx, oy + plotH + 14 + k * ROW_PX, line, { anchor: 'middle', tick: k === 0 && !p.xAxis.categories ? { axis: 'x', value: t.value, log: p.xAxis.log } : undefined, role: p.xAxis.categories ? 'category' : undefined })));
+    t.lines.forEach((line, k) => out.push(svgText(tx, oy + plotH + X_TICK_PX + k * ROW_PX, line, { anchor: 'middle', tick: k === 0 && !p.xAxis.categories ? { axis: 'x', value: t.value, log: p.xAxis.log } : undefined, role: p.xAxis.categories ? 'category' : undefined })));
   }
-  const xLabelY = oy + plotH + 14 + xTickRows * ROW_PX + 4;
+  const xLabelY = oy + plotH + X_TICK_PX + xTickRows * ROW_PX + 4;
   out.push(svgText(ox + pw / 2, xLabelY, p.xLabel, { anchor: 'middle', bold: true, role: 'axis-label' }));
   yLabelLines.forEach((line, k) => out.push(svgText(6 + ROW_PX * (k + 1) - 3, oy + plotH / 2, line, { anchor: 'middle', bold: true, rotate: true, role: 'axis-label' })));
   // The data, clipped to the axes.
@@ -398,7 +400,7 @@ export function figureSvg(title, parts, caption, columns) {
   y += 8;
   for (let i = 0; i < parts.length; i += columns) {
     const row = parts.slice(i, i + columns);
-    row.forEach((p, k) => out.push(`<g transform="translate(${12 + k * (colW + 12)} ${y})">\n${p.body}\n</g>`));
+    row.forEach((p, k) => out.push(`<g data-part="${i + k}" transform="translate(${12 + k * (colW + 12)} ${y})">\n${p.body}\n</g>`));
     y += Math.max(...row.map((p) => p.height)) + 10;
   }
   out.push(`<line x1="12" x2="${W - 12}" y1="${y}" y2="${y}" stroke="#c7ccd3"/>`);

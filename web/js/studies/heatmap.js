@@ -26,7 +26,7 @@ import { FONT, axisTicks, svgText, textWidth, wrap } from './figure-svg.js';
  */
 
 /** Room above the map (the colour bar's unit) and under it (ticks and the x label), CSS px. */
-const TOP = 16;
+const TOP = 24;
 const BOTTOM = 38;
 
 /**
@@ -252,7 +252,7 @@ export class Heatmap {
     if (this.spec.valueUnit) {
       ctx.textAlign = 'left';
       ctx.fillStyle = '#1d2330';
-      ctx.fillText(this.spec.valueUnit, bx, L.top - 4);
+      ctx.fillText(this.spec.valueUnit, bx, L.top - 10);
     }
     // Lines over the map (with a white halo), clipped to it; their names on white.
     ctx.save();
@@ -367,7 +367,7 @@ export class Heatmap {
         g.push(svgText(bx + L.barW + 4, ty + 4, t.text, { tick: { axis: 'c', value: t.value } }));
       }
     }
-    if (this.spec.valueUnit) g.push(svgText(bx, L.top - 4, this.spec.valueUnit, { role: 'unit' }));
+    if (this.spec.valueUnit) g.push(svgText(bx, L.top - 10, this.spec.valueUnit, { role: 'unit' }));
     const clip = `hm-${Math.random().toString(36).slice(2, 9)}`;
     g.push(`<defs><clipPath id="${clip}"><rect x="${L.left}" y="${L.top}" width="${L.pw}" height="${L.ph}"/></clipPath></defs><g clip-path="url(#${clip})" fill="none">`);
     for (const line of L.lines) {
