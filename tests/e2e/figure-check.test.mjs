@@ -81,12 +81,23 @@ async function figureFaults(page, svg) {
   for (const t of m.texts) {
     if (!t.axis) continue;
     const key = `${t.part}/${t.axis}`;
-    if (!axes.has(key)) axes.set(key, { values: [], log: t.log });
+    if (!axes.has(key)) axes.set(key, { values: [], texts: [], log: t.log });
     axes.get(key).values.push(Number(t.tick));
+    axes.get(key).texts.push(t.text);
   }
+  /** @param {string} s decimals written */
+  const decimals = (s) => (/\.(\d+)/.exec(s)?.[1].length ?? 0);
   for (const [key, a] of axes) {
     const values = [...a.values].sort((x, y) => x - y);
     if (!ticksAreRound(values, a.log)) faults.push(`ticks of ${key} not round: ${values.join(', ')}`);
+    // No spurious decimals: a log tick as short as its value ("5", "0.5"), a linear axis's
+    // ticks with the decimals of its step ("0.2, 0.4": one; "200": none).
+    const step = values.length > 1 ? values[1] - values[0] : values[0];
+    a.texts.forEach((text, i) => {
+      const v = a.values[i];
+      const want = a.log ? decimals(String(v)) : decimals(String(Number(step.toPrecision(6))));
+      if (decimals(text) !== want || /e/i.test(text)) faults.push(`tick "${text}" of ${key} has spurious or missing decimals`);
+    });
   }
   if (axes.size === 0) faults.push('no ticks found');
   return faults;
@@ -159,5 +170,7 @@ test('figure check: the check finds a label over another, a label outside, ticks
   assert.ok(outside.some((f) => /"outside" outside the figure/.test(f)), `the label outside found: ${outside}`);
   const ticks = await figureFaults(page, svg.replace('</svg>', ['50', '161', '272', '383'].map((v, i) => `<text x="${100 + 60 * i}" y="40" data-axis="x" data-tick="${v}">${v}</text>`).join('') + '</svg>'));
   assert.ok(ticks.some((f) => /ticks of \/x not round: 50, 161, 272, 383/.test(f)), `the ticks found: ${ticks}`);
+  const zeros = await figureFaults(page, svg.replace('</svg>', ['100', '200', '300'].map((v, i) => `<text x="${100 + 60 * i}" y="40" data-axis="x" data-tick="${v}">${v}.0</text>`).join('') + '</svg>'));
+  assert.ok(zeros.some((f) => /tick "200.0" of \/x has spurious/.test(f)), `the decimals found: ${zeros}`);
   await page.close();
 });

@@ -105,12 +105,13 @@ export function svgText(x, y, text, o = {}) {
  * @param {AxisSpec} a
  * @param {number} lengthPx the axis's length, for the count
  * @param {number} spacingPx the least space per tick
+ * @param {number} [minCount] ask for at least this many (a short colour bar still gets two or three)
  * @returns {{value: number, text: string}[]}
  */
-export function axisTicks(a, lengthPx, spacingPx) {
+export function axisTicks(a, lengthPx, spacingPx, minCount = 2) {
   if (a.categories) return a.categories.map((c, i) => ({ value: i + 1, text: c }));
-  const values = a.log ? logTicks(a.min, a.max) : linearTicks(a.min, a.max, Math.max(2, Math.floor(lengthPx / spacingPx)));
-  const texts = tickTexts(values);
+  const values = a.log ? logTicks(a.min, a.max) : linearTicks(a.min, a.max, Math.max(minCount, Math.floor(lengthPx / spacingPx)));
+  const texts = a.log ? values.map((v) => tickTexts([v])[0]) : tickTexts(values);
   return values.map((v, i) => ({ value: v, text: texts[i] }));
 }
 

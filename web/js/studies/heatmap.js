@@ -152,7 +152,7 @@ export class Heatmap {
     const cssH = this.spec.height ?? 220;
     this.domain = this.fixedDomain ?? domainOf(this.values.flat(), this.spec.topSpan);
     const ph = cssH - TOP - BOTTOM;
-    const barTicks = this.domain ? axisTicks({ min: this.domain[0], max: this.domain[1] }, ph, 28) : [];
+    const barTicks = this.domain ? axisTicks({ min: this.domain[0], max: this.domain[1] }, ph, 28, 3) : [];
     const yTicks = cellTicks(ys, ph, 24);
     const left = 18 + Math.max(16, ...yTicks.map((t) => textWidth(t.text))) + 6;
     const barW = 12;
