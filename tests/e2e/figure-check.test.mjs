@@ -7,8 +7,8 @@
 // itself is shown to fail on a figure with a label moved over another, a label outside the
 // canvas and ticks at 50, 161, 272 rpm.
 //
-// With HDDAS_UPDATE_FIGURES=1 the PNGs are also written to docs/figures/page-<study>.png (the
-// reference images web/README.md shows).
+// With HDDAS_UPDATE_FIGURES=1 the PNGs of four of them are also written to
+// docs/figures/page-<study>.png (the reference images web/README.md shows).
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -27,6 +27,9 @@ const STUDIES = {
   bench: 'study=bench&base=spec&segment_s=0.5',
   campbell: 'study=campbell&from_rpm=50&to_rpm=1000&speed_count=6&seeds=1&figure_max_hz=200',
 };
+
+/** The studies whose PNG is kept as a reference image. */
+const REFERENCE = ['sweep', 'compare', 'transmissibility', 'campbell'];
 
 async function version() {
   return (await (await fetch(new URL('api/schema', lab.url))).json())['x-version'];
@@ -149,7 +152,7 @@ for (const name of Object.keys(STUDIES)) {
       assert.match(svg, /data-axis="y" data-tick="0"/, 'the y axis from 0');
     }
     if (name === 'sweep') assert.match(text, /Suspension deflection RMS \(mm\)/, 'lengths in mm, as the Run view');
-    if (process.env.HDDAS_UPDATE_FIGURES === '1') {
+    if (process.env.HDDAS_UPDATE_FIGURES === '1' && REFERENCE.includes(name)) {
       mkdirSync(join(ROOT, 'docs', 'figures'), { recursive: true });
       writeFileSync(join(ROOT, 'docs', 'figures', `page-${name}.png`), png);
     }

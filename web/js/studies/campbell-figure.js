@@ -16,6 +16,15 @@ const ORDER_COLORS = ['#ffffff', '#e69f00', '#cc79a7', '#d55e00'];
 /** The span of ASD coloured per panel (dB), as the command line's figure. */
 const TOP_DB = 60;
 
+/**
+ * The 12× order is not among the plan's orders (1×, p×, 6p×, slot); the driving force and the
+ * load torque show it in the runs (measured: 64, 91 and 118 Hz at 321, 457 and 593 rpm). It
+ * is drawn on a panel when the data has it: at at least half of the speeds, the bin at 12
+ * times the 1× frequency stands ORDER_SEEN_DB above the median of its column.
+ */
+const EXTRA_ORDER = 12;
+const ORDER_SEEN_DB = 10;
+
 /** What the colour can show, per bin, over the seeds that finished. */
 const STATISTICS = /** @type {const} */ ([
   ['mean', 'mean of the seeds'],
@@ -124,6 +133,45 @@ export class CampbellFigure extends FigureBase {
     return [...lines.values()];
   }
 
+  /**
+   * The line of order k over speed (Hz): k times the plan's 1× frequency.
+   * @param {number} k
+   * @returns {[number, number][]}
+   */
+  orderPoints(k) {
+    /** @type {[number, number][]} */
+    const pts = [];
+    (this.plan.rotor_orders_hz ?? []).forEach((/** @type {any[]} */ list, /** @type {number} */ i) => {
+      const one = (list ?? []).find((o) => o?.name === '1×');
+      if (typeof one?.frequency_hz === 'number') pts.push([this.speeds[i], k * one.frequency_hz]);
+    });
+    return pts;
+  }
+
+  /**
+   * Whether order k stands out of a map's columns (see EXTRA_ORDER), in the mean's colours.
+   * @param {Heatmap} map
+   * @param {number} k
+   */
+  orderSeen(map, k) {
+    if (this.statistic !== 'mean') return false;
+    let seen = 0;
+    let columns = 0;
+    this.orderPoints(k).forEach(([, f], i) => {
+      const col = map.values[i] ?? [];
+      const finite = /** @type {number[]} */ (col.filter((v) => typeof v === 'number' && Number.isFinite(v)));
+      if (finite.length < 5 || f > this.freqs[this.freqs.length - 1]) return;
+      columns++;
+      const sorted = [...finite].sort((a, b) => a - b);
+      const median = sorted[Math.floor(sorted.length / 2)];
+      let bin = 0;
+      this.freqs.forEach((v, b) => Math.abs(v - f) < Math.abs(this.freqs[bin] - f) && (bin = b));
+      const near = [col[bin - 1], col[bin], col[bin + 1]].filter((v) => typeof v === 'number');
+      if (near.length && Math.max(.../** @type {number[]} */ (near)) - median >= ORDER_SEEN_DB) seen++;
+    });
+    return columns >= 2 && seen >= columns / 2;
+  }
+
   /** @override */
   draw() {
     const lines = this.lines();
@@ -153,8 +201,9 @@ export class CampbellFigure extends FigureBase {
         } else column = (this.statistic === 'max' ? sp.hi : this.statistic === 'min' ? sp.lo : sp.mean).map(db);
         map.setColumn(i, column);
       });
+      const extra = this.orderSeen(map, EXTRA_ORDER) ? [{ label: `${EXTRA_ORDER}× (in the runs)`, color: '#56b4e9', points: this.orderPoints(EXTRA_ORDER), dashed: false }] : [];
       const stopped = [...this.cells.entries()].filter(([, c]) => c.error).map(([index]) => ({ xi: Math.floor(index / this.nSeeds), yi: 0, text: '✕' }));
-      map.setOverlay(lines, stopped);
+      map.setOverlay([...lines, ...extra], stopped);
       map.draw();
     });
   }

@@ -184,19 +184,17 @@ export function withUnit(label, unit) {
 }
 
 /**
- * An axis title that fits along `lengthPx`: the label with its unit, or its last words with
- * the unit ("RMS (m/s²)") when the whole is longer (the plot's title has it whole).
+ * An axis title that fits along `lengthPx`: the label with its unit, or, when that is longer,
+ * its statistic with the unit ("RMS (m/s²)", "std. dev. (N)"; the plot's title has it whole).
  * @param {string} label
  * @param {string} unit
  * @param {number} lengthPx
  */
 export function fittingLabel(label, unit, lengthPx) {
-  const words = label.split(' ');
-  for (let k = 0; k < words.length; k++) {
-    const t = withUnit(words.slice(k).join(' '), unit);
-    if (textWidth(t, 12, true) <= lengthPx) return t;
-  }
-  return withUnit(words[words.length - 1], unit);
+  const whole = withUnit(label, unit);
+  if (textWidth(whole, 12, true) <= lengthPx) return whole;
+  const statistic = /(RMS|std\. dev\.|peak|mean)$/.exec(label)?.[1] ?? 'value';
+  return withUnit(statistic, unit);
 }
 
 /**

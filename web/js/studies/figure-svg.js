@@ -110,7 +110,10 @@ export function svgText(x, y, text, o = {}) {
  */
 export function axisTicks(a, lengthPx, spacingPx, minCount = 2) {
   if (a.categories) return a.categories.map((c, i) => ({ value: i + 1, text: c }));
-  const values = a.log ? logTicks(a.min, a.max) : linearTicks(a.min, a.max, Math.max(minCount, Math.floor(lengthPx / spacingPx)));
+  let count = Math.max(minCount, Math.floor(lengthPx / spacingPx));
+  let values = a.log ? logTicks(a.min, a.max) : linearTicks(a.min, a.max, count);
+  // A 1-2-5 step can leave one tick in a short range (1.6 to 8 at a step of 5): ask for more.
+  while (!a.log && values.length < 2 && count < 12 && a.max > a.min) values = linearTicks(a.min, a.max, ++count);
   const texts = a.log ? values.map((v) => tickTexts([v])[0]) : tickTexts(values);
   return values.map((v, i) => ({ value: v, text: texts[i] }));
 }
