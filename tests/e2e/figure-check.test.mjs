@@ -146,6 +146,8 @@ for (const name of Object.keys(STUDIES)) {
         assert.equal((svg.match(new RegExp(`>${order.replace(/[()×]/g, (c) => `\\${c}`)}<`, 'g')) ?? []).length, 4, `"${order}" named on every map`);
       }
       assert.ok(!/found no free place/.test(svg));
+      assert.ok((svg.match(/data-axis="x"/g) ?? []).length >= 8, 'round speed ticks on every map (not the speeds of the cells)');
+      assert.ok((svg.match(/data-axis="c"/g) ?? []).length >= 8, 'colour bars with ticks');
     }
     if (name === 'compare') {
       for (const label of ['Suspension deflection', 'Tyre dynamic load RMS', 'Load torque std. dev.']) assert.ok(text.includes(label), `the full name "${label}"`);

@@ -82,6 +82,7 @@ export class CampbellFigure extends FigureBase {
           height: 280,
           topSpan: TOP_DB,
           valueUnit: 'dB',
+          roundTicks: true,
         }),
     );
     this.parts.push(...this.maps);

@@ -23,6 +23,8 @@ import { FONT, axisTicks, svgText, textWidth, wrap } from './figure-svg.js';
  * @property {number} [height] CSS px
  * @property {number} [topSpan] colour only the top span of the values (e.g. 60 dB)
  * @property {string} [valueUnit] the colour's unit, written over the colour bar ("dB", "mm")
+ * @property {boolean} [roundTicks] round ticks on both axes even when the cells are few (a
+ *   Campbell diagram's speeds are a range, not values typed one by one)
  */
 
 /** Room above the map (the colour bar's unit) and under it (ticks and the x label), CSS px. */
@@ -153,14 +155,14 @@ export class Heatmap {
     this.domain = this.fixedDomain ?? domainOf(this.values.flat(), this.spec.topSpan);
     const ph = cssH - TOP - BOTTOM;
     const barTicks = this.domain ? axisTicks({ min: this.domain[0], max: this.domain[1] }, ph, 28, 3) : [];
-    const yTicks = cellTicks(ys, ph, 24);
+    const yTicks = cellTicks(ys, ph, 24, !this.spec.roundTicks);
     const left = 18 + Math.max(16, ...yTicks.map((t) => textWidth(t.text))) + 6;
     const barW = 12;
     const right = 12 + barW + 4 + Math.max(20, ...barTicks.map((t) => textWidth(t.text))) + 6;
     const pw = cssW - left - right;
     const cw = pw / Math.max(1, xs.length);
     const ch = ph / Math.max(1, ys.length);
-    const xTicks = cellTicks(xs, pw, 56);
+    const xTicks = cellTicks(xs, pw, 56, !this.spec.roundTicks);
     /** @param {number} x */
     const px = (x) => left + (fractionalIndex(xs, x) + 0.5) * cw;
     /** @param {number} y */
@@ -454,12 +456,13 @@ function pointsAlong(pts, step) {
  * @param {number[]} values increasing
  * @param {number} lengthPx
  * @param {number} spacingPx
+ * @param {boolean} cells whether few round cells may be labelled with their own values
  * @returns {{value: number, text: string, pos: number, cell: boolean}[]}
  */
-function cellTicks(values, lengthPx, spacingPx) {
+function cellTicks(values, lengthPx, spacingPx, cells) {
   const n = values.length;
   if (n === 0) return [];
-  if (n <= 10 && values.every((v) => Number(v.toPrecision(3)) === v) && lengthPx / n >= spacingPx * 0.6) {
+  if (cells && n <= 10 && values.every((v) => Number(v.toPrecision(3)) === v) && lengthPx / n >= spacingPx * 0.6) {
     return values.map((v, i) => ({ value: v, text: short(v), pos: i + 0.5, cell: true }));
   }
   const lo = values[0];
