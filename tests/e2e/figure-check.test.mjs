@@ -14,7 +14,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { useServerAndBrowser, openPage, ROOT } from './harness.mjs';
+import { useServerAndBrowser, openPage, waitForRuns, ROOT } from './harness.mjs';
 import { ticksAreRound } from '../../web/js/studies/ticks.js';
 
 const lab = useServerAndBrowser();
@@ -35,9 +35,10 @@ async function version() {
   return (await (await fetch(new URL('api/schema', lab.url))).json())['x-version'];
 }
 
-/** Clicks a download button; the file's bytes. */
-async function download(page, testid) {
-  const [d] = await Promise.all([page.waitForEvent('download'), page.getByTestId(testid).click()]);
+/** Clicks a download button (its test id or a locator); the file's bytes. */
+async function download(page, button) {
+  const target = typeof button === 'string' ? page.getByTestId(button) : button;
+  const [d] = await Promise.all([page.waitForEvent('download'), target.click()]);
   return readFileSync(await d.path());
 }
 
@@ -177,5 +178,28 @@ test('figure check: the check finds a label over another, a label outside, ticks
   assert.ok(ticks.some((f) => /ticks of \/x not round: 50, 161, 272, 383/.test(f)), `the ticks found: ${ticks}`);
   const zeros = await figureFaults(page, svg.replace('</svg>', ['100', '200', '300'].map((v, i) => `<text x="${100 + 60 * i}" y="40" data-axis="x" data-tick="${v}">${v}.0</text>`).join('') + '</svg>'));
   assert.ok(zeros.some((f) => /tick "200.0" of \/x has spurious/.test(f)), `the decimals found: ${zeros}`);
+  await page.close();
+});
+
+test('figure check: every Run-view panel’s SVG has no text over another and none outside', async () => {
+  const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await version()}&${SHORT}`);
+  await waitForRuns(page, 1);
+  const bars = page.locator('.export-bar:not(.schematic-export):not(.table-export) button[data-kind="svg"]');
+  const n = await bars.count();
+  assert.ok(n >= 6, `${n} panels`);
+  const check = await lab.context.newPage();
+  const all = [];
+  for (let i = 0; i < n; i++) {
+    const bar = bars.nth(i);
+    await bar.scrollIntoViewIfNeeded();
+    const svg = (await download(page, bar)).toString('utf8');
+    const id = await bar.evaluate((b) => b.closest('.export-bar')?.getAttribute('data-testid') ?? '');
+    // The panels' SVGs carry no tick values (plot-export.js): overlap and inside only here.
+    const faults = (await figureFaults(check, svg)).filter((f) => f !== 'no ticks found');
+    all.push(...faults.map((f) => `${id}: ${f}`));
+  }
+  assert.deepEqual(all, []);
+  assert.deepEqual(errors, []);
+  await check.close();
   await page.close();
 });

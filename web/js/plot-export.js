@@ -166,7 +166,8 @@ export function plotSvg(u, title) {
   }
   out.push('</g>');
   for (const p of marks.placed) {
-    out.push(`<text x="${p.x0.toFixed(1)}" y="${(oy + b.top - 26 + 11 + 12 * p.row).toFixed(1)}" fill="${escapeXml(p.color)}">${escapeXml(p.text)}</text>`);
+    // 10 px: the rows are 12 px apart, and an 11 px line of text is 13 px high (its boxes met).
+    out.push(`<text x="${p.x0.toFixed(1)}" y="${(oy + b.top - 26 + 11 + 12 * p.row).toFixed(1)}" font-size="10" fill="${escapeXml(p.color)}">${escapeXml(p.text)}</text>`);
   }
   // Legend: the series' labels (with units) in their colours.
   shown.forEach((i, k) => {
