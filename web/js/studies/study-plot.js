@@ -90,9 +90,10 @@ function fmt(v) {
  * The axis options of a scale: ticks.js's round ticks, the same as the exported SVG's.
  * @param {'x' | 'y'} scale
  * @param {PlotSpec} spec
+ * @param {(numbered: boolean) => void} [onNumbered] told whether the categories are shown as numbers
  * @returns {Partial<uPlot.Axis>}
  */
-function roundAxis(scale, spec) {
+function roundAxis(scale, spec, onNumbered) {
   const log = scale === 'x' ? !!spec.logX : !!spec.logY;
   const categories = scale === 'x' ? spec.categories : undefined;
   /** @type {Map<number, string>} */
@@ -100,25 +101,32 @@ function roundAxis(scale, spec) {
   return {
     splits: (u, _i, min, max) => {
       const len = scale === 'x' ? u.bbox.width / (devicePixelRatio || 1) : u.bbox.height / (devicePixelRatio || 1);
-      const t = axisTicks({ min, max, log, categories: categories?.map((c) => wrapName(c)) }, len, scale === 'x' ? 64 : 34);
+      // A category's name wrapped to the width of its slot (about 6.5 px a character); where
+      // one of its words is wider than that (a phone), numbered, the names in a key under it.
+      const chars = categories ? Math.floor((len / categories.length - 6) / 6.5) : 0;
+      const numbered = !!categories && categories.some((c) => c.split(' ').some((w) => w.length > chars));
+      if (categories) onNumbered?.(numbered);
+      const shown = categories?.map((c, i) => (numbered ? String(i + 1) : wrapName(c, chars)));
+      const t = axisTicks({ min, max, log, categories: shown }, len, scale === 'x' ? 64 : 34);
       texts = new Map(t.map((k) => [k.value, k.text]));
       return t.map((k) => k.value);
     },
     values: (u, splits) => splits.map((v) => (v == null ? '' : texts.get(v) ?? '')),
-    ...(categories ? { size: 30 + 13 * Math.max(1, ...categories.map((c) => wrapName(c).split('\n').length)), grid: { show: false } } : {}),
+    ...(categories ? { size: (u, values) => 30 + 13 * Math.max(1, ...(values ?? []).map((v) => String(v ?? '').split('\n').length)), grid: { show: false } } : {}),
   };
 }
 
 /**
- * A category's name in lines of at most 14 characters (the axis's multi-line tick).
+ * A category's name in lines of at most `chars` characters (the axis's multi-line tick).
  * @param {string} name
+ * @param {number} chars
  */
-function wrapName(name) {
+function wrapName(name, chars) {
   /** @type {string[]} */
   const lines = [];
   let cur = '';
   for (const w of name.split(' ')) {
-    if (cur && (cur + ' ' + w).length > 14) {
+    if (cur && (cur + ' ' + w).length > chars) {
       lines.push(cur);
       cur = w;
     } else cur = cur ? `${cur} ${w}` : w;
@@ -144,6 +152,8 @@ export class StudyPlot {
     this.hiddenLabels = 0;
     /** @type {{x: number, lo: number, hi: number, bar: number | null}[]} the whiskers of the last draw */
     this.whiskersDrawn = [];
+    /** @type {HTMLParagraphElement | null} the key of numbered categories */
+    this.key = null;
     this.el = document.createElement('div');
     this.el.className = 'panel study-plot';
     this.el.dataset.testid = `study-plot-${spec.id}`;
@@ -189,7 +199,7 @@ export class StudyPlot {
         },
       },
       axes: [
-        { label: spec.xLabel, labelSize: 16, ...roundAxis('x', spec) },
+        { label: spec.xLabel, labelSize: 16, ...roundAxis('x', spec, (numbered) => this.showKey(numbered)) },
         { label: spec.yLabel, labelSize: 16, size: 60, ...roundAxis('y', spec) },
       ],
       legend: { live: true },
@@ -224,6 +234,22 @@ export class StudyPlot {
       if (w !== this.plot.width) this.plot.setSize({ width: w, height: this.plot.height });
     });
     this.resizer.observe(this.el);
+  }
+
+  /**
+   * The key of numbered categories (a narrow plot): "1 Suspension deflection RMS · 2 …".
+   * @param {boolean} numbered
+   */
+  showKey(numbered) {
+    if (!this.spec.categories) return;
+    if (!this.key) {
+      this.key = document.createElement('p');
+      this.key.className = 'hint category-key';
+      this.key.dataset.testid = `category-key-${this.spec.id}`;
+      this.key.textContent = this.spec.categories.map((c, i) => `${i + 1} ${c}`).join(' · ');
+      this.el.appendChild(this.key);
+    }
+    this.key.hidden = !numbered;
   }
 
   /**
