@@ -6,7 +6,7 @@
 // colours the spread instead: the largest or the smallest seed's ASD, or the width of the
 // min–max band (largest over smallest, in dB).
 
-import { FigureBase } from './figure-base.js';
+import { FigureBase, studyDisplayUnit } from './figure-base.js';
 import { Heatmap } from './heatmap.js';
 import { spread } from './spread.js';
 import { modeColor } from '../palette.js';
@@ -15,6 +15,15 @@ import { modeColor } from '../palette.js';
 const ORDER_COLORS = ['#ffffff', '#e69f00', '#cc79a7', '#d55e00'];
 /** The span of ASD coloured per panel (dB), as the command line's figure. */
 const TOP_DB = 60;
+
+/**
+ * The 12× order is not among the plan's orders (1×, p×, 6p×, slot); the driving force and the
+ * load torque show it in the runs (measured: 64, 91 and 118 Hz at 321, 457 and 593 rpm). It
+ * is drawn on a panel when the data has it: at at least half of the speeds, the bin at 12
+ * times the 1× frequency stands ORDER_SEEN_DB above the median of its column.
+ */
+const EXTRA_ORDER = 12;
+const ORDER_SEEN_DB = 10;
 
 /** What the colour can show, per bin, over the seeds that finished. */
 const STATISTICS = /** @type {const} */ ([
@@ -70,8 +79,10 @@ export class CampbellFigure extends FigureBase {
           valueLabel: this.valueLabel(s, 'mean'),
           xs: this.speeds,
           ys: this.freqs,
-          height: 260,
+          height: 280,
           topSpan: TOP_DB,
+          valueUnit: 'dB',
+          roundTicks: true,
         }),
     );
     this.parts.push(...this.maps);
@@ -85,7 +96,7 @@ export class CampbellFigure extends FigureBase {
   valueLabel(s, statistic) {
     if (statistic === 'band') return `largest / smallest of ${this.nSeeds} seeds (dB)`;
     const of = this.nSeeds > 1 ? `, ${STATISTICS.find(([v]) => v === statistic)?.[1]}${statistic === 'mean' ? ` (${this.nSeeds})` : ''}` : '';
-    return `ASD (dB re 1 ${s.unit}${of}), top ${TOP_DB} dB`;
+    return `ASD in dB re 1 ${studyDisplayUnit(s.unit).unit}${of}, top ${TOP_DB} dB`;
   }
 
   /** @param {Statistic} statistic */
@@ -100,26 +111,66 @@ export class CampbellFigure extends FigureBase {
 
   /** The order and mode lines over speed. */
   lines() {
-    /** @type {Map<string, {label: string, color: string, points: [number, number][]}>} */
+    /** @type {Map<string, {label: string, color: string, points: [number, number][], dashed: boolean}>} */
     const lines = new Map();
     /**
      * @param {any[][] | undefined} perSpeed
      * @param {(name: string, k: number) => string} color
      * @param {string} suffix
+     * @param {boolean} dashed
      */
-    const add = (perSpeed, color, suffix) => {
+    const add = (perSpeed, color, suffix, dashed) => {
       (perSpeed ?? []).forEach((list, i) => {
         (list ?? []).forEach((o, k) => {
           if (typeof o?.frequency_hz !== 'number') return;
           const key = `${suffix}:${o.name}`;
-          if (!lines.has(key)) lines.set(key, { label: `${o.name}${suffix}`, color: color(o.name, k), points: [] });
+          if (!lines.has(key)) lines.set(key, { label: `${o.name}${suffix}`, color: color(o.name, k), points: [], dashed });
           lines.get(key)?.points.push([this.speeds[i], o.frequency_hz]);
         });
       });
     };
-    add(this.plan.rotor_orders_hz, (_, k) => ORDER_COLORS[k % ORDER_COLORS.length], '');
-    add(this.plan.natural_frequencies_hz, (name) => modeColor(name), ' mode');
+    add(this.plan.rotor_orders_hz, (_, k) => ORDER_COLORS[k % ORDER_COLORS.length], '', false);
+    add(this.plan.natural_frequencies_hz, (name) => modeColor(name), ' mode', true);
     return [...lines.values()];
+  }
+
+  /**
+   * The line of order k over speed (Hz): k times the plan's 1× frequency.
+   * @param {number} k
+   * @returns {[number, number][]}
+   */
+  orderPoints(k) {
+    /** @type {[number, number][]} */
+    const pts = [];
+    (this.plan.rotor_orders_hz ?? []).forEach((/** @type {any[]} */ list, /** @type {number} */ i) => {
+      const one = (list ?? []).find((o) => o?.name === '1×');
+      if (typeof one?.frequency_hz === 'number') pts.push([this.speeds[i], k * one.frequency_hz]);
+    });
+    return pts;
+  }
+
+  /**
+   * Whether order k stands out of a map's columns (see EXTRA_ORDER), in the mean's colours.
+   * @param {Heatmap} map
+   * @param {number} k
+   */
+  orderSeen(map, k) {
+    if (this.statistic !== 'mean') return false;
+    let seen = 0;
+    let columns = 0;
+    this.orderPoints(k).forEach(([, f], i) => {
+      const col = map.values[i] ?? [];
+      const finite = /** @type {number[]} */ (col.filter((v) => typeof v === 'number' && Number.isFinite(v)));
+      if (finite.length < 5 || f > this.freqs[this.freqs.length - 1]) return;
+      columns++;
+      const sorted = [...finite].sort((a, b) => a - b);
+      const median = sorted[Math.floor(sorted.length / 2)];
+      let bin = 0;
+      this.freqs.forEach((v, b) => Math.abs(v - f) < Math.abs(this.freqs[bin] - f) && (bin = b));
+      const near = [col[bin - 1], col[bin], col[bin + 1]].filter((v) => typeof v === 'number');
+      if (near.length && Math.max(.../** @type {number[]} */ (near)) - median >= ORDER_SEEN_DB) seen++;
+    });
+    return columns >= 2 && seen >= columns / 2;
   }
 
   /** @override */
@@ -127,6 +178,8 @@ export class CampbellFigure extends FigureBase {
     const lines = this.lines();
     this.signals.forEach((s, n) => {
       const map = this.maps[n];
+      // dB re 1 of the display unit (re 1 mm/√Hz: 60 dB above re 1 m/√Hz).
+      const offset = 20 * Math.log10(studyDisplayUnit(s.unit).factor);
       this.speeds.forEach((_, i) => {
         /** @type {(number | null)[][]} */
         const seeds = [];
@@ -137,7 +190,7 @@ export class CampbellFigure extends FigureBase {
         if (seeds.length === 0) return;
         const sp = spread(seeds, this.bins.length);
         /** @param {number | null} v */
-        const db = (v) => (v !== null && v > 0 ? 20 * Math.log10(v) : null);
+        const db = (v) => (v !== null && v > 0 ? 20 * Math.log10(v) + offset : null);
         /** @type {(number | null)[]} */
         let column;
         if (this.statistic === 'band') {
@@ -149,8 +202,9 @@ export class CampbellFigure extends FigureBase {
         } else column = (this.statistic === 'max' ? sp.hi : this.statistic === 'min' ? sp.lo : sp.mean).map(db);
         map.setColumn(i, column);
       });
+      const extra = this.orderSeen(map, EXTRA_ORDER) ? [{ label: `${EXTRA_ORDER}× (in the runs)`, color: '#56b4e9', points: this.orderPoints(EXTRA_ORDER), dashed: false }] : [];
       const stopped = [...this.cells.entries()].filter(([, c]) => c.error).map(([index]) => ({ xi: Math.floor(index / this.nSeeds), yi: 0, text: '✕' }));
-      map.setOverlay(lines, stopped);
+      map.setOverlay([...lines, ...extra], stopped);
       map.draw();
     });
   }
