@@ -58,6 +58,19 @@ export function displayUnit(name) {
 }
 
 /**
+ * The display unit of the quantities whose SI unit is `si` ("m" → mm), as the hello's signals
+ * give it (core's `Signal::display_of_unit`: every signal of one SI unit has the same display
+ * unit): for a study's result, which names its unit but is not a signal. Factor 1 and the SI
+ * unit itself where no signal of that unit was sent.
+ * @param {string} si
+ * @returns {Display}
+ */
+export function displayOfUnit(si) {
+  for (const d of known.values()) if (d.si === si && si !== '') return d;
+  return { factor: 1, unit: si, si };
+}
+
+/**
  * An SI value in the named quantity's display unit (null and non-numbers as null).
  * @param {number | null | undefined} v
  * @param {string} name

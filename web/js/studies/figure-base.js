@@ -7,7 +7,7 @@
 import { YAxisFix } from './y-axis-fix.js';
 import { plotColors } from '../palette.js';
 import { viridis, rgbHex } from './color-scale.js';
-import { displayUnit } from '../format.js';
+import { displayOfUnit } from '../units.js';
 import { textWidth } from './figure-svg.js';
 
 /**
@@ -152,15 +152,15 @@ export function familyColors(n) {
 /**
  * The unit a study figure shows a quantity in, and the factor from the server's SI unit: the
  * Run view's display units (metres as millimetres), also under a spectral density's "/√Hz".
- * The one place the study figures ask for a display unit: when the signal table sends the
- * display unit beside each signal, this call is the one to switch to it.
+ * The one place the study figures ask for a display unit; the unit comes from the signal table
+ * through the hello (units.js), the page defines none of its own.
  * @param {string} unit the server's unit ("m", "m/√Hz", "N")
  * @returns {{factor: number, unit: string}}
  */
 export function studyDisplayUnit(unit) {
   const density = /\/√Hz$/.exec(unit ?? '');
   const base = density ? unit.slice(0, density.index) : unit;
-  const d = displayUnit(base);
+  const d = displayOfUnit(base);
   const shown = d.unit === '–' ? '1' : d.unit;
   return { factor: d.factor, unit: density ? `${shown}/√Hz` : shown };
 }
