@@ -533,3 +533,100 @@ fn overdamped_and_merged_modes_at_8040_are_reported_as_such() {
         }
     }
 }
+
+fn rigid_ring(spec: RunSpec) -> RunSpec {
+    let mut spec = spec;
+    spec.vehicle.tyre_model = hddas_core::params::TyreModel::RigidRing;
+    spec
+}
+
+/// The tread ring's mode is in the list exactly when the rigid-ring tyre is: after the vertical
+/// modes, which it leaves as they were (the rotation does not act back on them), in every
+/// model variant.
+#[test]
+fn the_tread_ring_mode_is_listed_only_with_the_rigid_ring_tyre() {
+    use hddas_core::analysis::linear_model::TREAD_RING;
+    for model in [ModelVariant::HddAs, ModelVariant::Traditional3Dof, ModelVariant::Traditional2Dof] {
+        let brush = LinearModel::new(&spec(model, 2300.0), K_UMP).modes();
+        assert!(brush.iter().all(|m| m.name != TREAD_RING), "{model:?}: {brush:?}");
+        let ring = LinearModel::new(&rigid_ring(spec(model, 2300.0)), K_UMP).modes();
+        assert_eq!(ring.len(), brush.len() + 1, "{model:?}");
+        assert_eq!(&ring[..brush.len()], &brush[..], "{model:?}: the vertical modes unchanged");
+        let m = ring.last().unwrap();
+        assert_eq!(m.name, TREAD_RING);
+        assert_eq!(m.dofs, ["rim", "tread ring"]);
+        assert_eq!(m.kind, ModeKind::Underdamped);
+        assert!(m.stable && m.damping_ratio > 0.0 && m.damping_ratio < 0.3, "{m:?}");
+        // Between the ring held (28.3 Hz) and the free two-inertia mode (40.05 Hz).
+        assert!((28.0..40.0).contains(&m.natural_frequency_hz), "{m:?}");
+    }
+}
+
+/// With the road's hold (c_t), the motor and the loop removed, the ring mode is the free
+/// two-inertia mode of `TreadRing`: (1/2π)√(k_θ(1/J_ring + 1/J_wheel)) and c_θ/(2√(k_θ J_eff));
+/// with the ring held by the road (c_t → ∞) and the motor removed, (1/2π)√(k_θ/J_wheel) and
+/// c_θ/(2√(k_θ J_wheel)), the rim on the spring alone.
+#[test]
+fn the_tread_ring_mode_reduces_to_the_closed_forms_of_its_spring_and_inertias() {
+    use hddas_core::analysis::linear_model::RingRotation;
+    use hddas_core::model::tread_ring::TreadRing;
+    let s = rigid_ring(RunSpec::default());
+    let base = RingRotation::for_spec(&s).unwrap();
+    let motorless = RingRotation {
+        emf_constant_v_s_per_rad: 0.0,
+        speed_kp_v_s_per_rad: 0.0,
+        speed_ki_v_per_rad: 0.0,
+        friction_n_m_s_per_rad: 0.0,
+        ..base.clone()
+    };
+    let free = RingRotation { road_damping_n_m_s_per_rad: 0.0, ..motorless.clone() }.mode();
+    let ring = TreadRing::new(&s.vehicle, s.motor.inertia_kg_m2);
+    assert_close("free f_n", free.natural_frequency_hz, ring.free_mode_hz(), 1e-9);
+    assert_close("free ζ", free.damping_ratio, ring.free_mode_damping_ratio(), 1e-9);
+    assert_close("free f_n at the defaults", free.natural_frequency_hz, 40.05, 1e-3);
+    // The free mode turns rim and ring against each other in the ratio of their inertias.
+    assert_close(
+        "free shape",
+        -free.shape[1] / free.shape[0],
+        ring.wheel_inertia_kg_m2 / ring.ring_inertia_kg_m2,
+        1e-6,
+    );
+    let held = RingRotation { road_damping_n_m_s_per_rad: 1.0e9, ..motorless }.mode();
+    let (k, c, jw) = (ring.stiffness_n_m_per_rad, ring.damping_n_m_s_per_rad, ring.wheel_inertia_kg_m2);
+    let closed = (k / jw).sqrt() / (2.0 * std::f64::consts::PI);
+    assert_close("held f_n", held.natural_frequency_hz, closed, 1e-6);
+    assert_close("held f_n at the defaults", held.natural_frequency_hz, 28.3, 1e-3);
+    assert_close("held ζ", held.damping_ratio, c / (2.0 * (k * jw).sqrt()), 1e-5);
+    assert!(held.shape[1].abs() < 1e-6, "the ring stands still: {:?}", held.shape);
+}
+
+/// The motor and its speed loop stiffen the rim: at the defaults the ring mode is at 32 Hz,
+/// above the 28.3 Hz of the rim on k_θ alone (29 Hz with the loop's gains at zero, where the
+/// back-EMF only damps); the loop's share falls to nothing as its gains go to zero, and a
+/// saturated loop (at 1000 rpm on a 40 V link) has none.
+#[test]
+fn the_speed_loop_raises_the_tread_ring_mode_and_its_share_vanishes_with_the_gains() {
+    use hddas_core::analysis::linear_model::RingRotation;
+    let s = rigid_ring(RunSpec::default());
+    let with = RingRotation::for_spec(&s).unwrap();
+    let f = |r: &RingRotation| r.mode().natural_frequency_hz;
+    let open = RingRotation { speed_kp_v_s_per_rad: 0.0, speed_ki_v_per_rad: 0.0, ..with.clone() };
+    assert!((31.5..32.5).contains(&f(&with)), "with the loop: {}", f(&with));
+    assert!((28.5..29.5).contains(&f(&open)), "without: {}", f(&open));
+    let mut last = f(&with);
+    for scale in [0.1, 0.01, 0.001] {
+        let weak = RingRotation {
+            speed_kp_v_s_per_rad: scale * with.speed_kp_v_s_per_rad,
+            speed_ki_v_per_rad: scale * with.speed_ki_v_per_rad,
+            ..with.clone()
+        };
+        let fw = f(&weak);
+        assert!(fw < last && fw > f(&open), "gains × {scale}: {fw}");
+        last = fw;
+    }
+    assert_close("gains × 0.001", last, f(&open), 1e-3);
+    let mut saturated = RunSpec { speed_rpm: 1000.0, ..s.clone() };
+    saturated.motor.dc_link_voltage_v = 40.0;
+    let sat = RingRotation::for_spec(&saturated).unwrap();
+    assert_eq!((sat.speed_kp_v_s_per_rad, sat.speed_ki_v_per_rad), (0.0, 0.0));
+}

@@ -50,7 +50,9 @@ pub enum ModeKind {
 /// One mode of the linearised model.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
-    /// Readable name: "body", "wheel hop" or "rotor–stator".
+    /// Readable name: "body", "wheel hop" or "rotor–stator" (vertical), or "tread ring" (the
+    /// rim turning against the rigid-ring tyre's belt on k_θ, with that tyre only;
+    /// [`RingRotation`]).
     pub name: String,
     /// Undamped natural frequency (Hz), √(ω²)/2π of K φ = ω² M φ. Negative (−√|ω²|/2π) when
     /// ω² < 0, i.e. when the stiffness is not positive definite (k_ump ≥ k_b) and the mode
@@ -168,6 +170,9 @@ pub struct LinearModel {
     pub tire_damping_ns_per_m: f64,
     /// Sprung mass m_s (kg).
     pub sprung_mass_kg: f64,
+    /// The tread ring's rotation with the rigid-ring tyre (`None` with the brush tyre): its
+    /// mode is listed after the vertical ones.
+    pub ring: Option<RingRotation>,
 }
 
 /// Cap on the QR sweeps of the eigen-solvers; a 6×6 system converges in a few dozen.
@@ -213,6 +218,7 @@ impl LinearModel {
             tire_stiffness_n_per_m: kt,
             tire_damping_ns_per_m: ct,
             sprung_mass_kg: ms,
+            ring: RingRotation::for_spec(spec),
         };
         match spec.model {
             ModelVariant::Traditional2Dof => base(
@@ -333,13 +339,25 @@ impl LinearModel {
         eig.iter().all(|l| l.re <= 1e-9 * scale)
     }
 
-    /// Modes sorted by undamped frequency and named "body", "wheel hop", "rotor–stator". A model
-    /// that is not [`well posed`](Self::is_well_posed) gets NaN modes.
+    /// The vertical modes sorted by undamped frequency and named "body", "wheel hop",
+    /// "rotor–stator", then, with the rigid-ring tyre, the [`tread ring`](RingRotation::mode)'s
+    /// rotational mode. A model that is not [`well posed`](Self::is_well_posed) gets NaN modes.
+    /// The rotation does not act back on the vertical motion (it sees the vertical loads only
+    /// through f F_z, a term of its input), so the state matrix of the two together is block
+    /// triangular and its eigenvalues are those of the two blocks: each block's modes are
+    /// modes of the whole.
+    pub fn modes(&self) -> Vec<Mode> {
+        let mut modes = self.vertical_modes();
+        modes.extend(self.ring.as_ref().map(RingRotation::mode));
+        modes
+    }
+
+    /// The vertical modes alone (see [`Self::modes`]).
     ///
     /// Each undamped shape is matched to the damped eigenvalue (a conjugate pair, or two real
     /// roots when overdamped) whose displacement eigenvector resembles it most in the mass-weighted
     /// modal assurance criterion |φᵀMψ|² / (φᵀMφ · ψᴴMψ), so the pairing survives any damping.
-    pub fn modes(&self) -> Vec<Mode> {
+    pub fn vertical_modes(&self) -> Vec<Mode> {
         let solved = self.is_well_posed().then(|| self.undamped_modes().zip(self.damped_units())).flatten();
         let Some((undamped, singles)) = solved else {
             return self.undefined_modes();
@@ -631,3 +649,294 @@ pub fn log_frequencies_hz(f_min: f64, f_max: f64, count: usize) -> Vec<f64> {
 
 /// Level 20·log₁₀|H| (dB) of a magnitude |H|; the same as [`super::spectrum::to_db`].
 pub use super::spectrum::to_db as decibels;
+
+/// Name of the tread ring's rotational mode in [`LinearModel::modes`].
+pub const TREAD_RING: &str = "tread ring";
+
+/// The rotation of rim and tread ring with the rigid-ring tyre (`core/src/model/tread_ring.rs`),
+/// linearised about the steady run at the spec's speed: the rim (with the rotor) turns against
+/// the ring on the torsional spring k_θ and damper c_θ, the tyre's slip ties the ring to the
+/// road, and the motor, fed by the speed loop, drives the rim. With the state
+/// y = (i, ω, φ, ω_ring, ∫e_ω [, v]), i the current of the conducting phase pair (A), ω the
+/// rim's speed, φ = θ_rim − θ_ring the twist and e_ω = ω_ref − ω the speed error:
+///
+/// ```text
+/// 2L₁ di/dt      = −2R i − (K_p + 2K_e) ω + K_i ∫e_ω          (u* = K_p e_ω + K_i ∫e_ω, back-EMF 2K_e ω)
+/// J_wheel dω/dt  = 2K_e i − k_θ φ − c_θ (ω − ω_ring) − B ω
+/// dφ/dt          = ω − ω_ring
+/// J_ring dω_ring/dt = k_θ φ + c_θ (ω − ω_ring) − c_t ω_ring [+ (C_s r/v) δv]
+/// d∫e_ω/dt       = −ω
+/// m dv/dt        = (C_s r/v) ω_ring − (C_s/v + ¼ρC_dA v) δv    (vehicle DOF only)
+/// ```
+///
+/// about the two-phase conduction of the trapezoidal BLDC drive (`docs/model.md` §2, averaged
+/// over the commutation: the pair's torque 2K_e i, its back-EMF 2K_e ω), at zero slip, where
+/// the brush force's slope is C_s (its value at the static load, for either contact length) and
+/// the slip s = (ω_ring r − v)/max(ω_ring r, v, v_min) gives the tyre's moment r F_x the slope
+/// c_t = C_s r²/max(v, v_min) (N·m·s/rad) in ω_ring: to the ring the road is a damper. When the
+/// steady command reaches the DC-link voltage (or 0) the loop is saturated and its gains drop
+/// out (K_p = K_i = 0). The mode is the complex pair of the state matrix whose eigenvector
+/// holds the largest share of the twist's energy ½k_θ|φ|² (of ½(2L₁)|i|² + ½J_wheel|ω|² +
+/// ½k_θ|φ|² + ½J_ring|ω_ring|² + ½m|δv|²); two real roots when it is overdamped.
+///
+/// Closed forms it reduces to (tested): with the road, the motor and the loop removed (c_t = 0,
+/// K_e = K_p = K_i = 0, B = 0) the free two-inertia mode (1/2π)√(k_θ(1/J_ring + 1/J_wheel))
+/// (40.05 Hz at the defaults) with ζ = c_θ/(2√(k_θ J_eff)); with the ring held (c_t → ∞) and
+/// the motor removed, (1/2π)√(k_θ/J_wheel) (28.3 Hz). The default motor and speed loop stiffen
+/// the rim: 32.0 Hz at 500 rpm (29 Hz with the loop's gains at zero, the back-EMF's damping
+/// alone; `docs/model.md` §6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RingRotation {
+    /// J_wheel = J − J_ring, rotor and rim (kg·m²).
+    pub wheel_inertia_kg_m2: f64,
+    /// J_ring (kg·m²).
+    pub ring_inertia_kg_m2: f64,
+    /// k_θ (N·m/rad).
+    pub stiffness_n_m_per_rad: f64,
+    /// c_θ (N·m·s/rad).
+    pub damping_n_m_s_per_rad: f64,
+    /// c_t = C_s r²/max(v, v_min), the slope of the tyre's moment r F_x in ω_ring (N·m·s/rad).
+    pub road_damping_n_m_s_per_rad: f64,
+    /// B, the rotor's bearing and seal drag (N·m·s/rad).
+    pub friction_n_m_s_per_rad: f64,
+    /// Phase resistance R (Ω).
+    pub resistance_ohm: f64,
+    /// Phase inductance L₁ (H).
+    pub inductance_h: f64,
+    /// Back-EMF constant K_e of one phase on its flat top (V·s/rad).
+    pub emf_constant_v_s_per_rad: f64,
+    /// Speed-loop K_p (V·s/rad), 0 when the loop is saturated.
+    pub speed_kp_v_s_per_rad: f64,
+    /// Speed-loop K_i (V/rad), 0 when the loop is saturated.
+    pub speed_ki_v_per_rad: f64,
+    /// With the vehicle DOF: the quarter mass m (kg), the slope C_s r/max(v, v_min) of F_x in
+    /// ω_ring (N·s/rad) and its slope −(C_s/max(v, v_min) + ¼ρC_dA v) in v together with the
+    /// drag's (N·s/m).
+    pub vehicle: Option<RingVehicle>,
+}
+
+/// The vehicle-speed state's part of [`RingRotation`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingVehicle {
+    /// Quarter mass m_s + m_st + m_r (kg).
+    pub mass_kg: f64,
+    /// ∂F_x/∂ω_ring = C_s r/max(v, v_min) (N·s/rad).
+    pub force_per_ring_speed_n_s_per_rad: f64,
+    /// −∂(F_x − drag)/∂v = C_s/max(v, v_min) + ¼ρC_dA v (N·s/m).
+    pub force_damping_ns_per_m: f64,
+}
+
+impl RingRotation {
+    /// The ring of `spec` linearised at its speed, `None` with the brush tyre.
+    pub fn for_spec(spec: &RunSpec) -> Option<Self> {
+        if spec.vehicle.tyre_model != crate::params::TyreModel::RigidRing {
+            return None;
+        }
+        let v = &spec.vehicle;
+        let m = &spec.motor;
+        let ring = crate::model::tread_ring::TreadRing::new(v, m.inertia_kg_m2);
+        let speed = spec.vehicle_speed_mps();
+        let slip_denominator = speed.max(v.slip_min_speed_mps);
+        let cs = v.slip_stiffness_n();
+        let r = v.rolling_radius_m;
+        let vehicle_dof = spec.longitudinal == crate::spec::LongitudinalModel::VehicleDof;
+        // The steady command, as the run starts (`Plant::initial_state`): the current that
+        // carries the tyre's moment and the drag, and the voltage that drives it.
+        let omega = speed / r;
+        let drag = if vehicle_dof { v.quarter_drag_n(speed) } else { 0.0 };
+        let steady_torque =
+            (drag + v.rolling_resistance_coeff * v.static_tire_load_n()) * r + m.friction_n_m_s_per_rad * omega;
+        let current = steady_torque / (2.0 * m.emf_constant_v_s_per_rad);
+        let command = 2.0 * m.phase_resistance_ohm * current + 2.0 * m.emf_constant_v_s_per_rad * omega;
+        let open = !(command > 0.0 && command < m.dc_link_voltage_v);
+        Some(Self {
+            wheel_inertia_kg_m2: ring.wheel_inertia_kg_m2,
+            ring_inertia_kg_m2: ring.ring_inertia_kg_m2,
+            stiffness_n_m_per_rad: ring.stiffness_n_m_per_rad,
+            damping_n_m_s_per_rad: ring.damping_n_m_s_per_rad,
+            road_damping_n_m_s_per_rad: cs * r * r / slip_denominator,
+            friction_n_m_s_per_rad: m.friction_n_m_s_per_rad,
+            resistance_ohm: m.phase_resistance_ohm,
+            inductance_h: m.inductance_h,
+            emf_constant_v_s_per_rad: m.emf_constant_v_s_per_rad,
+            speed_kp_v_s_per_rad: if open { 0.0 } else { m.speed_kp_v_s_per_rad },
+            speed_ki_v_per_rad: if open { 0.0 } else { m.speed_ki_v_per_rad },
+            vehicle: vehicle_dof.then(|| RingVehicle {
+                mass_kg: v.quarter_mass_kg(),
+                force_per_ring_speed_n_s_per_rad: cs * r / slip_denominator,
+                force_damping_ns_per_m: cs / slip_denominator
+                    + 0.25 * v.air_density_kg_per_m3 * v.drag_area_m2 * speed.abs(),
+            }),
+        })
+    }
+
+    /// Names of the state's components, in [`Self::state_matrix`]'s order.
+    pub fn state_names(&self) -> Vec<&'static str> {
+        let mut names = vec!["current", "rim speed", "twist", "ring speed", "speed-error integral"];
+        if self.vehicle.is_some() {
+            names.push("vehicle speed");
+        }
+        names
+    }
+
+    /// The state matrix A of ẏ = A y (SI units, the state as in the type's description).
+    pub fn state_matrix(&self) -> DMatrix<f64> {
+        let n = if self.vehicle.is_some() { 6 } else { 5 };
+        let (two_l, two_r, two_ke) =
+            (2.0 * self.inductance_h, 2.0 * self.resistance_ohm, 2.0 * self.emf_constant_v_s_per_rad);
+        let (jw, jr) = (self.wheel_inertia_kg_m2, self.ring_inertia_kg_m2);
+        let (k, c, ct) = (self.stiffness_n_m_per_rad, self.damping_n_m_s_per_rad, self.road_damping_n_m_s_per_rad);
+        let mut a = DMatrix::zeros(n, n);
+        // Current: 2L₁ di/dt = −2R i − (K_p + 2K_e) ω + K_i ∫e_ω.
+        a[(0, 0)] = -two_r / two_l;
+        a[(0, 1)] = -(self.speed_kp_v_s_per_rad + two_ke) / two_l;
+        a[(0, 4)] = self.speed_ki_v_per_rad / two_l;
+        // Rim.
+        a[(1, 0)] = two_ke / jw;
+        a[(1, 1)] = -(c + self.friction_n_m_s_per_rad) / jw;
+        a[(1, 2)] = -k / jw;
+        a[(1, 3)] = c / jw;
+        // Twist.
+        a[(2, 1)] = 1.0;
+        a[(2, 3)] = -1.0;
+        // Ring.
+        a[(3, 1)] = c / jr;
+        a[(3, 2)] = k / jr;
+        a[(3, 3)] = -(c + ct) / jr;
+        // Speed-error integral (a saturated loop has K_i = 0, and the integral drops out).
+        a[(4, 1)] = -1.0;
+        if let Some(veh) = &self.vehicle {
+            // The tyre's moment r F_x falls with v as F_x does: ∂(r F_x)/∂v = −C_s r/max(v, v_min).
+            // The ring: r F_x falls with v as F_x does, ∂(r F_x)/∂v = −C_s r/max(v, v_min), the same
+            // number as ∂F_x/∂ω_ring.
+            a[(3, 5)] = veh.force_per_ring_speed_n_s_per_rad / jr;
+            a[(5, 3)] = veh.force_per_ring_speed_n_s_per_rad / veh.mass_kg;
+            a[(5, 5)] = -veh.force_damping_ns_per_m / veh.mass_kg;
+        }
+        a
+    }
+    /// Energy weights of the state's components: ½ w |y_j|² is the energy (J) the component
+    /// stores (2L₁ for the pair's current, the inertias, k_θ for the twist, m for the vehicle's
+    /// speed; 0 for the integral, which stores none).
+    fn energy_weights(&self) -> Vec<f64> {
+        let mut w = vec![
+            2.0 * self.inductance_h,
+            self.wheel_inertia_kg_m2,
+            self.stiffness_n_m_per_rad,
+            self.ring_inertia_kg_m2,
+            0.0,
+        ];
+        if let Some(veh) = &self.vehicle {
+            w.push(veh.mass_kg);
+        }
+        w
+    }
+
+    /// Share of the twist's energy in the motion of eigenvector `psi` (-).
+    fn twist_share(&self, psi: &DVector<Complex64>) -> f64 {
+        let w = self.energy_weights();
+        let total: f64 = psi.iter().zip(&w).map(|(z, w)| w * z.norm_sqr()).sum();
+        if total > 0.0 { self.stiffness_n_m_per_rad * psi[2].norm_sqr() / total } else { 0.0 }
+    }
+
+    /// The tread ring's mode, named [`TREAD_RING`]: the natural frequency is |λ|/2π of the
+    /// chosen eigenvalue λ of [`Self::state_matrix`] (there is no undamped counterpart: the
+    /// road's hold on the ring is a damper), the damped frequency Im λ/2π, ζ = −Re λ/|λ|. The
+    /// shape is over the angles of rim and ring (θ = ω/λ), the rim's real and the largest
+    /// entry 1. NaN numbers when the eigen-solver fails (non-finite parameters).
+    pub fn mode(&self) -> Mode {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let a = self.state_matrix();
+        let dofs = vec!["rim".to_string(), "tread ring".to_string()];
+        let finite = a.iter().all(|x| x.is_finite());
+        let eig = finite.then(|| Schur::try_new(a.clone(), f64::EPSILON, MAX_ITERATIONS)).flatten();
+        let Some(eig) = eig.map(|s| s.complex_eigenvalues()) else {
+            return Mode {
+                name: TREAD_RING.to_string(),
+                natural_frequency_hz: f64::NAN,
+                kind: ModeKind::Underdamped,
+                damped_frequency_hz: Some(f64::NAN),
+                time_constants_s: None,
+                damping_ratio: f64::NAN,
+                shape: vec![f64::NAN; 2],
+                dofs,
+                damped_natural_frequency_hz: f64::NAN,
+                merged_with: Vec::new(),
+                stable: false,
+            };
+        };
+        let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max).max(1e-300);
+        let vector = |l: Complex64| null_vector(&a, l);
+        let mut pairs: Vec<(Complex64, DVector<Complex64>, f64)> = eig
+            .iter()
+            // A pair closer to the real axis than this (relative to itself: the road's hold can
+            // put a real root orders of magnitude above the ring's) is a double real root split
+            // by rounding.
+            .filter(|l| l.im > 1e-6 * l.norm())
+            .map(|&l| {
+                let psi = vector(l);
+                let share = self.twist_share(&psi);
+                (l, psi, share)
+            })
+            .collect();
+        pairs.sort_by(|x, y| y.2.total_cmp(&x.2));
+        let mut reals: Vec<(Complex64, DVector<Complex64>, f64)> = eig
+            .iter()
+            .filter(|l| l.im.abs() <= 1e-6 * l.norm())
+            .map(|&l| {
+                let l = Complex64::new(l.re, 0.0);
+                let psi = vector(l);
+                let share = self.twist_share(&psi);
+                (l, psi, share)
+            })
+            .collect();
+        reals.sort_by(|x, y| y.2.total_cmp(&x.2));
+        let (roots, psi) = match pairs.first() {
+            Some((l, psi, _)) => (vec![*l], psi.clone()),
+            None => (vec![reals[0].0, reals[1].0], reals[0].1.clone()),
+        };
+        let (omega_n, zeta, kind, damped, taus) = match roots.as_slice() {
+            [l] => (l.norm(), -l.re / l.norm(), ModeKind::Underdamped, Some(l.im / two_pi), None),
+            [p, q] => {
+                let omega_n = (p.re * q.re).abs().sqrt();
+                let (t1, t2) = (-1.0 / p.re, -1.0 / q.re);
+                let taus = if t1.abs() <= t2.abs() { [t1, t2] } else { [t2, t1] };
+                (omega_n, -(p.re + q.re) / (2.0 * omega_n), ModeKind::Overdamped, None, Some(taus))
+            }
+            _ => unreachable!("one complex root or two real ones"),
+        };
+        // Angles from the speeds: θ = ω/λ; the rim's made real, the largest scaled to 1.
+        let lambda = roots[0];
+        let angles = [psi[1] / lambda, psi[3] / lambda];
+        let rim_phase =
+            if angles[0].norm() > 0.0 { angles[0].conj() / angles[0].norm() } else { Complex64::new(1.0, 0.0) };
+        let real: Vec<f64> = angles.iter().map(|z| (z * rim_phase).re).collect();
+        let largest = real.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+        let shape = real.iter().map(|x| if largest != 0.0 { x / largest } else { *x }).collect();
+        Mode {
+            name: TREAD_RING.to_string(),
+            natural_frequency_hz: omega_n / two_pi,
+            kind,
+            damped_frequency_hz: damped,
+            time_constants_s: taus,
+            damping_ratio: zeta,
+            shape,
+            dofs,
+            damped_natural_frequency_hz: omega_n / two_pi,
+            merged_with: Vec::new(),
+            stable: roots.iter().all(|l| l.re <= 1e-9 * scale),
+        }
+    }
+}
+
+/// Null vector of A − λI (the eigenvector of λ), from the smallest singular value.
+fn null_vector(a: &DMatrix<f64>, lambda: Complex64) -> DVector<Complex64> {
+    let n = a.nrows();
+    let shifted = a.map(|x| Complex64::new(x, 0.0)) - DMatrix::from_diagonal_element(n, n, lambda);
+    let svd = shifted.svd(false, true);
+    let v_t = svd.v_t.expect("requested V^H");
+    let smallest = (0..svd.singular_values.len())
+        .min_by(|&p, &q| svd.singular_values[p].total_cmp(&svd.singular_values[q]))
+        .expect("non-empty matrix");
+    v_t.row(smallest).transpose().map(|z| z.conj())
+}

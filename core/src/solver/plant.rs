@@ -483,6 +483,66 @@ mod tests {
         }
     }
 
+    /// The tread ring's linear model (`LinearModel`'s ring mode) is the Jacobian of this
+    /// right-hand side: at the steady start of a flat road (mid-sector, so the pair's back-EMF
+    /// is on its flat top), central differences of the current, rim, twist, ring, integral (and
+    /// vehicle-speed) rates give `RingRotation::state_matrix` entry by entry.
+    #[test]
+    fn the_ring_rotations_linear_model_is_the_jacobian_of_the_right_hand_side() {
+        use crate::analysis::linear_model::RingRotation;
+        for longitudinal in [LongitudinalModel::PrescribedSpeed, LongitudinalModel::VehicleDof] {
+            let spec = rigid_ring_spec(longitudinal);
+            let plant = Plant::new(&spec);
+            let mut y0 = plant.initial_state();
+            // θ_e mid-sector: π/2 + π/6, the middle of the sector that starts at π/2.
+            y0[THETA] = (std::f64::consts::FRAC_PI_6) / plant.pole_pairs;
+            let mode = plant.mode_for(&y0);
+            let current = y0[IA..IA + 3].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            y0[IA..IA + 3].fill(0.0);
+            y0[IA + mode.high] = current;
+            y0[IA + mode.low] = -current;
+            assert_eq!(plant.mode_for(&y0), mode);
+            let vehicle = longitudinal == LongitudinalModel::VehicleDof;
+            let n = if vehicle { 6 } else { 5 };
+            // Reduced state → full state, and the reduced rates of a full derivative.
+            let put = |y: &mut State, j: usize, d: f64| match j {
+                0 => {
+                    y[IA + mode.high] += d;
+                    y[IA + mode.low] -= d;
+                }
+                1 => y[OMEGA] += d,
+                2 => y[RING_TWIST] += d,
+                3 => y[RING_OMEGA] += d,
+                4 => y[INTEGRAL] += d,
+                _ => y[VEH_V] += d,
+            };
+            let rates = |dy: &State| {
+                let all = [dy[IA + mode.high], dy[OMEGA], dy[RING_TWIST], dy[RING_OMEGA], dy[INTEGRAL], dy[VEH_V]];
+                all[..n].to_vec()
+            };
+            let scale = [current, y0[OMEGA], y0[RING_TWIST], y0[RING_OMEGA], 1.0, y0[VEH_V]];
+            let linear = RingRotation::for_spec(&spec).unwrap().state_matrix();
+            for j in 0..n {
+                let d = 1e-6 * scale[j];
+                let (mut up, mut down) = (y0, y0);
+                put(&mut up, j, d);
+                put(&mut down, j, -d);
+                let (r_up, r_down) =
+                    (rates(&plant.derivatives(0.0, &up, &mode).0), rates(&plant.derivatives(0.0, &down, &mode).0));
+                for i in 0..n {
+                    let fd = (r_up[i] - r_down[i]) / (2.0 * d);
+                    let want = linear[(i, j)];
+                    // Entries are O(1) to O(10⁴) in SI units; rounding of the differences ~1e-9 of the row.
+                    let row = (0..n).map(|c| linear[(i, c)].abs() * scale[c]).fold(0.0, f64::max) / scale[j];
+                    assert!(
+                        (fd - want).abs() <= 1e-5 * row.max(want.abs()),
+                        "{longitudinal:?} A[{i}][{j}]: plant {fd}, linear model {want}"
+                    );
+                }
+            }
+        }
+    }
+
     /// With the brush tyre the ring's states stay out of the run: zero, and zero rates.
     #[test]
     fn without_the_rigid_ring_its_states_are_zero() {
