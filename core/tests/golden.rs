@@ -6,7 +6,8 @@
 //! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
 //! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
 //! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3, the `v4-`
-//! cases version 4, the `v5-` cases version 5. `HDDAS_BLESS_GOLDEN=1 cargo test -p
+//! cases version 4, the `v5-` cases version 5, the `v6-` cases version 6; a case that ends in
+//! rotor–stator contact keeps the error instead of indices and outcome. `HDDAS_BLESS_GOLDEN=1 cargo test -p
 //! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
 //! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
 //!
@@ -19,7 +20,7 @@ use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::params::{ContactLength, InverterModel, Slotting, TyreModel};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
-use hddas_core::{Signal, simulate};
+use hddas_core::{Signal, SimError};
 use serde_json::{Value, json};
 
 const GOLDEN_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/runs.json");
@@ -33,7 +34,21 @@ fn cases() -> Vec<(&'static str, u32, RunSpec)> {
     out.extend(v3_cases().into_iter().map(|(n, s)| (n, 3, s)));
     out.extend(v4_cases().into_iter().map(|(n, s)| (n, 4, s)));
     out.extend(v5_cases().into_iter().map(|(n, s)| (n, 5, s)));
+    out.extend(v6_cases().into_iter().map(|(n, s)| (n, 6, s)));
     out
+}
+
+/// Version 6 (contact located at the root of the dense output): the defaults, which do not
+/// touch and so compute what version 5 computed, and two runs that end in contact, on an ISO H
+/// road at 300 rpm and with a rotor-fixed runout at 500 rpm (their error, time and |e|, and
+/// the samples delivered before it).
+fn v6_cases() -> Vec<(&'static str, RunSpec)> {
+    let d = || defaults_of(6).unwrap();
+    vec![
+        ("v6-default", d()),
+        ("v6-contact-class-h-300rpm", RunSpec { road_class: RoadClass::H, speed_rpm: 300.0, ..d() }),
+        ("v6-contact-runout-class-h-500rpm", RunSpec { road_class: RoadClass::H, dynamic_eccentricity_mm: 0.2, ..d() }),
+    ]
 }
 
 /// Version 5 (time-averaged indices, the dense-output current zero, the slip-limited 1 ms
@@ -45,6 +60,8 @@ fn v5_cases() -> Vec<(&'static str, RunSpec)> {
         ("v5-default", d()),
         ("v5-700rpm", RunSpec { speed_rpm: 700.0, ..d() }),
         ("v5-50rpm", RunSpec { speed_rpm: 50.0, ..d() }),
+        // Written with version 6: a version-5 run that ends in contact stops at the step start.
+        ("v5-contact-class-h-300rpm", RunSpec { road_class: RoadClass::H, speed_rpm: 300.0, ..d() }),
         ("v5-rigid-ring-vehicle-dof", {
             let mut s = RunSpec {
                 speed_rpm: 300.0,
@@ -175,14 +192,25 @@ fn fnv1a(values: &[f64]) -> String {
     format!("{h:016x}")
 }
 
-fn record(version: u32, spec: &RunSpec) -> Value {
-    let r = simulate(spec, &mut ()).unwrap_or_else(|e| panic!("golden run failed: {e}"));
-    let indices: Indices = Indices::of_run(&r);
-    let modes = LinearModel::for_spec(spec).modes();
-    let histories: serde_json::Map<String, Value> = Signal::ALL
+/// Collects the samples a run delivers, for a run that ends in an error.
+#[derive(Default)]
+struct Collect(Vec<Vec<f64>>);
+
+impl hddas_core::RunObserver for Collect {
+    fn on_chunk(&mut self, chunk: &hddas_core::SignalChunk, _: f64) -> std::ops::ControlFlow<()> {
+        self.0.resize(chunk.columns.len(), Vec::new());
+        for (all, part) in self.0.iter_mut().zip(&chunk.columns) {
+            all.extend_from_slice(part);
+        }
+        std::ops::ControlFlow::Continue(())
+    }
+}
+
+fn histories_of(columns: &[Vec<f64>]) -> serde_json::Map<String, Value> {
+    Signal::ALL
         .iter()
         .map(|&s| {
-            let c = r.histories.column(s);
+            let c = &columns[s.index()];
             (
                 s.name().to_string(),
                 json!({
@@ -192,7 +220,31 @@ fn record(version: u32, spec: &RunSpec) -> Value {
                 }),
             )
         })
-        .collect();
+        .collect()
+}
+
+fn record(version: u32, spec: &RunSpec) -> Value {
+    let modes = LinearModel::for_spec(spec).modes();
+    let mut collect = Collect::default();
+    // Chunks of 10 samples, so that a run that stops early has delivered most of its samples.
+    let options = hddas_core::solver::SimOptions { chunk_samples: 10 };
+    let r = match hddas_core::solver::simulate_with(spec, options, &mut collect) {
+        Ok(r) => r,
+        // A case that ends in contact keeps the error (time, |e|, gap) and the samples delivered
+        // before it.
+        Err(e @ SimError::RotorStatorContact { .. }) => {
+            return json!({
+                "spec": spec,
+                "error": e,
+                "modes": modes,
+                "histories": histories_of(&collect.0),
+                "spec_version": version,
+            });
+        }
+        Err(e) => panic!("golden run failed: {e}"),
+    };
+    let indices: Indices = Indices::of_run(&r);
+    let histories = histories_of(&r.histories.columns);
     let mut out = json!({
         "spec": spec,
         "indices": indices,
@@ -258,7 +310,7 @@ fn runs_match_the_golden_file_bit_for_bit() {
         assert!(!got.is_null(), "case {name} is in the golden file but no longer run");
         assert_eq!(got["spec_version"], want["spec_version"], "case {name}: run-spec version");
         assert_eq!(got["spec"], golden_spec(want), "case {name}: `spec` differs from the golden file");
-        for key in ["indices", "outcome", "modes", "sample_rate_hz", "histories"] {
+        for key in ["indices", "outcome", "error", "modes", "sample_rate_hz", "histories"] {
             // `wall_time_s` is not recorded; everything else must match exactly.
             assert_eq!(&got[key], &want[key], "case {name}: `{key}` differs from the golden file");
         }

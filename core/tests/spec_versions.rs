@@ -2,14 +2,14 @@
 //! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
 //! of an older version reproduces its run bit for bit after the defaults have moved on.
 //!
-//! Two builds run this file: the normal one (version 4), and a test build whose defaults differ
-//! from version 4 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
-//! damping 2600 instead of 2300 N·s/m, version 5). In both, the links of versions 1 to 4 are
+//! Two builds run this file: the normal one (version 6), and a test build whose defaults differ
+//! from version 6 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
+//! damping 2600 instead of 2300 N·s/m, version 7). In both, the links of versions 1 to 6 are
 //! read with their frozen defaults and must give the golden runs' indices exactly.
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
-use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
+use hddas_core::spec::{ContactSearch, CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
@@ -149,6 +149,33 @@ fn version_five_differs_from_four_only_in_the_step_the_search_and_the_averaging(
     }
 }
 
+/// Version 6 changed the contact search (dense output) and nothing else: with it set back, its
+/// defaults are version 5's. Its link reproduces its golden run, which does not touch and so
+/// is version 5's default run bit for bit; a version-5 link that ends in contact stops at the
+/// step start, a version-6 one where |e| reaches the gap; and a version-5 run written as a
+/// link of this build names the search it no longer defaults to.
+#[test]
+fn version_six_differs_from_five_only_in_the_contact_search() {
+    let (v5, v6) = (defaults_of(5).unwrap(), defaults_of(6).unwrap());
+    assert_eq!((v5.contact_search, v6.contact_search), (ContactSearch::StepStart, ContactSearch::DenseOutput));
+    assert_eq!(RunSpec { contact_search: ContactSearch::StepStart, ..v6 }, v5);
+    let golden = golden();
+    let case = &golden["v6-default"];
+    assert_eq!(case["spec_version"], 6);
+    let spec = link("v=6").unwrap();
+    assert_eq!(as_of(&spec, 6), case["spec"]);
+    let run = simulate(&spec, &mut ()).unwrap();
+    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
+    assert_eq!(case["indices"], golden["v5-default"]["indices"]);
+    for (v, name) in [(5, "v5-contact-class-h-300rpm"), (6, "v6-contact-class-h-300rpm")] {
+        let spec = link(&format!("v={v}&road_class=H&speed_rpm=300")).unwrap();
+        let error = simulate(&spec, &mut ()).unwrap_err();
+        assert_eq!(serde_json::to_value(&error).unwrap(), golden[name]["error"], "{name}");
+    }
+    let pairs = link("v=5&seed=4").unwrap().to_link_pairs();
+    assert!(pairs.contains(&("contact_search".to_string(), "step-start".to_string())), "{pairs:?}");
+}
+
 /// A link of version 3 names the v3 defaults plus its pairs, in every build.
 #[test]
 fn a_version_three_link_reproduces_the_golden_run_bit_for_bit() {
@@ -250,9 +277,10 @@ fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
 #[cfg(feature = "altered-defaults")]
 #[test]
 fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 6);
-    assert_ne!(RunSpec::default(), defaults_of(5).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=6&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(SPEC_VERSION, 7);
+    assert_ne!(RunSpec::default(), defaults_of(6).unwrap(), "this build really changed a default");
+    assert_eq!(link("v=7&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
+    assert_eq!(link("v=6&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=5&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, 2300.0);
     assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, 2300.0);

@@ -14,7 +14,7 @@ use crate::model::tire_model::TireModel;
 use crate::model::tread_ring::TreadRing;
 use crate::model::ump_model::{UmpModel, shared_ump_model};
 use crate::params::{InverterModel, TyreModel, VehicleParams};
-use crate::spec::{CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
+use crate::spec::{ContactSearch, CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
 
 // State vector layout.
 pub(super) const ZS: usize = 0;
@@ -112,6 +112,9 @@ pub(super) struct Plant {
     /// How the free-wheel end is found: four regula-falsi trials (run-spec versions 1–3), the
     /// quadratic first trial (version 4) or the step's dense output (version 5 on).
     pub(super) zero_search: CurrentZeroSearch,
+    /// How rotor–stator contact is found: at the step starts (run-spec versions 1–5) or at the
+    /// root of the step's dense output (version 6 on).
+    pub(super) contact_search: ContactSearch,
     /// The tread ring, with the rigid-ring tyre; its 1/J_ring (1/(kg·m²)).
     pub(super) ring: Option<(TreadRing, f64)>,
     /// The last road evaluation at a prescribed vehicle speed: (t (s), height (m), rate (m/s)).
@@ -187,6 +190,7 @@ impl Plant {
             inv_quarter_mass: 1.0 / spec.vehicle.quarter_mass_kg(),
             three_phase_inverter: m.inverter == InverterModel::ThreePhase,
             zero_search: spec.current_zero_search,
+            contact_search: spec.contact_search,
             ring: ring.map(|r| (r, 1.0 / r.ring_inertia_kg_m2)),
             road_cache: std::cell::Cell::new((f64::NAN, 0.0, 0.0)),
         }

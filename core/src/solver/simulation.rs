@@ -183,7 +183,14 @@ impl Plant {
                     self.emit(&mut chunk, &mut histories, observer, (n + 1) as f64 / steps as f64, t)?;
                 }
             }
-            self.advance(t, &mut y, h, k1, (in_window && time_averages).then_some(&mut integrals));
+            let indices = (in_window && time_averages).then_some(&mut integrals);
+            if let Some(contact) = self.advance(t, &mut y, h, k1, indices) {
+                return Err(SimError::RotorStatorContact {
+                    time_s: contact.time_s,
+                    eccentricity_mm: contact.offset_m * 1e3,
+                    air_gap_mm: self.air_gap_m * 1e3,
+                });
+            }
         }
         if !chunk.is_empty() {
             self.emit(&mut chunk, &mut histories, observer, 1.0, spec.duration_s)?;

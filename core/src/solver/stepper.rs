@@ -3,11 +3,19 @@
 
 use super::WindowIntegrals;
 use super::plant::{
-    BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, RING_OMEGA, RING_TWIST, State, VEH_V, VEH_X, VR, VS, VST,
-    ZR, ZS, ZST,
+    BOUNDARY_TOLERANCE_RAD, DriveMode, IA, N, OMEGA, Plant, RING_OMEGA, RING_TWIST, State, THETA, VEH_V, VEH_X, VR, VS,
+    VST, ZR, ZS, ZST, stator_offset_m,
 };
 use crate::model::commutation::next_boundary_rad;
-use crate::spec::CurrentZeroSearch;
+use crate::spec::{ContactSearch, CurrentZeroSearch};
+
+/// Where a step's dense output reached the air gap (run-spec version 6 on): the instant (s)
+/// and the stator's offset from the rotor's magnetic centre there (m), the gap to rounding.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Contact {
+    pub(super) time_s: f64,
+    pub(super) offset_m: f64,
+}
 
 /// Stages k₂, k₃, k₄ of one RK4 step (k₁ is the caller's), for its dense output.
 type Stages = [State; 3];
@@ -108,6 +116,9 @@ impl Plant {
     /// smeared over a step (this keeps the result converging as the step is refined).
     ///
     /// With `indices` given, every sub-step taken is added to those time-averaged indices.
+    /// With `contact_search = dense-output`, a sub-step that ends with the rotor on or past the
+    /// air gap ends the step: the instant the gap was reached is returned (`y` is then left
+    /// at the sub-step's start) and the run stops there.
     pub(super) fn advance(
         &self,
         t0: f64,
@@ -115,7 +126,7 @@ impl Plant {
         h: f64,
         k1_at_t0: State,
         mut indices: Option<&mut WindowIntegrals>,
-    ) {
+    ) -> Option<Contact> {
         let t_end = t0 + h;
         let mut t = t0;
         let mut k1 = Some(k1_at_t0);
@@ -174,6 +185,11 @@ impl Plant {
                     commutates = false;
                 }
             }
+            if self.contact_search == ContactSearch::DenseOutput
+                && let Some(contact) = self.contact_in(t, y, (step_len, sub), &k1_now, &stages, &next)
+            {
+                return Some(contact);
+            }
             if let Some(w) = indices.as_deref_mut() {
                 self.integrate_indices(t, y, (step_len, sub), &k1_now, &stages, w);
             }
@@ -195,6 +211,99 @@ impl Plant {
                 y[IA + mode.low] = 0.0;
             }
         }
+        None
+    }
+
+    /// The stator's offset from the rotor's magnetic centre (m) and its rate (m/s) at the
+    /// vertical eccentricity e (m), its rate ė (m/s), the rotor angle θ_m (rad) and its rate
+    /// ω (rad/s): |e| and sgn(e) ė, or with a rotor-fixed runout e_d the length of
+    /// (−e_d cos θ_m, e − e_d sin θ_m) and its derivative.
+    #[inline]
+    fn offset_and_rate(&self, e: f64, e_rate: f64, angle: f64, omega: f64) -> (f64, f64) {
+        match self.rotor_runout_m {
+            None => (e.abs(), e_rate.copysign(e)),
+            Some(e_d) => {
+                let (x, y) = stator_offset_m(e, e_d, angle);
+                let (s, c) = angle.sin_cos();
+                let (dx, dy) = (e_d * s * omega, e_rate - e_d * c * omega);
+                let r = x.hypot(y);
+                (r, if r > 0.0 { (x * dx + y * dy) / r } else { 0.0 })
+            }
+        }
+    }
+
+    /// Run-spec version 6: whether the sub-step [t, t + `span`] from `y`, which ends at `next`,
+    /// reaches the air gap g, and if so where. The end's offset is compared with g (with a
+    /// runout, only once |e| + e_d reaches g: the offset is at most that), so a run that does
+    /// not touch pays one comparison per sub-step. The instant is the first root in the span of
+    /// offset(θ) − g on the dense output of the RK4 step of length `len` ≥ `span` (stages k₁ and
+    /// `stages`): safeguarded Newton from the secant, a Newton step outside the bracket replaced
+    /// by the midpoint, to 10⁻¹² in θ, as for the free-wheel ends ([`dense_output_zero`]); the
+    /// cubic is third order in the step, so no trial step is taken.
+    fn contact_in(
+        &self,
+        t: f64,
+        y: &State,
+        (len, span): (f64, f64),
+        k1: &State,
+        stages: &Stages,
+        next: &State,
+    ) -> Option<Contact> {
+        let gap = self.air_gap_m;
+        let e_end = self.e0_m + (next[ZST] - next[ZR]);
+        let bound = e_end.abs() + self.rotor_runout_m.unwrap_or(0.0);
+        if bound < gap {
+            return None;
+        }
+        let [k2, k3, k4] = stages;
+        // The dense output of e = e₀ + z_st − z_r, θ_m and ω at θ, and their rates d/dt.
+        let cubic = |j: usize, theta: f64| {
+            let (b1, b2, b4) = dense_weights(theta);
+            y[j] + len * (b1 * k1[j] + b2 * (k2[j] + k3[j]) + b4 * k4[j])
+        };
+        let rate = |j: usize, theta: f64| {
+            let (d1, d2, d4) = dense_slope_weights(theta);
+            d1 * k1[j] + d2 * (k2[j] + k3[j]) + d4 * k4[j]
+        };
+        // g(θ) = offset(θ) − gap and dg/dθ.
+        let excess = |theta: f64| {
+            let e = self.e0_m + cubic(ZST, theta) - cubic(ZR, theta);
+            let e_rate = rate(ZST, theta) - rate(ZR, theta);
+            let (offset, offset_rate) = self.offset_and_rate(e, e_rate, cubic(THETA, theta), rate(THETA, theta));
+            (offset - gap, offset_rate * len)
+        };
+        let end = span / len;
+        let (g_end, _) = excess(end);
+        if g_end < 0.0 {
+            return None;
+        }
+        let (g0, _) = excess(0.0);
+        // The sub-step starts clear of the gap (the step start was checked, and so was the end
+        // of the sub-step before): [0, end] brackets the root.
+        let (mut lo, mut hi) = (0.0, end);
+        let mut theta = if g_end > g0 { end * (-g0) / (g_end - g0) } else { end };
+        for _ in 0..60 {
+            let (g, slope) = excess(theta);
+            if g == 0.0 {
+                break;
+            }
+            if g < 0.0 {
+                lo = theta;
+            } else {
+                hi = theta;
+            }
+            let newton = theta - g / slope;
+            let next_theta = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            if (next_theta - theta).abs() <= 1e-12 {
+                theta = next_theta;
+                break;
+            }
+            theta = next_theta;
+        }
+        // The root may sit a rounding below the gap; report it from the bracket's closed side.
+        let (g, _) = excess(theta);
+        let theta = if g < 0.0 { hi } else { theta };
+        Some(Contact { time_s: t + theta * len, offset_m: excess(theta).0 + gap })
     }
 
     /// Run-spec versions 1–3: the instant in (0, `sub`] where current `f` reaches zero, by

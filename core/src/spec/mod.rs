@@ -9,8 +9,8 @@ pub mod versions;
 
 pub use run_cost::{BudgetError, BudgetLimit, CostBudget, RunCost};
 pub use run_spec::{
-    CurrentZeroSearch, IndexAveraging, LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant, RoadClass,
-    RoadEnveloping, RoadGenerator, RunSpec, TimeStepRule,
+    ContactSearch, CurrentZeroSearch, IndexAveraging, LongitudinalModel, MAX_SEED, MAX_SPEC_BYTES, ModelVariant,
+    RoadClass, RoadEnveloping, RoadGenerator, RunSpec, TimeStepRule,
 };
 pub use spec_error::{SpecError, range_text};
 pub use versions::{SPEC_VERSION, VERSION_PARAM};

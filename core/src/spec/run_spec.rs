@@ -122,6 +122,21 @@ pub enum CurrentZeroSearch {
     DenseOutput,
 }
 
+/// How the solver finds the instant the rotor touches the stator (`core/src/solver/stepper.rs`;
+/// `docs/model.md` §8), at which the run stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactSearch {
+    /// Run-spec versions 1–5: the gap is checked at every step's start, and the run stops at
+    /// the first step that starts in contact, with the |e| it has there (past the gap by up to
+    /// what a step moves it: 2.17 mm for a 2 mm gap at 1 ms).
+    StepStart,
+    /// The instant |e| reaches the gap is the root of the step's dense output (the cubic the
+    /// free-wheel ends are read from), found without a trial step: the run stops there, at
+    /// |e| = g.
+    DenseOutput,
+}
+
 /// How the solver's RK4 step follows from `time_step_s` (`docs/parameters.md`, `time_step_rule`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
@@ -220,6 +235,10 @@ pub struct RunSpec {
     /// of the solution between the steps.
     #[schemars(extend("x-label" = "Index averaging"))]
     pub index_averaging: IndexAveraging,
+    /// How the solver finds the instant the rotor touches the stator, where the run stops: at
+    /// the start of the step that is already in contact, or located inside the step.
+    #[schemars(extend("x-label" = "Contact search"))]
+    pub contact_search: ContactSearch,
     /// Rate of the recorded time histories; 1/time_step_s must be a whole multiple of it.
     #[schemars(range(min = 10.0, max = 20_000.0), extend("x-unit" = "Hz", "x-label" = "Output rate"))]
     pub output_rate_hz: f64,
@@ -252,6 +271,7 @@ impl Default for RunSpec {
             time_step_rule: TimeStepRule::SlipLimited,
             current_zero_search: CurrentZeroSearch::DenseOutput,
             index_averaging: IndexAveraging::DenseOutputGauss,
+            contact_search: ContactSearch::DenseOutput,
             output_rate_hz: 1000.0,
             longitudinal: LongitudinalModel::PrescribedSpeed,
             vehicle: VehicleParams::default(),
@@ -261,7 +281,7 @@ impl Default for RunSpec {
 }
 
 /// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
-/// version 6 of that build), to prove that share links of versions 1 to 5 still reproduce
+/// version 7 of that build), to prove that share links of versions 1 to 6 still reproduce
 /// their runs once a default has moved on.
 #[cfg(not(feature = "altered-defaults"))]
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;

@@ -27,6 +27,11 @@
 //! lengthens the step to 1 ms under a rule that shortens it where the tyre's slip relaxes
 //! fast (`time_step_s` 1 ms, `time_step_rule`, `slip-limited`; versions 1–4: `fixed`): every
 //! index within 0.23 % of a 25 µs step at 50–1000 rpm, a 700 rpm run in about 0.6 of the time.
+//! Version 6 locates rotor–stator contact inside the step, at the root of the step's dense
+//! output where |e| reaches the gap (`contact_search`, `dense-output`; versions 1–5 stopped at
+//! the first step start in contact, `step-start`): a run that ends in contact reports the
+//! instant and |e| = g instead of the next step's start and up to 2.17 mm for a 2 mm gap; every
+//! run that does not touch computes what version 5 computed, bit for bit.
 
 use serde_json::Value;
 
@@ -34,10 +39,10 @@ use super::{RunSpec, SpecError};
 
 /// The version this build writes into every share link.
 #[cfg(not(feature = "altered-defaults"))]
-pub const SPEC_VERSION: u32 = 5;
-/// A test build whose defaults differ from version 5 (feature `altered-defaults`).
-#[cfg(feature = "altered-defaults")]
 pub const SPEC_VERSION: u32 = 6;
+/// A test build whose defaults differ from version 6 (feature `altered-defaults`).
+#[cfg(feature = "altered-defaults")]
+pub const SPEC_VERSION: u32 = 7;
 
 /// Query-string name of the version in a share link.
 pub const VERSION_PARAM: &str = "v";
@@ -49,6 +54,7 @@ pub const PUBLISHED: &[(u32, &str)] = &[
     (3, include_str!("../../spec-versions/v3.json")),
     (4, include_str!("../../spec-versions/v4.json")),
     (5, include_str!("../../spec-versions/v5.json")),
+    (6, include_str!("../../spec-versions/v6.json")),
 ];
 
 /// Fields added after version 1: (the first version that has it, its dotted name, the value
@@ -77,6 +83,7 @@ pub fn added_fields() -> Vec<(u32, &'static str, Value)> {
         ),
         (5, "time_step_rule", Value::from("fixed")),
         (5, "index_averaging", Value::from("step-samples")),
+        (6, "contact_search", Value::from("step-start")),
     ]
 }
 
