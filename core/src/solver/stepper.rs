@@ -235,7 +235,9 @@ impl Plant {
     /// Run-spec version 6: whether the sub-step [t, t + `span`] from `y`, which ends at `next`,
     /// reaches the air gap g, and if so where. The end's offset is compared with g (with a
     /// runout, only once |e| + e_d reaches g: the offset is at most that), so a run that does
-    /// not touch pays one comparison per sub-step. The instant is the first root in the span of
+    /// not touch pays one comparison per sub-step (0.21 % of the instructions of the `coupled_run`
+    /// bench case, 110.06 M → 110.29 M, callgrind on `examples/contact_cost.rs`). The instant is
+    /// the first root in the span of
     /// offset(θ) − g on the dense output of the RK4 step of length `len` ≥ `span` (stages k₁ and
     /// `stages`): safeguarded Newton from the secant, a Newton step outside the bracket replaced
     /// by the midpoint, to 10⁻¹² in θ, as for the free-wheel ends ([`dense_output_zero`]); the
