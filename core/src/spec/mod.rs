@@ -1,9 +1,11 @@
 //! The run spec: one serde type that describes a run completely, shared by the CLI, the
 //! websocket protocol and share links; and what a run costs.
 
+pub mod field_rules;
 pub mod field_table;
 pub mod run_cost;
 mod run_spec;
+pub mod schema;
 mod spec_error;
 pub mod versions;
 

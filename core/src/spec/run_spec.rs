@@ -3,7 +3,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::SpecError;
-use super::field_table::{FieldKind, field, fields};
+use super::field_rules::shown;
+use super::field_table::{FieldInfo, FieldKind, field, fields};
 use super::versions::{SPEC_VERSION, VERSION_PARAM, defaults_of, known_versions, parse_version};
 use crate::params::{MotorParams, VehicleParams};
 
@@ -345,7 +346,7 @@ impl RunSpec {
 
     /// λ = C_s r²/(J v) (1/s) for the inertia `inertia_kg_m2` the tyre turns, plus C_s/(m v) of
     /// the vehicle's mass if `with_vehicle`; C_s and v as in [`Self::slip_relaxation_rate_per_s`].
-    fn slip_rate_per_s(&self, inertia_kg_m2: f64, with_vehicle: bool) -> f64 {
+    pub(super) fn slip_rate_per_s(&self, inertia_kg_m2: f64, with_vehicle: bool) -> f64 {
         let v = &self.vehicle;
         let load_factor = if v.contact_length == crate::params::ContactLength::LoadDependent { 2.0 } else { 1.0 };
         let speed = self.vehicle_speed_mps().max(v.slip_min_speed_mps);
@@ -374,9 +375,16 @@ impl RunSpec {
         super::RunCost::of(self)
     }
 
-    /// Parses a JSON run spec. Missing fields take their defaults; unknown fields, wrong
-    /// types and out-of-range values are refused with the field named.
+    /// Parses a JSON run spec over today's defaults (see [`Self::from_json_str_over`]).
     pub fn from_json_str(text: &str) -> Result<Self, SpecError> {
+        Self::from_json_str_over(&RunSpec::default(), text)
+    }
+
+    /// Parses a JSON run spec: fields missing from it keep `base`'s values; unknown fields,
+    /// wrong types and out-of-range values are refused with the field named, and text that is
+    /// not JSON with the line and column where the parser stopped. The object's members are
+    /// read as [`Self::from_json_value_over`] reads them.
+    pub fn from_json_str_over(base: &RunSpec, text: &str) -> Result<Self, SpecError> {
         if text.len() > MAX_SPEC_BYTES {
             return Err(SpecError::invalid(
                 "(request)",
@@ -385,17 +393,46 @@ impl RunSpec {
                 "the run spec is too large",
             ));
         }
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: RunSpec = serde_path_to_error::deserialize(de).map_err(path_error)?;
-        spec.validate()?;
-        Ok(spec)
+        let value: Value = serde_json::from_str(text).map_err(|e| SpecError::malformed_json(text, &e))?;
+        Self::from_json_value_over(base, &value)
     }
 
-    /// Parses a spec from a JSON value (for example one field of a websocket message).
+    /// Reads a spec from a JSON value over today's defaults (see [`Self::from_json_value_over`]).
     pub fn from_json_value(value: Value) -> Result<Self, SpecError> {
-        let spec: RunSpec = serde_path_to_error::deserialize(value).map_err(path_error)?;
-        spec.validate()?;
-        Ok(spec)
+        Self::from_json_value_over(&RunSpec::default(), &value)
+    }
+
+    /// Reads a spec from a JSON object over `base` (today's defaults, or a run-spec version's):
+    /// each member is a field by its dotted name (`"vehicle.sprung_mass_kg": 300`) or a group
+    /// of fields nested as the spec nests them (`"vehicle": {"sprung_mass_kg": 300}`), in any
+    /// mix; a field given twice (dotted and nested) is refused. Every value is typed by its
+    /// field exactly as a share link's text is (see [`Self::from_pairs_over`]): the errors
+    /// carry the value and the allowed range in the same words. `null` is the empty spec.
+    pub fn from_json_value_over(base: &RunSpec, value: &Value) -> Result<Self, SpecError> {
+        let mut leaves: Vec<(String, &Value)> = Vec::new();
+        match value {
+            Value::Null => {}
+            Value::Object(members) => collect_members("", members, &mut leaves)?,
+            other => {
+                return Err(SpecError::invalid(
+                    "(spec)",
+                    shown(other),
+                    "a JSON object of run-spec fields",
+                    format!("a run spec is a JSON object of fields, not {}", json_kind(other)),
+                ));
+            }
+        }
+        for (i, (name, v)) in leaves.iter().enumerate() {
+            if let Some((_, again)) = leaves[..i].iter().find(|(n, _)| n == name) {
+                return Err(SpecError::invalid(
+                    name,
+                    format!("{}, {}", shown(again), shown(v)),
+                    "one value per field",
+                    format!("the spec gives `{name}` twice, by its dotted name and nested in its group; give it once"),
+                ));
+            }
+        }
+        Self::from_given_over(base, leaves.iter().map(|(name, v)| (name.as_str(), Given::Json(v))))
     }
 
     /// Builds a spec from `name=value` pairs over today's defaults (CLI flags, `--set`). Names
@@ -447,14 +484,28 @@ impl RunSpec {
         base: &RunSpec,
         pairs: impl IntoIterator<Item = (&'a str, &'a str)>,
     ) -> Result<Self, SpecError> {
+        Self::from_given_over(base, pairs.into_iter().map(|(name, raw)| (name, Given::Text(raw))))
+    }
+
+    /// The one path every source of a spec goes through: each named value typed by its field
+    /// ([`typed`]) and set over `base` (a later one wins), then the ranges and the rules
+    /// between fields checked, an error naming the field the source gave.
+    fn from_given_over<'a>(
+        base: &RunSpec,
+        given: impl IntoIterator<Item = (&'a str, Given<'a>)>,
+    ) -> Result<Self, SpecError> {
         let mut root = serde_json::to_value(base).expect("spec serialises");
-        for (name, raw) in pairs {
-            let slot = lookup_mut(&mut root, name).ok_or_else(|| {
-                SpecError::invalid(shown_name(name), raw, "a field of the run spec", format!("unknown field `{name}`"))
-            })?;
-            *slot = typed_value(name, raw, slot)?;
+        let mut names: Vec<&str> = Vec::new();
+        for (name, value) in given {
+            let info = field(name).ok_or_else(|| unknown_field(name, &value.shown()))?;
+            let slot = lookup_mut(&mut root, name).expect("every field of the table is a leaf of the spec");
+            *slot = typed(info, &value)?;
+            names.push(name);
         }
-        Self::from_json_value(root)
+        // Every value has its field's type now, so serde can only refuse a defect here.
+        let spec: RunSpec = serde_path_to_error::deserialize(root).map_err(path_error)?;
+        spec.validate_given(&|f| names.contains(&f))?;
+        Ok(spec)
     }
 
     /// The fields that differ from the defaults, as dotted `name=value` pairs in declaration
@@ -474,8 +525,15 @@ impl RunSpec {
     }
 
     /// Checks every field against its declared range (see [`super::field_table`]) and the
-    /// rules that tie fields together; the first violation is returned.
+    /// rules that tie fields together ([`super::field_rules`]); the first violation is
+    /// returned, a rule's naming the rule's first field.
     pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_given(&|_| false)
+    }
+
+    /// [`Self::validate`] for a spec whose source named the fields `given` says: a broken
+    /// rule is reported on the first of its fields the source gave.
+    pub fn validate_given(&self, given: &dyn Fn(&str) -> bool) -> Result<(), SpecError> {
         let value = serde_json::to_value(self).expect("spec serialises");
         for field in fields() {
             let v = lookup(&value, &field.name);
@@ -490,135 +548,14 @@ impl RunSpec {
                 FieldKind::Integer { min, max } => {
                     let v = v.and_then(Value::as_u64).unwrap_or(u64::MAX);
                     if !(min..=max).contains(&v) {
-                        return Err(SpecError::invalid(
-                            &field.name,
-                            v.to_string(),
-                            field.allowed(),
-                            format!("{v} is outside the allowed range {}", field.allowed()),
-                        ));
+                        return Err(integer_out_of_range(field, &v.to_string()));
                     }
                 }
-                // serde has already refused names outside the enum.
+                // Their values were typed against the choices when the spec was read.
                 FieldKind::Choice { .. } | FieldKind::Boolean => {}
             }
         }
-        let gap_mm = self.motor.air_gap_m * 1e3;
-        if self.eccentricity_mm > 0.25 * gap_mm {
-            return Err(SpecError::out_of_range("eccentricity_mm", self.eccentricity_mm, 0.0, 0.25 * gap_mm, "mm"));
-        }
-        // The static and the rotating offsets line up once per turn: |e| reaches e₀ + e_d.
-        if self.eccentricity_mm + self.dynamic_eccentricity_mm > 0.25 * gap_mm {
-            // Shown to the micrometre: 0.5 − 0.1 would print as 0.39999999999999997.
-            let um = |mm: f64| (mm * 1e3).round() / 1e3;
-            let room_mm = um(0.25 * gap_mm - self.eccentricity_mm);
-            return Err(SpecError::invalid(
-                "dynamic_eccentricity_mm",
-                format!("{}", self.dynamic_eccentricity_mm),
-                format!(
-                    "0 to {room_mm} mm (a quarter of the air gap, {} mm, less e₀ = {} mm)",
-                    0.25 * gap_mm,
-                    self.eccentricity_mm
-                ),
-                format!(
-                    "e₀ + e_d = {} mm exceeds a quarter of the air gap ({} mm): the combined eccentricity reaches it once per turn",
-                    um(self.eccentricity_mm + self.dynamic_eccentricity_mm),
-                    um(0.25 * gap_mm)
-                ),
-            ));
-        }
-        if self.transient_s >= self.duration_s {
-            return Err(SpecError::invalid(
-                "transient_s",
-                format!("{}", self.transient_s),
-                format!("0 s up to (not including) duration_s, {} s", self.duration_s),
-                "the transient window must be shorter than the run",
-            ));
-        }
-        if self.duration_s - self.transient_s < 0.5 {
-            return Err(SpecError::invalid(
-                "transient_s",
-                format!("{}", self.transient_s),
-                format!("at most duration_s − 0.5 = {} s", self.duration_s - 0.5),
-                "at least 0.5 s must remain after the transient for the indices",
-            ));
-        }
-        let ratio = 1.0 / (self.output_rate_hz * self.time_step_s);
-        // The slip-limited rule makes its step a whole fraction of the output period itself.
-        if self.time_step_rule == TimeStepRule::Fixed && (ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio)
-        {
-            return Err(SpecError::invalid(
-                "output_rate_hz",
-                format!("{}", self.output_rate_hz),
-                format!("1/(k · time_step_s) for a whole k ≥ 1, e.g. {} Hz", 0.1 / self.time_step_s),
-                "the output rate must be a whole fraction of the solver rate",
-            ));
-        }
-        // The real-time UMP evaluation is exact for windings whose field harmonics are odd
-        // multiples of p; for others only the brute-force quadrature would do, at ~10⁴× the cost
-        // (minutes per run), which the dashboard cannot offer.
-        if !crate::params::winding::Winding::new(&self.motor).has_pole_symmetry() {
-            return Err(SpecError::invalid(
-                "motor.slots",
-                self.motor.slots.to_string(),
-                format!(
-                    "a slot count whose winding repeats every pole pair, e.g. 6·p·q = {} for q = 1 (p = {})",
-                    6 * self.motor.pole_pairs,
-                    self.motor.pole_pairs
-                ),
-                format!(
-                    "{} slots with {} pole pairs and a pitch of {} slots give a fractional-slot winding, \
-                     which the real-time UMP model does not support",
-                    self.motor.slots, self.motor.pole_pairs, self.motor.coil_pitch_slots
-                ),
-            ));
-        }
-        if self.motor.slotting == crate::params::Slotting::SlotOpenings {
-            check_slot_openings(&self.motor)?;
-        }
-        if self.vehicle.tyre_model == crate::params::TyreModel::RigidRing {
-            self.validate_rigid_ring()?;
-        }
-        if self.motor.coil_pitch_slots > self.motor.slots {
-            return Err(SpecError::invalid(
-                "motor.coil_pitch_slots",
-                self.motor.coil_pitch_slots.to_string(),
-                format!("1 to motor.slots ({})", self.motor.slots),
-                "the coil pitch cannot exceed the number of slots",
-            ));
-        }
-        Ok(())
-    }
-
-    /// The rigid-ring tyre's own rules: the ring is part of the wheel, and the explicit RK4 step
-    /// must resolve the ring's coupling to the road. On the road the ring's speed relaxes to the
-    /// road's at the rate λ = C_s r² / (J_ring v) (1/s; the brush slip's damping, C_s at up to
-    /// twice the static load for a load-dependent contact length, v at least v_min); RK4 is stable
-    /// on a real eigenvalue for λ h < 2.78, and the step is held to λ h ≤ 2.
-    fn validate_rigid_ring(&self) -> Result<(), SpecError> {
-        let v = &self.vehicle;
-        if v.tread_ring_inertia_kg_m2 >= self.motor.inertia_kg_m2 {
-            return Err(SpecError::invalid(
-                "vehicle.tread_ring_inertia_kg_m2",
-                format!("{}", v.tread_ring_inertia_kg_m2),
-                format!("less than motor.inertia_kg_m2 ({} kg·m²)", self.motor.inertia_kg_m2),
-                "the tread ring is part of the wheel: its inertia must be less than the whole wheel's",
-            ));
-        }
-        let rate = self.slip_rate_per_s(v.tread_ring_inertia_kg_m2, false);
-        let max_step = 2.0 / rate;
-        // The slip-limited rule keeps λh ≤ 2 for this λ by itself (its rate is at least this one).
-        if self.effective_time_step_s() > max_step * (1.0 + 1e-12) {
-            return Err(SpecError::invalid(
-                "time_step_s",
-                format!("{}", self.time_step_s),
-                format!("at most {max_step:.3e} s with the rigid-ring tyre at {} rpm", self.speed_rpm),
-                format!(
-                    "the tread ring's coupling to the road relaxes at {rate:.0} 1/s at this speed, too fast for the step; \
-                     shorten time_step_s, raise speed_rpm or vehicle.tread_ring_inertia_kg_m2"
-                ),
-            ));
-        }
-        Ok(())
+        super::field_rules::check_all(self, given)
     }
 
     /// The field table as JSON for the page (`hello.schema`): this build's version and
@@ -638,63 +575,66 @@ impl RunSpec {
     }
 }
 
-/// With slotting on, the dip of each opening must fit in a slot pitch (1.6 b₀ ≤ t) and keep the
-/// permeance non-negative at the slot centre (1 − 2β ≥ 0), and Q must be a multiple of 2p (the
-/// real-time UMP model's symmetry).
-fn check_slot_openings(motor: &MotorParams) -> Result<(), SpecError> {
-    use crate::model::slot_permeance::SlotPermeance;
-    let allowed = |lam: &SlotPermeance| lam.dip_fits() && lam.minimum() >= 0.0;
-    let pitch_mm = 2.0 * std::f64::consts::PI * motor.stator_outer_radius_m / f64::from(motor.slots.max(1)) * 1e3;
-    if !allowed(&SlotPermeance::new(motor)) {
-        // Carter's σ grows with b₀/δ_eff; bisect for the widest opening both rules allow.
-        let fits = |b0_m: f64| allowed(&SlotPermeance::new(&MotorParams { slot_opening_m: b0_m, ..motor.clone() }));
-        let (mut lo, mut hi) = (0.0, motor.slot_opening_m);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if fits(mid) { lo = mid } else { hi = mid }
-        }
-        return Err(SpecError::invalid(
-            "motor.slot_opening_m",
-            format!("{}", motor.slot_opening_m),
-            format!("0 to {:.6} m with motor.slotting = slot-openings", lo),
-            format!(
-                "a slot opening of {} mm is too wide for the slot-opening permeance (slot pitch {pitch_mm:.2} mm, magnetic gap {:.2} mm)",
-                motor.slot_opening_m * 1e3,
-                motor.effective_gap_m() * 1e3
-            ),
-        ));
-    }
-    if !motor.slots.is_multiple_of(2 * motor.pole_pairs) {
-        return Err(SpecError::invalid(
-            "motor.slotting",
-            "slot-openings",
-            format!("smooth, or motor.slots a multiple of 2p = {}", 2 * motor.pole_pairs),
-            format!(
-                "{} slots are not a multiple of 2p = {}: the real-time UMP model needs the slot orders to be multiples of 2p",
-                motor.slots,
-                2 * motor.pole_pairs
-            ),
-        ));
-    }
-    Ok(())
-}
-
 fn path_error(err: serde_path_to_error::Error<serde_json::Error>) -> SpecError {
     let field = err.path().to_string();
     let inner = err.into_inner();
     let field = if field == "." || field.is_empty() { "(spec)".to_string() } else { field };
-    let text = inner.to_string();
-    // serde_json appends " at line L column C"; the field name says more.
-    let message = match text.find(" at line ") {
-        Some(i) => text[..i].to_string(),
-        None => text,
-    };
-    SpecError::invalid(&field, "", "see the field's type in the schema", message)
+    let allowed =
+        super::field_table::field(&field).map_or_else(|| "a field of the run spec".to_string(), |f| f.allowed());
+    SpecError::invalid(&field, "", allowed, inner.to_string())
 }
 
 /// A parameter name as an error names it: an empty one (`=x` in a link) as `(empty name)`.
 fn shown_name(name: &str) -> &str {
     if name.is_empty() { "(empty name)" } else { name }
+}
+
+/// Whether `name` is a group of fields (`vehicle`, `motor`), not a field itself.
+fn is_group(name: &str) -> bool {
+    fields().iter().any(|f| f.name.strip_prefix(name).is_some_and(|rest| rest.starts_with('.')))
+}
+
+/// The refusal of a name that is no field: a group given one value, or an unknown name.
+fn unknown_field(name: &str, shown_value: &str) -> SpecError {
+    if is_group(name) {
+        let example = fields().iter().find(|f| f.name.starts_with(&format!("{name}."))).map(|f| f.name.as_str());
+        return SpecError::invalid(
+            name,
+            shown_value,
+            format!("an object of its fields, or each field by its dotted name, e.g. {}", example.unwrap_or(name)),
+            format!("`{name}` is a group of fields: a whole group cannot be set from one value"),
+        );
+    }
+    SpecError::invalid(shown_name(name), shown_value, "a field of the run spec", format!("unknown field `{name}`"))
+}
+
+/// The members of a JSON spec object as (dotted field name, value), groups opened.
+fn collect_members<'a>(
+    prefix: &str,
+    members: &'a serde_json::Map<String, Value>,
+    out: &mut Vec<(String, &'a Value)>,
+) -> Result<(), SpecError> {
+    for (key, v) in members {
+        let name = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
+        match v {
+            Value::Object(inner) if field(&name).is_none() && is_group(&name) => collect_members(&name, inner, out)?,
+            _ if field(&name).is_some() => out.push((name, v)),
+            _ => return Err(unknown_field(&name, &shown(v))),
+        }
+    }
+    Ok(())
+}
+
+/// "an object", "a number", … for a message.
+fn json_kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "true or false",
+        Value::Number(_) => "a number",
+        Value::String(_) => "text",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
 }
 
 fn lookup<'a>(root: &'a Value, dotted: &str) -> Option<&'a Value> {
@@ -706,49 +646,101 @@ fn lookup_mut<'a>(root: &'a mut Value, dotted: &str) -> Option<&'a mut Value> {
     for key in dotted.split('.') {
         v = v.as_object_mut()?.get_mut(key)?;
     }
-    // Whole sub-objects cannot be set from one text value.
+    // Whole sub-objects cannot be set from one value.
     if v.is_object() { None } else { Some(v) }
 }
 
-fn typed_value(name: &str, raw: &str, current: &Value) -> Result<Value, SpecError> {
-    let raw = raw.trim();
-    match current {
-        Value::Number(n) if n.is_u64() => raw.parse::<u64>().map(Value::from).map_err(|_| {
-            SpecError::invalid(
-                name,
-                raw,
-                allowed_text(name, "a whole number"),
-                format!("`{raw}` is not a whole number"),
-            )
-        }),
-        Value::Number(_) => {
-            let v: f64 = raw.parse().map_err(|_| {
-                SpecError::invalid(name, raw, allowed_text(name, "a number"), format!("`{raw}` is not a number"))
-            })?;
-            serde_json::Number::from_f64(v).map(Value::Number).ok_or_else(|| {
-                SpecError::invalid(
-                    name,
-                    raw,
-                    allowed_text(name, "a finite number"),
-                    format!("`{raw}` is not a finite number"),
-                )
-            })
+/// One value for one field as its source gives it: text (a share link's or the CLI's) or JSON
+/// (a spec object's member).
+#[derive(Debug, Clone, Copy)]
+enum Given<'a> {
+    Text(&'a str),
+    Json(&'a Value),
+}
+
+impl Given<'_> {
+    /// The value as an error shows it: text as it is (trimmed), a JSON string without its
+    /// quotes, other JSON in its compact form.
+    fn shown(&self) -> String {
+        match self {
+            Given::Text(raw) => raw.trim().to_string(),
+            Given::Json(v) => shown(v),
         }
-        Value::Bool(_) => match raw {
-            "true" | "1" => Ok(Value::Bool(true)),
-            "false" | "0" => Ok(Value::Bool(false)),
-            _ => Err(SpecError::invalid(name, raw, "true or false", format!("`{raw}` is not true or false"))),
-        },
-        _ => Ok(Value::String(raw.to_string())),
     }
 }
 
-/// "a number in 200 to 10000 N·s/m": the kind of value and, where the field has one, its range.
-fn allowed_text(name: &str, kind: &str) -> String {
-    match field(name) {
-        Some(f) if matches!(f.kind, FieldKind::Number { .. } | FieldKind::Integer { .. }) => {
-            format!("{kind} in {}", f.allowed())
+/// The JSON value a given value stands for in `info`'s field, or the refusal naming the field,
+/// the value and what is allowed. Text and JSON meet the same words: "`abc` is not a number",
+/// allowed "a number in 200 to 10000 N·s/m". The range itself is checked with the rest of the
+/// spec ([`RunSpec::validate_given`]), except for whole numbers outside `u64`.
+fn typed(info: &FieldInfo, given: &Given) -> Result<Value, SpecError> {
+    let name = info.name.as_str();
+    let raw = given.shown();
+    let refuse = |kind: &str, what: &str| {
+        SpecError::invalid(name, raw.clone(), allowed_text(info, kind), format!("`{raw}` is not {what}"))
+    };
+    match &info.kind {
+        FieldKind::Number { .. } => {
+            let v = match given {
+                Given::Text(t) => t.trim().parse::<f64>().map_err(|_| refuse("a number", "a number"))?,
+                Given::Json(Value::Number(n)) => n.as_f64().ok_or_else(|| refuse("a number", "a number"))?,
+                Given::Json(_) => return Err(refuse("a number", "a number")),
+            };
+            serde_json::Number::from_f64(v)
+                .map(Value::Number)
+                .ok_or_else(|| refuse("a finite number", "a finite number"))
         }
+        FieldKind::Integer { .. } => {
+            let whole: Option<i128> = match given {
+                Given::Text(t) => t.trim().parse::<i128>().ok(),
+                Given::Json(Value::Number(n)) => n
+                    .as_u64()
+                    .map(i128::from)
+                    .or_else(|| n.as_i64().map(i128::from))
+                    // JSON's 5.0 is the whole number 5 (as JSON Schema's `integer` reads it).
+                    .or_else(|| n.as_f64().filter(|x| x.fract() == 0.0 && x.abs() <= 2f64.powi(63)).map(|x| x as i128)),
+                Given::Json(_) => None,
+            };
+            let whole = whole.ok_or_else(|| refuse("a whole number", "a whole number"))?;
+            u64::try_from(whole).map(Value::from).map_err(|_| integer_out_of_range(info, &raw))
+        }
+        FieldKind::Choice { options, .. } => {
+            let choice = match given {
+                Given::Text(t) => Some(t.trim()),
+                Given::Json(v) => v.as_str(),
+            };
+            match choice {
+                Some(c) if options.iter().any(|o| o == c) => Ok(Value::String(c.to_string())),
+                _ => Err(SpecError::invalid(
+                    name,
+                    raw.clone(),
+                    info.allowed(),
+                    format!("`{raw}` is not a choice of {name}: {}", info.allowed()),
+                )),
+            }
+        }
+        FieldKind::Boolean => match given {
+            Given::Text("true" | "1") | Given::Json(Value::Bool(true)) => Ok(Value::Bool(true)),
+            Given::Text("false" | "0") | Given::Json(Value::Bool(false)) => Ok(Value::Bool(false)),
+            _ => Err(SpecError::invalid(name, raw.clone(), info.allowed(), format!("`{raw}` is not true or false"))),
+        },
+    }
+}
+
+/// A whole number outside its field's range.
+fn integer_out_of_range(info: &FieldInfo, shown_value: &str) -> SpecError {
+    SpecError::invalid(
+        &info.name,
+        shown_value,
+        info.allowed(),
+        format!("{shown_value} is outside the allowed range {}", info.allowed()),
+    )
+}
+
+/// "a number in 200 to 10000 N·s/m": the kind of value and, where the field has one, its range.
+fn allowed_text(info: &FieldInfo, kind: &str) -> String {
+    match info.kind {
+        FieldKind::Number { .. } | FieldKind::Integer { .. } => format!("{kind} in {}", info.allowed()),
         _ => kind.to_string(),
     }
 }

@@ -1,0 +1,1 @@
+//! `/api/schema`: the published JSON Schema of the run spec.
