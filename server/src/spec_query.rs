@@ -16,9 +16,10 @@ impl<S: Send + Sync> FromRequestParts<S> for SpecQuery {
     type Rejection = ApiError;
 
     async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        let raw = parts.uri.query().unwrap_or_default().to_string();
         let Query(pairs) = Query::<Vec<(String, String)>>::from_request_parts(parts, state)
             .await
-            .map_err(|e| SpecError::invalid("(query)", "", "name=value pairs", e.body_text()))?;
+            .map_err(|e| SpecError::invalid("(query)", raw, "name=value pairs", e.body_text()))?;
         let spec = RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))?;
         Ok(Self(spec))
     }

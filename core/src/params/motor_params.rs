@@ -7,8 +7,10 @@ use serde::{Deserialize, Serialize};
 pub enum InverterModel {
     /// All three phases integrated; the phase just switched off free-wheels through its
     /// diode until its current reaches zero (commutation ripple at 6·f_e is reproduced).
+    #[schemars(title = "Three phases with free-wheeling")]
     ThreePhase,
     /// Two-phase equivalent of the conducting pair; ignores commutation transients.
+    #[schemars(title = "Two-phase equivalent")]
     TwoPhase,
 }
 
@@ -17,9 +19,11 @@ pub enum InverterModel {
 #[serde(rename_all = "kebab-case")]
 pub enum Slotting {
     /// Smooth stator surface: no slot openings in the permeance (run-spec versions 1–3).
+    #[schemars(title = "Smooth stator")]
     Smooth,
     /// Q slot openings of width `slot_opening_m` in the relative permeance (Zhu & Howe 1993,
     /// mean 1/Carter's coefficient): the UMP and torque gain the slot orders.
+    #[schemars(title = "Slot openings")]
     SlotOpenings,
 }
 

@@ -6,9 +6,11 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum ContactLength {
     /// a is `contact_half_length_m` whatever the load (run-spec versions 1–3).
+    #[schemars(title = "Fixed contact length")]
     Fixed,
     /// a = a₀ √(F_z / F_z0) with a₀ = `contact_half_length_m` at the static load F_z0, so the
     /// slip stiffness 2 k_x a² grows in proportion to F_z (Pacejka, Tyre and Vehicle Dynamics §3.2).
+    #[schemars(title = "Load-dependent contact length")]
     LoadDependent,
 }
 
@@ -18,9 +20,11 @@ pub enum ContactLength {
 pub enum TyreModel {
     /// The tread turns with the rim: the brush model's slip is taken at the wheel speed
     /// (run-spec versions 1–3).
+    #[schemars(title = "Brush tyre")]
     Brush,
     /// Rigid ring (Zegelaar 1998, Maurice 2000, Pacejka §9): the tread ring has its own rotation,
     /// tied to the rim by a torsional spring and damper; the slip is taken at the ring's speed.
+    #[schemars(title = "Rigid ring")]
     RigidRing,
 }
 

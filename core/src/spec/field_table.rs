@@ -25,6 +25,8 @@ pub enum FieldKind {
         options: Vec<String>,
         /// Help text of each option, by name (the variant's doc comment).
         option_descriptions: Map<String, Value>,
+        /// Short label of each option, by name (the variant's declared title).
+        option_labels: Map<String, Value>,
     },
     /// `true` or `false`.
     Boolean,
@@ -65,22 +67,24 @@ impl FieldInfo {
     }
 }
 
-/// The JSON Schema (draft 2020-12) of [`RunSpec`], as schemars derives it from the fields.
+/// The JSON Schema (draft 2020-12) of [`RunSpec`] as `/api/schema` publishes it (see
+/// [`super::schema`]).
 pub fn json_schema() -> &'static Value {
-    static SCHEMA: LazyLock<Value> = LazyLock::new(|| {
-        let mut schema = serde_json::to_value(schemars::schema_for!(RunSpec)).expect("schema serialises");
-        if let Value::Object(map) = &mut schema {
-            map.insert("x-version".into(), Value::from(super::SPEC_VERSION));
-        }
-        schema
-    });
+    super::schema::json_schema()
+}
+
+/// The JSON Schema of [`RunSpec`] as schemars derives it from the fields' declarations, which
+/// the field table reads.
+pub(super) fn declared_schema() -> &'static Value {
+    static SCHEMA: LazyLock<Value> =
+        LazyLock::new(|| serde_json::to_value(schemars::schema_for!(RunSpec)).expect("schema serialises"));
     &SCHEMA
 }
 
 /// Every leaf field, in declaration order.
 pub fn fields() -> &'static [FieldInfo] {
     static FIELDS: LazyLock<Vec<FieldInfo>> = LazyLock::new(|| {
-        let schema = json_schema();
+        let schema = declared_schema();
         let defaults = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
         let mut out = Vec::new();
         collect(schema, schema, "", &defaults, &mut out);
@@ -135,18 +139,22 @@ fn kind_of(property: &Value, target: &Value) -> Option<FieldKind> {
     if let Some(variants) = target.get("oneOf").and_then(Value::as_array) {
         let mut options = Vec::new();
         let mut option_descriptions = Map::new();
+        let mut option_labels = Map::new();
         for v in variants {
             let value = v.get("const").or_else(|| v.get("enum").and_then(|e| e.get(0)))?.as_str()?.to_string();
             if let Some(d) = v.get("description") {
                 option_descriptions.insert(value.clone(), d.clone());
             }
+            if let Some(t) = v.get("title") {
+                option_labels.insert(value.clone(), t.clone());
+            }
             options.push(value);
         }
-        return Some(FieldKind::Choice { options, option_descriptions });
+        return Some(FieldKind::Choice { options, option_descriptions, option_labels });
     }
     if let Some(values) = target.get("enum").and_then(Value::as_array) {
         let options = values.iter().map(|v| v.as_str().map(str::to_string)).collect::<Option<_>>()?;
-        return Some(FieldKind::Choice { options, option_descriptions: Map::new() });
+        return Some(FieldKind::Choice { options, option_descriptions: Map::new(), option_labels: Map::new() });
     }
     let bound = |k: &str| property.get(k).and_then(Value::as_f64);
     match property.get("type").and_then(Value::as_str)? {
@@ -202,9 +210,18 @@ mod tests {
     #[test]
     fn choices_come_from_the_enums_with_their_doc_comments() {
         let model = field("model").unwrap();
-        let FieldKind::Choice { options, option_descriptions } = &model.kind else { panic!("model is a choice") };
+        let FieldKind::Choice { options, option_descriptions, option_labels } = &model.kind else {
+            panic!("model is a choice")
+        };
         assert_eq!(options, &["hdd-as", "traditional-3dof", "traditional-2dof"]);
         assert!(option_descriptions["hdd-as"].as_str().unwrap().contains("fed back"));
+        assert_eq!(option_labels["hdd-as"], "HDD-AS (UMP fed back)");
+        // Every choice of every field has a label.
+        for f in fields() {
+            if let FieldKind::Choice { options, option_labels, .. } = &f.kind {
+                assert!(options.iter().all(|o| option_labels.contains_key(o)), "{}: {option_labels:?}", f.name);
+            }
+        }
         let road = field("road_class").unwrap();
         assert!(matches!(&road.kind, FieldKind::Choice { options, .. } if options.len() == 8 && options[7] == "H"));
         assert!(
@@ -224,5 +241,6 @@ mod tests {
         let m = field("vehicle.sprung_mass_kg").unwrap();
         assert_eq!((m.unit.as_str(), m.control.as_deref()), ("kg", None));
         assert_eq!(json_schema()["properties"]["speed_rpm"]["x-unit"], "rpm");
+        assert_eq!(json_schema()["properties"]["speed_rpm"]["title"], "Motor speed n");
     }
 }

@@ -12,12 +12,15 @@ use crate::params::{MotorParams, VehicleParams};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 pub enum ModelVariant {
     /// Three masses; UMP from the instantaneous eccentricity is fed back.
+    #[schemars(title = "HDD-AS (UMP fed back)")]
     #[serde(rename = "hdd-as")]
     HddAs,
     /// Same three masses; UMP computed at the static e₀ and applied from outside.
+    #[schemars(title = "Traditional 3-DOF (UMP at e₀)")]
     #[serde(rename = "traditional-3dof")]
     Traditional3Dof,
     /// Motor lumped into the unsprung mass; UMP at e₀ applied to it from outside.
+    #[schemars(title = "Traditional 2-DOF (motor in the unsprung mass)")]
     #[serde(rename = "traditional-2dof")]
     Traditional2Dof,
 }
@@ -45,20 +48,28 @@ impl ModelVariant {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 pub enum RoadClass {
     /// Very good: G_d(n₀) = 16·10⁻⁶ m³.
+    #[schemars(title = "A (very good)")]
     A,
     /// Good: G_d(n₀) = 64·10⁻⁶ m³.
+    #[schemars(title = "B (good)")]
     B,
     /// Average: G_d(n₀) = 256·10⁻⁶ m³.
+    #[schemars(title = "C (average)")]
     C,
     /// Poor: G_d(n₀) = 1 024·10⁻⁶ m³.
+    #[schemars(title = "D (poor)")]
     D,
     /// Very poor: G_d(n₀) = 4 096·10⁻⁶ m³.
+    #[schemars(title = "E (very poor)")]
     E,
     /// G_d(n₀) = 16 384·10⁻⁶ m³.
+    #[schemars(title = "F")]
     F,
     /// G_d(n₀) = 65 536·10⁻⁶ m³.
+    #[schemars(title = "G")]
     G,
     /// G_d(n₀) = 262 144·10⁻⁶ m³.
+    #[schemars(title = "H")]
     H,
 }
 
@@ -78,10 +89,13 @@ impl RoadClass {
 #[serde(rename_all = "kebab-case")]
 pub enum RoadGenerator {
     /// First-order filtered white noise, generated along distance.
+    #[schemars(title = "Filtered white noise")]
     FilteredNoise,
     /// Sum of cosines with random phases over the ISO band.
+    #[schemars(title = "Sum of cosines")]
     Harmonic,
     /// A perfectly flat road (q ≡ 0): isolates the motor's own excitation.
+    #[schemars(title = "Flat road")]
     Flat,
 }
 
@@ -90,9 +104,11 @@ pub enum RoadGenerator {
 #[serde(rename_all = "kebab-case")]
 pub enum RoadEnveloping {
     /// The tyre follows the profile point by point (run-spec version 1).
+    #[schemars(title = "None (point follower)")]
     None,
     /// Moving average of the profile over the contact length 2a (vehicle.contact_half_length_m):
     /// wavelengths of the contact length and shorter are bridged, as a real tyre does.
+    #[schemars(title = "Average over the contact length")]
     ContactAverage,
 }
 
@@ -101,9 +117,11 @@ pub enum RoadEnveloping {
 #[serde(rename_all = "kebab-case")]
 pub enum LongitudinalModel {
     /// Vehicle speed held at the reference (bench drum); mean slip ≈ 0.
+    #[schemars(title = "Prescribed speed (bench drum)")]
     PrescribedSpeed,
     /// The quarter vehicle has its own longitudinal degree of freedom,
     /// (m_s + m_st + m_r) v̇ = F_x − ½ ρ C_dA v²/4, so the tyre carries the drag and F_x has a mean.
+    #[schemars(title = "Vehicle speed as a degree of freedom")]
     VehicleDof,
 }
 
@@ -113,13 +131,16 @@ pub enum LongitudinalModel {
 #[serde(rename_all = "kebab-case")]
 pub enum CurrentZeroSearch {
     /// Run-spec versions 1–3: four regula-falsi trials (RK4 steps of trial lengths) every time.
+    #[schemars(title = "Four secant trials")]
     FourSecantTrials,
     /// A quadratic through the current at the step's start, its slope there and its value at
     /// the step's end gives the first trial; Illinois regula falsi refines it only while the
     /// current there is above 10⁻⁴ of the current at the start (one trial in the runs measured).
+    #[schemars(title = "Quadratic first trial")]
     Quadratic,
     /// The root of the current's cubic in the step's dense output: no trial step at all; the
     /// state at the root is read from the same dense output.
+    #[schemars(title = "Root of the dense output")]
     DenseOutput,
 }
 
@@ -129,12 +150,14 @@ pub enum CurrentZeroSearch {
 pub enum TimeStepRule {
     /// Run-spec versions 1–4: the step is `time_step_s`, whose rate must be a whole multiple of
     /// the output rate.
+    #[schemars(title = "Fixed step")]
     Fixed,
     /// The longest whole fraction of the output period that is at most `time_step_s` and keeps
     /// λh ≤ 2 for the rate λ at which the tyre's slip relaxes (RK4 is stable on a real
     /// eigenvalue for λh < 2.79): λ = C_s r²/(J v) (+ C_s/(m v) with the vehicle DOF), J the
     /// inertia the tyre turns (the wheel's, or the tread ring's), v the reference speed. At
     /// the defaults that is 1 ms from 130 rpm, 0.5 ms from 65 rpm and 1/3 ms below.
+    #[schemars(title = "Slip-limited step")]
     SlipLimited,
 }
 
@@ -146,10 +169,12 @@ pub enum IndexAveraging {
     /// Run-spec versions 1–4: one sample at the start of every solver step. A ripple whose
     /// period is a whole number of steps (500 rpm at a 0.5 ms step) folds onto the mean square,
     /// so the step has to stay short for the indices, not for the solution.
+    #[schemars(title = "Samples at the steps")]
     StepSamples,
     /// Time averages: two-point Gauss–Legendre quadrature on every RK4 sub-step's dense
     /// output (between switching events, where the solution is smooth), so the indices are
     /// integrals over time and no longer depend on where the steps fall in the ripple.
+    #[schemars(title = "Time averages of the dense output")]
     DenseOutputGauss,
 }
 
@@ -199,10 +224,13 @@ pub struct RunSpec {
     /// transient does, so the indices always see the whole road.
     #[schemars(range(min = 0.0, max = 10.0), extend("x-unit" = "s", "x-label" = "Road start-up ramp"))]
     pub startup_ramp_s: f64,
-    /// Simulated time.
-    #[schemars(range(min = 0.5, max = 120.0), extend("x-unit" = "s", "x-label" = "Duration", "x-control" = "select", "x-suggestions" = [1, 2, 3, 5, 10, 20, 30, 60, 120]))]
+    /// Simulated time. It must exceed `transient_s` by at least 0.5 s (the indices average over
+    /// what follows the transient), so with the default 2 s transient a run is at least 2.5 s.
+    #[schemars(range(min = 0.5, max = 120.0), extend("x-unit" = "s", "x-label" = "Duration", "x-control" = "select", "x-suggestions" = [3, 5, 10, 20, 30, 60, 120]))]
     pub duration_s: f64,
-    /// Start-up transient dropped from the indices and spectra; shorter than the run by at least 0.5 s.
+    /// Start-up transient dropped from the indices and spectra; it must end at least 0.5 s before
+    /// the run does (`transient_s ≤ duration_s − 0.5 s`), so with the default 10 s run it is at
+    /// most 9.5 s.
     #[schemars(range(min = 0.0, max = 30.0), extend("x-unit" = "s", "x-label" = "Start-up transient"))]
     pub transient_s: f64,
     /// Integration step of the RK4 solver: the step itself, or its upper bound when the time-step
@@ -228,8 +256,10 @@ pub struct RunSpec {
     #[schemars(extend("x-label" = "Longitudinal dynamics"))]
     pub longitudinal: LongitudinalModel,
     /// Quarter-car, air-spring and tyre parameters.
+    #[schemars(extend("x-label" = "Vehicle parameters"))]
     pub vehicle: VehicleParams,
     /// Hub-motor parameters.
+    #[schemars(extend("x-label" = "Motor parameters"))]
     pub motor: MotorParams,
 }
 
@@ -570,6 +600,7 @@ impl RunSpec {
             "version": SPEC_VERSION,
             "defaults": RunSpec::default(),
             "fields": fields(),
+            "rules": super::field_rules::RULES,
             "versions": versions,
         })
     }

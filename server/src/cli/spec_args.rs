@@ -176,35 +176,11 @@ impl SpecArgs {
     }
 }
 
-/// A JSON spec file's fields over `base`: every field the file names replaces base's.
+/// A JSON spec file's fields over `base`: every field the file names (by its dotted name or
+/// nested in its group) replaces base's; text that is not JSON is refused with its line and
+/// column.
 fn read_spec_file_over(path: &std::path::Path, base: &RunSpec) -> Result<RunSpec, CliError> {
-    fn overlay(base: &mut serde_json::Value, top: serde_json::Value) {
-        match (base, top) {
-            (serde_json::Value::Object(b), serde_json::Value::Object(t)) => {
-                for (k, v) in t {
-                    match b.get_mut(&k) {
-                        Some(slot) => overlay(slot, v),
-                        None => {
-                            b.insert(k, v);
-                        }
-                    }
-                }
-            }
-            (b, t) => *b = t,
-        }
-    }
-    let text = read_spec_text(path)?;
-    let top: serde_json::Value = match serde_json::from_str(&text) {
-        Ok(top) if text.len() <= MAX_SPEC_BYTES => top,
-        // Too large or not JSON: the spec parser's own error.
-        _ => {
-            RunSpec::from_json_str(&text)?;
-            return Err(CliError::Usage(format!("{} is not a run spec", path.display())));
-        }
-    };
-    let mut merged = serde_json::to_value(base).expect("spec serialises");
-    overlay(&mut merged, top);
-    Ok(RunSpec::from_json_value(merged)?)
+    Ok(RunSpec::from_json_str_over(base, &read_spec_text(path)?)?)
 }
 
 /// A spec file's text, read no further than one byte past what the parser accepts.

@@ -20,10 +20,15 @@ use crate::transmissibility::Transmissibility;
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ClientMessage {
-    /// Start a run; cancels the one in flight on this socket. A missing or null `spec`
-    /// means the default spec; missing fields take their defaults.
+    /// Start a run; cancels the one in flight on this socket. `spec` is a JSON object of
+    /// fields by their dotted names or nested in their groups (see
+    /// [`RunSpec::from_json_value_over`]); a missing or null `spec` is the empty one. Missing
+    /// fields take the defaults of run-spec version `v` (a number, or its text as in a share
+    /// link), of this build's version without one.
     Run {
         id: u32,
+        #[serde(default)]
+        v: Option<Value>,
         #[serde(default)]
         spec: Option<Value>,
     },
@@ -56,6 +61,19 @@ impl ClientMessage {
         let id = value.get("id").and_then(Value::as_u64).and_then(|v| u32::try_from(v).ok());
         serde_json::from_value(value).map_err(|e| ProtocolError { id, message: format!("not a protocol message: {e}") })
     }
+}
+
+/// The spec a `run` message names: its `spec` read over the defaults of its `v` (this build's
+/// version without one), with the share link's words for a `v` this server does not know.
+pub fn run_spec_of(v: Option<&Value>, spec: Option<&Value>) -> Result<RunSpec, SpecError> {
+    use hddas_core::spec::versions::{defaults_of, parse_version};
+    let version = match v {
+        None | Some(Value::Null) => hddas_core::spec::SPEC_VERSION,
+        Some(Value::String(text)) => parse_version(Some(text))?,
+        Some(other) => parse_version(Some(&other.to_string()))?,
+    };
+    let base = defaults_of(version).expect("parse_version returns known versions");
+    RunSpec::from_json_value_over(&base, spec.unwrap_or(&Value::Null))
 }
 
 impl ClientMessage {
@@ -259,8 +277,13 @@ mod tests {
     #[test]
     fn run_and_cancel_parse() {
         let run = ClientMessage::parse(r#"{"type":"run","id":3,"spec":{"seed":7}}"#).unwrap();
-        assert_eq!(run, ClientMessage::Run { id: 3, spec: Some(json!({"seed": 7})) });
-        assert_eq!(ClientMessage::parse(r#"{"type":"run","id":4}"#).unwrap(), ClientMessage::Run { id: 4, spec: None });
+        assert_eq!(run, ClientMessage::Run { id: 3, v: None, spec: Some(json!({"seed": 7})) });
+        assert_eq!(
+            ClientMessage::parse(r#"{"type":"run","id":4}"#).unwrap(),
+            ClientMessage::Run { id: 4, v: None, spec: None }
+        );
+        let run = ClientMessage::parse(r#"{"type":"run","id":5,"v":2,"spec":{"motor.slots":48}}"#).unwrap();
+        assert_eq!(run, ClientMessage::Run { id: 5, v: Some(json!(2)), spec: Some(json!({"motor.slots": 48})) });
         assert_eq!(ClientMessage::parse(r#"{"type":"cancel","id":3}"#).unwrap(), ClientMessage::Cancel { id: 3 });
     }
 

@@ -7,11 +7,10 @@ use std::time::Duration;
 use axum::extract::ws::{CloseFrame, Message, WebSocket, close_code};
 use futures_util::SinkExt;
 use hddas_core::RunSpec;
-use serde_json::json;
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 
-use super::messages::{ClientMessage, ProtocolError, ServerMessage};
+use super::messages::{ClientMessage, ProtocolError, ServerMessage, run_spec_of};
 use super::run_job::{Frame, RunEvent, RunJob, run_job};
 use crate::api_error::ApiError;
 use crate::run_slots::{Admission, CancelFlag, Withdrawal};
@@ -105,11 +104,11 @@ impl Session {
                 // A cancel that crosses the run's last frame on the wire is normal: ignore it.
                 _ => Vec::new(),
             },
-            Ok(ClientMessage::Run { id, spec }) => {
+            Ok(ClientMessage::Run { id, v, spec }) => {
                 // A new request supersedes the old one even if its spec turns out invalid:
                 // the page has moved on.
                 let mut replies: Vec<Message> = self.cancel_current().into_iter().collect();
-                match RunSpec::from_json_value(spec.unwrap_or_else(|| json!({}))) {
+                match run_spec_of(v.as_ref(), spec.as_ref()) {
                     Err(err) => replies.push(Message::text(ServerMessage::spec_error(id, &err).to_json())),
                     Ok(spec) => match self.admit(&spec) {
                         Err(err) => replies.push(Message::text(ServerMessage::api_error(id, &err).to_json())),
