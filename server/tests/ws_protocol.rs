@@ -291,3 +291,112 @@ async fn many_sessions_queue_for_the_run_slots_and_all_finish() {
         assert_eq!(run.chunks.iter().map(|c| c.n_samples as u64).sum::<u64>(), total);
     }
 }
+
+/// The socket reads a spec as HTTP and the CLI do: dotted names and nested groups in one
+/// object, and `v` naming the run-spec version whose defaults the missing fields take. The run
+/// is the one the same share query runs over HTTP, bit for bit.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_run_takes_dotted_names_nested_groups_and_a_version() {
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let spec = json!({
+        "duration_s": 1.5,
+        "transient_s": 0.5,
+        "vehicle.sprung_mass_kg": 300,
+        "motor": { "turns_per_coil": 9 },
+        "damping_ns_per_m": 3000,
+    });
+    send_json(&mut ws, &json!({ "type": "run", "id": 1, "v": 2, "spec": spec })).await;
+    let (run, _) = collect_run(&mut ws, 1).await;
+    let query =
+        "v=2&duration_s=1.5&transient_s=0.5&vehicle.sprung_mass_kg=300&motor.turns_per_coil=9&damping_ns_per_m=3000";
+    let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
+    let expected = RunSpec::from_link_pairs(pairs).unwrap();
+    // Version 2's defaults: its 0.2 ms fixed step and no road ramp, not today's.
+    assert_eq!((expected.time_step_s, expected.startup_ramp_s), (2.0e-4, 0.0));
+    assert_eq!((expected.vehicle.sprung_mass_kg, expected.motor.turns_per_coil), (300.0, 9));
+    let accepted = run.accepted.expect("accepted");
+    assert_eq!(accepted["spec"], serde_json::to_value(&expected).unwrap());
+    let last = run.last.unwrap();
+    assert_eq!(last["type"], "result", "{last}");
+
+    let http = http_get(addr, &format!("/api/run?{query}"), &[]).await;
+    assert_eq!(http.status, 200, "{}", http.text());
+    let http_raw = http.text();
+    for (name, value) in Indices::of_run(&simulate(&expected, &mut ()).unwrap()).entries() {
+        let (socket, over_http) = (raw_number(&run.last_raw, name), raw_number(&http_raw, name));
+        assert_eq!(socket.to_bits(), value.to_bits(), "{name}: socket {socket:e}, direct {value:e}");
+        assert_eq!(over_http.to_bits(), value.to_bits(), "{name}: HTTP {over_http:e}, direct {value:e}");
+    }
+
+    // `v` as a share link writes it (text) is the same version; an unknown one is refused as
+    // over HTTP.
+    send_json(&mut ws, &json!({ "type": "run", "id": 2, "v": "2", "spec": spec })).await;
+    let accepted = next_text(&mut ws).await;
+    assert_eq!(accepted["spec"], serde_json::to_value(&expected).unwrap(), "{accepted}");
+    send_json(&mut ws, &json!({ "type": "cancel", "id": 2 })).await;
+    let _ = collect_run_after_accepted(&mut ws, 2, accepted).await;
+}
+
+/// The socket's spec errors are HTTP's, word for word: the same field, value, allowed range,
+/// message and (for a rule between fields) rule.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn spec_errors_carry_the_value_and_the_range_in_the_words_of_http() {
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let version = hddas_core::spec::SPEC_VERSION;
+    let cases = [
+        (json!({ "damping_ns_per_m": "abc" }), "damping_ns_per_m=abc"),
+        (json!({ "vehicle.sprung_mass_kg": 5 }), "vehicle.sprung_mass_kg=5"),
+        (json!({ "vehicle": { "sprung_mass_kg": 5 } }), "vehicle.sprung_mass_kg=5"),
+        (json!({ "model": "hdd" }), "model=hdd"),
+        (json!({ "seed": 1.5 }), "seed=1.5"),
+        (json!({ "duration_s": 1 }), "duration_s=1"),
+        (json!({ "motor": { "coil_pitch_slots": 60 } }), "motor.coil_pitch_slots=60"),
+        (json!({ "motor.air_gap_m": 0.0002 }), "motor.air_gap_m=0.0002"),
+        (json!({ "dampin": 3 }), "dampin=3"),
+    ];
+    for (k, (spec, query)) in cases.iter().enumerate() {
+        let id = 30 + k as u32;
+        send_json(&mut ws, &json!({ "type": "run", "id": id, "spec": spec })).await;
+        let mut socket = next_text(&mut ws).await;
+        assert_eq!((socket["type"].as_str(), socket["id"].as_u64()), (Some("error"), Some(u64::from(id))), "{socket}");
+        let map = socket.as_object_mut().unwrap();
+        map.remove("type");
+        map.remove("id");
+        let http = http_get(addr, &format!("/api/run?v={version}&{query}"), &[]).await;
+        assert_eq!(http.status, 400, "{query}");
+        assert_eq!(socket, http.json()["error"], "{spec} on the socket vs ?{query}");
+        assert!(!socket["value"].as_str().unwrap().is_empty(), "{socket}");
+    }
+    // The two the issue named: the value as given and the range in words.
+    send_json(&mut ws, &json!({ "type": "run", "id": 50, "spec": { "damping_ns_per_m": "abc" } })).await;
+    let err = next_text(&mut ws).await;
+    assert_eq!((err["field"].as_str(), err["value"].as_str()), (Some("damping_ns_per_m"), Some("abc")), "{err}");
+    assert_eq!(err["allowed"], "a number in 200 to 10000 N·s/m");
+    assert_eq!(err["message"], "`abc` is not a number");
+    send_json(&mut ws, &json!({ "type": "run", "id": 51, "spec": { "duration_s": 1 } })).await;
+    let err = next_text(&mut ws).await;
+    assert_eq!((err["field"].as_str(), err["value"].as_str()), (Some("duration_s"), Some("1")), "{err}");
+    assert_eq!(err["allowed"], "at least transient_s + 0.5 s = 2.5 s");
+    assert_eq!(err["rule"], "transient-ends-before-the-run");
+    let rule = hddas_core::spec::field_rules::rule("transient-ends-before-the-run").unwrap();
+    assert!(err["message"].as_str().unwrap().contains(rule.text), "{err}");
+    assert!(err["message"].as_str().unwrap().contains("transient_s left at its default"), "{err}");
+    // An unknown `v` is refused with the share link's words.
+    send_json(&mut ws, &json!({ "type": "run", "id": 52, "v": 99 })).await;
+    let mut err = next_text(&mut ws).await;
+    assert_eq!((err["kind"].as_str(), err["field"].as_str()), (Some("spec"), Some("v")), "{err}");
+    let map = err.as_object_mut().unwrap();
+    map.remove("type");
+    map.remove("id");
+    assert_eq!(err, http_get(addr, "/api/run?v=99", &[]).await.json()["error"]);
+    // A field given both ways is refused, naming it.
+    send_json(
+        &mut ws,
+        &json!({ "type": "run", "id": 53, "spec": { "vehicle.sprung_mass_kg": 300, "vehicle": { "sprung_mass_kg": 310 } } }),
+    )
+    .await;
+    let err = next_text(&mut ws).await;
+    assert_eq!((err["field"].as_str(), err["value"].as_str()), (Some("vehicle.sprung_mass_kg"), Some("300, 310")));
+}

@@ -109,10 +109,10 @@ pub const RULES: &[FieldRule] = &[
         breach: |s| {
             (s.duration_s - s.transient_s < 0.5).then(|| {
                 format!(
-                    "transient_s = {} s leaves {} s of duration_s = {} s",
+                    "transient_s = {} s and duration_s = {} s leave {} s for the indices",
                     s.transient_s,
-                    tidy((s.duration_s - s.transient_s).max(0.0)),
-                    s.duration_s
+                    s.duration_s,
+                    tidy((s.duration_s - s.transient_s).max(0.0))
                 )
             })
         },

@@ -63,13 +63,13 @@ pub enum RoadClass {
     #[schemars(title = "E (very poor)")]
     E,
     /// G_d(n₀) = 16 384·10⁻⁶ m³.
-    #[schemars(title = "F")]
+    #[schemars(title = "F (G_d(n₀) = 16 384·10⁻⁶ m³)")]
     F,
     /// G_d(n₀) = 65 536·10⁻⁶ m³.
-    #[schemars(title = "G")]
+    #[schemars(title = "G (G_d(n₀) = 65 536·10⁻⁶ m³)")]
     G,
     /// G_d(n₀) = 262 144·10⁻⁶ m³.
-    #[schemars(title = "H")]
+    #[schemars(title = "H (G_d(n₀) = 262 144·10⁻⁶ m³)")]
     H,
 }
 
@@ -746,7 +746,7 @@ fn typed(info: &FieldInfo, given: &Given) -> Result<Value, SpecError> {
                     name,
                     raw.clone(),
                     info.allowed(),
-                    format!("`{raw}` is not a choice of {name}: {}", info.allowed()),
+                    format!("`{raw}` is not a choice of {name} ({})", info.allowed()),
                 )),
             }
         }

@@ -38,6 +38,7 @@ const RUST_NUMBER_FORMATS: &[&str] =
 fn build() -> Value {
     let mut schema = declared_schema().clone();
     drop_rust_formats(&mut schema);
+    unwrap_descriptions(&mut schema);
     let defs = schema["$defs"].as_object().cloned().unwrap_or_default();
     // Choice types: a `type` beside their `oneOf`, and every choice titled.
     for (name, def) in schema["$defs"].as_object_mut().expect("the schema has $defs") {
@@ -70,6 +71,25 @@ fn drop_rust_formats(node: &mut Value) {
             map.values_mut().for_each(drop_rust_formats);
         }
         Value::Array(items) => items.iter_mut().for_each(drop_rust_formats),
+        _ => {}
+    }
+}
+
+/// Doc comments wrap their lines; a form shows a description as one paragraph, so a single
+/// line break becomes a space (a blank line stays a paragraph break).
+fn unwrap_descriptions(node: &mut Value) {
+    match node {
+        Value::Object(map) => {
+            if let Some(Value::String(text)) = map.get_mut("description") {
+                *text = text
+                    .split("\n\n")
+                    .map(|p| p.split('\n').map(str::trim).collect::<Vec<_>>().join(" "))
+                    .collect::<Vec<_>>()
+                    .join("\n\n");
+            }
+            map.values_mut().for_each(unwrap_descriptions);
+        }
+        Value::Array(items) => items.iter_mut().for_each(unwrap_descriptions),
         _ => {}
     }
 }
@@ -366,6 +386,8 @@ mod tests {
         assert_eq!(schema["properties"]["damping_ns_per_m"]["title"], "Damping c");
         assert!(schema["properties"]["damping_ns_per_m"]["description"].as_str().unwrap().ends_with("Unit: N·s/m."));
         assert!(!schema.to_string().contains("\"format\""), "no Rust number formats");
+        let duration = schema["properties"]["duration_s"]["description"].as_str().unwrap();
+        assert!(!duration.contains('\n') && duration.contains("over what follows"), "{duration}");
     }
 
     #[test]
