@@ -312,8 +312,8 @@ async fn a_run_takes_dotted_names_nested_groups_and_a_version() {
         "v=2&duration_s=1.5&transient_s=0.5&vehicle.sprung_mass_kg=300&motor.turns_per_coil=9&damping_ns_per_m=3000";
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
     let expected = RunSpec::from_link_pairs(pairs).unwrap();
-    // Version 2's defaults: its 0.2 ms fixed step and no road ramp, not today's.
-    assert_eq!((expected.time_step_s, expected.startup_ramp_s), (2.0e-4, 0.0));
+    // Version 2's defaults: its 0.2 ms fixed step, not today's 1 ms slip-limited one.
+    assert_eq!((expected.time_step_s, expected.time_step_rule), (2.0e-4, hddas_core::spec::TimeStepRule::Fixed));
     assert_eq!((expected.vehicle.sprung_mass_kg, expected.motor.turns_per_coil), (300.0, 9));
     let accepted = run.accepted.expect("accepted");
     assert_eq!(accepted["spec"], serde_json::to_value(&expected).unwrap());
