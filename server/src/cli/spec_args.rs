@@ -195,40 +195,29 @@ impl SpecArgs {
     }
 }
 
-/// A JSON spec file's fields over `base`: every field the file names replaces base's.
+/// A JSON spec file's fields over `base`: every field the file names (by its dotted name or
+/// nested in its group) replaces base's; text that is not JSON is refused with its line and
+/// column.
 fn read_spec_file_over(path: &std::path::Path, base: &RunSpec) -> Result<RunSpec, CliError> {
-    fn overlay(base: &mut serde_json::Value, top: serde_json::Value) {
-        match (base, top) {
-            (serde_json::Value::Object(b), serde_json::Value::Object(t)) => {
-                for (k, v) in t {
-                    match b.get_mut(&k) {
-                        Some(slot) => overlay(slot, v),
-                        None => {
-                            b.insert(k, v);
-                        }
-                    }
+    let text = read_spec_text(path)?;
+    RunSpec::from_json_str_over(base, &text).map_err(|err| {
+        if text.len() > MAX_SPEC_BYTES {
+            return CliError::Spec(err);
+        }
+        // Where in the file: serde_json's path to the place the text stops being JSON, or to a
+        // value of the wrong type (when that is the field the spec reader refused).
+        let json: Result<serde_json::Value, _> =
+            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text));
+        match json {
+            Err(e) => located(path, &text, e),
+            Ok(_) => {
+                let typed: Result<RunSpec, _> =
+                    serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text));
+                match typed {
+                    Err(e) if e.path().to_string() == err.field => located(path, &text, e),
+                    _ => CliError::Spec(err),
                 }
             }
-            (b, t) => *b = t,
-        }
-    }
-    let text = read_spec_text(path)?;
-    if text.len() > MAX_SPEC_BYTES {
-        // Too large: the spec parser's own error.
-        RunSpec::from_json_str(&text)?;
-    }
-    let top: serde_json::Value = serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text))
-        .map_err(|e| located(path, &text, e))?;
-    let mut merged = serde_json::to_value(base).expect("spec serialises");
-    overlay(&mut merged, top);
-    RunSpec::from_json_value(merged).map_err(|err| {
-        // A value of the wrong type: the same text read as a spec locates it in the file.
-        let typed: Result<RunSpec, _> =
-            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text));
-        match typed {
-            Err(e) => located(path, &text, e),
-            // The file reads as a spec: the merged spec broke a range or rule.
-            Ok(_) => CliError::Spec(err),
         }
     })
 }
