@@ -22,7 +22,7 @@ mod text_metrics;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;
-use study_cli::{hddas, path, read, scratch};
+use study_cli::{CONTACT_GRID, hddas, path, read, scratch};
 use text_metrics::{ASCENT_EM, DESCENT_EM, text_width_px};
 
 #[derive(Debug, Clone, Copy)]
@@ -266,23 +266,7 @@ fn the_check_finds_overlaps_texts_off_the_canvas_and_unround_ticks() {
 fn sweep_figures_pass_the_figure_check() {
     let dir = scratch("figures", "sweep");
     // Contact cells (rough road, e₀ = 0.5 mm) put stacked labels in the lanes.
-    let contact = figure(
-        &dir,
-        "contact",
-        &[
-            "sweep",
-            "--speeds-rpm",
-            "100,200,1000",
-            "--dampings-ns-per-m",
-            "1200,3600",
-            "--duration-s",
-            "3",
-            "--eccentricity-mm",
-            "0.5",
-            "--road-class",
-            "C",
-        ],
-    );
+    let contact = figure(&dir, "contact", &[&["sweep"][..], &CONTACT_GRID[..]].concat());
     assert_figure_ok("sweep with contact", &contact);
     let fig = parse(&contact);
     assert!(texts_with(&fig, "contact ").len() >= 6, "contact cells marked in every panel");

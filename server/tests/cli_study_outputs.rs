@@ -14,20 +14,7 @@ fn texts_starting(svg: &str, prefix: &str) -> usize {
         .count()
 }
 
-/// A small grid where some cells' rotors touch the stator (rough road C, e₀ = 0.5 mm): the
-/// high-speed cells stop, the low-speed ones finish.
-const GRID: [&str; 10] = [
-    "--speeds-rpm",
-    "100,200,1000",
-    "--dampings-ns-per-m",
-    "1200,3600",
-    "--duration-s",
-    "3",
-    "--eccentricity-mm",
-    "0.5",
-    "--road-class",
-    "C",
-];
+const GRID: [&str; 10] = study_cli::CONTACT_GRID;
 
 #[test]
 fn sweep_writes_its_csv_json_and_the_papers_figure() {

@@ -152,10 +152,12 @@ pub enum ContactSearch {
     /// Run-spec versions 1–5: the gap is checked at every step's start, and the run stops at
     /// the first step that starts in contact, with the |e| it has there (past the gap by up to
     /// what a step moves it: 2.17 mm for a 2 mm gap at 1 ms).
+    #[schemars(title = "At the steps' starts")]
     StepStart,
     /// The instant |e| reaches the gap is the root of the step's dense output (the cubic the
     /// free-wheel ends are read from), found without a trial step: the run stops there, at
     /// |e| = g.
+    #[schemars(title = "Located in the dense output")]
     DenseOutput,
 }
 

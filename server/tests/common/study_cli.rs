@@ -8,6 +8,21 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// A small sweep grid where some cells' rotors touch the stator (rough road C, e₀ = 0.5 mm): the
+/// high-speed cells stop, the low-speed ones finish.
+pub const CONTACT_GRID: [&str; 10] = [
+    "--speeds-rpm",
+    "100,200,1000",
+    "--dampings-ns-per-m",
+    "1200,3600",
+    "--duration-s",
+    "3",
+    "--eccentricity-mm",
+    "0.5",
+    "--road-class",
+    "C",
+];
+
 /// Runs `hddas ARGS…`: (exit code, stdout, stderr).
 pub fn hddas(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hddas")).args(args).output().expect("run hddas");
