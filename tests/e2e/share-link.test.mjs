@@ -141,6 +141,7 @@ test('a v=1 link, and one without v, run version 1’s run to the last digit in 
     v >= 5 ? '&time_step_rule=fixed' : '',
     v >= 4 ? '&current_zero_search=four-secant-trials' : '',
     v >= 5 ? '&index_averaging=step-samples' : '',
+    v >= 6 ? '&contact_search=step-start' : '',
   ].join('');
   const rewritten = v === 1 ? '?v=1&damping_ns_per_m=3000&seed=3' : `?v=${v}&damping_ns_per_m=3000&seed=3${older}`;
   for (const query of ['v=1&damping_ns_per_m=3000&seed=3', 'seed=3&damping_ns_per_m=3000']) {

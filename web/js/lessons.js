@@ -2,7 +2,7 @@
 // Guided lessons: each a sequence of steps that set the controls (a versioned share query, so a
 // step keeps its run after a default changes, see share-link.js), point at a panel and say what
 // to look for. A step is a link: `?lesson=<id>&step=<n>` (n from 1) opens the page on it; the
-// page writes its settings before them (`?v=5&damping_ns_per_m=3600&lesson=damping&step=2`),
+// page writes its settings before them (`?v=6&damping_ns_per_m=3600&lesson=damping&step=2`),
 // and settings changed during the step stay in the link.
 //
 // The physics the steps point at: docs/model.md, docs/model/linear-model.md (modes, the UMP's
@@ -34,26 +34,26 @@ export const LESSONS = [
     title: 'Body bounce and damping',
     steps: [
       {
-        query: 'v=5',
+        query: 'v=6',
         target: 'modes',
         text: 'The defaults: 500 rpm on an ISO B road, damper c = 2300 N·s/m. The body (320 kg) bounces on the air spring at about 1.1 Hz.',
         look: 'The “body” row: undamped f_n and its damping ratio ζ ≈ 0.4. Click the row to see the body move on the air spring, the wheel almost still.',
         mode: 'body',
       },
       {
-        query: 'v=5&damping_ns_per_m=3600&pinned=',
+        query: 'v=6&damping_ns_per_m=3600&pinned=',
         target: 'indices',
         text: 'More damping, c = 3600 N·s/m (B), against the defaults pinned as A (grey, dashed).',
         look: 'Suspension deflection RMS falls, body acceleration RMS rises (column “this − A”): the damper holds the body closer to the wheel, so it also passes more of the wheel’s motion on to the body.',
       },
       {
-        query: 'v=5&damping_ns_per_m=3600&pinned=',
+        query: 'v=6&damping_ns_per_m=3600&pinned=',
         target: 'spectrum-sprung_accel_mps2',
         text: 'Where the extra acceleration comes from: the body-acceleration spectrum, B over A.',
         look: 'Near the body mode (about 1 Hz) B is lower; above it, around the wheel-hop mode (about 8 Hz), B is higher. The RMS sums all frequencies, and the high ones win.',
       },
       {
-        query: 'v=5&damping_ns_per_m=3600&pinned=',
+        query: 'v=6&damping_ns_per_m=3600&pinned=',
         target: 'transmissibility-road-sprung_accel_mps2',
         text: 'The linearised model says the same per metre of road, without the randomness of one road sample.',
         look: 'From about √2 × the body frequency (1.5 Hz) up to the wheel hop the more damped curve (B) lies above A: past that point a damper transmits more, not less (Gillespie 1992, ch. 5). Only at the wheel-hop peak, which damping flattens, does B dip below A.',
@@ -65,26 +65,26 @@ export const LESSONS = [
     title: 'Wheel hop and road holding',
     steps: [
       {
-        query: 'v=5',
+        query: 'v=6',
         target: 'modes',
         text: 'Wheel hop: stator, rotor and wheel (60 kg) bounce together on the tyre spring at about 8 Hz, the body nearly still.',
         look: 'The schematic: stator and rotor move together, in phase, and the tyre spring works.',
         mode: 'wheel hop',
       },
       {
-        query: 'v=5',
+        query: 'v=6',
         target: 'spectrum-tire_dynamic_load_n',
         text: 'Road holding is the tyre’s dynamic load: the less it varies, the steadier the grip.',
         look: 'The tyre-load spectrum peaks at the wheel-hop marker: most of the load variation is wheel hop.',
       },
       {
-        query: 'v=5&damping_ns_per_m=1200&pinned=',
+        query: 'v=6&damping_ns_per_m=1200&pinned=',
         target: 'indices',
         text: 'Too little damping: c = 1200 N·s/m (B) against the defaults (A).',
         look: 'Tyre dynamic load RMS rises: nothing damps the wheel hop any more.',
       },
       {
-        query: 'v=5&damping_ns_per_m=3600&pinned=',
+        query: 'v=6&damping_ns_per_m=3600&pinned=',
         target: 'indices',
         text: 'Too much damping: c = 3600 N·s/m (B) against the defaults (A).',
         look: 'Tyre dynamic load RMS rises again: a stiff damper couples the wheel to the body. Road holding has a best damping between the two.',
@@ -96,26 +96,26 @@ export const LESSONS = [
     title: 'UMP, eccentricity and the 40 Hz mode',
     steps: [
       {
-        query: 'v=5',
+        query: 'v=6',
         target: 'schematic',
         text: 'The motor’s magnets pull the stator towards the narrowest part of the air gap: the unbalanced magnetic pull (UMP). The pull grows with the eccentricity e, at a rate k_ump, so it acts like a spring of negative stiffness beside the bearing k_b.',
         look: 'The rotor–stator mode moving: stator against rotor on the bearing. The orange arrow (the pull) grows as e grows, and turns as e changes sign; e/g shows how close the stator comes to the magnets.',
         mode: 'rotor–stator',
       },
       {
-        query: 'v=5&model=traditional-3dof&pinned=',
+        query: 'v=6&model=traditional-3dof&pinned=',
         target: 'modes',
         text: 'The same masses without the pull’s feedback: the traditional 3-DOF model (B) against HDD-AS (A).',
         look: 'The rotor–stator mode is about 51 Hz on the bare bearing k_b and about 40 Hz with k_b − k_ump: the negative stiffness lowers it by √(1 − k_ump/k_b).',
       },
       {
-        query: 'v=5&eccentricity_mm=0.3&pinned=',
+        query: 'v=6&eccentricity_mm=0.3&pinned=',
         target: 'time-eccentricity',
         text: 'Three times the assembly eccentricity: e₀ = 0.3 mm (B) against 0.1 mm (A).',
         look: 'The eccentricity settles about 1.6 × e₀ (e_eq = e₀ k_b/(k_b − k_ump)), and the UMP below it follows: the larger the offset, the stronger the pull that widens it.',
       },
       {
-        query: 'v=5&eccentricity_mm=0.3&pinned=',
+        query: 'v=6&eccentricity_mm=0.3&pinned=',
         target: 'transmissibility-ump-eccentricity_m',
         text: 'How the air gap answers a pull: eccentricity per newton of UMP, the linearised model.',
         look: 'Flat at 1/(k_b − k_ump) below the mode, a peak at the rotor–stator mode, then the mass line. Those curves do not depend on e₀ (a linear model); the time histories did.',
@@ -127,19 +127,19 @@ export const LESSONS = [
     title: 'What the traditional models miss',
     steps: [
       {
-        query: 'v=5&model=traditional-2dof&pinned=',
+        query: 'v=6&model=traditional-2dof&pinned=',
         target: 'indices',
         text: 'The classical quarter car (B): motor and wheel are one unsprung mass, no bearing, the UMP at the fixed e₀ (Gillespie 1992). A is the HDD-AS model.',
         look: 'The body indices barely change, but the eccentricity stays at e₀ (its RMS is e₀ itself) and the eccentricity and UMP panels are marked “not in this model”.',
       },
       {
-        query: 'v=5&model=traditional-3dof&pinned=',
+        query: 'v=6&model=traditional-3dof&pinned=',
         target: 'indices',
         text: 'Stator and rotor on a bearing, but the UMP computed at the fixed e₀ and applied from outside (B), against HDD-AS (A).',
         look: 'The eccentricity RMS is smaller in B: without the pull’s feedback the model underestimates how far the stator moves towards the magnets.',
       },
       {
-        query: 'v=5&model=traditional-3dof&pinned=',
+        query: 'v=6&model=traditional-3dof&pinned=',
         target: 'spectrum-eccentricity_m',
         text: 'Where the difference lies: the eccentricity spectrum.',
         look: 'The rotor–stator marker of B sits near 51 Hz, A’s near 40 Hz: the traditional model puts the motor’s own resonance in the wrong place.',
@@ -151,19 +151,19 @@ export const LESSONS = [
     title: 'Roads and speed',
     steps: [
       {
-        query: 'v=5&road_class=A&pinned=',
+        query: 'v=6&road_class=A&pinned=',
         target: 'indices',
         text: 'A very good road, ISO 8608 class A (B), against the default class B (A).',
         look: 'Each ISO class doubles the road’s amplitude; the car is nearly linear, so the RMS indices of class A are about half those of class B.',
       },
       {
-        query: 'v=5&speed_rpm=1000&pinned=',
+        query: 'v=6&speed_rpm=1000&pinned=',
         target: 'spectrum-sprung_accel_mps2',
         text: 'The same road at twice the speed: 1000 rpm (B) against 500 rpm (A).',
         look: 'A road wavelength passes twice as often. ISO 8608’s road spectrum ∝ n⁻² (n in cycles/m) becomes ∝ v/f² in time, so at every frequency the road puts in twice the power per hertz: the spectrum rises across the band, and the body, deflection, tyre-load and eccentricity indices rise.',
       },
       {
-        query: 'v=5&road_class=C',
+        query: 'v=6&road_class=C',
         target: 'contact-map',
         text: 'A rougher road, class C, at 500 rpm.',
         look: 'The run stops: the rotor touches the stator (the message says when). The contact map shows which speeds and roads stay clear at these settings.',
