@@ -74,8 +74,10 @@ class RecordingOfARun(unittest.TestCase):
             check=True, capture_output=True, text=True,
         )
         cls.report = json.loads(out.stdout)
+        # The CSV opens with `#` lines (the run's description, share query and spec), as
+        # /api/run.csv does; the header and the samples follow.
         with open(histories, newline="") as f:
-            rows = list(csv.DictReader(f))
+            rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
         cls.csv = {name: [float(r[name]) for r in rows] for name in rows[0]}
         reader = RrdReader(rrd)
         cls.recordings = reader.recordings()
