@@ -413,6 +413,10 @@ fn the_campbell_diagram_is_images_with_colour_bars_and_every_line_labelled() {
     {
         assert_eq!(fig.texts.iter().filter(|t| t.content == line).count(), 4, "{line}");
     }
+    // The 12× order is drawn where the runs show it: in the driving force and the load torque
+    // (core's `order_seen`), not in the eccentricity or the vertical UMP.
+    let twelve: Vec<_> = fig.texts.iter().filter(|t| t.content == "12× (in the runs)").collect();
+    assert_eq!(twelve.len(), 2, "the 12× line in F_x and T_L only");
     // A colour bar per panel with its unit, in the Run view's units (e in mm).
     let bars = doc.descendants().filter(|n| n.attribute("class") == Some("colour-bar")).count();
     assert_eq!(bars, 4);

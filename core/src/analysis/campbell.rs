@@ -81,6 +81,50 @@ pub fn rotor_orders_hz(spec: &RunSpec, speed_rpm: f64) -> [(String, f64); 4] {
     ]
 }
 
+/// An order the runs show that [`rotor_orders_hz`] does not name: 12× the rotation frequency
+/// (3p× at the default p = 4). The driving force and the load torque carry it (measured at
+/// 64, 91 and 118 Hz at 321, 457 and 593 rpm); it is drawn only where [`order_seen`] finds it
+/// in the data, not assumed.
+pub const EXTRA_ORDER: f64 = 12.0;
+
+/// How far (dB) the ASD at an order's frequency must stand above its column's median for the
+/// order to count as seen at that speed (10 dB: a line that stands out of the broadband
+/// response by a factor of about 3 in amplitude).
+pub const ORDER_SEEN_DB: f64 = 10.0;
+
+/// Whether order `k` (× the rotation frequency n/60) stands out of one signal's Campbell map
+/// `asd_by_speed[j][b]` (speed j, frequency bin b at `freqs_hz[b]`): at half or more of the
+/// speeds whose column has at least 5 finite bins and reaches the order's frequency, the
+/// largest of the three bins nearest k·n/60 is [`ORDER_SEEN_DB`] above the column's median
+/// (in dB, so the median of the amplitudes), over at least two such columns. The page's
+/// Campbell figure applies the same rule to the maps it shows.
+pub fn order_seen(asd_by_speed: &[Vec<f64>], freqs_hz: &[f64], speeds_rpm: &[f64], k: f64) -> bool {
+    let Some(&top_hz) = freqs_hz.last() else { return false };
+    let (mut columns, mut seen) = (0usize, 0usize);
+    for (col, &n) in asd_by_speed.iter().zip(speeds_rpm) {
+        let f = k * n / 60.0;
+        let mut finite: Vec<f64> = col.iter().copied().filter(|v| v.is_finite() && *v > 0.0).collect();
+        if finite.len() < 5 || f > top_hz {
+            continue;
+        }
+        columns += 1;
+        finite.sort_by(f64::total_cmp);
+        let median = finite[finite.len() / 2];
+        let bin = (0..freqs_hz.len().min(col.len()))
+            .min_by(|&a, &b| (freqs_hz[a] - f).abs().total_cmp(&(freqs_hz[b] - f).abs()))
+            .unwrap_or(0);
+        let near = col[bin.saturating_sub(1)..(bin + 2).min(col.len())]
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        if near > 0.0 && 20.0 * (near / median).log10() >= ORDER_SEEN_DB {
+            seen += 1;
+        }
+    }
+    columns >= 2 && 2 * seen >= columns
+}
+
 /// The linear model's natural frequencies at `speed_rpm` (Hz), by mode name.
 pub fn natural_frequencies_hz(spec: &RunSpec, speed_rpm: f64) -> Vec<(String, f64)> {
     let at = RunSpec { speed_rpm, ..spec.clone() };
@@ -117,6 +161,30 @@ pub fn mean_over_seeds(cells: &[CampbellCell], speeds: usize, bins: usize) -> (V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_order_is_seen_where_its_line_stands_out_of_the_columns() {
+        let freqs: Vec<f64> = (0..=200).map(f64::from).collect();
+        let speeds = [300.0, 400.0, 500.0, 600.0];
+        // A flat map with a line 20 dB (×10) up at 12 n/60 Hz: seen; at 12 dB up only on one
+        // column of four: not seen; a flat map: not seen.
+        let map = |gain: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
+            speeds
+                .iter()
+                .enumerate()
+                .map(|(j, n)| {
+                    let at = (EXTRA_ORDER * n / 60.0).round() as usize;
+                    freqs.iter().map(|&f| if f as usize == at { gain(j) } else { 1.0 }).collect()
+                })
+                .collect()
+        };
+        assert!(order_seen(&map(&|_| 10.0), &freqs, &speeds, EXTRA_ORDER));
+        assert!(!order_seen(&map(&|j| if j == 0 { 4.0 } else { 1.0 }), &freqs, &speeds, EXTRA_ORDER));
+        assert!(!order_seen(&map(&|_| 1.0), &freqs, &speeds, EXTRA_ORDER));
+        // Just under and just over the 10 dB threshold.
+        assert!(!order_seen(&map(&|_| 10f64.powf(9.9 / 20.0)), &freqs, &speeds, EXTRA_ORDER));
+        assert!(order_seen(&map(&|_| 10f64.powf(10.1 / 20.0)), &freqs, &speeds, EXTRA_ORDER));
+    }
 
     /// A cell's spectra do not depend on the other cells it ran with (so neither on the thread
     /// count nor on the shard), and the table is the mean of the seeds' spectra.

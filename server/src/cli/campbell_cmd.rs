@@ -5,8 +5,8 @@
 
 use clap::Args;
 use hddas_core::analysis::campbell::{
-    CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, campbell_frequencies_hz, mean_over_seeds,
-    natural_frequencies_hz, rotor_orders_hz,
+    CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, EXTRA_ORDER, campbell_frequencies_hz, mean_over_seeds,
+    natural_frequencies_hz, order_seen, rotor_orders_hz,
 };
 use hddas_core::analysis::study::campbell::{CampbellCell as StudyCell, speeds_between};
 use hddas_core::analysis::study::{Study, StudyRequest};
@@ -192,11 +192,22 @@ pub fn emit(
             .map(|(s, t)| {
                 // The Run view's units (mm for the eccentricity): 20 log₁₀ of the scaled ASD.
                 let (scale, unit) = display_unit(s.unit());
+                // The 12× order, where this signal's map shows it (core's rule, as the page's).
+                let shown_map: Vec<Vec<f64>> = t.iter().map(|row| shown.iter().map(|&k| row[k]).collect()).collect();
+                let shown_freqs: Vec<f64> = shown.iter().map(|&k| freqs[k]).collect();
+                let mut series = lines.clone();
+                if order_seen(&shown_map, &shown_freqs, &params.speeds_rpm, EXTRA_ORDER) {
+                    series.push(Series::line(
+                        format!("{EXTRA_ORDER}× (in the runs)"),
+                        lines.len(),
+                        params.speeds_rpm.iter().map(|&n| (n, EXTRA_ORDER * n / 60.0)).collect(),
+                    ));
+                }
                 Panel {
                     title: format!("{} ASD", s.label()),
                     x: Axis::linear("motor speed (rpm)"),
                     y: Axis::linear("frequency (Hz)"),
-                    series: lines.clone(),
+                    series,
                     heat: Some(Heat {
                         x: params.speeds_rpm.clone(),
                         y: shown.iter().map(|&k| freqs[k]).collect(),
