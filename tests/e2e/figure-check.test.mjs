@@ -5,7 +5,9 @@
 // caption names the study, its grid, road class and seeds, the model, the run-spec version
 // and the link. A Campbell SVG holds its cells as one image and stays under 1 MB. The check
 // itself is shown to fail on a figure with a label moved over another, a label outside the
-// canvas and ticks at 50, 161, 272 rpm.
+// canvas and ticks at 50, 161, 272 rpm. Every Run-view panel's SVG export is checked the same
+// way: no text over another or outside, its ticks (the uPlot axes' splits and texts that
+// plot-export.js writes) round, each tick text reading as its value.
 //
 // With HDDAS_UPDATE_FIGURES=1 the PNGs of four of them are also written to
 // docs/figures/page-<study>.png (the reference images web/README.md shows).
@@ -62,7 +64,9 @@ async function figureFaults(page, svg) {
       .filter((t) => t.getAttribute('display') !== 'none' && (t.textContent ?? '').trim() !== '')
       .map((t) => {
         const b = t.getBoundingClientRect();
-        return { text: t.textContent, x0: b.left, y0: b.top, x1: b.right, y1: b.bottom, part: t.closest('[data-part]')?.getAttribute('data-part') ?? '', axis: t.getAttribute('data-axis'), tick: t.getAttribute('data-tick'), log: t.getAttribute('data-log') === '1' };
+        // A tick's axis and value on its text (study figures) or on its group (Run-view panels).
+        const tk = t.closest('[data-axis]');
+        return { text: t.textContent, x0: b.left, y0: b.top, x1: b.right, y1: b.bottom, part: t.closest('[data-part]')?.getAttribute('data-part') ?? '', axis: tk?.getAttribute('data-axis'), tick: tk?.getAttribute('data-tick'), log: tk?.getAttribute('data-log') === '1' };
       });
     return { box: { x0: r.left, y0: r.top, x1: r.right, y1: r.bottom }, texts };
   });
@@ -99,11 +103,47 @@ async function figureFaults(page, svg) {
     const step = values.length > 1 ? values[1] - values[0] : values[0];
     a.texts.forEach((text, i) => {
       const v = a.values[i];
-      const want = a.log ? decimals(String(v)) : decimals(String(Number(step.toPrecision(6))));
-      if (decimals(text) !== want || /e/i.test(text)) faults.push(`tick "${text}" of ${key} has spurious or missing decimals`);
+      // A log tick written as a power of ten ("10⁻⁶", "2×10⁻⁵", the Run view's panels): its
+      // mantissa as short as its value.
+      const power = a.log ? /^(?:([\d.]+)×)?10[⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+$/.exec(text) : null;
+      const shown = power ? (power[1] ?? '1') : text;
+      const want = power ? decimals(String(Number(shown))) : a.log ? decimals(String(v)) : decimals(String(Number(step.toPrecision(6))));
+      if (decimals(shown) !== want || /e/i.test(text)) faults.push(`tick "${text}" of ${key} has spurious or missing decimals`);
     });
   }
   if (axes.size === 0) faults.push('no ticks found');
+  return faults;
+}
+
+/** Superscript digits and the minus signs of the page's tick texts ("2×10⁻⁵", "−0.5"). */
+const SUPER = { '⁻': '-', '⁰': '0', '¹': '1', '²': '2', '³': '3', '⁴': '4', '⁵': '5', '⁶': '6', '⁷': '7', '⁸': '8', '⁹': '9' };
+
+/**
+ * The number a tick text writes: plain ("0.25", "−3"), "10⁻⁵" or "2×10³".
+ * @param {string} text
+ */
+function readTick(text) {
+  const s = text.trim().replace(/\u2212/g, '-');
+  const m = /^(?:([-\d.]+)×)?10([⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)$/.exec(s);
+  if (m) return Number(m[1] ?? 1) * 10 ** Number([...m[2]].map((c) => SUPER[c]).join(''));
+  return s === '' ? NaN : Number(s);
+}
+
+/**
+ * The faults of a panel SVG's tick texts: fewer than two ticks on x or on y, or a text that
+ * does not read as the value it is written for (so a round data-tick cannot hide an unround
+ * text).
+ * @param {string} svg
+ * @returns {string[]}
+ */
+function tickTextFaults(svg) {
+  const ticks = [...svg.matchAll(/data-axis="(\w+)" data-tick="([^"]+)"(?: data-log="1")?>(?:<text [^>]*>)?([^<]*)</g)];
+  const faults = [];
+  for (const axis of ['x', 'y']) if (ticks.filter((t) => t[1] === axis).length < 2) faults.push(`fewer than two ticks on ${axis}`);
+  for (const [, axis, tick, text] of ticks) {
+    const read = readTick(text);
+    if (!(Math.abs(read - Number(tick)) <= Math.abs(Number(tick)) * 1e-9)) faults.push(`${axis} tick "${text}" is not its value ${tick}`);
+  }
   return faults;
 }
 
@@ -181,7 +221,7 @@ test('figure check: the check finds a label over another, a label outside, ticks
   await page.close();
 });
 
-test('figure check: every Run-view panel’s SVG has no text over another and none outside', async () => {
+test('figure check: every Run-view panel’s SVG has no text over another, none outside, and round ticks', async () => {
   const { page, errors } = await openPage(lab.context, `${lab.url}?v=${await version()}&${SHORT}`);
   await waitForRuns(page, 1);
   const bars = page.locator('.export-bar:not(.schematic-export):not(.table-export) button[data-kind="svg"]');
@@ -189,16 +229,26 @@ test('figure check: every Run-view panel’s SVG has no text over another and no
   assert.ok(n >= 6, `${n} panels`);
   const check = await lab.context.newPage();
   const all = [];
+  let first = '';
   for (let i = 0; i < n; i++) {
     const bar = bars.nth(i);
     await bar.scrollIntoViewIfNeeded();
     const svg = (await download(page, bar)).toString('utf8');
     const id = await bar.evaluate((b) => b.closest('.export-bar')?.getAttribute('data-testid') ?? '');
-    // The panels' SVGs carry no tick values (plot-export.js): overlap and inside only here.
-    const faults = (await figureFaults(check, svg)).filter((f) => f !== 'no ticks found');
-    all.push(...faults.map((f) => `${id}: ${f}`));
+    // The tick labels uPlot drew, each with its axis and value (plot-export.js): the same
+    // check as the study figures', round 1-2-5 ticks with no spurious decimals included.
+    const faults = await figureFaults(check, svg);
+    all.push(...faults.map((f) => `${id}: ${f}`), ...tickTextFaults(svg).map((f) => `${id}: ${f}`));
+    if (i === 0) first = svg;
   }
   assert.deepEqual(all, []);
+  // The check fails on a panel whose tick texts are not its values, or whose ticks are 2.5 apart.
+  const tick = /<g data-axis="x" data-tick="([^"]+)"[^>]*><text [^>]*>([^<]*)<\/text><\/g>/.exec(first);
+  assert.ok(tick, 'an x tick');
+  const wrong = tickTextFaults(first.replace(tick[0], tick[0].replace(`>${tick[2]}<`, '>1234<')));
+  assert.ok(wrong.some((f) => f.includes('tick "1234" is not its value')), `the wrong text found: ${wrong}`);
+  const ticks25 = await figureFaults(check, first.replace(/data-axis="x"/g, 'data-axis="old"').replace('</svg>', ['0', '0.25', '0.5', '0.75'].map((v, k) => `<text x="${100 + 60 * k}" y="40" data-axis="x" data-tick="${v}">${v}</text>`).join('') + '</svg>'));
+  assert.ok(ticks25.some((f) => /ticks of \/x not round: 0, 0.25, 0.5, 0.75/.test(f)), `the 2.5 step found: ${ticks25}`);
   assert.deepEqual(errors, []);
   await check.close();
   await page.close();

@@ -5,7 +5,8 @@
 // section is opened, once per run's settings.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { formatLogTick, formatValue } from './format.js';
+import { formatValue } from './format.js';
+import { roundAxis } from './plot-ticks.js';
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
 /** @typedef {import('./protocol.js').TransmissibilityInput} TransmissibilityInput */
 /** @typedef {import('./protocol.js').TransmissibilityOutput} TransmissibilityOutput */
@@ -121,8 +122,8 @@ export class FrfPanel {
         height: HEIGHT,
         scales: { x: { time: false, distr: 3, log: 10, range: () => [0.1, 200] }, y: yScale },
         axes: [
-          { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, s) => s.map((v) => (v == null ? null : formatLogTick(v))) },
-          { label: yLabel, labelSize: 16, size: 54, ...(id === 'phase' ? { splits: () => [-180, -90, 0, 90, 180] } : {}) },
+          { label: 'frequency (Hz)', labelSize: 16, size: 34, ...roundAxis(true) },
+          { label: yLabel, labelSize: 16, size: 54, ...(id === 'phase' ? { splits: () => [-180, -90, 0, 90, 180] } : roundAxis(false)) },
         ],
         legend: { live: true },
         series: [

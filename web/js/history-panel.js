@@ -8,6 +8,7 @@ import { RunHistory, overlayStyle } from './run-history.js';
 import { formatValue, seriesLabel } from './format.js';
 import { displayUnit } from './units.js';
 import { logAxisRange } from './model-panels.js';
+import { roundAxis } from './plot-ticks.js';
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
 
@@ -155,7 +156,7 @@ export class HistoryPanel {
       scales: spectrum
         ? { x: { time: false, distr: 3, log: 10 }, y: { distr: 3, log: 10, range: (u, min, max) => logAxisRange(min, max) } }
         : { x: { time: false } },
-      axes: [{ label: spectrum ? 'frequency (Hz)' : 'time (s)', labelSize: 16, size: 34 }, { label: yLabel, labelSize: 16, size: 62 }],
+      axes: [{ label: spectrum ? 'frequency (Hz)' : 'time (s)', labelSize: 16, size: 34, ...roundAxis(true) }, { label: yLabel, labelSize: 16, size: 62, ...roundAxis(false) }],
       legend: { live: true },
       series,
     };

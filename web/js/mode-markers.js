@@ -2,7 +2,7 @@
 // uPlot plugin: natural frequencies of the linearised model as labelled vertical lines.
 
 import { modeColor, PINNED_COLOR } from './palette.js';
-import { formatLogTick } from './format.js';
+import { roundAxis } from './plot-ticks.js';
 import { PanelPresence } from './model-panels.js';
 import { InView } from './in-view.js';
 /** @typedef {import('../vendor/uPlot.esm.js')} uPlot */
@@ -289,7 +289,7 @@ export class ModeMarkedPanels {
       cursor: { drag: { x: true, y: false, setScale: true } },
       scales: { x: { time: false, distr: 3, log: 10, range: dataRange }, y: yScale },
       axes: [
-        { label: 'frequency (Hz)', labelSize: 16, size: 34, values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))) },
+        { label: 'frequency (Hz)', labelSize: 16, size: 34, ...roundAxis(true) },
         yAxis,
       ],
       legend: { live: true },

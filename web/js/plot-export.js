@@ -111,6 +111,11 @@ export function plotSvg(u, title) {
     const values = /** @type {(string | number | null)[]} */ (a._values ?? []);
     const scale = a.scale ?? (i === 0 ? 'x' : 'y');
     const horizontal = a.side === 0 || a.side === 2 || (a.side === undefined && i === 0);
+    // Each tick label in a group that names its axis, value and scale kind (as the study
+    // figures' ticks do), so the figure check can read the ticks back (ticks.js's rule).
+    const name = horizontal ? 'x' : i === 1 ? 'y' : `y${i}`;
+    const log = u.scales[scale]?.distr === 3 ? ' data-log="1"' : '';
+    const tickGroup = (/** @type {number} */ v, /** @type {string} */ text) => `<g data-axis="${name}" data-tick="${+v.toPrecision(12)}"${log}>${text}</g>`;
     splits.forEach((v, j) => {
       const label = values[j];
       if (v == null || label == null || label === '') return;
@@ -118,11 +123,11 @@ export function plotSvg(u, title) {
       if (horizontal) {
         const x = b.left + p;
         out.push(`<line x1="${x.toFixed(1)}" x2="${x.toFixed(1)}" y1="${b.top + oy}" y2="${b.top + oy + b.height}" stroke="#0001"/>`);
-        out.push(`<text x="${x.toFixed(1)}" y="${(b.top + oy + b.height + 14).toFixed(1)}" text-anchor="middle">${escapeXml(String(label))}</text>`);
+        out.push(tickGroup(v, `<text x="${x.toFixed(1)}" y="${(b.top + oy + b.height + 14).toFixed(1)}" text-anchor="middle">${escapeXml(String(label))}</text>`));
       } else {
         const y = b.top + oy + p;
         out.push(`<line x1="${b.left}" x2="${b.left + b.width}" y1="${y.toFixed(1)}" y2="${y.toFixed(1)}" stroke="#0001"/>`);
-        out.push(`<text x="${(b.left - 5).toFixed(1)}" y="${(y + 4).toFixed(1)}" text-anchor="end">${escapeXml(String(label))}</text>`);
+        out.push(tickGroup(v, `<text x="${(b.left - 5).toFixed(1)}" y="${(y + 4).toFixed(1)}" text-anchor="end">${escapeXml(String(label))}</text>`));
       }
     });
     if (a.label) {

@@ -4,13 +4,14 @@
 // is in mm, as its axis, tooltips and exports say.
 
 import uPlot from '../vendor/uPlot.esm.js';
-import { formatValue, formatLogTick, seriesLabel, rmsFrom, describeRms } from './format.js';
+import { formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
 import { displayUnit, scaleColumn } from './units.js';
 import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
 import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels, emptyData, modeLabelsOf } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
 import { logAxisRange } from './model-panels.js';
+import { roundAxis } from './plot-ticks.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
@@ -148,7 +149,7 @@ export class SpectrumPanels extends ModeMarkedPanels {
         label: `amplitude (${disp.unit})`,
         labelSize: 16,
         size: 62,
-        values: (u, splits) => splits.map((v) => (v == null ? null : formatLogTick(v))),
+        ...roundAxis(false),
         // Spectra span many decades: grid lines at decades only keep the plot readable.
         grid: { filter: decadesOnly, stroke: 'rgba(0,0,0,0.09)', width: 1 },
         ticks: { filter: decadesOnly },

@@ -18,6 +18,7 @@ import { PanelPresence } from './model-panels.js';
 import { followGridWidth } from './panel-size.js';
 import { periodicPeriod } from './waveform.js';
 import { InView } from './in-view.js';
+import { roundAxis } from './plot-ticks.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
@@ -215,13 +216,9 @@ export class TimePanels {
         },
       },
       axes: [
-        { label: 'time (s)', labelSize: 16, size: 34 },
-        {
-          label: disp.unit,
-          labelSize: 16,
-          size: 58,
-          values: (u, splits) => splits.map((v) => formatTick(v)),
-        },
+        // Round 1-2-5 ticks (plot-ticks.js), as the study figures have.
+        { label: 'time (s)', labelSize: 16, size: 34, ...roundAxis(true) },
+        { label: disp.unit, labelSize: 16, size: 58, ...roundAxis(false) },
       ],
       legend: { live: true },
       series,
@@ -505,11 +502,6 @@ function sameGrid(a, b) {
 function transientOf(run) {
   const t = run.spec?.transient_s;
   return typeof t === 'number' && t > 0 && t < run.durationS ? t : 0;
-}
-
-/** @param {number} v */
-function formatTick(v) {
-  return String(+v.toPrecision(10)).replace('-', '−');
 }
 
 /** @param {RunBuffer} run */

@@ -12,6 +12,7 @@ import { followGridWidth } from './panel-size.js';
 import { ModeMarkedPanels, modeLabelsOf } from './mode-markers.js';
 import { countFinite } from './time-panels.js';
 import { markAbsent } from './model-panels.js';
+import { roundAxis } from './plot-ticks.js';
 
 /** @typedef {import('./protocol.js').TransmissibilityInput} Input */
 /** @typedef {import('./protocol.js').TransmissibilityOutput} Output */
@@ -154,7 +155,7 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
       height: PLOT_HEIGHT,
       series,
       yScale: { auto: true },
-      yAxis: { label: ref, labelSize: 16, size: 52, values: (u, splits) => splits.map((v) => (v == null ? null : String(Math.round(v)))) },
+      yAxis: { label: ref, labelSize: 16, size: 52, ...roundAxis(false) },
     });
     const plot = new uPlot(opts, [[], ...series.slice(1).map(() => [])], el);
     this.lockable(id, plot);
