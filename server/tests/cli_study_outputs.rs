@@ -296,8 +296,9 @@ fn campbell_writes_its_frequency_by_speed_table_and_spectrogram() {
     assert_eq!(lines[header], "signal,unit,speed_rpm,frequency_hz,asd_mean");
     assert_eq!(lines.len() - header - 1, 4 * 3 * freqs.len());
 
-    // Four spectrograms, each with the four rotor orders and the three natural frequencies.
-    assert_eq!(series_count(&read(&svg)), 4 * (4 + 3));
+    // Four spectrograms, each with the four rotor orders and the three natural frequencies, and
+    // the 12× order where the runs show it (the driving force and the load torque).
+    assert_eq!(series_count(&read(&svg)), 4 * (4 + 3) + 2);
 }
 
 #[test]
