@@ -282,26 +282,8 @@ impl Plant {
         let (g0, _) = excess(0.0);
         // The sub-step starts clear of the gap (the step start was checked, and so was the end
         // of the sub-step before): [0, end] brackets the root.
-        let (mut lo, mut hi) = (0.0, end);
-        let mut theta = if g_end > g0 { end * (-g0) / (g_end - g0) } else { end };
-        for _ in 0..60 {
-            let (g, slope) = excess(theta);
-            if g == 0.0 {
-                break;
-            }
-            if g < 0.0 {
-                lo = theta;
-            } else {
-                hi = theta;
-            }
-            let newton = theta - g / slope;
-            let next_theta = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-            if (next_theta - theta).abs() <= 1e-12 {
-                theta = next_theta;
-                break;
-            }
-            theta = next_theta;
-        }
+        let start = if g_end > g0 { end * (-g0) / (g_end - g0) } else { end };
+        let (theta, hi) = safeguarded_newton(start, (0.0, end), 60, |g| g < 0.0, excess);
         // The root may sit a rounding below the gap; report it from the bracket's closed side.
         let (g, _) = excess(theta);
         let theta = if g < 0.0 { hi } else { theta };
@@ -463,30 +445,43 @@ fn dense_output_zero(y: &State, len: f64, k1: &State, stages: &Stages, f: usize)
         let (d1, d2, d4) = dense_slope_weights(theta);
         d1 * a + d2 * b + d4 * d
     };
-    let (mut lo, mut hi) = (0.0, 1.0);
     let i_end = current(1.0);
     // Start from version 4's quadratic through i₀, its slope and i_end (within O(Δ³) of the
     // root), else the secant: Newton then needs one or two steps.
-    let mut theta =
-        quadratic_root(i0, a, i_end - i0 - a, 1.0).unwrap_or(if i0 != i_end { i0 / (i0 - i_end) } else { 1.0 });
-    for _ in 0..50 {
-        let i = current(theta);
-        if i == 0.0 {
-            return theta;
+    let start = quadratic_root(i0, a, i_end - i0 - a, 1.0).unwrap_or(if i0 != i_end { i0 / (i0 - i_end) } else { 1.0 });
+    safeguarded_newton(start, (0.0, 1.0), 50, |i| i.signum() == i0.signum(), |theta| (current(theta), slope(theta))).0
+}
+
+/// The root of `f` (value and slope at θ) in the bracket `(lo, hi)`, from `theta`: safeguarded
+/// Newton, a Newton step that leaves the bracket replaced by the bracket's midpoint, to 10⁻¹²
+/// in θ or `max_iter` steps; `below(value)` says whether θ lies on the bracket's `lo` side. The
+/// root and the bracket's `hi` end at the last step. Shared by the free-wheel ends and the
+/// contact instant.
+fn safeguarded_newton(
+    mut theta: f64,
+    (mut lo, mut hi): (f64, f64),
+    max_iter: usize,
+    below: impl Fn(f64) -> bool,
+    f: impl Fn(f64) -> (f64, f64),
+) -> (f64, f64) {
+    for _ in 0..max_iter {
+        let (value, slope) = f(theta);
+        if value == 0.0 {
+            return (theta, hi);
         }
-        if i.signum() == i0.signum() {
+        if below(value) {
             lo = theta;
         } else {
             hi = theta;
         }
-        let newton = theta - i / slope(theta);
+        let newton = theta - value / slope;
         let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
         if (next - theta).abs() <= 1e-12 {
-            return next;
+            return (next, hi);
         }
         theta = next;
     }
-    theta
+    (theta, hi)
 }
 
 /// The smallest root in (0, `sub`] of i₀ + b s + c s², if it has one (the two forms of the
