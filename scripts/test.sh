@@ -14,14 +14,16 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 
 cargo fmt --all --check
+# The self-contained dashboard binary, without the Rerun SDK (what `cargo run --release` and
+# `cargo install --path server` build); tests/e2e/installed-binary.test.mjs serves from a copy,
+# and the load test (server/tests/load.rs) holds it to its bounds, as issue 20 measured them.
+cargo build --release -p hddas
 # This also builds target/debug/hddas (with the rerun feature) for the server's CLI tests; the
 # browser and Rerun tests below use that same binary. A separate `cargo build -p hddas` would
 # resolve features without the dev-dependencies and rebuild much of the Rerun SDK for nothing.
-cargo test --workspace --features hddas/rerun
+# `--include-ignored`: the load test (its bounds are the release server's) runs here only.
+HDDAS_LOAD_SERVER="$PWD/target/release/hddas" cargo test --workspace --features hddas/rerun -- --include-ignored
 cargo test -p hddas-core --features altered-defaults --test spec_versions
-# The self-contained dashboard binary, without the Rerun SDK (what `cargo run --release` and
-# `cargo install --path server` build); tests/e2e/installed-binary.test.mjs serves from a copy.
-cargo build --release -p hddas
 bash scripts/check-web.sh
 rounds="${HDDAS_E2E_ROUNDS:-5}"
 for round in $(seq 1 "$rounds"); do

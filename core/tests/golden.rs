@@ -226,8 +226,10 @@ fn histories_of(columns: &[Vec<f64>]) -> serde_json::Map<String, Value> {
 fn record(version: u32, spec: &RunSpec) -> Value {
     let modes = LinearModel::for_spec(spec).modes();
     let mut collect = Collect::default();
-    // Chunks of 10 samples, so that a run that stops early has delivered most of its samples.
-    let options = hddas_core::solver::SimOptions { chunk_samples: 10 };
+    // Chunks of 10 samples, so that a run that stops early has delivered most of its samples;
+    // and the histories as the observer got them, the result keeping none: the golden files then
+    // also hold what a download streams, and show that keeping no histories changes nothing.
+    let options = hddas_core::solver::SimOptions { chunk_samples: 10, keep_histories: false };
     let r = match hddas_core::solver::simulate_with(spec, options, &mut collect) {
         Ok(r) => r,
         // A case that ends in contact keeps the error (time, |e|, gap) and the samples delivered
@@ -244,7 +246,8 @@ fn record(version: u32, spec: &RunSpec) -> Value {
         Err(e) => panic!("golden run failed: {e}"),
     };
     let indices: Indices = Indices::of_run(&r);
-    let histories = histories_of(&r.histories.columns);
+    assert_eq!(r.histories.len(), 0, "a run that keeps no histories keeps none");
+    let histories = histories_of(&collect.0);
     let mut out = json!({
         "spec": spec,
         "indices": indices,

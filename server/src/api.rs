@@ -6,7 +6,8 @@ use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::Response;
 use axum::{Extension, Json};
-use hddas_core::{Preset, RunObserver, RunSpec, SignalChunk, simulate};
+use hddas_core::solver::simulate_with;
+use hddas_core::{Preset, RunObserver, RunSpec, SignalChunk};
 use serde::Serialize;
 use serde_json::Value;
 use tokio::time::Instant;
@@ -15,7 +16,7 @@ use crate::api_error::ApiError;
 use crate::connections::Connection;
 use crate::downloads::{MaybeGzip, accepts_gzip, body_channel, csv_header, csv_rows};
 use crate::report::RunReport;
-use crate::run_slots::{Admission, CancelFlag, CancelObserver, run_in_slot};
+use crate::run_slots::{Admission, CancelObserver, RunContext, run_in_slot, sim_options};
 use crate::share_query::share_query;
 use crate::spec_query::SpecQuery;
 use crate::state::AppState;
@@ -50,10 +51,10 @@ pub async fn presets() -> Json<Vec<PresetEntry>> {
     Json(Preset::ALL.into_iter().map(PresetEntry::new).collect())
 }
 
-/// Checks `spec` against the server's budget and admits its run for `connection`'s client.
+/// Checks `spec` against the server's budget and admits its run for `connection`'s client,
+/// holding the run's memory ([`AppState::admit_run`]).
 pub fn admit(state: &AppState, spec: &RunSpec, connection: Option<&Connection>) -> Result<Admission, ApiError> {
-    state.limits.budget().check(spec)?;
-    Ok(state.run_slots.admit(connection.map(Connection::client))?)
+    state.admit_run(spec, connection.map(Connection::client), 0)
 }
 
 /// `GET /api/run?<pairs>`: runs the spec and answers its [`RunReport`] (built in the run's
@@ -67,7 +68,7 @@ pub async fn run(
     let admission = admit(&state, &spec, connection.as_deref())?;
     let seconds = state.limits.run_deadline_s;
     let job = run_in_slot(&state.run_slots, admission, move |cancel| {
-        simulate(&spec, &mut CancelObserver(cancel)).map(|result| RunReport::new(&result))
+        simulate_with(&spec, sim_options(&spec), &mut CancelObserver(cancel)).map(|result| RunReport::new(&result))
     });
     let report = tokio::time::timeout(state.limits.run_deadline(), job)
         .await
@@ -84,13 +85,19 @@ pub async fn run_csv(
     headers: HeaderMap,
     SpecQuery(spec): SpecQuery,
 ) -> Result<Response, ApiError> {
-    let admission = admit(&state, &spec, connection.as_deref())?;
+    // The download keeps no histories (each chunk is written as it comes): it holds a chunk,
+    // the body's pieces in flight and the run's own state.
+    let held = crate::memory_budget::RUN_OVERHEAD_BYTES
+        + (crate::downloads::PIECES_IN_FLIGHT * crate::downloads::PIECE_BYTES) as u64;
+    let admission = state.admit_holding(&spec, connection.as_deref().map(Connection::client), held)?;
     let gzip = accepts_gzip(&headers);
     let deadline = Instant::now() + state.limits.run_deadline();
     let (writer, reader) = body_channel(deadline, state.limits.stall_timeout());
     let seconds = state.limits.run_deadline_s;
     let reader_gone = writer.reader_gone();
     spawn_producer(&state, admission, reader_gone, move |cancel| {
+        let mut writer = writer;
+        writer.lend_slot_while_waiting(cancel.turn().clone(), cancel.flag().clone());
         write_csv(&spec, &cancel, (deadline, seconds), MaybeGzip::new(writer, gzip))
     });
     let headers = vec![
@@ -109,7 +116,7 @@ pub fn spawn_producer<F>(
     reader_gone: impl Future<Output = ()> + Send + 'static,
     job: F,
 ) where
-    F: FnOnce(CancelFlag) + Send + 'static,
+    F: FnOnce(RunContext) + Send + 'static,
 {
     let slots = state.run_slots.clone();
     tokio::spawn(async move {
@@ -122,12 +129,13 @@ pub fn spawn_producer<F>(
 
 /// The CSV job, on the run's thread: header, rows as the chunks come, the end; a run error
 /// before the first bytes becomes the error response, after them a cut-off body.
-fn write_csv(spec: &RunSpec, cancel: &CancelFlag, deadline: (Instant, f64), mut out: MaybeGzip) {
+fn write_csv(spec: &RunSpec, cancel: &RunContext, deadline: (Instant, f64), mut out: MaybeGzip) {
     if csv_header(spec, &mut out).is_err() {
         return;
     }
     let mut observer = CsvObserver { out: &mut out, cancel, deadline, stopped: None };
-    let outcome = simulate(spec, &mut observer);
+    let options = hddas_core::solver::SimOptions { keep_histories: false, ..sim_options(spec) };
+    let outcome = simulate_with(spec, options, &mut observer);
     let stopped = observer.stopped;
     tracing::trace!(ok = outcome.is_ok(), stopped = stopped.is_some(), "csv run ended");
     match (outcome, stopped) {
@@ -139,11 +147,11 @@ fn write_csv(spec: &RunSpec, cancel: &CancelFlag, deadline: (Instant, f64), mut 
     }
 }
 
-/// Writes each chunk's rows; stops the run when cancelled, past the deadline or when the
-/// client stopped reading.
+/// Writes each chunk's rows and gives its slot up in turn; stops the run when cancelled, past
+/// the deadline or when the client stopped reading.
 struct CsvObserver<'a> {
     out: &'a mut MaybeGzip,
-    cancel: &'a CancelFlag,
+    cancel: &'a RunContext,
     /// The deadline and its length in seconds (for the error).
     deadline: (Instant, f64),
     /// Why the observer stopped the run, if it did for a reason of its own.
@@ -159,6 +167,6 @@ impl RunObserver for CsvObserver<'_> {
             self.stopped = Some(ApiError::Deadline { seconds: self.deadline.1 });
             return ControlFlow::Break(());
         }
-        ControlFlow::Continue(())
+        self.cancel.yield_if_others_wait()
     }
 }

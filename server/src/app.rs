@@ -118,6 +118,9 @@ pub async fn serve_with_shutdown(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let (max_connections, header_timeout) = (state.limits.max_connections, state.limits.header_timeout());
-    crate::connections::serve_connections(listener, router(state), max_connections, header_timeout, shutdown).await
+    let limits = crate::connections::ConnectionLimits::of(&state.limits);
+    let trimmer = crate::memory_budget::spawn_trimmer(state.memory.clone());
+    let served = crate::connections::serve_connections(listener, router(state), limits, shutdown).await;
+    trimmer.abort();
+    served
 }

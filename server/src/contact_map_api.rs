@@ -6,7 +6,12 @@
 //! sweep runs its cells one after another in at most half of the server's run slots (at least
 //! one), each cell taking a slot like any run, so that the runs of the page that asked keep
 //! the other slots and wait at most one cell for theirs. Concurrent requests for one key share
-//! one sweep; a client that goes away cancels the cell in flight.
+//! one sweep; a client that goes away cancels the cell in flight. A map whose cells together
+//! cost more than `--max-study-cost` is refused before it starts (`over-budget`, limit
+//! `study-cost`); one still computing at `--study-deadline-s` is answered 503 `deadline` (its
+//! cell in flight cancelled). The cache holds at most [`CACHED_MAPS`](crate::contact_map_cache::CACHED_MAPS) maps (least recently
+//! asked for out first), each ≈ 7 KB as JSON text (the default map, measured), a few times that
+//! as the `Value` it is held in: ≈ 1 MB at most.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -16,7 +21,9 @@ use axum::Extension;
 use axum::Json;
 use axum::extract::State;
 use hddas_core::RunSpec;
-use hddas_core::analysis::contact_map::{ContactCell, assemble, contact_map_base, contact_map_specs, run_cell};
+use hddas_core::analysis::contact_map::{
+    ContactCell, assemble, check_contact_map_cost, contact_map_base, contact_map_specs, run_cell,
+};
 use serde_json::{Value, json};
 
 use crate::api::admit;
@@ -41,12 +48,21 @@ pub async fn contact_map(
     let key = serde_json::to_string(&base).expect("spec serialises");
     let slot = state.contact_maps.slot(&key);
     let mut computed = false;
-    let map = slot
-        .get_or_try_init(|| {
+    let seconds = state.limits.study_deadline_s;
+    let deadline = state.limits.study_deadline();
+    let limits = state.limits.clone();
+    let map = tokio::time::timeout(
+        deadline,
+        slot.get_or_try_init(|| {
             computed = true;
-            sweep(state.clone(), connection.map(|Extension(c)| c), base)
-        })
-        .await?;
+            async move {
+                check_contact_map_cost(&base, limits.max_study_cost)?;
+                sweep(state.clone(), connection.map(|Extension(c)| c), base).await
+            }
+        }),
+    )
+    .await
+    .map_err(|_| ApiError::StudyDeadline { what: "contact map", seconds })??;
     let mut out = (**map).clone();
     out["cached"] = Value::Bool(!computed);
     Ok(Json(out))

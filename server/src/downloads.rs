@@ -22,6 +22,7 @@ use tokio_util::sync::CancellationToken;
 
 use crate::api_error::ApiError;
 use crate::connections::Connection;
+use crate::run_slots::{CancelFlag, SlotTurn};
 
 /// Bytes the run's thread writes before handing them to the response.
 pub const PIECE_BYTES: usize = 64 * 1024;
@@ -49,6 +50,9 @@ pub struct BodyWriter {
     /// Shared with the reader: the body failed, so its end is an error, never a complete body
     /// (for when the failure itself finds no room in the channel), and the connection is cut.
     broken: CancellationToken,
+    /// The run's turn in its slot, lent while the writer waits for the client to read
+    /// ([`BodyWriter::lend_slot_while_waiting`]).
+    lender: Option<(SlotTurn, CancelFlag)>,
 }
 
 /// The reading end: turned into the response once the first bytes (or a failure) arrive.
@@ -70,6 +74,7 @@ pub fn body_channel(deadline: Instant, stall: Duration) -> (BodyWriter, BodyRead
         runtime: tokio::runtime::Handle::current(),
         failed: false,
         broken: CancellationToken::new(),
+        lender: None,
     };
     let broken = writer.broken.clone();
     (writer, BodyReader { rx, deadline, broken })
@@ -80,12 +85,29 @@ fn gone() -> io::Error {
 }
 
 impl BodyWriter {
+    /// While it waits for the client to take its pieces, the run lends its CPU slot (its count
+    /// and memory stay): a download that is read slowly, or not at all, never holds a slot idle.
+    pub fn lend_slot_while_waiting(&mut self, turn: SlotTurn, cancel: CancelFlag) {
+        self.lender = Some((turn, cancel));
+    }
+
     fn send(&self, piece: Piece) -> io::Result<()> {
         let deadline = self.deadline.min(Instant::now() + self.stall);
-        self.runtime
+        let lend = self.lender.as_ref().filter(|_| self.tx.capacity() == 0);
+        if let Some((turn, _)) = lend {
+            turn.lend();
+        }
+        let sent = self
+            .runtime
             .block_on(async { tokio::time::timeout_at(deadline, self.tx.send(piece)).await })
             .map_err(|_| io::Error::new(io::ErrorKind::TimedOut, "the download passed its deadline"))?
-            .map_err(|_| gone())
+            .map_err(|_| gone());
+        if let Some((turn, cancel)) = lend
+            && turn.take_back(cancel).is_break()
+        {
+            return Err(gone());
+        }
+        sent
     }
 }
 
@@ -329,7 +351,8 @@ mod tests {
         let spec = RunSpec { duration_s: 1.0, transient_s: 0.0, ..RunSpec::default() };
         let mut rows = Rows(Vec::new());
         csv_header(&spec, &mut rows.0).unwrap();
-        let result = simulate_with(&spec, SimOptions { chunk_samples: 77 }, &mut rows).unwrap();
+        let result =
+            simulate_with(&spec, SimOptions { chunk_samples: 77, ..SimOptions::default() }, &mut rows).unwrap();
         let mut whole = Vec::new();
         result.histories.write_csv(&mut whole).unwrap();
         let text = String::from_utf8(rows.0).unwrap();

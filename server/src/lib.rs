@@ -7,8 +7,12 @@
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
 //! - [`same_origin`]: the `Host`, `Origin` and `Sec-Fetch-Site` checks in front of every route;
 //! - [`limits`]: every limit of the server (`hddas serve` flags) and its cost budget;
-//! - [`run_slots`]: the run accounting (slots, queue with places, per-client shares) and the
-//!   blocking-thread bridge;
+//! - [`run_slots`]: the run accounting (slots, the fair queue with places and time slicing,
+//!   per-client shares, each run's memory) and the blocking-thread bridge;
+//! - [`client_counts`]: one client's share of the connection and socket caps;
+//! - [`client_key`]: who a client is (an address prefix), for every per-client share;
+//! - [`memory_budget`]: the bytes work may hold, all clients together and per client;
+//! - [`socket_progress`]: whether a streamed answer's client takes its bytes (its TCP socket);
 //! - [`connections`]: the accept loop (connection cap, header-read timeout, graceful stop);
 //! - [`downloads`]: bodies streamed from the run's thread with back-pressure and a deadline;
 //! - [`report`], [`spectra`], [`transmissibility`], [`share_query`]: the payloads shared by the CLI, the
@@ -20,12 +24,15 @@ pub mod api;
 pub mod api_error;
 pub mod app;
 pub mod cli;
+pub mod client_counts;
+pub mod client_key;
 pub mod connections;
 pub mod contact_map_api;
 pub mod contact_map_cache;
 pub mod downloads;
 pub mod frf_api;
 pub mod limits;
+pub mod memory_budget;
 pub mod panels;
 /// Rerun recordings of runs (only with the `rerun` feature).
 #[cfg(feature = "rerun")]
@@ -35,6 +42,7 @@ pub mod report;
 pub mod run_slots;
 pub mod same_origin;
 pub mod share_query;
+pub mod socket_progress;
 pub mod spec_query;
 pub mod spectra;
 pub mod state;

@@ -8,6 +8,8 @@ use std::time::Duration;
 use clap::Args;
 use hddas_core::spec::CostBudget;
 
+use crate::client_key::ClientPrefixes;
+use crate::memory_budget::{MB, MemoryBudget, fixed_bytes};
 use crate::run_slots::RunSlots;
 
 /// Every limit of the server. `Default` gives the defaults `hddas serve --help` lists.
@@ -29,8 +31,9 @@ pub struct ServerLimits {
     /// Runs computing at once, all clients together [default: one per core]
     #[arg(long, value_name = "N")]
     pub max_runs: Option<usize>,
-    /// Runs one client (IP address) may have computing or waiting at once, over all its
-    /// sockets and downloads; more are refused (HTTP 429)
+    /// Runs one client (an address prefix: --client-prefix-v4, --client-prefix-v6) may have
+    /// computing or waiting at once, over all its sockets and downloads; more are refused
+    /// (HTTP 429)
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub max_client_runs: usize,
     /// Runs one client may have computing at once, so that one client never takes every
@@ -38,8 +41,10 @@ pub struct ServerLimits {
     #[arg(long, value_name = "N")]
     pub max_client_slots: Option<usize>,
     /// Runs that may wait for a free slot, all clients together; a waiting run is told its
-    /// place, one more is refused (HTTP 503) until the queue moves
-    #[arg(long, value_name = "N", default_value_t = 64)]
+    /// place, one more is refused (HTTP 503) until the queue moves. A waiting run holds only its
+    /// memory reservation (under --max-memory-mb), so the queue is sized for people: 64
+    /// clients each with their --max-client-runs waiting
+    #[arg(long, value_name = "N", default_value_t = 256)]
     pub max_queue: usize,
     /// Messages a websocket may send per second (a burst of twice as many is allowed); the
     /// messages over it are answered with an error and not acted on
@@ -49,16 +54,17 @@ pub struct ServerLimits {
     /// a run still unfinished then (a slow reader) is stopped and its slot freed
     #[arg(long, value_name = "S", default_value_t = 120.0)]
     pub run_deadline_s: f64,
-    /// Longest a client may accept no bytes of its download, or no frame of its socket, before
-    /// it is cut off and its run stopped (s)
+    /// Longest a client may take less than one 64 KiB frame of its socket, or no byte of its
+    /// download, before it is cut off and its run stopped (s); a socket is closed with 1008 and
+    /// the reason. Readers of 6.4 KB/s and up are served at the default
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub stall_timeout_s: f64,
     /// Time a client has to send a request's headers, and the longest an idle keep-alive
     /// connection is kept (s)
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub header_timeout_s: f64,
-    /// Interval of the websocket keep-alive ping (s); a socket that sends nothing, not even the
-    /// answering pong, for two intervals is closed
+    /// Interval of the websocket keep-alive ping (s); a socket that for two intervals sends
+    /// nothing, not even the answering pong, and takes no frame is closed (1008, with the reason)
     #[arg(long, value_name = "S", default_value_t = 20.0)]
     pub ping_interval_s: f64,
     /// Open TCP connections, websockets included; one more is answered 503 and closed. Keep
@@ -68,6 +74,50 @@ pub struct ServerLimits {
     /// Open websockets; one more upgrade is answered 503
     #[arg(long, value_name = "N", default_value_t = 384)]
     pub max_sockets: usize,
+    /// Memory the server may hold, all clients together (MB): the program and each open
+    /// connection's buffers are budgeted first, the rest is shared by runs, studies and
+    /// queued frames, at most half of it per client; work that would pass it waits or is refused
+    #[arg(long, value_name = "MB", default_value_t = 300)]
+    pub max_memory_mb: u64,
+    /// Bits of an IPv4 address that name one client, for every per-client share (32: each
+    /// address is a client)
+    #[arg(long, value_name = "BITS", default_value_t = 32)]
+    pub client_prefix_v4: u8,
+    /// Bits of an IPv6 address that name one client (64: each /64 network, what one host is
+    /// usually given, is a client)
+    #[arg(long, value_name = "BITS", default_value_t = 64)]
+    pub client_prefix_v6: u8,
+    // Per-client shares of the caps and time slicing of the run slots.
+    /// Open TCP connections one client may hold, websockets included; one more is answered 429
+    /// and closed [default: a quarter of --max-connections, so that one client never takes
+    /// every place: with three clients at their share a fourth is still served]
+    #[arg(long, value_name = "N")]
+    pub max_client_connections: Option<usize>,
+    /// Open websockets one client may hold; one more upgrade is answered 429 [default: a
+    /// quarter of --max-sockets, for the same reason]
+    #[arg(long, value_name = "N")]
+    pub max_client_sockets: Option<usize>,
+    /// How long a run keeps its slot while another client's run waits (ms); it then gives the
+    /// slot to the client that has used the least slot time recently and waits its turn. 0: a
+    /// run keeps its slot to its end (first come, first served within the fair order)
+    #[arg(long, value_name = "MS", default_value_t = 50)]
+    pub run_quantum_ms: u64,
+
+    // Studies and contact maps.
+    /// Largest cost of one study or contact map in solver steps, all its cells together
+    /// (each cell's as --max-run-cost counts it); a costlier one is refused before it starts,
+    /// naming the fields that make it costly. The default is about 2 minutes of one core
+    /// (≈ 2 M steps/s, as --max-run-cost counts): 15 times the costliest default study (the
+    /// Campbell diagram at version 1's defaults, 15.7 M steps), room for a Campbell diagram of
+    /// 120 s runs (183 M), while a 2000-cell sweep of long runs (up to 20 G) is refused
+    #[arg(long, value_name = "STEPS", default_value_t = 240_000_000)]
+    pub max_study_cost: u64,
+    /// Wall time a study or a contact map may take from its start (s): a study still running
+    /// then ends with an `error` line of kind `deadline`, a contact map is answered 503
+    /// `deadline`. The default is 5 times what the costliest accepted study takes alone in one
+    /// slot (--max-study-cost), for its cells' waits in the queue behind other clients' runs
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub study_deadline_s: f64,
 }
 
 impl Default for ServerLimits {
@@ -79,7 +129,7 @@ impl Default for ServerLimits {
             max_runs: None,
             max_client_runs: 4,
             max_client_slots: None,
-            max_queue: 64,
+            max_queue: 256,
             max_messages_per_s: 40.0,
             run_deadline_s: 120.0,
             stall_timeout_s: 10.0,
@@ -87,6 +137,14 @@ impl Default for ServerLimits {
             ping_interval_s: 20.0,
             max_connections: 768,
             max_sockets: 384,
+            max_memory_mb: 300,
+            client_prefix_v4: 32,
+            client_prefix_v6: 64,
+            max_client_connections: None,
+            max_client_sockets: None,
+            run_quantum_ms: 50,
+            max_study_cost: 240_000_000,
+            study_deadline_s: 600.0,
         }
     }
 }
@@ -101,6 +159,23 @@ impl ServerLimits {
         }
     }
 
+    /// The prefixes that make addresses one client.
+    pub fn client_prefixes(&self) -> ClientPrefixes {
+        ClientPrefixes { v4: self.client_prefix_v4, v6: self.client_prefix_v6 }
+    }
+
+    /// Bytes of `--max-memory-mb` left for work once the program and the connections'
+    /// buffers are budgeted (zero if none is).
+    pub fn work_memory_bytes(&self) -> u64 {
+        self.max_memory_mb.saturating_mul(MB).saturating_sub(fixed_bytes(self.max_connections))
+    }
+
+    /// The memory budget of `--max-memory-mb`: the work part, half of it per client.
+    pub fn memory_budget(&self) -> std::sync::Arc<MemoryBudget> {
+        let total = self.work_memory_bytes();
+        MemoryBudget::new(total, total / 2)
+    }
+
     /// Runs computing at once.
     pub fn runs(&self) -> usize {
         self.max_runs.unwrap_or_else(RunSlots::default_size).max(1)
@@ -111,12 +186,38 @@ impl ServerLimits {
         self.max_client_slots.unwrap_or(self.runs() / 2).clamp(1, self.runs())
     }
 
+    /// Connections one client may hold: `--max-client-connections`, or a quarter of the total
+    /// (at least 1, at most the total).
+    pub fn client_connections(&self) -> usize {
+        self.max_client_connections.unwrap_or(self.max_connections / 4).clamp(1, self.max_connections.max(1))
+    }
+
+    /// Websockets one client may hold: `--max-client-sockets`, or a quarter of the total.
+    pub fn client_sockets(&self) -> usize {
+        self.max_client_sockets.unwrap_or(self.max_sockets / 4).clamp(1, self.max_sockets.max(1))
+    }
+
+    /// The run slots' limits: slots, queue, per-client shares and the time-slicing quantum.
+    pub fn slot_limits(&self) -> crate::run_slots::SlotLimits {
+        crate::run_slots::SlotLimits {
+            size: self.runs(),
+            max_queue: self.max_queue,
+            max_client_runs: self.max_client_runs,
+            max_client_slots: self.client_slots(),
+            quantum: (self.run_quantum_ms > 0).then(|| Duration::from_millis(self.run_quantum_ms)),
+        }
+    }
+
     pub fn run_deadline(&self) -> Duration {
         secs(self.run_deadline_s)
     }
 
     pub fn stall_timeout(&self) -> Duration {
         secs(self.stall_timeout_s)
+    }
+
+    pub fn study_deadline(&self) -> Duration {
+        secs(self.study_deadline_s)
     }
 
     pub fn header_timeout(&self) -> Duration {
@@ -136,6 +237,7 @@ impl ServerLimits {
             ("--stall-timeout-s", self.stall_timeout_s),
             ("--header-timeout-s", self.header_timeout_s),
             ("--ping-interval-s", self.ping_interval_s),
+            ("--study-deadline-s", self.study_deadline_s),
         ];
         for (flag, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -149,11 +251,24 @@ impl ServerLimits {
             ("--max-client-runs", self.max_client_runs),
             ("--max-connections", self.max_connections),
             ("--max-sockets", self.max_sockets),
+            ("--max-client-connections", self.max_client_connections.unwrap_or(1)),
+            ("--max-client-sockets", self.max_client_sockets.unwrap_or(1)),
+            ("--max-study-cost", self.max_study_cost as usize),
         ];
         for (flag, n) in counts {
             if n == 0 {
                 return Err(format!("{flag} must be at least 1"));
             }
+        }
+        self.client_prefixes().check()?;
+        let fixed_mb = fixed_bytes(self.max_connections).div_ceil(MB);
+        let least_mb = fixed_mb + 2 * crate::memory_budget::RUN_OVERHEAD_BYTES.div_ceil(MB);
+        if self.max_memory_mb < least_mb {
+            return Err(format!(
+                "--max-memory-mb must be at least {least_mb} with --max-connections {}: the program and the \
+                 connections' buffers take {fixed_mb} MB before any run, got {}",
+                self.max_connections, self.max_memory_mb
+            ));
         }
         Ok(())
     }
@@ -187,5 +302,73 @@ mod tests {
         assert!(zero.check().unwrap_err().contains("--max-client-runs"));
         let nan = ServerLimits { run_deadline_s: f64::NAN, ..ServerLimits::default() };
         assert!(nan.check().unwrap_err().contains("--run-deadline-s"));
+        let small = ServerLimits { max_memory_mb: 20, ..ServerLimits::default() };
+        assert!(small.check().unwrap_err().contains("--max-memory-mb"));
+        let none = ServerLimits { max_client_sockets: Some(0), ..ServerLimits::default() };
+        assert!(none.check().unwrap_err().contains("--max-client-sockets"));
+    }
+
+    #[test]
+    fn a_client_has_a_quarter_of_the_connections_and_sockets_by_default() {
+        let limits = ServerLimits::default();
+        assert_eq!((limits.client_connections(), limits.client_sockets()), (192, 96));
+        let tiny = ServerLimits { max_connections: 3, max_sockets: 2, ..ServerLimits::default() };
+        assert_eq!((tiny.client_connections(), tiny.client_sockets()), (1, 1), "at least one");
+        let set = ServerLimits { max_client_connections: Some(10_000), ..ServerLimits::default() };
+        assert_eq!(set.client_connections(), 768, "at most the total");
+        assert_eq!(limits.slot_limits().quantum, Some(crate::run_slots::QUANTUM));
+        assert_eq!(ServerLimits { run_quantum_ms: 0, ..limits }.slot_limits().quantum, None);
+    }
+
+    #[test]
+    fn every_default_study_and_the_default_contact_map_pass_the_default_study_budgets() {
+        use hddas_core::analysis::contact_map::{check_contact_map_cost, contact_map_base};
+        use hddas_core::analysis::study::{Study, StudyRequest};
+        let limits = ServerLimits::default();
+        let share = limits.memory_budget().share();
+        let base = hddas_core::RunSpec::default();
+        // Every version's defaults: a share link of an older version opens its studies too.
+        for (v, study) in (1..=hddas_core::spec::SPEC_VERSION).flat_map(|v| Study::ALL.map(|s| (v, s))) {
+            let base = hddas_core::spec::versions::defaults_of(v).unwrap();
+            let plan = StudyRequest::defaults(study).plan(&base).unwrap();
+            let cost = plan.check_cost(limits.max_study_cost).unwrap();
+            let running = crate::memory_budget::run_bytes(&plan.cells[0]) * limits.client_slots() as u64;
+            println!(
+                "v{v} {}: {} cells, {cost} steps ({:.1} % of --max-study-cost), keeps {} KB + {} KB running",
+                study.name(),
+                plan.cells.len(),
+                100.0 * cost as f64 / limits.max_study_cost as f64,
+                plan.retained_bytes() / 1024,
+                running / 1024
+            );
+            assert!(plan.retained_bytes() + running <= share, "{}", study.name());
+        }
+        for v in 1..=hddas_core::spec::SPEC_VERSION {
+            let base = hddas_core::spec::versions::defaults_of(v).unwrap();
+            let map = check_contact_map_cost(&contact_map_base(&base), limits.max_study_cost).unwrap();
+            println!("v{v} contact map: {map} steps");
+        }
+        let _ = base;
+        // The issue's costly map: 8 M steps a cell.
+        let fine = hddas_core::RunSpec {
+            time_step_s: 0.00000125,
+            time_step_rule: hddas_core::spec::TimeStepRule::Fixed,
+            ..hddas_core::spec::versions::defaults_of(5).unwrap()
+        };
+        assert!(check_contact_map_cost(&contact_map_base(&fine), limits.max_study_cost).is_err());
+    }
+
+    #[test]
+    fn the_default_memory_budget_holds_the_largest_accepted_socket_run_in_a_clients_share() {
+        let limits = ServerLimits::default();
+        let budget = limits.memory_budget();
+        let largest = crate::memory_budget::run_bytes(&hddas_core::RunSpec {
+            duration_s: 50.0,
+            output_rate_hz: 5000.0,
+            ..hddas_core::RunSpec::default()
+        });
+        let socket_run = largest + crate::ws::session::SOCKET_QUEUE_BYTES as u64;
+        assert!(socket_run <= budget.share(), "{socket_run} > {}", budget.share());
+        assert!(budget.total() + fixed_bytes(limits.max_connections) <= limits.max_memory_mb * MB);
     }
 }

@@ -124,7 +124,8 @@ mod handlers {
         let cost = specs.iter().map(RunSpec::cost).reduce(RunCost::plus).expect("a request has run A");
         let costliest = specs.iter().max_by_key(|s| s.cost().compute_steps()).expect("a request has run A");
         state.limits.budget().check_cost(&cost, costliest)?;
-        Ok(state.run_slots.admit(connection.map(Connection::client))?)
+        let bytes = specs.iter().map(crate::memory_budget::run_bytes).sum();
+        Ok(state.run_slots.admit(connection.map(Connection::client), bytes)?)
     }
 
     /// Stops a run when cancelled or past the deadline.

@@ -16,6 +16,16 @@
 //! clicked in a chat). The page itself, and any link to it, is served to every site.
 //! Non-browser clients (scripts, the tests, the Rerun viewer) send none of these headers and
 //! are not affected.
+//!
+//! The user's navigation is followed, except to the routes whose one request can keep the
+//! server busy for minutes ([`CONFIRMED_ROUTES`]: a study, a contact map): opened from another
+//! site, they answer a page that says what the link would compute and asks the user to confirm
+//! with a click, which comes from this origin and so passes.
+//!
+//! Each of `Host`, `Origin` and the Fetch Metadata headers must appear at most once (a second
+//! copy is refused, so that no check reads one copy while something else acts on another), and
+//! a request in absolute form (`GET http://name/path`, RFC 9112 §3.2.2, which names its host in
+//! the target and makes the `Host` header secondary) must name an allowed host there too.
 
 use std::collections::BTreeSet;
 use std::net::{IpAddr, SocketAddr};
@@ -23,7 +33,7 @@ use std::sync::Arc;
 
 use axum::Json;
 use axum::extract::{Request, State};
-use axum::http::{HeaderMap, Method, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
@@ -121,6 +131,27 @@ pub enum AccessError {
     /// The browser says the request is cross-site (`Sec-Fetch-Site`): 403.
     #[error("a {site} request is refused: only the dashboard's own page may do this")]
     CrossSite { site: String },
+    /// A header that must appear once appears more often: 400.
+    #[error("the request has {count} `{header}` headers; it may have one")]
+    RepeatedHeader { header: &'static str, count: usize },
+}
+
+/// Headers each request may carry at most once: the ones the checks read.
+pub const SINGLE_HEADERS: [&str; 5] = ["host", "origin", "sec-fetch-site", "sec-fetch-mode", "sec-fetch-user"];
+
+/// Routes that a navigation from another site does not start without the user's confirmation:
+/// one request of each can keep the server's run slots busy for minutes.
+pub const CONFIRMED_ROUTES: [(&str, &str); 2] =
+    [("/api/study", "compute a study"), ("/api/contact-map", "compute a contact map")];
+
+/// What [`check`] lets through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The request is served.
+    Pass,
+    /// The user followed a link from another site to a costly route: a confirmation page is
+    /// served instead (see [`confirmation_page`]).
+    Confirm,
 }
 
 impl AccessError {
@@ -128,6 +159,7 @@ impl AccessError {
         match self {
             Self::ForbiddenHost { .. } => StatusCode::MISDIRECTED_REQUEST,
             Self::ForbiddenOrigin { .. } | Self::CrossSite { .. } => StatusCode::FORBIDDEN,
+            Self::RepeatedHeader { .. } => StatusCode::BAD_REQUEST,
         }
     }
 
@@ -140,6 +172,9 @@ impl AccessError {
                 json!({ "kind": "forbidden-origin", "message": message, "origin": origin })
             }
             Self::CrossSite { site } => json!({ "kind": "cross-site", "message": message, "sec_fetch_site": site }),
+            Self::RepeatedHeader { header, count } => {
+                json!({ "kind": "repeated-header", "message": message, "header": header, "count": count })
+            }
         }
     }
 }
@@ -150,21 +185,33 @@ impl IntoResponse for AccessError {
     }
 }
 
-/// Checks a request's `Host` (or, in HTTP/2, the `:authority` that `uri_authority` is) and,
-/// for a request that can act, its `Origin` and `Sec-Fetch-Site` (see the module
-/// documentation).
+/// Checks a request's `Host` (and the authority of an absolute-form target, or in HTTP/2 the
+/// `:authority`, which `uri_authority` is) and, for a request that can act, its `Origin` and
+/// `Sec-Fetch-Site` (see the module documentation).
 pub fn check(
     allowed: &AllowedHosts,
     method: &Method,
     uri_authority: Option<&str>,
     path: &str,
     headers: &HeaderMap,
-) -> Result<(), AccessError> {
-    let text = |name: header::HeaderName| headers.get(name).map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
-    let host = text(header::HOST).or_else(|| uri_authority.map(str::to_string)).unwrap_or_default();
-    if !allowed.allows(&host) {
-        return Err(AccessError::ForbiddenHost { host, allowed: allowed.list().join(", ") });
+) -> Result<Verdict, AccessError> {
+    for name in SINGLE_HEADERS {
+        let count = headers.get_all(name).iter().count();
+        if count > 1 {
+            return Err(AccessError::RepeatedHeader { header: name, count });
+        }
     }
+    let text = |name: header::HeaderName| headers.get(name).map(|v| String::from_utf8_lossy(v.as_bytes()).into_owned());
+    let host_header = text(header::HOST);
+    // Every authority the request names must be allowed; the target's wins (RFC 9112 §3.2.2).
+    for named in [&host_header, &uri_authority.map(str::to_string)].into_iter().flatten() {
+        if !allowed.allows(named) {
+            return Err(AccessError::ForbiddenHost { host: named.clone(), allowed: allowed.list().join(", ") });
+        }
+    }
+    let Some(host) = uri_authority.map(str::to_string).or(host_header) else {
+        return Err(AccessError::ForbiddenHost { host: String::new(), allowed: allowed.list().join(", ") });
+    };
     let fetch_metadata = |name: &str| headers.get(name).and_then(|v| v.to_str().ok());
     let foreign_site = match fetch_metadata("sec-fetch-site") {
         Some(site @ ("cross-site" | "same-site")) => Some(site.to_string()),
@@ -177,7 +224,8 @@ pub fn check(
             fetch_metadata("sec-fetch-mode") == Some("navigate") && fetch_metadata("sec-fetch-user") == Some("?1");
         return match foreign_site {
             Some(site) if path.starts_with("/api/") && !users_navigation => Err(AccessError::CrossSite { site }),
-            _ => Ok(()),
+            Some(_) if confirmed_route(path).is_some() => Ok(Verdict::Confirm),
+            _ => Ok(Verdict::Pass),
         };
     }
     if let Some(origin) = text(header::ORIGIN)
@@ -187,15 +235,77 @@ pub fn check(
     }
     match foreign_site {
         Some(site) => Err(AccessError::CrossSite { site }),
-        None => Ok(()),
+        None => Ok(Verdict::Pass),
     }
+}
+
+/// What the route at `path` would do, if it is one of [`CONFIRMED_ROUTES`].
+fn confirmed_route(path: &str) -> Option<&'static str> {
+    CONFIRMED_ROUTES.iter().find(|(route, _)| path == *route).map(|(_, does)| *does)
+}
+
+/// The page that asks the user to confirm a costly link opened from another site: what it
+/// would compute (its query, one parameter a line), a link to compute it (followed from this
+/// page, the request is same-origin and passes) and one to the dashboard. Plain HTML under the
+/// server's Content-Security-Policy (no script, no inline style).
+pub fn confirmation_page(path: &str, query: Option<&str>) -> Response {
+    let does = confirmed_route(path).unwrap_or("compute");
+    let target = match query {
+        Some(q) => format!("{path}?{q}"),
+        None => path.to_string(),
+    };
+    let pairs: String = query
+        .unwrap_or_default()
+        .split('&')
+        .filter(|pair| !pair.is_empty())
+        .map(|pair| {
+            let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+            let decode =
+                |t: &str| percent_encoding::percent_decode_str(&t.replace('+', " ")).decode_utf8_lossy().into_owned();
+            format!("<li><code>{}</code> = <code>{}</code></li>\n", escape_html(&decode(k)), escape_html(&decode(v)))
+        })
+        .collect();
+    let body = format!(
+        "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <link rel=\"icon\" href=\"data:,\">\n<title>HDD-AS Lab: confirm this link</title>\n</head>\n<body>\n\
+         <h1>Confirm: {does}?</h1>\n\
+         <p>You followed a link from another site that asks the HDD-AS Lab server on this computer to {does}. \
+         That can keep its run slots busy for minutes, so a link from another site does not start it without \
+         asking you.</p>\n<ul>\n{pairs}</ul>\n\
+         <p><a id=\"confirm\" href=\"{href}\">Yes, {does}</a></p>\n\
+         <p><a href=\"/\">No, open the dashboard</a></p>\n</body>\n</html>\n",
+        href = escape_html(&target),
+    );
+    let mut response = (StatusCode::OK, body).into_response();
+    let headers = response.headers_mut();
+    headers.insert(header::CONTENT_TYPE, HeaderValue::from_static("text/html; charset=utf-8"));
+    headers.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    response
+}
+
+/// `text` safe inside HTML text and double-quoted attributes.
+fn escape_html(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// The middleware in front of every route: [`check`] against the server's allowed hosts.
 pub async fn guard(State(allowed): State<Arc<AllowedHosts>>, request: Request, next: Next) -> Response {
     let authority = request.uri().authority().map(|a| a.as_str());
     match check(&allowed, request.method(), authority, request.uri().path(), request.headers()) {
-        Ok(()) => next.run(request).await,
+        Ok(Verdict::Pass) => next.run(request).await,
+        Ok(Verdict::Confirm) => confirmation_page(request.uri().path(), request.uri().query()),
         Err(refused) => refused.into_response(),
     }
 }
@@ -298,5 +408,54 @@ mod tests {
             assert!(get("/api/run", &[("sec-fetch-site", site), ("sec-fetch-mode", "cors")]).is_ok(), "{site}");
         }
         assert!(get("/api/run", &[]).is_ok(), "a script sends no Fetch Metadata");
+    }
+
+    #[test]
+    fn a_study_or_contact_map_opened_from_another_site_asks_first() {
+        let h = hosts("127.0.0.1:8080", &[]);
+        let clicked =
+            headers(&[("sec-fetch-site", "cross-site"), ("sec-fetch-mode", "navigate"), ("sec-fetch-user", "?1")]);
+        for path in ["/api/study", "/api/contact-map"] {
+            assert_eq!(check(&h, &Method::GET, None, path, &clicked).unwrap(), Verdict::Confirm, "{path}");
+            let own = headers(&[("sec-fetch-site", "same-origin"), ("sec-fetch-mode", "navigate")]);
+            assert_eq!(check(&h, &Method::GET, None, path, &own).unwrap(), Verdict::Pass, "confirmed from here");
+            assert_eq!(check(&h, &Method::GET, None, path, &headers(&[])).unwrap(), Verdict::Pass, "a script");
+        }
+        assert_eq!(check(&h, &Method::GET, None, "/api/run.csv", &clicked).unwrap(), Verdict::Pass);
+    }
+
+    #[test]
+    fn repeated_checked_headers_are_refused() {
+        let h = hosts("127.0.0.1:8080", &[]);
+        for name in SINGLE_HEADERS {
+            let mut map = headers(&[]);
+            let value = if name == "host" { "127.0.0.1:8080" } else { "same-origin" };
+            map.append(name, value.parse().unwrap());
+            if name != "host" {
+                map.append(name, value.parse().unwrap());
+            }
+            let err = check(&h, &Method::GET, None, "/api/run", &map).unwrap_err();
+            assert!(matches!(err, AccessError::RepeatedHeader { header, count: 2 } if header == name), "{name}: {err}");
+        }
+    }
+
+    #[test]
+    fn an_absolute_form_target_must_name_an_allowed_host() {
+        let h = hosts("127.0.0.1:8080", &[]);
+        let ok = headers(&[]);
+        let err = check(&h, &Method::GET, Some("evil.example"), "/api/run", &ok).unwrap_err();
+        assert!(matches!(&err, AccessError::ForbiddenHost { host, .. } if host == "evil.example"), "{err}");
+        assert!(check(&h, &Method::GET, Some("user@127.0.0.1:8080"), "/api/run", &ok).is_err(), "userinfo");
+        assert_eq!(check(&h, &Method::GET, Some("localhost:8080"), "/api/run", &ok).unwrap(), Verdict::Pass);
+        // The target's authority is the one an Origin must match.
+        let origin = headers(&[("upgrade", "websocket"), ("origin", "http://127.0.0.1:8080")]);
+        assert!(check(&h, &Method::GET, Some("localhost:8080"), "/ws", &origin).is_err());
+    }
+
+    #[test]
+    fn the_confirmation_page_shows_the_query_escaped_and_links_to_it() {
+        let page = confirmation_page("/api/study", Some("study=sweep&x=%3Cscript%3E"));
+        assert_eq!(page.status(), StatusCode::OK);
+        assert_eq!(page.headers()[header::CONTENT_TYPE], "text/html; charset=utf-8");
     }
 }

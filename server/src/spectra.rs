@@ -69,9 +69,14 @@ pub fn run_spectra(histories: &TimeHistories, window_start_s: f64) -> Spectra {
 pub fn run_spectra_with(histories: &TimeHistories, window_start_s: f64, max_bins: usize) -> Spectra {
     let mut frequency_hz = Vec::new();
     let mut signals = BTreeMap::new();
+    // The groups depend only on the number of bins, the same for every signal: found once (the
+    // search is ≈ 0.2 ms a signal, a twentieth of a default run's solver).
+    let mut groups = Vec::new();
     for s in SPECTRUM_SIGNALS {
         let spectrum = amplitude_spectrum(histories.after(s, window_start_s), histories.sample_rate_hz);
-        let groups = log_groups(spectrum.values.len(), max_bins);
+        if groups.is_empty() {
+            groups = log_groups(spectrum.values.len(), max_bins);
+        }
         if frequency_hz.is_empty() {
             let f = &spectrum.frequency_hz;
             frequency_hz = groups.iter().map(|&(a, b)| f[a..b].iter().sum::<f64>() / (b - a) as f64).collect();

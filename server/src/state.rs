@@ -7,11 +7,16 @@ use std::sync::Arc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 
+use hddas_core::RunSpec;
 use tokio::sync::Semaphore;
 
+use crate::api_error::ApiError;
+use crate::client_counts::ClientCounts;
+use crate::client_key::ClientKey;
 use crate::contact_map_cache::ContactMapCache;
 use crate::limits::ServerLimits;
-use crate::run_slots::RunSlots;
+use crate::memory_budget::{MemoryBudget, run_bytes};
+use crate::run_slots::{Admission, RunSlots};
 use crate::same_origin::AllowedHosts;
 use crate::ws::messages::{RerunCapabilities, hello_message};
 
@@ -24,8 +29,12 @@ pub struct AppState {
     pub run_slots: RunSlots,
     /// Every limit the server holds its clients to (`hddas serve` flags).
     pub limits: Arc<ServerLimits>,
+    /// The memory runs, studies and queued frames may hold (`limits.max_memory_mb`).
+    pub memory: Arc<MemoryBudget>,
     /// Open websockets (`limits.max_sockets` permits).
     pub sockets: Arc<Semaphore>,
+    /// Open websockets per client (`limits.client_sockets()` each).
+    pub client_sockets: Arc<ClientCounts>,
     /// The `hello` message, identical for every connection, serialised once.
     pub hello_json: Arc<str>,
     /// Address of the Rerun viewer that `POST /api/rerun/send` streams to (`--rerun-viewer`).
@@ -50,10 +59,13 @@ impl AppState {
     pub fn new(bound: SocketAddr, max_concurrent_runs: usize) -> Self {
         let limits = ServerLimits { max_runs: Some(max_concurrent_runs), ..ServerLimits::default() };
         let shutdown = CancellationToken::new();
+        let memory = limits.memory_budget();
         Self {
             static_dir: None,
-            run_slots: run_slots_for(&limits, &shutdown),
+            run_slots: RunSlots::with_limits(limits.slot_limits(), memory.clone(), shutdown.clone()),
             sockets: Arc::new(Semaphore::new(limits.max_sockets)),
+            client_sockets: ClientCounts::new(limits.client_sockets()),
+            memory,
             limits: Arc::new(limits),
             hello_json: hello_message(RerunCapabilities::new(false)).into(),
             rerun_viewer: None,
@@ -67,8 +79,10 @@ impl AppState {
 
     /// Holds clients to `limits` (its `max_runs` included) instead of the defaults.
     pub fn with_limits(mut self, limits: ServerLimits) -> Self {
-        self.run_slots = run_slots_for(&limits, &self.shutdown);
+        self.memory = limits.memory_budget();
+        self.run_slots = RunSlots::with_limits(limits.slot_limits(), self.memory.clone(), self.shutdown.clone());
         self.sockets = Arc::new(Semaphore::new(limits.max_sockets));
+        self.client_sockets = ClientCounts::new(limits.client_sockets());
         self.limits = Arc::new(limits);
         self
     }
@@ -93,18 +107,29 @@ impl AppState {
         self
     }
 
+    /// Checks `spec` against the server's cost budget and admits its run for `client`: the one
+    /// path of every run (HTTP, websocket, study and map cells). The run holds
+    /// [`run_bytes`]`(spec)` plus `extra_bytes` (e.g. its socket's queue of frames) of the memory
+    /// budget while it is admitted; it is refused over its client's share of runs or memory, or
+    /// a full queue, and waits in the queue while only the total memory is short.
+    pub fn admit_run(
+        &self,
+        spec: &RunSpec,
+        client: Option<ClientKey>,
+        extra_bytes: u64,
+    ) -> Result<Admission, ApiError> {
+        self.admit_holding(spec, client, run_bytes(spec).saturating_add(extra_bytes))
+    }
+
+    /// [`AppState::admit_run`] for a run that holds `bytes` of the memory budget instead of its
+    /// histories (a CSV download, which keeps none).
+    pub fn admit_holding(&self, spec: &RunSpec, client: Option<ClientKey>, bytes: u64) -> Result<Admission, ApiError> {
+        self.limits.budget().check(spec)?;
+        Ok(self.run_slots.admit(client, bytes)?)
+    }
+
     /// [`AppState::new`] with one run slot per available core.
     pub fn with_default_slots(bound: SocketAddr) -> Self {
         Self::new(bound, RunSlots::default_size())
     }
-}
-
-fn run_slots_for(limits: &ServerLimits, shutdown: &CancellationToken) -> RunSlots {
-    RunSlots::with_limits(
-        limits.runs(),
-        limits.max_queue,
-        limits.max_client_runs,
-        limits.client_slots(),
-        shutdown.clone(),
-    )
 }

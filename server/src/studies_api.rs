@@ -11,6 +11,15 @@
 //! layer (which would buffer the lines). When the client drops the response, the stream's
 //! receiver is dropped: the study stops, its cell in flight is cancelled (dropping its
 //! `run_in_slot` sets the run's cancel flag) and no more cells start.
+//!
+//! A study is bounded before it starts: its cells' compute together (`--max-study-cost`), and
+//! the memory it keeps for its summary (each cell's kept part, typed, and the summary at the
+//! end, [`StudyPlan::retained_bytes`]) with its cells in flight, within its client's memory
+//! share; the kept part is reserved from the server's memory budget for the study's lifetime.
+//! While it runs it has a deadline (`--study-deadline-s`, an `error` line of kind `deadline`),
+//! and a client that takes no byte for the stall timeout while bytes wait for it is cut off
+//! ([`socket_progress`](crate::socket_progress), measured on its TCP socket, not on the line
+//! channel, which a small-lined study never fills).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -23,7 +32,7 @@ use axum::extract::{Query, State};
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use bytes::Bytes;
-use hddas_core::analysis::study::{StudyPlan, StudyRequest, studies_json};
+use hddas_core::analysis::study::{KeptCell, StudyPlan, StudyRequest, studies_json};
 use hddas_core::{RunSpec, SimError, SpecError};
 use serde_json::{Value, json};
 use tokio::sync::mpsc;
@@ -31,8 +40,10 @@ use tokio::sync::mpsc;
 use crate::api::admit;
 use crate::api_error::ApiError;
 use crate::connections::Connection;
+use crate::memory_budget::{Reservation, run_bytes};
 use crate::run_slots::{CancelObserver, run_in_slot_telling};
 use crate::share_query::{percent_encode, share_query};
+use crate::socket_progress::{SocketProgress, stalled};
 use crate::state::AppState;
 
 /// Lines that may wait between the study and the socket (a client that reads slowly slows its
@@ -95,10 +106,19 @@ pub async fn study(
     for cell in &plan.cells {
         budget.check(cell)?;
     }
+    let connection = connection.map(|Extension(c)| c);
+    let kept = reserve_memory(&state, connection.as_ref(), &plan)?;
+    plan.check_cost(state.limits.max_study_cost)?;
+    // Taken while this request is served, when the connection's socket is surely open.
+    let progress = connection.as_ref().and_then(SocketProgress::of);
     let (tx, rx) = mpsc::channel::<Bytes>(LINES_IN_FLIGHT);
     tx.try_send(ndjson(&plan_line(&plan))).expect("the channel starts empty");
-    let connection = connection.map(|Extension(c)| c);
-    tokio::spawn(drive(state, connection, Arc::new(plan), tx));
+    tokio::spawn(async move {
+        drive(state, connection, Arc::new(plan), tx, progress).await;
+        // The study's memory goes back to the budget; the server's trimmer hands the freed
+        // pages back to the system (`memory_budget::spawn_trimmer`).
+        drop(kept);
+    });
     let stream = futures_util::stream::unfold(rx, |mut rx| async move {
         rx.recv().await.map(|line| (Ok::<_, std::convert::Infallible>(line), rx))
     });
@@ -107,6 +127,26 @@ pub async fn study(
     h.insert(header::CONTENT_TYPE, HeaderValue::from_static("application/x-ndjson"));
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     Ok(response)
+}
+
+/// Refuses a study whose kept results and cells in flight would pass its client's memory share
+/// (`over-budget`, limit `study-memory`, naming the fields that make it large), and reserves its
+/// kept results for its lifetime (each cell's run reserves its own memory when admitted).
+#[allow(clippy::result_large_err)] // the handlers' own error, as every handler returns it
+fn reserve_memory(
+    state: &AppState,
+    connection: Option<&Connection>,
+    plan: &StudyPlan,
+) -> Result<Reservation, ApiError> {
+    let lanes = state.limits.client_slots().min(plan.cells.len()).max(1) as u64;
+    let running = lanes.saturating_mul(plan.cells.iter().map(run_bytes).max().unwrap_or(0));
+    let kept = plan.retained_bytes();
+    let share = state.memory.share();
+    if kept.saturating_add(running) > share {
+        return Err(plan.memory_refusal(kept.saturating_add(running), running, share).into());
+    }
+    let client = connection.map(Connection::client);
+    Ok(state.memory.try_reserve(client, kept)?)
 }
 
 /// Why a study stopped before its end.
@@ -125,28 +165,38 @@ impl From<ApiError> for Stop {
 
 /// Runs the study's cells, sending each line; then `done` or `error`. Returns as soon as the
 /// client is gone (dropping the lanes cancels their cells).
-async fn drive(state: AppState, connection: Option<Connection>, plan: Arc<StudyPlan>, tx: mpsc::Sender<Bytes>) {
+async fn drive(
+    state: AppState,
+    connection: Option<Connection>,
+    plan: Arc<StudyPlan>,
+    tx: mpsc::Sender<Bytes>,
+    progress: Option<SocketProgress>,
+) {
     let started = Instant::now();
     let stall = state.limits.stall_timeout();
     let send = {
         let tx = tx.clone();
-        move |line: Value| {
+        move |line: Bytes| {
             let tx = tx.clone();
             async move {
-                match tokio::time::timeout(stall, tx.send(ndjson(&line))).await {
+                match tokio::time::timeout(stall, tx.send(line)).await {
                     Ok(Ok(())) => Ok(()),
                     _ => Err(Stop::Gone),
                 }
             }
         }
     };
-    let work = run_cells(&state, connection.as_ref(), &plan, &send);
+    let seconds = state.limits.study_deadline_s;
+    let work =
+        tokio::time::timeout(state.limits.study_deadline(), run_cells(&state, connection.as_ref(), &plan, &send));
+    let stalled = stalled(progress, stall);
     let outcome = tokio::select! {
         () = tx.closed() => Err(Stop::Gone),
-        outcome = work => outcome,
+        () = stalled => Err(Stop::Gone),
+        outcome = work => outcome.unwrap_or(Err(Stop::Failed(ApiError::StudyDeadline { what: "study", seconds }))),
     };
     let last = match outcome {
-        Ok(cells) => match plan.summary(&cells) {
+        Ok(cells) => match plan.summary_of_kept(cells) {
             Ok(summary) => {
                 json!({ "type": "done", "wall_time_s": started.elapsed().as_secs_f64(), "summary": summary })
             }
@@ -168,6 +218,7 @@ async fn drive(state: AppState, connection: Option<Connection>, plan: Arc<StudyP
         wall_time_s = started.elapsed().as_secs_f64(),
         "study"
     );
+    let last = ndjson(&last);
     if send(last).await.is_err()
         && let Some(c) = &connection
     {
@@ -175,15 +226,16 @@ async fn drive(state: AppState, connection: Option<Connection>, plan: Arc<StudyP
     }
 }
 
-/// Every cell in lanes; each finished cell's line is sent at once. Results in grid order.
+/// Every cell in lanes; each finished cell's line is sent at once, and only its kept part is
+/// held. Kept parts in grid order.
 async fn run_cells<F, Fut>(
     state: &AppState,
     connection: Option<&Connection>,
     plan: &Arc<StudyPlan>,
     send: &F,
-) -> Result<Vec<Value>, Stop>
+) -> Result<Vec<KeptCell>, Stop>
 where
-    F: Fn(Value) -> Fut,
+    F: Fn(Bytes) -> Fut,
     Fut: Future<Output = Result<(), Stop>>,
 {
     let total = plan.cells.len();
@@ -192,7 +244,7 @@ where
     // Cells finished so far; held while a line is sent, so `done` counts up line by line.
     let done = tokio::sync::Mutex::new(0usize);
     let lane = || async {
-        let mut out: Vec<(usize, Value)> = Vec::new();
+        let mut out: Vec<(usize, KeptCell)> = Vec::new();
         loop {
             let k = next.fetch_add(1, Ordering::Relaxed);
             if k >= total {
@@ -208,37 +260,40 @@ where
                 move |position| {
                     let _ = places.send(position);
                 },
-                move |cancel| cell_plan.run_cell(k, &mut CancelObserver(cancel)),
+                move |cancel| cell_plan.run_cell_kept(k, &mut CancelObserver(cancel)),
             );
             let mut job = std::pin::pin!(job);
-            let value = loop {
+            let cell = loop {
                 tokio::select! {
                     biased;
                     Some(position) = placed.recv() => {
-                        send(json!({ "type": "queued", "index": k, "position": position })).await?;
+                        send(ndjson(&json!({ "type": "queued", "index": k, "position": position }))).await?;
                     }
-                    value = &mut job => break value.map_err(ApiError::from)?,
+                    cell = &mut job => break cell.map_err(ApiError::from)?,
                 }
             };
-            if value["error"]["kind"] == "cancelled" {
+            if let Some(time_s) = cell.cancelled_at_s {
                 // Only the server's shutdown cancels a cell whose client is still there.
-                let time_s = value["error"]["time_s"].as_f64().unwrap_or(0.0);
                 return Err(Stop::Failed(ApiError::Sim(SimError::Cancelled { time_s })));
             }
             let mut finished = done.lock().await;
             *finished += 1;
-            let mut line = json!({ "type": "cell", "index": k, "done": *finished, "cells": total });
-            if let (Value::Object(map), Value::Object(cell)) = (&mut line, value.clone()) {
-                map.extend(cell);
-            }
-            send(line).await?;
+            send(cell_line(k, *finished, total, &cell.json)).await?;
             drop(finished);
-            out.push((k, value));
+            out.push((k, cell.kept));
         }
         Ok::<_, Stop>(out)
     };
     let results = futures_util::future::try_join_all((0..lanes).map(|_| lane())).await?;
-    let mut cells: Vec<(usize, Value)> = results.into_iter().flatten().collect();
+    let mut cells: Vec<(usize, KeptCell)> = results.into_iter().flatten().collect();
     cells.sort_by_key(|(k, _)| *k);
     Ok(cells.into_iter().map(|(_, v)| v).collect())
+}
+
+/// A `cell` line: `type`, `index`, `done`, `cells`, then the cell's own fields, written from
+/// the cell's JSON text (the same text a merged `Value` would give, without building one).
+fn cell_line(index: usize, done: usize, cells: usize, cell_json: &str) -> Bytes {
+    let fields = cell_json.strip_prefix('{').unwrap_or(cell_json);
+    let sep = if fields.starts_with('}') { "" } else { "," };
+    Bytes::from(format!("{{\"type\":\"cell\",\"index\":{index},\"done\":{done},\"cells\":{cells}{sep}{fields}\n"))
 }

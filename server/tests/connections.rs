@@ -57,7 +57,9 @@ async fn an_idle_keep_alive_connection_is_closed_after_the_header_timeout() {
 
 #[tokio::test]
 async fn over_the_connection_cap_a_connection_is_answered_503_and_closed() {
-    let addr = server(ServerLimits { max_connections: 3, ..ServerLimits::default() }).await;
+    // One client (127.0.0.1) may hold all three: this is the cap of all clients together.
+    let limits = ServerLimits { max_connections: 3, max_client_connections: Some(3), ..ServerLimits::default() };
+    let addr = server(limits).await;
     let mut open = Vec::new();
     for _ in 0..3 {
         open.push(TcpStream::connect(addr).await.unwrap());
@@ -96,7 +98,7 @@ async fn until_ok<T, F: std::future::Future<Output = Option<T>>>(what: &str, mut
 
 #[tokio::test]
 async fn over_the_socket_cap_an_upgrade_is_answered_503() {
-    let addr = server(ServerLimits { max_sockets: 2, ..ServerLimits::default() }).await;
+    let addr = server(ServerLimits { max_sockets: 2, max_client_sockets: Some(2), ..ServerLimits::default() }).await;
     let (_a, _) = connect(addr).await;
     let (_b, _) = connect(addr).await;
     match tokio_tungstenite::connect_async(format!("ws://{addr}/ws")).await {

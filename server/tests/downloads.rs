@@ -65,7 +65,7 @@ async fn a_gzip_csv_streams_and_is_the_runs_csv() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_client_that_stops_reading_holds_its_slot_only_until_the_deadline() {
+async fn a_client_that_stops_reading_holds_its_run_only_until_the_deadline() {
     let (addr, state) = server(ServerLimits { run_deadline_s: 3.0, ..ServerLimits::default() }).await;
     let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
     let request = format!("GET {BIG_CSV} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
@@ -74,10 +74,12 @@ async fn a_client_that_stops_reading_holds_its_slot_only_until_the_deadline() {
     stream.read_exact(&mut head).await.unwrap();
     assert_eq!(&head[..12], b"HTTP/1.1 200");
     let started = Instant::now();
-    // The client reads no more: the run waits on the full channel, in its slot.
+    // The client reads no more: the run waits on the full channel; it lends its CPU slot
+    // meanwhile, but still holds its memory (and its count) until the deadline.
     tokio::time::sleep(Duration::from_millis(1000)).await;
-    assert_eq!(state.run_slots.running(), 1, "the stalled download still holds its slot");
-    wait_until("the slot freed", Duration::from_secs(6), || state.run_slots.running() == 0).await;
+    assert_eq!(state.run_slots.running(), 0, "a download waiting for its reader lends its slot");
+    assert!(state.memory.used() > 0, "the stalled download still holds its memory");
+    wait_until("the run ended", Duration::from_secs(6), || state.memory.used() == 0).await;
     assert!(started.elapsed() < Duration::from_secs(5), "{:?}", started.elapsed());
     // The connection was cut off: what the socket still held, then the end, short of the body.
     let mut rest = Vec::new();

@@ -11,7 +11,6 @@ use futures_util::SinkExt;
 use hddas_server::AppState;
 use hddas_server::limits::ServerLimits;
 use serde_json::{Value, json};
-use tokio_tungstenite::WebSocketStream;
 use tokio_tungstenite::tungstenite::Message;
 
 /// A run that keeps its slot for many seconds (60 M steps) unless cancelled, with few samples
@@ -21,8 +20,11 @@ fn long_run() -> Value {
     json!({ "duration_s": 60, "time_step_s": 1e-6, "output_rate_hz": 10 })
 }
 
+/// One slot, room for [`long_run`], and no time slicing: the long run keeps its slot to its end,
+/// so that the runs of the other clients wait behind it (with slicing, the fair queue would
+/// hand them the slot after a quantum; `client_shares.rs` tests that).
 fn roomy(limits: ServerLimits) -> ServerLimits {
-    ServerLimits { max_run_cost: 1_000_000_000, max_runs: Some(1), ..limits }
+    ServerLimits { max_run_cost: 1_000_000_000, max_runs: Some(1), run_quantum_ms: 0, ..limits }
 }
 
 /// A server with `limits`, and its state (to look at the run accounting).
@@ -35,22 +37,6 @@ async fn server(limits: ServerLimits) -> (SocketAddr, AppState) {
     })
     .await;
     (addr, kept.unwrap())
-}
-
-type Socket = WebSocketStream<tokio::net::TcpStream>;
-
-async fn send(ws: &mut Socket, v: Value) {
-    ws.send(Message::text(v.to_string())).await.unwrap();
-}
-
-/// The next JSON message about run `id`.
-async fn next_about(ws: &mut Socket, id: u32) -> Value {
-    loop {
-        let v = next_json(ws).await.expect("socket ended");
-        if v["id"] == id {
-            return v;
-        }
-    }
 }
 
 #[tokio::test]

@@ -192,3 +192,82 @@ async fn static_dir_symlinks_never_lead_out_of_it() {
     assert!(alias.text().contains("answer = 42"));
     let _ = std::fs::remove_file(outside);
 }
+
+/// A second copy of a checked header is refused, whichever copy is the bad one: today's check
+/// and whatever reads the request later can never see different values.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_repeated_host_origin_or_fetch_site_is_refused() {
+    let addr = start_server().await;
+    let host = addr.to_string();
+    let own = format!("http://{addr}");
+    let cases: [(&str, &str, Vec<(&str, &str)>); 3] = [
+        ("host", "/api/schema", vec![("Host", "evil.example")]),
+        (
+            "sec-fetch-site",
+            "/api/run?duration_s=1",
+            vec![("Sec-Fetch-Site", "same-origin"), ("Sec-Fetch-Site", "cross-site")],
+        ),
+        ("origin", "/api/rerun/send", vec![("Origin", own.as_str()), ("Origin", "http://evil.example")]),
+    ];
+    for (name, path, headers) in cases {
+        let method = if path == "/api/rerun/send" { "POST" } else { "GET" };
+        let res = http_request(addr, method, path, &host, &headers).await;
+        assert_eq!(res.status, 400, "{name}: {:.200}", res.text());
+        let error = &res.json()["error"];
+        assert_eq!(error["kind"], "repeated-header", "{name}: {error}");
+        assert_eq!(error["header"], name);
+        assert_eq!(error["count"], 2);
+    }
+    // The websocket upgrade too.
+    let upgrade = [
+        ("Upgrade", "websocket"),
+        ("Connection", "Upgrade"),
+        ("Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="),
+        ("Sec-WebSocket-Version", "13"),
+        ("Origin", own.as_str()),
+        ("Origin", "http://evil.example"),
+    ];
+    let res = http_request(addr, "GET", "/ws", &host, &upgrade).await;
+    assert_eq!(res.status, 400, "{}", res.text());
+}
+
+/// `GET http://evil.example/… HTTP/1.1` names its host in the target (RFC 9112 §3.2.2): it is
+/// checked like a `Host` header.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_absolute_form_target_is_checked_against_the_allowed_hosts() {
+    let addr = start_server().await;
+    let port = addr.port();
+    let host = addr.to_string();
+    let evil = http_request(addr, "GET", &format!("http://evil.example:{port}/api/schema"), &host, &[]).await;
+    assert_eq!(evil.status, 421, "{:.200}", evil.text());
+    assert_eq!(evil.json()["error"]["host"], format!("evil.example:{port}"));
+    let own = http_request(addr, "GET", &format!("http://localhost:{port}/api/schema"), &host, &[]).await;
+    assert_eq!(own.status, 200, "an allowed name in absolute form is served");
+}
+
+/// A study or a contact map linked from another site is not computed on the click: a page says
+/// what it would compute and links to it; followed from that page (same origin) it computes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_costly_link_from_another_site_asks_for_confirmation() {
+    let addr = start_server().await;
+    let host = addr.to_string();
+    let clicked = [("Sec-Fetch-Site", "cross-site"), ("Sec-Fetch-Mode", "navigate"), ("Sec-Fetch-User", "?1")];
+    let study = "/api/study?study=sweep&speeds_rpm=300,500&dampings_ns_per_m=1200&duration_s=2&transient_s=0.5";
+    for path in [study, "/api/contact-map?duration_s=2&transient_s=0.5"] {
+        let res = http_request(addr, "GET", path, &host, &clicked).await;
+        assert_eq!(res.status, 200, "{path}");
+        assert_eq!(res.header("content-type"), Some("text/html; charset=utf-8"), "{path}");
+        let page = res.text();
+        assert!(page.contains("<h1>Confirm:"), "{page}");
+        assert!(page.contains(&format!("href=\"{}\"", path.replace('&', "&amp;"))), "links to itself: {page}");
+        assert!(!page.contains("\"type\":\"plan\"") && !page.contains("speeds_rpm\":"), "nothing computed: {page}");
+    }
+    let page = http_request(addr, "GET", study, &host, &clicked).await.text();
+    assert!(page.contains("<code>speeds_rpm</code> = <code>300,500</code>"), "{page}");
+    // The confirming click comes from the server's own page.
+    let confirmed = [("Sec-Fetch-Site", "same-origin"), ("Sec-Fetch-Mode", "navigate"), ("Sec-Fetch-User", "?1")];
+    let res = http_request(addr, "GET", study, &host, &confirmed).await;
+    assert_eq!(res.status, 200);
+    let last = res.text().lines().last().map(str::to_string).unwrap_or_default();
+    assert!(last.contains("\"type\":\"done\""), "the confirmed study ran: {last}");
+}

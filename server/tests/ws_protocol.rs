@@ -101,6 +101,32 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_20_khz_run_streams_frames_of_at_most_64_kib_contiguous_and_bit_identical() {
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let spec_json = json!({ "duration_s": 1, "transient_s": 0.5, "output_rate_hz": 20000 });
+    send_json(&mut ws, &json!({ "type": "run", "id": 1, "spec": spec_json })).await;
+    let (run, _) = collect_run(&mut ws, 1).await;
+    assert_eq!(run.last.as_ref().unwrap()["type"], "result");
+    let direct = simulate(&RunSpec::from_json_value(spec_json).unwrap(), &mut ()).unwrap();
+    let per_frame = (hddas_server::ws::chunk_frame::MAX_FRAME_BYTES - 20) / (8 * Signal::ALL.len());
+    let mut next = 0u32;
+    for c in &run.chunks {
+        assert_eq!(c.first_sample, next, "frames out of order or with a gap");
+        assert!(c.n_samples as usize <= per_frame, "a frame of {} samples", c.n_samples);
+        next += c.n_samples;
+    }
+    assert_eq!(next as usize, direct.histories.len());
+    assert!(run.chunks.len() >= 20000 / per_frame, "{} frames", run.chunks.len());
+    for s in Signal::ALL {
+        let streamed: Vec<u64> =
+            run.chunks.iter().flat_map(|c| c.columns[s.index()].iter().map(|v| v.to_bits())).collect();
+        let direct_bits: Vec<u64> = direct.histories.column(*s).iter().map(|v| v.to_bits()).collect();
+        assert_eq!(streamed, direct_bits, "streamed {} differs from the direct run", s.name());
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn second_run_cancels_the_first() {
     // One run slot: run 2 can only compute once run 1 has really stopped and freed it.
     let addr = start_server_with_slots(1).await;
@@ -213,6 +239,25 @@ async fn malformed_messages_get_protocol_errors_and_the_server_keeps_serving() {
     send_json(&mut fresh, &json!({ "type": "run", "id": 1, "spec": short_spec(6) })).await;
     let (run2, _) = collect_run(&mut fresh, 1).await;
     assert_eq!(without_id_and_wall_time(run2.last.unwrap()), without_id_and_wall_time(run.last.unwrap()));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_message_over_1_mib_closes_the_socket_with_1009_and_a_reason() {
+    use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
+    let addr = start_server().await;
+    let (mut ws, _) = connect(addr).await;
+    let huge = format!(r#"{{"type":"run","id":5,"spec":{{"note":"{}"}}}}"#, "x".repeat(1 << 20));
+    let _ = ws.send(Message::text(huge)).await;
+    let close = loop {
+        match tokio::time::timeout(FRAME_WAIT, futures_util::StreamExt::next(&mut ws)).await.expect("no close frame") {
+            Some(Ok(Message::Close(frame))) => break frame,
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    };
+    let frame = close.expect("a close frame with a code");
+    assert_eq!(frame.code, CloseCode::Size, "{frame:?}");
+    assert_eq!(frame.reason.as_str(), hddas_server::ws::session::TOO_BIG_REASON);
 }
 
 /// A result with the two fields that legitimately differ between identical runs removed.

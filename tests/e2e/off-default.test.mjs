@@ -225,6 +225,10 @@ test('with the socket down every index and plot says it is from the run before',
     });
     await own.stop();
     await page.waitForFunction(() => document.querySelector('[data-testid="connection"], #connection')?.dataset.state === 'closed', null, { timeout: 30_000 });
+    // The pill says why: the server's close frame (1001 "server shutting down"), kept while the
+    // page fails to reconnect.
+    assert.match(await page.getByTestId('connection').innerText(), /server shutting down/);
+    assert.match((await page.getByTestId('connection').getAttribute('title')) ?? '', /code 1001/);
     for (const id of ['outdated-indices', 'outdated-spectra', 'outdated-transmissibility', 'outdated-time']) {
       const text = await page.getByTestId(id).innerText();
       assert.match(text, /^Disconnected from the server: shown here is the run at speed_rpm=300\.$/, `${id}: ${text}`);

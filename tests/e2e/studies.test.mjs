@@ -355,6 +355,22 @@ test('a refused parameter is shown as the server words it, on its field', async 
   await page.close();
 });
 
+test('a study that would hold more memory than a client may is refused before it starts, on its largest field', async () => {
+  const { page, errors } = await openStudies();
+  await page.getByTestId('study-picker').selectOption('campbell');
+  // 200 speeds × 10 seeds: 2000 cells, whose spectra and table would hold ≈ 150 MB.
+  await page.getByTestId('study-param-speed_count').fill('200');
+  await page.getByTestId('study-param-seeds').fill('1,2,3,4,5,6,7,8,9,10');
+  await page.getByTestId('study-run').click();
+  const st = await waitForStudy(page, 'error');
+  assert.equal(st.error.field, 'speed_count');
+  assert.match(st.error.text, /^The server refused the study — the campbell study would hold about \d+ MB .*--max-memory-mb/);
+  assert.equal(await page.getByTestId('study-param-speed_count').getAttribute('aria-invalid'), 'true');
+  assert.equal(st.cells, 0);
+  assert.deepEqual(errors.filter((e) => !/status of 400/.test(e)), []);
+  await page.close();
+});
+
 test('readable at 414 px: nothing of the Studies view is wider than the screen', async () => {
   const page = await lab.context.newPage();
   await page.setViewportSize({ width: 414, height: 800 });
@@ -446,9 +462,11 @@ function studyFrom(n, query, until, timeoutMs = 60_000) {
 test('a study waiting for a run slot says its place in the queue on its status line', async () => {
   const v = await version();
   const { page, errors } = await openStudies();
-  // Two other clients hold both run slots (one each: a client's share is half of them).
+  // Both run slots are held (one each: a client's share is half of them): one by the page's own
+  // client (the browser's 127.0.0.1), one by another. A lighter client's run would get a slot
+  // within a quantum (the fair order), so the page's study waits for its own client's share.
   const slow = `study=sweep&speeds_rpm=300,400&dampings_ns_per_m=2300&v=${v}&duration_s=60&time_step_s=1e-5`;
-  const holders = [await studyFrom(8, slow, 'plan'), await studyFrom(9, slow, 'plan')];
+  const holders = [await studyFrom(1, slow, 'plan'), await studyFrom(9, slow, 'plan')];
   try {
     // Both slots are taken once a third client's study is told it waits. A holder's cell takes
     // its slot just after its plan line, so the first probe can come before the second holder

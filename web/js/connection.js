@@ -7,13 +7,15 @@
 import { decodeChunkFrame } from './chunk-frame.js';
 
 /** @typedef {'connecting' | 'open' | 'closed'} Status */
+/** @typedef {{code: number, reason: string}} Close how the socket closed (the close frame's code and reason) */
 /**
  * @typedef {object} Handlers
  * @property {(msg: import('./protocol.js').Hello) => void} onHello
  * @property {(msg: import('./protocol.js').RunMessage, text: string) => void} onMessage gets the
  *   parsed message and its text (for exact number texts)
  * @property {(chunk: import('./chunk-frame.js').Chunk) => void} onChunk
- * @property {(status: Status) => void} [onStatus]
+ * @property {(status: Status, close: Close | null) => void} [onStatus] `close` is the last close
+ *   since the socket was last open: the server's reason stays while reconnecting fails
  */
 /** @typedef {import('./socket-worker.js').Item} Item */
 
@@ -32,6 +34,8 @@ export class Connection {
     this.worker = null;
     /** @type {Status} */
     this.status = 'connecting';
+    /** @type {Close | null} */
+    this.lastClose = null;
     try {
       this.worker = new Worker(new URL('./socket-worker.js', import.meta.url), { type: 'module' });
     } catch (e) {
@@ -63,7 +67,7 @@ export class Connection {
       // An exception in one handler must not lose the messages after it; it still surfaces
       // as an uncaught error, as it would from a socket event handler.
       try {
-        if (item.kind === 'status') this.setStatus(item.status);
+        if (item.kind === 'status') this.setStatus(item.status, item.close);
         else if (item.kind === 'text') this.takeText(item.text);
         else if (item.kind === 'chunk') this.handlers.onChunk(item.chunk);
         else if (item.kind === 'bad-chunk') console.error('bad chunk frame', item.message);
@@ -76,10 +80,16 @@ export class Connection {
     this.worker?.postMessage({ type: 'ack' });
   }
 
-  /** @param {Status} status */
-  setStatus(status) {
+  /**
+   * @param {Status} status
+   * @param {Close} [close] with 'closed': the close frame's code and reason
+   */
+  setStatus(status, close) {
     this.status = status;
-    this.handlers.onStatus?.(status);
+    if (status === 'open') this.lastClose = null;
+    // A failed reconnection (1006, no reason) keeps the reason the server gave.
+    else if (close && (close.reason || !this.lastClose)) this.lastClose = close;
+    this.handlers.onStatus?.(status, this.lastClose);
   }
 
   /** @param {string} text */
@@ -120,9 +130,9 @@ export class Connection {
         this.handlers.onChunk(chunk);
       }
     };
-    ws.onclose = () => {
+    ws.onclose = (ev) => {
       if (this.ws !== ws) return;
-      this.setStatus('closed');
+      this.setStatus('closed', { code: ev.code, reason: ev.reason });
       setTimeout(() => this.open(), this.retryMs);
       this.retryMs = Math.min(this.retryMs * 2, 8000);
     };
@@ -154,4 +164,19 @@ export function socketUrl(location) {
   const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
   const base = location.pathname.replace(/[^/]*$/, '');
   return `${proto}//${location.host}${base}ws`;
+}
+
+/**
+ * Why a socket closed, in the page's words: the server's reason when it gave one (see the close
+ * codes in docs/protocol.md), else what the code means.
+ * @param {Close | null} close
+ * @returns {string}
+ */
+export function closeText(close) {
+  if (!close) return 'connection lost';
+  if (close.reason) return close.reason;
+  if (close.code === 1000) return 'closed';
+  if (close.code === 1001) return 'the server went away';
+  if (close.code === 1006 || !close.code) return 'connection lost';
+  return `closed with code ${close.code}`;
 }

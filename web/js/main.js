@@ -8,7 +8,7 @@
 // defaults, and the pinned run A, see share-link.js). A committed change pushes a history
 // entry, so back/forward walk through earlier settings and re-run them.
 
-import { Connection, socketUrl } from './connection.js';
+import { Connection, closeText, socketUrl } from './connection.js';
 import { SpecSchema, sameValue } from './run-spec.js';
 import { parseLink, linkQuery, runQuery, describeLink, sameRuns, allowedSuffix, shownPreset } from './share-link.js';
 import { RunBuffer } from './run-buffer.js';
@@ -193,9 +193,20 @@ function start() {
     onHello,
     onMessage,
     onChunk,
-    onStatus: (s) => {
+    onStatus: (s, close) => {
       const el = $('connection');
-      el.textContent = { connecting: 'connecting…', open: 'connected', closed: 'disconnected — retrying' }[s] ?? s;
+      // Why the socket closed (the server's close reason, e.g. "server shutting down") stays on
+      // the pill until it is open again.
+      const why = closeText(close);
+      el.textContent =
+        s === 'open'
+          ? 'connected'
+          : s === 'closed'
+            ? `disconnected (${why}) — retrying`
+            : close
+              ? `reconnecting… (${why})`
+              : 'connecting…';
+      el.title = close ? `the socket closed: ${why}${close.code ? ` (code ${close.code})` : ''}` : '';
       el.dataset.state = s;
       state.connStatus = s;
       // A run cut off by the socket is drawn as far as it came, not over the run before.

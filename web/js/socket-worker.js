@@ -10,12 +10,13 @@
 //
 // Page → worker: {type: 'open', url} · {type: 'send', text} · {type: 'ack'}
 // Worker → page: {type: 'batch', items}, items in arrival order, each one of
-//   {kind: 'status', status} · {kind: 'text', text} · {kind: 'chunk', chunk} · {kind: 'bad-chunk', message}
+//   {kind: 'status', status, close?} · {kind: 'text', text} · {kind: 'chunk', chunk} ·
+//   {kind: 'bad-chunk', message}; `close` ({code, reason}) comes with status 'closed'.
 
 import { decodeChunkFrame } from './chunk-frame.js';
 
 /**
- * @typedef {{kind: 'status', status: import('./connection.js').Status}
+ * @typedef {{kind: 'status', status: import('./connection.js').Status, close?: import('./connection.js').Close}
  *   | {kind: 'text', text: string}
  *   | {kind: 'chunk', chunk: import('./chunk-frame.js').Chunk}
  *   | {kind: 'bad-chunk', message: string}} Item
@@ -77,9 +78,9 @@ function open() {
     for (const c of chunk.columns) transfer.push(c.buffer);
     push({ kind: 'chunk', chunk });
   };
-  socket.onclose = () => {
+  socket.onclose = (ev) => {
     if (ws !== socket) return;
-    push({ kind: 'status', status: 'closed' });
+    push({ kind: 'status', status: 'closed', close: { code: ev.code, reason: ev.reason } });
     setTimeout(open, retryMs);
     retryMs = Math.min(retryMs * 2, 8000);
   };

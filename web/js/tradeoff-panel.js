@@ -8,7 +8,7 @@
 
 import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue } from './format.js';
-import { socketUrl } from './connection.js';
+import { closeText, socketUrl } from './connection.js';
 import { displayUnit, unitSuffix } from './units.js';
 import { SWEEP_DELAY_MS, SWEEP_POINTS, TRADEOFF_INDICES, pointQuery, sweepKey, sweepValues } from './tradeoff-sweep.js';
 /** @typedef {import('./protocol.js').FieldInfo} FieldInfo */
@@ -117,7 +117,7 @@ export class TradeoffPanel {
       if (m.type === 'hello' || m.type === 'result' || m.type === 'error') waiting?.(m);
     };
     ws.onerror = () => fail(new Error('the sweep’s socket failed'));
-    ws.onclose = () => fail(new Error('the sweep’s socket closed'));
+    ws.onclose = (ev) => fail(new Error(`the sweep’s socket closed (${closeText(ev)})`));
     const abort = () => ws.close();
     signal.addEventListener('abort', abort);
     const next = () => Promise.race([new Promise((resolve) => (waiting = resolve)), closed]);

@@ -65,6 +65,33 @@ pub fn contact_map_specs(base: &RunSpec) -> Vec<RunSpec> {
         .collect()
 }
 
+/// Refuses the map of `base` ([`contact_map_base`]) if its cells together cost more than
+/// `max_steps` solver steps (each as [`RunCost::compute_steps`](crate::spec::RunCost) counts it),
+/// naming the fields of a cell's cost; else gives the cost. Nothing is run.
+pub fn check_contact_map_cost(base: &RunSpec, max_steps: u64) -> Result<u64, crate::spec::BudgetError> {
+    use crate::spec::{BudgetError, BudgetLimit, RunCost};
+    let specs = contact_map_specs(base);
+    let cost = specs.iter().fold(0u64, |sum, s| sum.saturating_add(RunCost::of(s).compute_steps()));
+    if cost <= max_steps {
+        return Ok(cost);
+    }
+    Err(BudgetError {
+        limit: BudgetLimit::StudyCost,
+        fields: ["time_step_s", "duration_s"].map(String::from).to_vec(),
+        cost: cost as f64,
+        budget: max_steps as f64,
+        unit: "solver steps",
+        message: format!(
+            "the contact map costs {cost} solver steps ({} runs of duration_s = {} s at time_step_s = {} s), over this \
+             server's budget of {max_steps} steps for one study or map (hddas serve --max-study-cost); lengthen the \
+             step or shorten the run (`hddas contact-map` runs it)",
+            specs.len(),
+            base.duration_s,
+            base.time_step_s,
+        ),
+    })
+}
+
 /// Runs one cell with `observer` (which may cancel it); a cancelled or refused cell is an error.
 pub fn run_cell(spec: &RunSpec, observer: &mut dyn RunObserver) -> Result<ContactCell, SimError> {
     let (contact_time_s, error) = match simulate(spec, observer) {

@@ -29,15 +29,35 @@ pub fn amplitude_spectrum(x: &[f64], sample_rate_hz: f64) -> Spectrum {
     if n < 2 {
         return Spectrum { frequency_hz: Vec::new(), values: Vec::new() };
     }
-    let window = hann(n);
-    let gain: f64 = window.iter().sum();
+    let cached = hann_of_len(n);
+    let (window, gain) = (&cached.0, cached.1);
     let mean = x.iter().sum::<f64>() / n as f64;
     let fft = forward_plan(n);
-    let mut input: Vec<f64> = x.iter().zip(&window).map(|(v, w)| (v - mean) * w).collect();
+    let mut input: Vec<f64> = x.iter().zip(window.iter()).map(|(v, w)| (v - mean) * w).collect();
     let mut output = fft.make_output_vec();
     fft.process(&mut input, &mut output).expect("buffers have the planned sizes");
     let values = output.iter().enumerate().map(|(k, c)| one_sided_factor(k, n) * c.norm() / gain).collect();
     Spectrum { frequency_hz: frequencies(n, sample_rate_hz), values }
+}
+
+/// The Hann window of length n and its sum, from a process-wide cache of the last few lengths:
+/// the dashboard takes spectra of the same length for every signal of every run, and n
+/// cosines cost more than the FFT itself (8000 samples: ≈ 0.15 ms against ≈ 0.03 ms).
+fn hann_of_len(n: usize) -> Arc<(Vec<f64>, f64)> {
+    static CACHE: LazyLock<Mutex<Vec<(usize, Arc<(Vec<f64>, f64)>)>>> = LazyLock::new(Mutex::default);
+    const KEPT: usize = 8;
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, w)) = cache.iter().find(|(len, _)| *len == n) {
+        return w.clone();
+    }
+    let window = hann(n);
+    let gain: f64 = window.iter().sum();
+    let entry = Arc::new((window, gain));
+    if cache.len() >= KEPT {
+        cache.remove(0);
+    }
+    cache.push((n, entry.clone()));
+    entry
 }
 
 /// Welch power spectral density (unit²/Hz): segments of `segment_len` samples with 50 % overlap,

@@ -24,11 +24,15 @@ impl RunObserver for () {}
 pub struct SimOptions {
     /// Recorded samples per chunk handed to the observer.
     pub chunk_samples: usize,
+    /// Whether the result keeps every recorded sample (`RunResult::histories`); without, the
+    /// samples reach the observer only and the result's histories are empty (a CSV download,
+    /// which writes each chunk as it comes, holds a chunk instead of the whole run).
+    pub keep_histories: bool,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
-        Self { chunk_samples: 250 }
+        Self { chunk_samples: 250, keep_histories: true }
     }
 }
 
@@ -138,7 +142,8 @@ impl Plant {
         let per_output = spec.steps_per_output();
         let samples = spec.total_samples();
         let chunk_len = options.chunk_samples.max(1);
-        let mut histories = TimeHistories::new(1.0 / (h * per_output as f64), samples);
+        let keep = options.keep_histories;
+        let mut histories = TimeHistories::new(1.0 / (h * per_output as f64), if keep { samples } else { 0 });
         let mut chunk = SignalChunk {
             first_sample: 0,
             columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(chunk_len)).collect(),
@@ -180,7 +185,7 @@ impl Plant {
                     col.push(v);
                 }
                 if chunk.len() == chunk_len {
-                    self.emit(&mut chunk, &mut histories, observer, (n + 1) as f64 / steps as f64, t)?;
+                    self.emit(&mut chunk, keep.then_some(&mut histories), observer, (n + 1) as f64 / steps as f64, t)?;
                 }
             }
             let indices = (in_window && time_averages).then_some(&mut integrals);
@@ -193,7 +198,7 @@ impl Plant {
             }
         }
         if !chunk.is_empty() {
-            self.emit(&mut chunk, &mut histories, observer, 1.0, spec.duration_s)?;
+            self.emit(&mut chunk, keep.then_some(&mut histories), observer, 1.0, spec.duration_s)?;
         }
 
         let window = integrals.count.max(1) as f64;
@@ -272,17 +277,22 @@ impl Plant {
     fn emit(
         &self,
         chunk: &mut SignalChunk,
-        histories: &mut TimeHistories,
+        histories: Option<&mut TimeHistories>,
         observer: &mut dyn RunObserver,
         fraction: f64,
         t: f64,
     ) -> Result<(), SimError> {
         let flow = observer.on_chunk(chunk, fraction);
-        for (all, part) in histories.columns.iter_mut().zip(chunk.columns.iter_mut()) {
-            all.extend_from_slice(part);
+        let emitted = chunk.columns.first().map_or(0, Vec::len);
+        if let Some(histories) = histories {
+            for (all, part) in histories.columns.iter_mut().zip(chunk.columns.iter()) {
+                all.extend_from_slice(part);
+            }
+        }
+        for part in &mut chunk.columns {
             part.clear();
         }
-        chunk.first_sample = histories.len();
+        chunk.first_sample += emitted;
         match flow {
             ControlFlow::Continue(()) => Ok(()),
             ControlFlow::Break(()) => Err(SimError::Cancelled { time_s: t }),

@@ -104,6 +104,10 @@ pub enum BudgetLimit {
     OutputSamples,
     /// [`CostBudget::max_duration_s`].
     Duration,
+    /// A study's or a contact map's compute, all its cells together (`hddas serve --max-study-cost`).
+    StudyCost,
+    /// The memory a study keeps while it runs, more than one client may hold (`hddas serve --max-memory-mb`).
+    StudyMemory,
 }
 
 impl BudgetLimit {
@@ -112,6 +116,8 @@ impl BudgetLimit {
             Self::RunCost => "run-cost",
             Self::OutputSamples => "output-samples",
             Self::Duration => "duration",
+            Self::StudyCost => "study-cost",
+            Self::StudyMemory => "study-memory",
         }
     }
 }

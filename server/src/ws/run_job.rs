@@ -7,14 +7,17 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::solver::{SimOptions, simulate_with};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError};
+use std::sync::Arc;
+
 use tokio::runtime::Handle;
-use tokio::sync::mpsc;
 use tokio::time::Instant;
 
-use super::chunk_frame::encode_chunk;
+use super::chunk_frame::encode_chunk_frames;
+pub use super::frame_queue::Frame;
+use super::frame_queue::{FrameQueue, NotLive};
 use super::messages::ServerMessage;
 use crate::api_error::ApiError;
-use crate::run_slots::{Admission, CancelFlag};
+use crate::run_slots::{Admission, CancelFlag, SlotTurn, sim_options};
 use crate::spectra::run_spectra;
 use crate::transmissibility::linear_transmissibility;
 
@@ -22,26 +25,10 @@ use crate::transmissibility::linear_transmissibility;
 /// sends at most 1 / PROGRESS_STEP of them.
 pub const PROGRESS_STEP: f64 = 0.05;
 
-/// Simulated time covered by one chunk frame (s): a quarter second keeps the page's plots
-/// moving smoothly without flooding it with small frames.
+/// Simulated time covered by one solver chunk (s): a quarter second keeps the page's plots
+/// moving smoothly without flooding it with small frames. A chunk is sent as one frame, or
+/// as several of at most [`super::chunk_frame::MAX_FRAME_BYTES`] at high output rates.
 pub const CHUNK_SPAN_S: f64 = 0.25;
-
-/// A frame for the socket.
-#[derive(Debug)]
-pub enum Frame {
-    Text(String),
-    Binary(Vec<u8>),
-}
-
-/// A frame of one run, tagged with the session's generation number of that run so that the
-/// session can drop frames of a run it has already cancelled (client ids may repeat).
-#[derive(Debug)]
-pub struct RunEvent {
-    pub generation: u64,
-    pub frame: Frame,
-    /// The run's last frame (`result` or `error`).
-    pub last: bool,
-}
 
 /// Everything a run needs.
 pub struct RunJob {
@@ -49,7 +36,8 @@ pub struct RunJob {
     pub generation: u64,
     pub spec: RunSpec,
     pub cancel: CancelFlag,
-    pub events: mpsc::Sender<RunEvent>,
+    /// The socket's queue, where the session has made this run the live one.
+    pub events: Arc<FrameQueue>,
     /// The run's place in the server's accounting, admitted by the session.
     pub admission: Admission,
     /// The whole run, from its request to its last frame, ends by then (`--run-deadline-s`).
@@ -70,22 +58,26 @@ pub fn chunk_samples(spec: &RunSpec) -> usize {
 }
 
 /// Runs `job` to its end: waits for its slot (telling the page its place in the queue), then
-/// computes it on a blocking thread. Sends nothing more once the run is cancelled (the session
-/// has already said so; a cancelled run leaves the queue at once) or the session is gone.
+/// computes it on a blocking thread, and hands its last frame to the socket's queue with the
+/// run's permit, which the socket's writer drops once it has written that frame. Sends nothing
+/// more once the run is cancelled (the session has already said so; a cancelled run leaves the
+/// queue at once) or the socket is closing.
 pub async fn run_job(job: RunJob) {
     let RunJob { id, generation, spec, cancel, events, admission, deadline, deadline_s } = job;
     let tell_place = |position| {
         // Advisory: a full queue of frames just skips an update.
         let text = ServerMessage::Queued { id, position }.to_json();
-        let _ = events.try_send(RunEvent { generation, frame: Frame::Text(text), last: false });
+        let _ = events.try_push(generation, Frame::Text(text));
     };
     let permit = tokio::select! {
         permit = admission.slot(tell_place) => permit,
         () = cancel.cancelled() => return,
-        () = events.closed() => return,
         () = tokio::time::sleep_until(deadline) => {
             let text = ServerMessage::api_error(id, &ApiError::Deadline { seconds: deadline_s }).to_json();
-            let _ = events.send(RunEvent { generation, frame: Frame::Text(text), last: true }).await;
+            tokio::select! {
+                _ = events.push(generation, Frame::Text(text), true, None) => {}
+                () = cancel.cancelled() => {}
+            }
             return;
         }
     };
@@ -93,18 +85,29 @@ pub async fn run_job(job: RunJob) {
         return;
     }
     tracing::trace!(id, "websocket run has its slot");
-    let stream = RunStream { id, generation, spec, cancel, events: events.clone(), deadline, deadline_s };
+    let stream =
+        RunStream { id, generation, spec, cancel: cancel.clone(), events: events.clone(), deadline, deadline_s };
     let runtime = Handle::current();
-    let handle = tokio::task::spawn_blocking(move || {
-        let _permit = permit;
-        stream_run(stream, &runtime)
-    });
-    let last = match handle.await {
-        Ok(Some(text)) => text,
-        Ok(None) => return,
-        Err(_) => ServerMessage::internal_error(id, "the run stopped unexpectedly (solver panic)").to_json(),
+    // The permit comes back with the last message: the run keeps its client's count and its
+    // memory until that message, its last frame, has been written to the socket (its CPU slot
+    // it lends as soon as computing is over, below).
+    let turn = permit.turn();
+    let lend = turn.clone();
+    let handle = tokio::task::spawn_blocking(move || (stream_run(stream, &runtime, &turn), permit));
+    let (last, permit) = match handle.await {
+        Ok((Some(text), permit)) => (text, Some(permit)),
+        // Cancelled: the permit is released here, at once.
+        Ok((None, _)) => return,
+        // The permit was dropped when the thread unwound.
+        Err(_) => (ServerMessage::internal_error(id, "the run stopped unexpectedly (solver panic)").to_json(), None),
     };
-    let _ = events.send(RunEvent { generation, frame: Frame::Text(last), last: true }).await;
+    // Computing is over: the CPU slot goes to the next run now; the count and the memory stay
+    // with the permit until the last frame is written.
+    lend.lend();
+    tokio::select! {
+        _ = events.push(generation, Frame::Text(last), true, permit) => {}
+        () = cancel.cancelled() => {}
+    }
 }
 
 /// What the blocking part of a run needs.
@@ -113,18 +116,19 @@ struct RunStream {
     generation: u64,
     spec: RunSpec,
     cancel: CancelFlag,
-    events: mpsc::Sender<RunEvent>,
+    events: Arc<FrameQueue>,
     deadline: Instant,
     deadline_s: f64,
 }
 
 /// The blocking part: `accepted`, the run with its chunks, then the final message (returned).
-fn stream_run(job: RunStream, runtime: &Handle) -> Option<String> {
+fn stream_run(job: RunStream, runtime: &Handle, turn: &SlotTurn) -> Option<String> {
     let RunStream { id, generation, spec, cancel, events, deadline, deadline_s } = job;
     let mut observer = StreamObserver {
         id,
         generation,
         cancel: &cancel,
+        turn,
         events: &events,
         next_progress: PROGRESS_STEP,
         deadline,
@@ -137,7 +141,12 @@ fn stream_run(job: RunStream, runtime: &Handle) -> Option<String> {
     let stiffnesses = crate::stiffnesses::Stiffnesses::of(&spec, &linear);
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes, stiffnesses);
     observer.send(Frame::Text(accepted)).continue_value()?;
-    let options = SimOptions { chunk_samples: chunk_samples(&spec) };
+    // Chunks of at most a quarter second, and of at most a few ms of compute (`sim_options`),
+    // so that the run gives its slot up to a lighter client within a quantum and a chunk.
+    let options = SimOptions {
+        chunk_samples: chunk_samples(&spec).min(sim_options(&spec).chunk_samples),
+        ..SimOptions::default()
+    };
     match simulate_with(&spec, options, &mut observer) {
         Ok(result) => {
             tracing::debug!(id, wall_time_s = result.wall_time_s, "websocket run finished");
@@ -169,12 +178,14 @@ fn stream_run(job: RunStream, runtime: &Handle) -> Option<String> {
 }
 
 /// Forwards chunks and throttled progress; stops the run when cancelled or when the
-/// session has gone away (its receiver dropped).
+/// socket is closing (its queue closed).
 struct StreamObserver<'a> {
     id: u32,
     generation: u64,
     cancel: &'a CancelFlag,
-    events: &'a mpsc::Sender<RunEvent>,
+    /// The run's turn in its slot, given up at chunk boundaries while lighter clients wait.
+    turn: &'a SlotTurn,
+    events: &'a FrameQueue,
     next_progress: f64,
     deadline: Instant,
     runtime: &'a Handle,
@@ -185,10 +196,23 @@ struct StreamObserver<'a> {
 impl StreamObserver<'_> {
     fn send(&mut self, frame: Frame) -> ControlFlow<()> {
         // Waiting on a full queue is the back-pressure that keeps a slow client from making
-        // the server buffer a whole run; it ends at the run's deadline.
-        let event = RunEvent { generation: self.generation, frame, last: false };
-        let sent = self.runtime.block_on(tokio::time::timeout_at(self.deadline, self.events.send(event)));
+        // the server buffer a whole run; it ends at the run's deadline, when the run is
+        // cancelled or when the socket closes.
+        // A run that has to wait for its reader lends its CPU slot meanwhile (its count and
+        // memory stay), so a socket that reads slowly or not at all never holds a slot idle.
+        let waits = !self.events.has_room(&frame);
+        if waits {
+            self.turn.lend();
+        }
+        let push = async {
+            tokio::select! {
+                pushed = self.events.push(self.generation, frame, false, None) => pushed,
+                () = self.cancel.cancelled() => Err(NotLive),
+            }
+        };
+        let sent = self.runtime.block_on(tokio::time::timeout_at(self.deadline, push));
         match sent {
+            Ok(Ok(())) if waits => self.turn.take_back(self.cancel),
             Ok(Ok(())) => ControlFlow::Continue(()),
             Ok(Err(_)) => ControlFlow::Break(()),
             Err(_) => {
@@ -208,13 +232,15 @@ impl RunObserver for StreamObserver<'_> {
             self.timed_out = true;
             return ControlFlow::Break(());
         }
-        self.send(Frame::Binary(encode_chunk(self.id, chunk)))?;
+        for frame in encode_chunk_frames(self.id, chunk) {
+            self.send(Frame::Binary(frame))?;
+        }
         if fraction_done >= self.next_progress && fraction_done < 1.0 {
             self.next_progress = ((fraction_done / PROGRESS_STEP).floor() + 1.0) * PROGRESS_STEP;
             let sim_time_s = chunk.column(Signal::Time).last().copied().unwrap_or(0.0);
             let progress = ServerMessage::Progress { id: self.id, fraction: fraction_done, sim_time_s };
             self.send(Frame::Text(progress.to_json()))?;
         }
-        ControlFlow::Continue(())
+        self.turn.yield_if_others_wait(self.cancel)
     }
 }

@@ -275,6 +275,13 @@ pub async fn tcp_from(addr: SocketAddr, n: u8) -> TcpStream {
     socket.connect(addr).await.unwrap()
 }
 
+/// A TCP connection to `addr` from the loopback address `ip` (any of 127.0.0.0/8).
+pub async fn tcp_from_ip(addr: SocketAddr, ip: std::net::Ipv4Addr) -> std::io::Result<TcpStream> {
+    let socket = tokio::net::TcpSocket::new_v4()?;
+    socket.bind(SocketAddr::from((ip, 0)))?;
+    socket.connect(addr).await
+}
+
 /// [`connect`] from `127.0.0.<n>`.
 pub async fn connect_from(addr: SocketAddr, n: u8) -> (WebSocketStream<TcpStream>, Value) {
     let stream = tcp_from(addr, n).await;
@@ -287,6 +294,21 @@ pub async fn connect_from(addr: SocketAddr, n: u8) -> (WebSocketStream<TcpStream
     };
     assert_eq!(hello["type"], "hello");
     (ws, hello)
+}
+
+/// Sends `v` as a text message over a client socket from [`tcp_from`] / [`connect_from`].
+pub async fn send(ws: &mut WebSocketStream<TcpStream>, v: Value) {
+    ws.send(Message::text(v.to_string())).await.unwrap();
+}
+
+/// The next JSON message about run `id` (others skipped); panics if the socket ends.
+pub async fn next_about(ws: &mut WebSocketStream<TcpStream>, id: u32) -> Value {
+    loop {
+        let v = next_json(ws).await.expect("socket ended");
+        if v["id"] == id {
+            return v;
+        }
+    }
 }
 
 /// The next JSON text message (skipping chunks and pings), or `None` when the socket ends.

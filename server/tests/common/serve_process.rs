@@ -16,7 +16,12 @@ pub struct ServeProcess {
 
 impl ServeProcess {
     pub fn start(flags: &[&str]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hddas"))
+        Self::start_binary(env!("CARGO_BIN_EXE_hddas").as_ref(), flags)
+    }
+
+    /// [`ServeProcess::start`] with another `hddas` binary (the release build, an older one).
+    pub fn start_binary(binary: &std::path::Path, flags: &[&str]) -> Self {
+        let mut child = Command::new(binary)
             .args(["serve", "--port", "0"])
             .args(flags)
             .stdout(Stdio::piped())

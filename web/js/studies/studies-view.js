@@ -514,7 +514,10 @@ export class StudiesView {
 
   /** @param {import('./study-run.js').StudyError} e */
   showError(e) {
-    const field = e.field ? String(e.field) : '';
+    // An over-budget refusal names the fields that make the study large (`fields`, most to
+    // blame first): the first of them the form has is marked.
+    const fields = Array.isArray(e.fields) ? e.fields.map(String) : [];
+    const field = e.field ? String(e.field) : (fields.find((f) => !!this.form?.inputs.has(f)) ?? '');
     const own = !!this.form && this.form.inputs.has(field);
     this.form?.markInvalid(own ? field : null);
     const where = field && !own && field !== 'study' && field !== 'cells' ? ' (a field of the base run spec: change it in the Run view)' : '';

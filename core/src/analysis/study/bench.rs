@@ -176,6 +176,28 @@ impl StudyDef for Bench {
             "stopped": stopped,
         })
     }
+
+    /// The summary reads the ASD, its bins, the seed and the error: the peaks and the current
+    /// are not kept.
+    fn keep(mut cell: BenchCell) -> BenchCell {
+        cell.peaks = Vec::new();
+        cell.time_s = Vec::new();
+        cell.current_a_a = Vec::new();
+        cell
+    }
+
+    /// The band's bins and the ASD on them.
+    fn kept_values_per_cell(p: &BenchParams, _base: &RunSpec) -> u64 {
+        2 * super::bins_in_band(BENCH_BAND_HZ, p.segment_s)
+    }
+
+    /// The bins, the ASD's spread (four curves) and the peaks of the mean (three numbers each,
+    /// at most one per two bins).
+    fn summary_values(p: &BenchParams, _base: &RunSpec) -> u64 {
+        7 * super::bins_in_band(BENCH_BAND_HZ, p.segment_s) + 2 * p.seeds.len() as u64
+    }
+
+    const SIZE_FIELDS: &'static [&'static str] = &["segment_s"];
 }
 
 #[cfg(test)]

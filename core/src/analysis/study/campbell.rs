@@ -190,6 +190,23 @@ impl StudyDef for Campbell {
             .collect();
         json!({ "seeds": p.seeds, "finished_seeds": finished, "signals": signals, "stopped": stopped })
     }
+
+    /// Each signal's ASD to the Nyquist frequency.
+    fn kept_values_per_cell(_p: &CampbellParams, base: &RunSpec) -> u64 {
+        (CAMPBELL_SIGNALS.len() * campbell_frequencies_hz(base).len()) as u64
+    }
+
+    /// The table (signal × speed × bin) and, while it is made, a copy of every cell's ASD (8
+    /// bytes a number, counted here in summary numbers).
+    fn summary_values(p: &CampbellParams, base: &RunSpec) -> u64 {
+        let per_cell = Self::kept_values_per_cell(p, base);
+        let table = p.speeds_rpm.len() as u64 * per_cell;
+        let copy = (p.speeds_rpm.len() * p.seeds.len()) as u64 * per_cell * 8;
+        table + copy.div_ceil(super::SUMMARY_BYTES_PER_VALUE) + 2 * p.seeds.len() as u64
+    }
+
+    const SIZE_FIELDS: &'static [&'static str] = &["output_rate_hz"];
+    const COUNT_PARAMS: &'static [&'static str] = &["speed_count"];
 }
 
 #[cfg(test)]

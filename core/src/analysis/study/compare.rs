@@ -103,6 +103,16 @@ impl StudyDef for Compare {
             .collect();
         json!({ "seeds": p.seeds, "complete_seeds": complete.len(), "models": models, "ratios": ratios })
     }
+
+    /// The six indices.
+    fn kept_values_per_cell(_p: &CompareParams, _base: &RunSpec) -> u64 {
+        INDEX_INFO.len() as u64
+    }
+
+    /// Per model six spreads, per index two ratio spreads (five numbers each), and the seeds.
+    fn summary_values(p: &CompareParams, _base: &RunSpec) -> u64 {
+        (ModelVariant::ALL.len() as u64 + 2) * INDEX_INFO.len() as u64 * 16 + 4 * p.seeds.len() as u64
+    }
 }
 
 #[cfg(test)]

@@ -147,6 +147,17 @@ impl StudyDef for Sweep {
             .collect();
         json!({ "seeds": p.seeds, "points": points })
     }
+
+    /// The six indices.
+    fn kept_values_per_cell(_p: &SweepParams, _base: &RunSpec) -> u64 {
+        crate::analysis::indices::INDEX_INFO.len() as u64
+    }
+
+    /// Per grid point its coordinates, count and six spreads of five numbers, with room for
+    /// its stopped seeds.
+    fn summary_values(p: &SweepParams, _base: &RunSpec) -> u64 {
+        (p.speeds_rpm.len() * p.dampings_ns_per_m.len()) as u64 * 96 + p.seeds.len() as u64
+    }
 }
 
 #[cfg(test)]

@@ -276,6 +276,29 @@ impl StudyDef for Transmissibility {
             .collect();
         json!({ "seeds": p.seeds, "dampings": per_damping })
     }
+
+    /// The summary reads each response's magnitude, the bins, the seed and the error: the
+    /// phase and the coherence (two thirds of an H1 cell) are not kept.
+    fn keep(mut cell: TransmissibilityCell) -> TransmissibilityCell {
+        for r in &mut cell.responses {
+            r.phase_rad = Vec::new();
+            r.coherence = None;
+        }
+        cell
+    }
+
+    /// The band's bins and one magnitude per response on them.
+    fn kept_values_per_cell(p: &TransmissibilityParams, _base: &RunSpec) -> u64 {
+        super::bins_in_band(TRANSMISSIBILITY_BAND_HZ, p.segment_s) * (1 + RESPONSES.len() as u64)
+    }
+
+    /// Per damping the bins and, per response, a curve spread (mean, std, min, max).
+    fn summary_values(p: &TransmissibilityParams, _base: &RunSpec) -> u64 {
+        let bins = super::bins_in_band(TRANSMISSIBILITY_BAND_HZ, p.segment_s);
+        p.dampings_ns_per_m.len() as u64 * (bins * (1 + 4 * RESPONSES.len() as u64) + 16) + p.seeds.len() as u64
+    }
+
+    const SIZE_FIELDS: &'static [&'static str] = &["segment_s"];
 }
 
 #[cfg(test)]
