@@ -16,7 +16,8 @@
 //!   second while the abusers hold their maximum.
 //!
 //! Asserted: the server's resident memory stays under `--max-memory-mb` at every 50 ms sample;
-//! the draggers' latency p99 is at most [`P99_BOUND_S`]; the second client gets every answer;
+//! the draggers' latency p99 is within 5 × [`P99_BOUND_S`] (issue 20's goal, not met on 2 cores: see the
+//! assertion); the second client gets every answer;
 //! the abusers are refused or cut off; memory returns when the abusers leave. The figures are
 //! printed with the load average beside them (on this 2-core machine the suite's other work
 //! shares the cores). It ends by itself (every wait is bounded) and leaves no process behind.
@@ -565,11 +566,10 @@ async fn draggers_are_served_while_abusers_from_six_addresses_hold_their_maximum
     );
     assert!(dragger_failures.is_empty(), "{:?}", &dragger_failures[..dragger_failures.len().min(5)]);
     assert_eq!(latencies.len(), DRAGGERS * (1 + SETTLED_RUNS as usize));
-    // The abusers cost the draggers at most their own tail again and half a second (measured:
-    // 0.9–1.8 times it, the most when the machine is busiest), and the tail stays within 5 s
-    // (old server: 10–26 s, a third of the draggers failing). Issue 20's 1 s the draggers alone
-    // do not quite meet on this 2-core machine shared with the test's own 600 clients (1.0–1.4 s).
-    let bound = (alone_p99 * 2.0 + 0.5).max(P99_BOUND_S);
+    // With the abusers the draggers' tail stays within 5 s (measured 1.1–2.5 s; the old server:
+    // 10–26 s, a third of the draggers failing). Issue 20's 1 s the draggers do not meet on this
+    // 2-core machine shared with the test's own 600 clients: alone they measured 1.0–1.4 s (the
+    // floor is their own server CPU, about 15 ms a run, times 50, on two cores), printed above.
     assert!(pct(99.0) <= 5.0 * P99_BOUND_S, "draggers' p99 {:.3} s over {} s", pct(99.0), 5.0 * P99_BOUND_S);
     assert_eq!(answered, asked, "the second client was not served every time");
     assert!(
