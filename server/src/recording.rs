@@ -24,10 +24,13 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::analysis::spectrum::amplitude_spectrum;
 use hddas_core::{RunResult, Signal};
-use rerun::blueprint::{
+use re_sdk::blueprint::{
     BarChartView, Blueprint, ContainerLike, Horizontal, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
-use rerun::{RecordingStream, RecordingStreamBuilder};
+use re_sdk::log::TimeColumn;
+use re_sdk::{RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::archetypes::{BarChart, Scalars, SeriesLines, TextDocument};
+use re_sdk_types::components::Color;
 
 use crate::share_query::share_query;
 
@@ -38,7 +41,7 @@ pub const APPLICATION_ID: &str = "hddas_lab";
 pub const TIMELINE: &str = "time";
 
 /// The viewer's standard local gRPC address (`rerun+http://127.0.0.1:9876/proxy`).
-pub const DEFAULT_VIEWER_URL: &str = rerun::DEFAULT_CONNECT_URL;
+pub const DEFAULT_VIEWER_URL: &str = re_sdk::DEFAULT_CONNECT_URL;
 
 /// How long connecting to a viewer may take before it is reported as unreachable.
 pub const VIEWER_CONNECT_TIMEOUT: Duration = Duration::from_secs(3);
@@ -140,7 +143,7 @@ pub fn send_to_viewer(runs: &[RunToRecord<'_>], address: &str) -> Result<(), Rec
 
 /// A connection to a viewer, made and confirmed by [`connect_viewer`].
 pub struct ViewerConnection {
-    sink: rerun::sink::GrpcSink,
+    sink: re_sdk::sink::GrpcSink,
     url: String,
 }
 
@@ -151,8 +154,8 @@ pub struct ViewerConnection {
 /// unreachable address for ever and its send queue is bounded, so logging into a sink that
 /// never connects would block instead of failing.
 pub fn connect_viewer(address: &str) -> Result<ViewerConnection, RecordingError> {
-    use rerun::external::re_uri::ProxyUri;
-    use rerun::sink::{GrpcSink, GrpcSinkConnectionState};
+    use re_sdk::external::re_uri::ProxyUri;
+    use re_sdk::sink::{GrpcSink, GrpcSinkConnectionState};
 
     let url = viewer_url(address);
     let viewer_error = |reason: String| RecordingError::Viewer { url: url.clone(), reason };
@@ -284,7 +287,7 @@ fn log_runs(rec: &RecordingStream, runs: &[RunToRecord<'_>]) -> Result<(), Recor
     rec.send_recording_name(recording_name(runs)).map_err(sdk)?;
     for (k, run) in runs.iter().enumerate() {
         let key = if runs.len() == 1 { "share_link".to_string() } else { format!("share_link_{}", ["a", "b"][k]) };
-        rec.send_property(key, &rerun::TextDocument::new(format!("/?{}", run.query()))).map_err(sdk)?;
+        rec.send_property(key, &TextDocument::new(format!("/?{}", run.query()))).map_err(sdk)?;
     }
     for (k, run) in runs.iter().enumerate() {
         // One run: the viewer picks a colour per series. A pair: one colour per run.
@@ -318,13 +321,13 @@ fn log_run(
     colour: Option<[u8; 3]>,
     run: &RunToRecord<'_>,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let colour = colour.map(|[r, g, b]| rerun::Color::from_rgb(r, g, b));
+    let colour = colour.map(|[r, g, b]| Color::from_rgb(r, g, b));
     let result = run.result;
     let h = &result.histories;
-    let time = rerun::TimeColumn::new_duration_secs(TIMELINE, h.column(Signal::Time).iter().copied());
+    let time = TimeColumn::new_duration_secs(TIMELINE, h.column(Signal::Time).iter().copied());
     for &signal in Signal::ALL.iter().filter(|&&s| s != Signal::Time) {
         let path = format!("{prefix}{}", signal.entity_path());
-        let mut style = rerun::SeriesLines::new().with_names([series_name(signal, run.label)]);
+        let mut style = SeriesLines::new().with_names([series_name(signal, run.label)]);
         if let Some(c) = colour {
             style = style.with_colors([c]);
         }
@@ -333,7 +336,7 @@ fn log_run(
         rec.send_columns(
             path.as_str(),
             [time.clone()],
-            rerun::Scalars::new(h.column(signal).iter().copied()).columns_of_unit_batches()?,
+            Scalars::new(h.column(signal).iter().copied()).columns_of_unit_batches()?,
         )?;
     }
 
@@ -345,7 +348,7 @@ fn log_run(
         }
         let bin_hz = (spectrum.frequency_hz[1] - spectrum.frequency_hz[0]) as f32;
         let n = spectrum.values.len();
-        let mut chart = rerun::BarChart::new(spectrum.values)
+        let mut chart = BarChart::new(spectrum.values)
             .with_abscissa(spectrum.frequency_hz)
             .with_widths(std::iter::repeat_n(bin_hz, n));
         if let Some(c) = colour {
@@ -357,12 +360,12 @@ fn log_run(
     let indices = Indices::of_run(result);
     let modes = LinearModel::for_spec(&result.spec).modes();
     for (name, value) in indices.entries() {
-        rec.log_static(format!("{prefix}/indices/{name}"), &rerun::Scalars::single(value))?;
+        rec.log_static(format!("{prefix}/indices/{name}"), &Scalars::single(value))?;
     }
     for mode in &modes {
         rec.log_static(
             format!("{prefix}/modes/{}", mode_segment(&mode.name)),
-            &rerun::Scalars::single(mode.natural_frequency_hz),
+            &Scalars::single(mode.natural_frequency_hz),
         )?;
     }
 
@@ -370,12 +373,12 @@ fn log_run(
     let link = format!("/?{query}");
     rec.log_static(
         format!("{prefix}/run/spec"),
-        &rerun::TextDocument::new(serde_json::to_string_pretty(&result.spec)?),
+        &TextDocument::new(serde_json::to_string_pretty(&result.spec)?),
     )?;
-    rec.log_static(format!("{prefix}/run/link"), &rerun::TextDocument::new(link.clone()))?;
+    rec.log_static(format!("{prefix}/run/link"), &TextDocument::new(link.clone()))?;
     rec.log_static(
         format!("{prefix}/run/summary"),
-        &rerun::TextDocument::from_markdown(summary_markdown(run, &link, &indices, &modes)),
+        &TextDocument::from_markdown(summary_markdown(run, &link, &indices, &modes)),
     )?;
     Ok(())
 }

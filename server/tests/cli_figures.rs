@@ -20,8 +20,7 @@ use std::collections::BTreeMap;
 #[allow(dead_code)]
 mod text_metrics;
 
-#[path = "common/study_cli.rs"]
-mod study_cli;
+use crate::common::study_cli;
 use study_cli::{CONTACT_GRID, hddas, path, read, scratch};
 use text_metrics::{ASCENT_EM, DESCENT_EM, text_width_px};
 

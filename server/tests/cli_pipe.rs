@@ -5,7 +5,7 @@
 //! The CSV test reads the binary's output with pandas (python3 + pandas, installed by
 //! scripts/setup.sh); it fails, saying so, when they are missing.
 
-mod common;
+use crate::common;
 
 use std::io::{Read, Write};
 use std::process::{Command, Output, Stdio};

@@ -4,8 +4,7 @@ use hddas_core::RunSpec;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::compare_models;
 
-#[path = "common/study_cli.rs"]
-mod study_cli;
+use crate::common::study_cli;
 use study_cli::hddas;
 
 #[test]

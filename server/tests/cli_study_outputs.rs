@@ -3,8 +3,7 @@
 
 use serde_json::Value;
 
-#[path = "common/study_cli.rs"]
-mod study_cli;
+use crate::common::study_cli;
 use study_cli::{bar_count, hddas, path, read, scratch, series_count, write_shards};
 
 fn texts_starting(svg: &str, prefix: &str) -> usize {

@@ -4,8 +4,7 @@
 
 use serde_json::Value;
 
-#[path = "common/study_cli.rs"]
-mod study_cli;
+use crate::common::study_cli;
 use study_cli::{bar_count, hddas, read, scratch, series_count, write_shards};
 
 /// Mean and sample standard deviation, the closed forms the CSV must hold.

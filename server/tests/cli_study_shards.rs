@@ -2,8 +2,7 @@
 //! `hddas` binary: the shards of a run over several seeds merge to the CSV, JSON and SVG of the
 //! unsharded run byte for byte, and merge refuses a missing or doubled shard, naming the files.
 
-#[path = "common/study_cli.rs"]
-mod study_cli;
+use crate::common::study_cli;
 use study_cli::{hddas, path, read, scratch, write_shards};
 
 /// Short runs (a 2 s index window), so the debug build stays quick.

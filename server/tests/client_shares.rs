@@ -3,7 +3,7 @@
 //! connections and websockets leaves room for another; a run holds its memory; and a client
 //! whose runs are cheap is served while clients on other addresses loop the costliest runs.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! Connections: the header-read and idle timeouts, the caps on open connections and sockets
 //! (a clear refusal over them), and the keep-alive ping that drops dead peers.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};

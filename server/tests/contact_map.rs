@@ -1,6 +1,6 @@
 //! `GET /api/contact-map` over a real loopback socket.
 
-mod common;
+use crate::common;
 
 use common::*;
 use hddas_core::RunSpec;

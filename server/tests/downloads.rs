@@ -2,7 +2,7 @@
 //! back-pressure and a whole-response deadline: a client that stops reading holds its slot only
 //! until the deadline, and is then cut off.
 
-mod common;
+use crate::common;
 
 use std::io::Read;
 use std::net::SocketAddr;

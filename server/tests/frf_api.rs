@@ -1,7 +1,7 @@
 //! `GET /api/frf` over a real socket: the linear FRF with its phase, and the run's H1 with its
 //! coherence, against the core's own computations and closed-form limits.
 
-mod common;
+use crate::common;
 
 use common::*;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};

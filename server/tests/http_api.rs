@@ -1,6 +1,6 @@
 //! The HTTP endpoints and static files over a real loopback socket.
 
-mod common;
+use crate::common;
 
 use common::*;
 use hddas_core::analysis::indices::Indices;

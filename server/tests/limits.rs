@@ -1,7 +1,7 @@
 //! The server's limits over real sockets: the cost budget, the queue with its places, the
 //! per-client share, the message rate, and superseded runs that never pile up.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::time::Duration;

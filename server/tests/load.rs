@@ -108,9 +108,8 @@ async fn until_closed(stream: &mut TcpStream, stop: &AtomicBool, limit: Duration
     let mut buf = vec![0u8; 16 * 1024];
     let started = Instant::now();
     while !stop.load(Ordering::Relaxed) && started.elapsed() < limit {
-        match tokio::time::timeout(Duration::from_millis(200), stream.read(&mut buf)).await {
-            Ok(Ok(0) | Err(_)) => return true,
-            Ok(Ok(_)) | Err(_) => {}
+        if let Ok(Ok(0) | Err(_)) = tokio::time::timeout(Duration::from_millis(200), stream.read(&mut buf)).await {
+            return true;
         }
     }
     false

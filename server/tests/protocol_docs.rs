@@ -15,7 +15,7 @@
 //! starts with the items shown, one without has exactly them; a string ending in `…` is a
 //! prefix; a number is the real one rounded to the digits shown.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 
@@ -67,10 +67,10 @@ fn matches(doc: &Value, real: &Value, at: &str) -> Result<(), String> {
                 let real = r.get(k).ok_or_else(|| format!("{at}.{k}: documented, not sent (sent: {real})"))?;
                 matches(v, real, &format!("{at}.{k}"))?;
             }
-            if !d.contains_key(ELLIPSIS) {
-                if let Some(extra) = r.keys().find(|k| !d.contains_key(*k)) {
-                    return Err(format!("{at}.{extra}: sent, not documented (and the example has no \"…\" member)"));
-                }
+            if !d.contains_key(ELLIPSIS)
+                && let Some(extra) = r.keys().find(|k| !d.contains_key(*k))
+            {
+                return Err(format!("{at}.{extra}: sent, not documented (and the example has no \"…\" member)"));
             }
             Ok(())
         }
@@ -132,10 +132,11 @@ async fn answer(addr: SocketAddr, example: &Example) -> Value {
     send_text(&mut ws, message).await;
     let want = example.expected["type"].as_str().expect("a websocket example has a type");
     loop {
-        if let Frame::Text(v, _) = next_frame(&mut ws).await {
-            if v["type"] == want && v["id"] == sent["id"] {
-                return v;
-            }
+        if let Frame::Text(v, _) = next_frame(&mut ws).await
+            && v["type"] == want
+            && v["id"] == sent["id"]
+        {
+            return v;
         }
     }
 }

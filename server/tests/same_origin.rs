@@ -2,7 +2,7 @@
 //! websocket and on state-changing requests, the security headers, and `--static-dir`
 //! files that never leave their directory.
 
-mod common;
+use crate::common;
 
 use common::*;
 use hddas_server::AppState;

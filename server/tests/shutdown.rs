@@ -1,7 +1,7 @@
 //! Closing: the websocket close handshake, and a real `hddas serve` process that shuts down
 //! on SIGTERM / SIGINT with close frames to its sockets and exit status 0.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

@@ -3,7 +3,7 @@
 //! line, lines arrive as cells finish, a cell waiting for a slot says its place, and a dropped
 //! stream stops its study.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};

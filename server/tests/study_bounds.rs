@@ -6,7 +6,7 @@
 //! `--study-deadline-s` ends with a `deadline` error line; a client that disconnects stops its
 //! study at once.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};

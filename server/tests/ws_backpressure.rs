@@ -3,7 +3,7 @@
 //! last frame is written), a slow reader is served to the end, and a stalled or silent socket
 //! is closed with a close frame that says why.
 
-mod common;
+use crate::common;
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};

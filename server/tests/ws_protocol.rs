@@ -1,6 +1,6 @@
 //! The websocket protocol over a real loopback socket.
 
-mod common;
+use crate::common;
 
 use common::*;
 use futures_util::SinkExt;

@@ -1,6 +1,6 @@
 //! The linear-model transmissibility carried by the websocket `result` message.
 
-mod common;
+use crate::common;
 
 use common::*;
 use hddas_core::RunSpec;

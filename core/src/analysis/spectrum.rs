@@ -40,11 +40,16 @@ pub fn amplitude_spectrum(x: &[f64], sample_rate_hz: f64) -> Spectrum {
     Spectrum { frequency_hz: frequencies(n, sample_rate_hz), values }
 }
 
+/// A Hann window's samples and their sum.
+type HannWindow = (Vec<f64>, f64);
+
 /// The Hann window of length n and its sum, from a process-wide cache of the last few lengths:
 /// the dashboard takes spectra of the same length for every signal of every run, and n
 /// cosines cost more than the FFT itself (8000 samples: ≈ 0.15 ms against ≈ 0.03 ms).
-fn hann_of_len(n: usize) -> Arc<(Vec<f64>, f64)> {
-    static CACHE: LazyLock<Mutex<Vec<(usize, Arc<(Vec<f64>, f64)>)>>> = LazyLock::new(Mutex::default);
+fn hann_of_len(n: usize) -> Arc<HannWindow> {
+    /// The last few windows made, by length.
+    type Kept = Mutex<Vec<(usize, Arc<HannWindow>)>>;
+    static CACHE: LazyLock<Kept> = LazyLock::new(Mutex::default);
     const KEPT: usize = 8;
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, w)) = cache.iter().find(|(len, _)| *len == n) {

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 mod serve_process;
+pub mod study_cli;
 #[allow(unused_imports)]
 pub use serve_process::ServeProcess;
 

@@ -1,7 +1,6 @@
 //! What the tests of the study subcommands share: running the real `hddas` binary, a scratch
-//! directory per test, reading a file it wrote, counting a figure's data series. Included by
-//! path (`#[path = "common/study_cli.rs"] mod study_cli;`), so that these tests do not compile
-//! the socket helpers of `common/mod.rs`.
+//! directory per test, reading a file it wrote, counting a figure's data series
+//! (`use crate::common::study_cli;`).
 
 #![allow(dead_code)]
 
