@@ -6,7 +6,7 @@
 //    of the model was blank (no samples) or partial (fewer samples than the whole run, or a
 //    drawn curve that does not reach its end), as the page's plots held it at that frame.
 // Usage: node tests/e2e/bench-latency.mjs [repetitions] [drag seconds]
-// HDDAS_BIN=target/release/hddas runs it against the release server (the README's figures).
+// HDDAS_BIN=target/release/hddas runs it against the release server (the figures in docs/performance.md).
 
 import { startServer, launchBrowser, openPage, waitForRuns } from './harness.mjs';
 
