@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hddas_core::analysis::campbell::campbell_cells;
-use hddas_core::analysis::studies::speed_damping_sweep;
+use hddas_core::analysis::study::sweep::speed_damping_sweep;
 use hddas_core::spec::RunSpec;
 use hddas_core::spec::versions::defaults_of;
 

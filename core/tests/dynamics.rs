@@ -274,7 +274,7 @@ fn chunks_arrive_in_order_and_cancellation_stops_the_run() {
 #[test]
 fn road_transmissibility_of_a_run_matches_the_linear_model_where_the_road_dominates() {
     use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
-    use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+    use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
     let spec = RunSpec { duration_s: 60.0, eccentricity_mm: 0.0, ..RunSpec::default() };
     let r = run(&spec);
     let est = run_transmissibility(&r, Excitation::Road, Signal::SuspensionDeflection, Estimator::H1, 8.0);
@@ -296,7 +296,7 @@ fn road_transmissibility_of_a_run_matches_the_linear_model_where_the_road_domina
 
 #[test]
 fn studies_give_the_same_indices_as_single_runs() {
-    use hddas_core::analysis::studies::{compare_models, speed_damping_sweep};
+    use hddas_core::analysis::study::{compare::compare_models, sweep::speed_damping_sweep};
     let base = RunSpec { duration_s: 4.0, ..RunSpec::default() };
     let grid = speed_damping_sweep(&base, &[200.0, 600.0], &[1200.0, 3600.0]);
     assert_eq!(grid.len(), 4);

@@ -150,7 +150,7 @@ fn v1_cases() -> Vec<(&'static str, RunSpec)> {
         ("default", d()),
         ("traditional-3dof", RunSpec { model: ModelVariant::Traditional3Dof, ..d() }),
         ("traditional-2dof", RunSpec { model: ModelVariant::Traditional2Dof, ..d() }),
-        ("bench", Preset::Bench.spec_over(d())),
+        ("bench", Preset::Rig.spec_over(d())),
         ("fig11-700rpm-1200", Preset::Fig11HighSpeedLowDamping.spec_over(d())),
         (
             "harmonic-road-seed5-class-c-100rpm",

@@ -165,7 +165,7 @@ fn traditional_2dof_has_two_modes_at_1_13_and_8_43_hz() {
 
 #[test]
 fn bench_case_body_mode_is_1_24_hz() {
-    let bench = Preset::Bench.spec();
+    let bench = Preset::Rig.spec();
     assert_close("bench m_s", bench.vehicle.sprung_mass_kg, 258.6, 1e-12);
     let lm = LinearModel::new(&bench, K_UMP);
     assert_close("bench k", lm.air_spring_stiffness_n_per_m, 18_000.0, 1e-6);

@@ -5,11 +5,11 @@
 //! the document's commands name with `--spec-version 2`: the statements hold for those numbers
 //! whatever later versions change.
 
-use hddas_core::analysis::bench::{BENCH_DEFAULT_DURATION_S, bench_report};
+use hddas_core::analysis::rig::{RIG_DEFAULT_DURATION_S, rig_report};
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
-use hddas_core::analysis::studies::run_all;
-use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::analysis::study::parallel::run_all;
+use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::{ModelVariant, Preset, RoadClass, RunSpec, Signal, simulate};
 
@@ -157,9 +157,9 @@ fn fig14_vertical_ratios_are_near_one_and_the_two_dof_model_misses_most_in_tyre_
 /// hop) and the ≈ 40 Hz (rotor–stator) ones are found; nothing stands out at 5 Hz.
 #[test]
 fn fig9_bench_spectrum_peaks_at_the_wheel_hop_and_the_rotor_stator_mode_and_not_at_5_hz() {
-    let spec = RunSpec { duration_s: BENCH_DEFAULT_DURATION_S, ..Preset::Bench.spec_over(v2()) };
+    let spec = RunSpec { duration_s: RIG_DEFAULT_DURATION_S, ..Preset::Rig.spec_over(v2()) };
     let run = simulate(&spec, &mut ()).expect("the bench run finishes");
-    let peaks: Vec<f64> = bench_report(&run, 2.0).peaks.iter().map(|p| p.x).collect();
+    let peaks: Vec<f64> = rig_report(&run, 2.0).peaks.iter().map(|p| p.x).collect();
     assert!(peaks.iter().any(|f| (8.0..=10.0).contains(f)), "no wheel-hop peak in {peaks:?}");
     assert!(peaks.iter().any(|f| (f - 40.0).abs() <= 1.5), "no rotor–stator peak in {peaks:?}");
     assert!(!peaks.iter().any(|f| (3.5..=6.5).contains(f)), "a peak near 5 Hz in {peaks:?}");

@@ -135,7 +135,7 @@ fn the_slip_limited_step_is_the_longest_fraction_of_the_output_period_with_lambd
 
 #[test]
 fn bench_preset_matches_the_papers_test_bench() {
-    let spec = Preset::Bench.spec();
+    let spec = Preset::Rig.spec();
     spec.validate().unwrap();
     assert_eq!(spec.vehicle.sprung_mass_kg, 258.6);
     assert_eq!(spec.road_class, RoadClass::A);

@@ -59,9 +59,9 @@ fn kept_cells_are_within_the_estimate_and_give_the_same_lines_and_summary() {
         (
             "bench",
             plan(
-                Study::Bench,
+                Study::Rig,
                 &[("base", "spec"), ("seeds", "1,2")],
-                RunSpec { duration_s: 6.0, ..hddas_core::presets::Preset::Bench.spec() },
+                RunSpec { duration_s: 6.0, ..hddas_core::presets::Preset::Rig.spec() },
             ),
         ),
         ("sweep", plan(Study::Sweep, &[("speeds_rpm", "200,600"), ("dampings_ns_per_m", "2300")], short.clone())),

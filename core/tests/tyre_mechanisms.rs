@@ -5,8 +5,8 @@
 //! `cargo test -p hddas-core --test tyre_mechanisms -- --nocapture` prints the numbers.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::analysis::studies::run_all;
-use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::analysis::study::parallel::run_all;
+use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::{ContactLength, TyreModel};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::spec::{LongitudinalModel, TimeStepRule};

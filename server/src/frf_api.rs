@@ -9,7 +9,7 @@ use axum::Json;
 use axum::extract::State;
 use hddas_core::analysis::linear_model::{FrfInput, LinearModel, log_frequencies_hz};
 use hddas_core::analysis::spectrum::to_db;
-use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::{RunResult, simulate};
 use serde_json::{Map, Value, json};
 

@@ -2,7 +2,7 @@
 
 use hddas_core::RunSpec;
 use hddas_core::analysis::indices::Indices;
-use hddas_core::analysis::studies::compare_models;
+use hddas_core::analysis::study::compare::compare_models;
 
 #[path = "common/study_cli.rs"]
 mod study_cli;

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
-use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::{RunSpec, Signal, simulate};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

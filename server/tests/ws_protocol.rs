@@ -288,7 +288,7 @@ async fn a_full_spec_from_the_page_arrives_bit_exact() {
     // An air-spring rate whose shortest decimal form has 17 digits (the bench preset's
     // re-solved value before it was rounded) needs correctly rounded parsing to come back as
     // the same f64.
-    let mut spec = hddas_core::Preset::Bench.spec();
+    let mut spec = hddas_core::Preset::Rig.spec();
     spec.vehicle.air_spring_area_rate_m = 0.022032470760926175;
     let addr = start_server().await;
     let (mut ws, _) = connect(addr).await;

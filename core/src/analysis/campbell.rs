@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::linear_model::LinearModel;
 use super::spectrum::welch_psd;
-use super::studies::run_each;
+use super::study::parallel::run_each;
 use crate::solver::{Signal, simulate};
 use crate::spec::RunSpec;
 

@@ -73,17 +73,15 @@ impl Indices {
     }
 }
 
-/// A person's description of one index: its name in [`Indices::entries`], a label and its SI unit.
-pub type IndexInfo = QuantityInfo;
-
-/// Every index, in report order (the order of [`Indices::entries`]).
-pub const INDEX_INFO: [IndexInfo; 6] = [
-    IndexInfo { name: "suspension_deflection_rms_m", label: "Suspension deflection RMS", unit: "m" },
-    IndexInfo { name: "tire_dynamic_load_rms_n", label: "Tyre dynamic load RMS", unit: "N" },
-    IndexInfo { name: "sprung_accel_rms_mps2", label: "Body acceleration RMS", unit: "m/s²" },
-    IndexInfo { name: "eccentricity_rms_m", label: "Eccentricity RMS", unit: "m" },
-    IndexInfo { name: "driving_force_std_n", label: "Driving force std. dev.", unit: "N" },
-    IndexInfo { name: "load_torque_std_nm", label: "Load torque std. dev.", unit: "N·m" },
+/// Every index, in report order (the order of [`Indices::entries`]): its name there, a label and
+/// its SI unit.
+pub const INDEX_INFO: [QuantityInfo; 6] = [
+    QuantityInfo { name: "suspension_deflection_rms_m", label: "Suspension deflection RMS", unit: "m" },
+    QuantityInfo { name: "tire_dynamic_load_rms_n", label: "Tyre dynamic load RMS", unit: "N" },
+    QuantityInfo { name: "sprung_accel_rms_mps2", label: "Body acceleration RMS", unit: "m/s²" },
+    QuantityInfo { name: "eccentricity_rms_m", label: "Eccentricity RMS", unit: "m" },
+    QuantityInfo { name: "driving_force_std_n", label: "Driving force std. dev.", unit: "N" },
+    QuantityInfo { name: "load_torque_std_nm", label: "Load torque std. dev.", unit: "N·m" },
 ];
 
 /// Root mean square (0 for an empty slice).

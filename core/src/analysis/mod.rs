@@ -1,13 +1,12 @@
 //! Post-processing of runs and of the linearised model.
 
-pub mod bench;
 pub mod campbell;
 pub mod contact_map;
 pub mod indices;
 pub mod linear_model;
 pub mod peaks;
+pub mod rig;
 pub mod shard;
 pub mod spectrum;
-pub mod studies;
 pub mod study;
-pub mod transmissibility;
+pub mod transfer_estimate;

@@ -8,13 +8,11 @@ use hddas_core::analysis::campbell::{
     CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell, EXTRA_ORDER, campbell_frequencies_hz, mean_over_seeds,
     natural_frequencies_hz, order_seen, rotor_orders_hz,
 };
-use hddas_core::analysis::study::campbell::{CampbellCell as StudyCell, speeds_between};
-use hddas_core::analysis::study::{Study, StudyRequest};
-use hddas_core::spec::RunSpec;
-use serde::{Deserialize, Serialize};
+use hddas_core::analysis::study::campbell::{Campbell, CampbellCell as StudyCell, CampbellParams};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
+use super::study_args::{CampbellStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, Figure, Heat, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
@@ -24,21 +22,10 @@ use crate::share_query::share_query;
 pub struct CampbellArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Lowest speed of the sweep (rpm); 50 rpm is the lowest the run spec allows.
-    #[arg(long, default_value_t = 50.0)]
-    pub from_rpm: f64,
-    /// Highest speed of the sweep (rpm); 1000 rpm is the highest the run spec allows.
-    #[arg(long, default_value_t = 1000.0)]
-    pub to_rpm: f64,
-    /// Number of evenly spaced speeds, ends included: 61 gives 15.8 rpm steps.
-    #[arg(long, default_value_t = 61)]
-    pub speed_count: usize,
-    /// Road seeds each speed runs with, comma-separated (the diagram is their mean).
-    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4,5")]
-    pub seeds: Vec<u64>,
-    /// Highest frequency the figure draws (Hz); the tables hold every bin to the Nyquist frequency.
-    #[arg(long, default_value_t = 200.0)]
-    pub figure_max_hz: f64,
+    /// The study's parameters (`--from-rpm`, `--to-rpm`, `--speed-count`, `--seeds`,
+    /// `--figure-max-hz`), from its table.
+    #[command(flatten)]
+    pub params: StudyParamArgs<CampbellStudy>,
     /// Print the diagram as JSON.
     #[arg(long)]
     pub json: bool,
@@ -48,74 +35,47 @@ pub struct CampbellArgs {
     pub sharding: ShardArgs,
 }
 
-/// What a Campbell sweep is run on; a shard file carries it so merge can check it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CampbellParams {
-    pub base: RunSpec,
-    pub speeds_rpm: Vec<f64>,
-    pub seeds: Vec<u64>,
-    pub figure_max_hz: f64,
-}
-
 pub fn run(args: &CampbellArgs) -> Result<(), CliError> {
-    let base = args.spec.build()?;
     // The one study definition (`hddas_core::analysis::study::campbell`) checks the parameters,
     // spaces the speeds and gives the cells (speeds outer, seeds inner).
-    let mut request = StudyRequest::defaults(Study::Campbell);
-    request.set("from_rpm", &args.from_rpm.to_string())?;
-    request.set("to_rpm", &args.to_rpm.to_string())?;
-    request.set("speed_count", &args.speed_count.to_string())?;
-    request.set("seeds", &args.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-    request.set("figure_max_hz", &args.figure_max_hz.to_string())?;
-    let plan = request.plan(&base)?;
-    let speeds_rpm = speeds_between(args.from_rpm, args.to_rpm, args.speed_count);
-    let params = CampbellParams { base, speeds_rpm, seeds: args.seeds.clone(), figure_max_hz: args.figure_max_hz };
-    let total = plan.cells.len();
-    let cells = args.sharding.cells(total);
-    let results = cells_of(&plan.run_cells(&cells).iter().map(to_core_value).collect::<Vec<_>>())?;
-    if args.sharding.write_if_sharded(
-        "campbell",
-        &params,
-        total,
-        &cells,
-        results.iter().map(|r| serde_json::to_value(r).unwrap_or_default()),
-    )? {
-        return Ok(());
+    let run = args.params.run_on(&args.spec.build()?)?;
+    match args.sharding.run_plan(&run, Default::default())? {
+        Some(cells) => emit(&run, &cells, args.json, &args.out),
+        None => Ok(()),
     }
-    emit(&params, &results, args.json, &args.out)
 }
 
-/// A study cell as the shard files and tables hold it (`CampbellCell`: the error as its message).
-fn to_core_value(cell: &Value) -> Value {
-    serde_json::from_value::<StudyCell>(cell.clone())
-        .map(|c| serde_json::to_value(c.to_core()).unwrap_or_default())
-        .unwrap_or_default()
-}
-
-/// Reads a merged shard's cells back.
-pub fn cells_of(values: &[Value]) -> Result<Vec<CampbellCell>, CliError> {
+/// A study cell as the tables read it (`CampbellCell`: the error as its message).
+fn cells_of(values: &[Value]) -> Result<Vec<CampbellCell>, CliError> {
     values
         .iter()
         .map(|v| {
-            serde_json::from_value(v.clone())
-                .map_err(|e| CliError::Usage(format!("a campbell shard cell cannot be read: {e}")))
+            serde_json::from_value::<StudyCell>(v.clone())
+                .map(|c| c.to_core())
+                .map_err(|e| CliError::Usage(format!("a campbell cell cannot be read: {e}")))
         })
         .collect()
 }
 
+/// What the diagram's outputs name: the base spec and the study's typed parameters.
+struct Params<'a> {
+    base: &'a hddas_core::RunSpec,
+    speeds_rpm: Vec<f64>,
+    seeds: Vec<u64>,
+    figure_max_hz: f64,
+}
+
 /// The diagram's outputs from every cell in grid order (speeds outer, seeds inner): shared by a
 /// whole run and `hddas merge`, so both write the same bytes.
-pub fn emit(
-    params: &CampbellParams,
-    cells: &[CampbellCell],
-    print_json: bool,
-    out: &OutputArgs,
-) -> Result<(), CliError> {
-    let freqs = campbell_frequencies_hz(&params.base);
+pub fn emit(run: &StudyRun, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let cells = &cells_of(cells)?;
+    let p: CampbellParams = run.typed::<Campbell>()?;
+    let params = &Params { base: run.base(), speeds_rpm: p.speeds_rpm, seeds: p.seeds, figure_max_hz: p.figure_max_hz };
+    let freqs = campbell_frequencies_hz(params.base);
     let (table, finished) = mean_over_seeds(cells, params.speeds_rpm.len(), freqs.len());
-    let orders: Vec<_> = params.speeds_rpm.iter().map(|&n| rotor_orders_hz(&params.base, n)).collect();
-    let naturals: Vec<_> = params.speeds_rpm.iter().map(|&n| natural_frequencies_hz(&params.base, n)).collect();
-    let query = share_query(&params.base);
+    let orders: Vec<_> = params.speeds_rpm.iter().map(|&n| rotor_orders_hz(params.base, n)).collect();
+    let naturals: Vec<_> = params.speeds_rpm.iter().map(|&n| natural_frequencies_hz(params.base, n)).collect();
+    let query = share_query(params.base);
     let signals: Vec<Value> = CAMPBELL_SIGNALS
         .iter()
         .zip(&table)
@@ -228,7 +188,7 @@ pub fn emit(
             if params.seeds.len() == 1 { "1 seed".to_string() } else { format!("{} seeds", params.seeds.len()) },
             CAMPBELL_SEGMENT_S
         );
-        let caption = caption("campbell", &grid, &params.base, &params.seeds, &query);
+        let caption = caption("campbell", &grid, params.base, &params.seeds, &query);
         render(&Figure { panels, columns: 2, caption })
     };
     write_outputs(out, csv, &report, svg)?;

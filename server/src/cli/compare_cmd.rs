@@ -4,15 +4,13 @@
 //! or several; `--shard K/N` runs one slice of them for `hddas merge`.
 
 use clap::Args;
+use hddas_core::RunSpec;
 use hddas_core::analysis::indices::INDEX_INFO;
-use hddas_core::analysis::studies::ModelComparison;
-use hddas_core::analysis::study::compare::CompareCell;
-use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::spec::RunSpec;
-use serde::{Deserialize, Serialize};
+use hddas_core::analysis::study::compare::{CompareCell, ModelComparison};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
+use super::study_args::{CompareStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, BarMember, Bars, Figure, Guide, Panel, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_outputs};
 use super::{CliError, SpecArgs};
@@ -23,10 +21,9 @@ use crate::share_query::share_query;
 pub struct CompareArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Road seeds to compare on, comma-separated (default: the spec's own seed); with several,
-    /// each index and ratio is reported as its mean and spread over the seeds.
-    #[arg(long, value_delimiter = ',')]
-    pub seeds: Vec<u64>,
+    /// The study's parameters (`--seeds`), from its table.
+    #[command(flatten)]
+    pub params: StudyParamArgs<CompareStudy>,
     /// Print the comparison as JSON.
     #[arg(long)]
     pub json: bool,
@@ -36,35 +33,28 @@ pub struct CompareArgs {
     pub sharding: ShardArgs,
 }
 
-/// What a comparison is run on: its base spec (its seed already the one `--seeds` gave, if one)
-/// and the seeds. A shard file carries it so merge can check it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CompareParams {
-    pub base: RunSpec,
-    /// The `--seeds` given (none: the base spec's own seed).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub seeds: Vec<u64>,
+/// What the outputs name: the base spec (its seed the one `--seeds` gave, if one) and the seeds
+/// given (none: the base spec's own seed).
+struct CompareParams {
+    base: RunSpec,
+    seeds: Vec<u64>,
 }
 
 impl CompareParams {
-    /// The study's plan (the one definition in `hddas_core::analysis::study::compare`): models
-    /// outer, seeds inner.
-    pub fn plan(&self) -> Result<StudyPlan, CliError> {
-        let mut request = StudyRequest::defaults(Study::Compare);
-        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-        Ok(request.plan(&self.base)?)
+    fn of(run: &StudyRun) -> Self {
+        let seeds = run.seeds_given();
+        let mut base = run.base().clone();
+        if let [seed] = seeds[..] {
+            base.seed = seed;
+        }
+        Self { base, seeds }
     }
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
-    let mut base = args.spec.build()?;
-    if let [seed] = args.seeds[..] {
-        base.seed = seed;
-        base.validate()?;
-    }
-    let params = CompareParams { base, seeds: args.seeds.clone() };
-    match args.sharding.run_plan("compare", &params, &params.plan()?)? {
-        Some(results) => emit(&params, &results, args.json, &args.out),
+    let run = args.params.run_on(&args.spec.build()?)?;
+    match args.sharding.run_plan(&run, Default::default())? {
+        Some(cells) => emit(&run, &cells, args.json, &args.out),
         None => Ok(()),
     }
 }
@@ -72,9 +62,10 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
 /// The comparison's outputs from its params and every cell's result (a serialised
 /// `CompareCell`), in grid order: shared by a whole run and `hddas merge`, so both write the same
 /// bytes.
-pub fn emit(params: &CompareParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+pub fn emit(run: &StudyRun, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let params = &CompareParams::of(run);
     if params.seeds.len() > 1 {
-        return emit_seeds(params, cells, print_json, out);
+        return emit_seeds(run, params, cells, print_json, out);
     }
     let cmp = comparison_of(cells)?;
     let base = &params.base;
@@ -160,8 +151,14 @@ fn svg(params: &CompareParams, cmp: &ModelComparison) -> Result<String, CliError
 }
 
 /// Several seeds: each index's and each ratio's mean and spread over the seeds.
-fn emit_seeds(params: &CompareParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
-    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
+fn emit_seeds(
+    run: &StudyRun,
+    params: &CompareParams,
+    cells: &[Value],
+    print_json: bool,
+    out: &OutputArgs,
+) -> Result<(), CliError> {
+    let summary = run.plan.summary(cells).map_err(CliError::Usage)?;
     let (base, seeds) = (&params.base, &params.seeds);
     let query = share_query(base);
     let report =

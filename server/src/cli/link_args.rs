@@ -116,7 +116,7 @@ pub fn study_flags(command: &str, request: &StudyRequest) -> Result<StudyFlags, 
     for (info, value) in study.info().params.iter().zip(&request.params.values) {
         let text = value.to_text();
         match (study, info.name, value) {
-            (Study::Bench, "base", _) => out.drop_link = text == "bench-preset",
+            (Study::Rig, "base", _) => out.drop_link = text == "bench-preset",
             (Study::Transmissibility, "dampings_ns_per_m", ParamValue::List(list)) => match list[..] {
                 [] => {}
                 [one] => out.flags.push(("damping_ns_per_m".into(), format!("--damping-ns-per-m={one}"))),

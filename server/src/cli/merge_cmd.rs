@@ -5,14 +5,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::CliError;
-use super::bench_cmd::{self, BenchParams};
-use super::campbell_cmd::{self, CampbellParams};
-use super::compare_cmd::{self, CompareParams};
 use super::shard_file::merge_shards;
+use super::study_args::{CampbellStudy, CompareStudy, RigStudy, StudyRun, SweepStudy, TransmissibilityStudy};
 use super::study_output::OutputArgs;
-use super::sweep_cmd::{self, SweepParams};
-use super::transmissibility_cmd::{self, TransmissibilityParams};
+use super::{CliError, campbell_cmd, compare_cmd, rig_cmd, sweep_cmd, transmissibility_cmd};
 
 #[derive(Debug, Clone, Args)]
 pub struct MergeArgs {
@@ -29,29 +25,16 @@ pub struct MergeArgs {
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let (study, params, results) = merge_shards(&args.shards)?;
-    let bad_params =
-        |e: serde_json::Error| CliError::Usage(format!("the shards' {study} parameters cannot be read: {e}"));
+    let (json, out) = (args.json, &args.out);
     match study.as_str() {
-        "sweep" => {
-            let params: SweepParams = serde_json::from_value(params).map_err(bad_params)?;
-            sweep_cmd::emit(&params, &results, args.json, &args.out)
-        }
-        "campbell" => {
-            let params: CampbellParams = serde_json::from_value(params).map_err(bad_params)?;
-            campbell_cmd::emit(&params, &campbell_cmd::cells_of(&results)?, args.json, &args.out)
-        }
-        "compare" => {
-            let params: CompareParams = serde_json::from_value(params).map_err(bad_params)?;
-            compare_cmd::emit(&params, &results, args.json, &args.out)
-        }
+        "sweep" => sweep_cmd::emit(&StudyRun::from_shard_params::<SweepStudy>(&params)?, &results, json, out),
+        "campbell" => campbell_cmd::emit(&StudyRun::from_shard_params::<CampbellStudy>(&params)?, &results, json, out),
+        "compare" => compare_cmd::emit(&StudyRun::from_shard_params::<CompareStudy>(&params)?, &results, json, out),
         "transmissibility" => {
-            let params: TransmissibilityParams = serde_json::from_value(params).map_err(bad_params)?;
-            transmissibility_cmd::emit(&params, &results, args.json, &args.out)
+            let run = StudyRun::from_shard_params::<TransmissibilityStudy>(&params)?;
+            transmissibility_cmd::emit(&run, &transmissibility_cmd::frequencies_of(&params)?, &results, json, out)
         }
-        "bench" => {
-            let params: BenchParams = serde_json::from_value(params).map_err(bad_params)?;
-            bench_cmd::emit(&params, &results, args.json, &args.out)
-        }
+        "bench" => rig_cmd::emit(&StudyRun::from_shard_params::<RigStudy>(&params)?, &results, json, out),
         other => Err(CliError::Usage(format!(
             "shards of study {other:?} cannot be merged by this hddas (it merges: sweep, compare, transmissibility, bench, campbell)"
         ))),

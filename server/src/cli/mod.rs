@@ -17,7 +17,6 @@ macro_rules! say {
     };
 }
 
-mod bench_cmd;
 mod campbell_cmd;
 mod cli_error;
 mod compare_cmd;
@@ -25,10 +24,12 @@ mod link_args;
 mod merge_cmd;
 mod modes_cmd;
 mod progress;
+mod rig_cmd;
 mod serve_cmd;
 mod shard_file;
 mod simulate_cmd;
 mod spec_args;
+mod study_args;
 mod study_figure;
 mod study_output;
 mod sweep_cmd;
@@ -43,12 +44,12 @@ use clap::parser::ValueSource;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use serde_json::json;
 
-pub use bench_cmd::BenchArgs;
 pub use campbell_cmd::CampbellArgs;
 pub use cli_error::CliError;
 pub use compare_cmd::CompareArgs;
 pub use merge_cmd::MergeArgs;
 pub use modes_cmd::ModesArgs;
+pub use rig_cmd::RigArgs;
 pub use serve_cmd::ServeArgs;
 pub use simulate_cmd::SimulateArgs;
 pub use spec_args::SpecArgs;
@@ -83,7 +84,8 @@ pub enum Command {
     /// Transmissibility of the responses to road or UMP, from a run and from the linear model (Figs. 15–16).
     Transmissibility(TransmissibilityArgs),
     /// Bench validation (Figs. 9–10): rotor acceleration spectrum over 1–70 Hz with its peaks, and the phase current.
-    Bench(BenchArgs),
+    #[command(name = "bench")]
+    Rig(RigArgs),
     /// Campbell diagram: a fine speed sweep × seeds as frequency × speed spectra of e, UMP, F_x, T_L, with orders and modes.
     Campbell(CampbellArgs),
     /// Combine the shard files of one study (`--shard K/N`) into its tables and figure.
@@ -131,14 +133,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Sweep(args)) => sweep_cmd::run(&args),
         Some(Command::Compare(args)) => compare_cmd::run(&args),
         Some(Command::Transmissibility(args)) => transmissibility_cmd::run(&args),
-        Some(Command::Bench(args)) => bench_cmd::run(&args),
+        Some(Command::Rig(args)) => rig_cmd::run(&args),
         Some(Command::Campbell(args)) => campbell_cmd::run(&args),
         Some(Command::Merge(args)) => merge_cmd::run(&args),
     }
 }
 
 /// The commands that run a study, and so take a Studies-view link's parameters.
-const STUDY_COMMANDS: [&str; 5] = ["sweep", "compare", "transmissibility", "bench", "campbell"];
+fn is_study_command(name: &str) -> bool {
+    hddas_core::analysis::study::Study::ALL.iter().any(|s| s.name() == name)
+}
 
 /// Parses the arguments. A `--link` to a Studies-view link gives the study command the link's
 /// parameters as flags (parsed as if typed, so they are checked as flags are), refusing a flag
@@ -170,7 +174,7 @@ fn parse(argv: Vec<OsString>) -> Result<Cli, CliError> {
     let Some(request) = &read.study else {
         return Cli::from_arg_matches(&matches).map_err(usage);
     };
-    if !STUDY_COMMANDS.contains(&name.as_str()) {
+    if !is_study_command(&name) {
         return Err(CliError::Usage(format!(
             "--link: this is a Studies-view link (study `{0}`); run it with `hddas {0} --link …`",
             request.study().name()
@@ -218,7 +222,7 @@ impl Command {
             Self::Sweep(a) => &a.out,
             Self::Compare(a) => &a.out,
             Self::Transmissibility(a) => &a.out,
-            Self::Bench(a) => &a.out,
+            Self::Rig(a) => &a.out,
             Self::Campbell(a) => &a.out,
             Self::Merge(a) => &a.out,
             Self::Serve(_) | Self::Modes(_) => return vec![],
@@ -228,7 +232,7 @@ impl Command {
             .filter(|(_, p)| p.as_deref().is_some_and(is_stdout))
             .map(|(f, _)| f)
             .collect();
-        if let Self::Bench(a) = self
+        if let Self::Rig(a) = self
             && a.current_csv.as_deref().is_some_and(is_stdout)
         {
             flags.push("--current-csv");
@@ -240,61 +244,4 @@ impl Command {
 /// Whether an output path is `-`, standard output.
 pub fn is_stdout(path: &Path) -> bool {
     path.as_os_str() == "-"
-}
-
-#[cfg(test)]
-mod study_defaults {
-    //! The command-line defaults of the study flags are those of the one study definition
-    //! (`hddas_core::analysis::study`), so nothing about a study's parameters is written twice
-    //! without a check.
-
-    use clap::Parser;
-    use hddas_core::analysis::study::{ParamDefault, Study};
-
-    use super::{Cli, Command};
-
-    fn default(study: Study, name: &str) -> ParamDefault {
-        study.info().params.iter().find(|p| p.name == name).map(|p| p.default).unwrap()
-    }
-
-    fn list(study: Study, name: &str) -> Vec<f64> {
-        match default(study, name) {
-            ParamDefault::List(v) => v.to_vec(),
-            other => panic!("{other:?}"),
-        }
-    }
-
-    fn number(study: Study, name: &str) -> f64 {
-        match default(study, name) {
-            ParamDefault::Number(v) => v,
-            other => panic!("{other:?}"),
-        }
-    }
-
-    fn parse(args: &[&str]) -> Command {
-        Cli::try_parse_from(std::iter::once("hddas").chain(args.iter().copied())).unwrap().command.unwrap()
-    }
-
-    #[test]
-    fn the_flags_defaults_are_the_study_definitions() {
-        let Command::Sweep(s) = parse(&["sweep"]) else { panic!() };
-        assert_eq!(s.speeds_rpm, list(Study::Sweep, "speeds_rpm"));
-        assert_eq!(s.dampings_ns_per_m, list(Study::Sweep, "dampings_ns_per_m"));
-        assert!(s.seeds.is_empty() && list(Study::Sweep, "seeds").is_empty());
-        let Command::Transmissibility(t) = parse(&["transmissibility"]) else { panic!() };
-        assert_eq!(t.segment_s, number(Study::Transmissibility, "segment_s"));
-        assert!(matches!(default(Study::Transmissibility, "input"), ParamDefault::Choice("road")));
-        assert!(matches!(default(Study::Transmissibility, "estimator"), ParamDefault::Choice("h1")));
-        assert_eq!(t.input, super::transmissibility_cmd::InputArg::Road);
-        assert_eq!(t.estimator, super::transmissibility_cmd::EstimatorArg::H1);
-        let Command::Bench(b) = parse(&["bench"]) else { panic!() };
-        assert_eq!(b.segment_s, number(Study::Bench, "segment_s"));
-        let Command::Campbell(c) = parse(&["campbell"]) else { panic!() };
-        assert_eq!(c.from_rpm, number(Study::Campbell, "from_rpm"));
-        assert_eq!(c.to_rpm, number(Study::Campbell, "to_rpm"));
-        assert_eq!(c.speed_count as f64, number(Study::Campbell, "speed_count"));
-        assert_eq!(c.figure_max_hz, number(Study::Campbell, "figure_max_hz"));
-        let seeds: Vec<f64> = c.seeds.iter().map(|&s| s as f64).collect();
-        assert_eq!(seeds, list(Study::Campbell, "seeds"));
-    }
 }

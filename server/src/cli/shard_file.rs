@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use hddas_core::analysis::shard::Shard;
-use hddas_core::analysis::study::StudyPlan;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 use super::CliError;
+use super::study_args::StudyRun;
 
 /// The shard-file format written and read by this version.
 pub const SHARD_FORMAT: &str = "hddas-shard/1";
@@ -58,19 +58,16 @@ impl ShardArgs {
         self.shard.unwrap_or(Shard::ALL).cells(total)
     }
 
-    /// Runs this invocation's cells of `plan` (all of them without `--shard`): with `--shard`,
-    /// writes them as the shard's file of `study` and gives `None`; without it, gives every
-    /// cell's result in grid order for the study's tables and figure.
-    pub fn run_plan(
-        &self,
-        study: &str,
-        params: &impl Serialize,
-        plan: &StudyPlan,
-    ) -> Result<Option<Vec<Value>>, CliError> {
+    /// Runs this invocation's cells of `run`'s plan (all of them without `--shard`): with
+    /// `--shard`, writes them as the shard's file (its `params` the run's, with the command's own
+    /// output options `extra`) and gives `None`; without it, gives every cell's result in grid
+    /// order for the study's tables and figure.
+    pub fn run_plan(&self, run: &StudyRun, extra: Map<String, Value>) -> Result<Option<Vec<Value>>, CliError> {
+        let plan = &run.plan;
         let total = plan.cells.len();
         let cells = self.cells(total);
         let results = plan.run_cells(&cells);
-        if self.write_if_sharded(study, params, total, &cells, results.iter().cloned())? {
+        if self.write_if_sharded(plan.study.name(), &run.shard_params(extra), total, &cells, results.iter().cloned())? {
             return Ok(None);
         }
         Ok(Some(results))

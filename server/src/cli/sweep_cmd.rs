@@ -6,12 +6,11 @@
 use clap::Args;
 use hddas_core::analysis::indices::INDEX_INFO;
 use hddas_core::analysis::study::spread::Spread;
-use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::spec::RunSpec;
-use serde::{Deserialize, Serialize};
+use hddas_core::analysis::study::sweep::{Sweep, SweepParams};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
+use super::study_args::{StudyParamArgs, StudyRun, SweepStudy};
 use super::study_figure::{Axis, Figure, Mark, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
@@ -22,16 +21,9 @@ use crate::share_query::share_query;
 pub struct SweepArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Motor speeds (rpm), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "100,200,300,400,500,600,700")]
-    pub speeds_rpm: Vec<f64>,
-    /// Damping coefficients (N·s/m), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1200,2300,3600")]
-    pub dampings_ns_per_m: Vec<f64>,
-    /// Road seeds each grid point runs with, comma-separated (default: the spec's own seed);
-    /// with several, the tables and figure give each index's mean and spread over the seeds.
-    #[arg(long, value_delimiter = ',')]
-    pub seeds: Vec<u64>,
+    /// The study's parameters (`--speeds-rpm`, `--dampings-ns-per-m`, `--seeds`), from its table.
+    #[command(flatten)]
+    pub params: StudyParamArgs<SweepStudy>,
     /// Print the grid as JSON.
     #[arg(long)]
     pub json: bool,
@@ -41,30 +33,16 @@ pub struct SweepArgs {
     pub sharding: ShardArgs,
 }
 
-/// What a sweep is run on: its base spec and grid. A shard file carries it so merge can check it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepParams {
-    pub base: RunSpec,
-    pub speeds_rpm: Vec<f64>,
-    pub dampings_ns_per_m: Vec<f64>,
-    /// The `--seeds` given (none: the base spec's own seed, and the outputs of a sweep without
-    /// seeds).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub seeds: Vec<u64>,
+/// What the outputs are made of: the grid (the study's own parameters, normalised), the base
+/// spec, and the seeds given (none: the base spec's own seed, and the outputs of a sweep without
+/// seeds).
+struct Grid<'a> {
+    base: &'a hddas_core::RunSpec,
+    p: SweepParams,
+    seeds: Vec<u64>,
 }
 
-impl SweepParams {
-    /// The study's plan (the one definition in `hddas_core::analysis::study::sweep`): grid
-    /// order speeds, dampings, seeds; every cell checked.
-    pub fn plan(&self) -> Result<StudyPlan, CliError> {
-        let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-        let mut request = StudyRequest::defaults(Study::Sweep);
-        request.set("speeds_rpm", &list(&self.speeds_rpm))?;
-        request.set("dampings_ns_per_m", &list(&self.dampings_ns_per_m))?;
-        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-        Ok(request.plan(&self.base)?)
-    }
-
+impl Grid<'_> {
     /// Seeds per grid point.
     fn seed_count(&self) -> usize {
         self.seeds.len().max(1)
@@ -92,34 +70,27 @@ fn point_of(cell: &Value, seeded: bool) -> Value {
 }
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
-    let base = args.spec.build()?;
-    let params = SweepParams {
-        base,
-        speeds_rpm: args.speeds_rpm.clone(),
-        dampings_ns_per_m: args.dampings_ns_per_m.clone(),
-        seeds: args.seeds.clone(),
-    };
-    let plan = params.plan()?;
-    let total = plan.cells.len();
-    let cells = args.sharding.cells(total);
-    let seeded = !params.seeds.is_empty();
-    let results: Vec<Value> = plan.run_cells(&cells).iter().map(|c| point_of(c, seeded)).collect();
-    if args.sharding.write_if_sharded("sweep", &params, total, &cells, results.iter().cloned())? {
-        return Ok(());
+    let run = args.params.run_on(&args.spec.build()?)?;
+    match args.sharding.run_plan(&run, Default::default())? {
+        Some(cells) => emit(&run, &cells, args.json, &args.out),
+        None => Ok(()),
     }
-    emit(&params, &results, args.json, &args.out)
 }
 
-/// The sweep's outputs from its params and every cell's result (a serialised `SweepPoint`), in
-/// grid order: shared by a whole run and `hddas merge`, so both write the same bytes.
-pub fn emit(params: &SweepParams, points: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
-    let query = share_query(&params.base);
+/// The sweep's outputs from its run and every cell (a `SweepCell`), in grid order: shared by a
+/// whole run and `hddas merge`, so both write the same bytes.
+pub fn emit(run: &StudyRun, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let params = &Grid { base: run.base(), p: run.typed::<Sweep>()?, seeds: run.seeds_given() };
+    let seeded = !params.seeds.is_empty();
+    let points: Vec<Value> = cells.iter().map(|c| point_of(c, seeded)).collect();
+    let points = &points[..];
+    let query = share_query(params.base);
     let mut report = json!({
         "study": "sweep",
         "base": params.base,
         "query": query,
-        "speeds_rpm": params.speeds_rpm,
-        "dampings_ns_per_m": params.dampings_ns_per_m,
+        "speeds_rpm": params.p.speeds_rpm,
+        "dampings_ns_per_m": params.p.dampings_ns_per_m,
         "points": points,
     });
     if params.seed_count() > 1 {
@@ -164,11 +135,11 @@ fn stopped(point: &Value) -> String {
     point["indices"].get("Err").and_then(|e| e["kind"].as_str()).unwrap_or("").to_string()
 }
 
-fn csv(params: &SweepParams, query: &str, points: &[Value]) -> String {
+fn csv(params: &Grid, query: &str, points: &[Value]) -> String {
     let mut text = csv_preamble(
         "sweep",
         query,
-        &[("speeds_rpm", list(&params.speeds_rpm)), ("dampings_ns_per_m", list(&params.dampings_ns_per_m))],
+        &[("speeds_rpm", list(&params.p.speeds_rpm)), ("dampings_ns_per_m", list(&params.p.dampings_ns_per_m))],
     );
     let names: Vec<&str> = INDEX_INFO.iter().map(|i| i.name).collect();
     text.push_str(&format!("speed_rpm,damping_ns_per_m,{},contact_time_s,stopped\n", names.join(",")));
@@ -188,20 +159,20 @@ fn csv(params: &SweepParams, query: &str, points: &[Value]) -> String {
 }
 
 /// The figure's caption: the grid, road, seeds, model, version and the share-link query.
-fn figure_caption(params: &SweepParams) -> Vec<String> {
+fn figure_caption(params: &Grid) -> Vec<String> {
     let grid = format!(
         "speed {} × damping {}",
-        list_caption(&params.speeds_rpm, "rpm"),
-        list_caption(&params.dampings_ns_per_m, "N·s/m")
+        list_caption(&params.p.speeds_rpm, "rpm"),
+        list_caption(&params.p.dampings_ns_per_m, "N·s/m")
     );
-    caption("sweep", &grid, &params.base, &params.seeds, &share_query(&params.base))
+    caption("sweep", &grid, params.base, &params.seeds, &share_query(params.base))
 }
 
 /// Six panels, one per index (in the Run view's units: lengths in mm): one line per damping
 /// against speed; the cells whose rotor touched the stator marked at the top of the plot with
 /// the time of contact, in their damping's colour.
-fn svg(params: &SweepParams, points: &[Value]) -> Result<String, CliError> {
-    let d = params.dampings_ns_per_m.len();
+fn svg(params: &Grid, points: &[Value]) -> Result<String, CliError> {
+    let d = params.p.dampings_ns_per_m.len();
     let panels: Vec<Panel> = INDEX_INFO
         .iter()
         .enumerate()
@@ -303,7 +274,7 @@ impl GridSpread {
 }
 
 /// Each grid point's spread (points in grid order, `seed_count` per grid point).
-fn spread_of(params: &SweepParams, points: &[Value]) -> Vec<GridSpread> {
+fn spread_of(params: &Grid, points: &[Value]) -> Vec<GridSpread> {
     points
         .chunks(params.seed_count())
         .map(|group| {
@@ -320,14 +291,14 @@ fn spread_of(params: &SweepParams, points: &[Value]) -> Vec<GridSpread> {
 
 /// With several seeds: one row per grid point, each index as mean, sample std, min and max over
 /// the seeds that finished.
-fn spread_csv(params: &SweepParams, query: &str, spread: &[GridSpread]) -> String {
+fn spread_csv(params: &Grid, query: &str, spread: &[GridSpread]) -> String {
     let seeds = params.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";");
     let mut text = csv_preamble(
         "sweep",
         query,
         &[
-            ("speeds_rpm", list(&params.speeds_rpm)),
-            ("dampings_ns_per_m", list(&params.dampings_ns_per_m)),
+            ("speeds_rpm", list(&params.p.speeds_rpm)),
+            ("dampings_ns_per_m", list(&params.p.dampings_ns_per_m)),
             ("seeds", seeds),
             ("spread", "mean, sample std (n - 1), min, max over the seeds that finished".into()),
         ],
@@ -351,15 +322,15 @@ fn spread_csv(params: &SweepParams, query: &str, spread: &[GridSpread]) -> Strin
 
 /// With several seeds: per index, one mean line per damping against speed, and its band (mean ±
 /// one sample standard deviation) as two dashed lines in its colour.
-fn spread_svg(params: &SweepParams, spread: &[GridSpread]) -> Result<String, CliError> {
-    let d = params.dampings_ns_per_m.len();
+fn spread_svg(params: &Grid, spread: &[GridSpread]) -> Result<String, CliError> {
+    let d = params.p.dampings_ns_per_m.len();
     let panels: Vec<Panel> = INDEX_INFO
         .iter()
         .enumerate()
         .map(|(k, info)| {
             let (scale, unit) = display_unit(info.unit);
             let mut series = Vec::new();
-            for (j, c) in params.dampings_ns_per_m.iter().enumerate() {
+            for (j, c) in params.p.dampings_ns_per_m.iter().enumerate() {
                 let column = || spread.iter().skip(j).step_by(d);
                 let line = |pick: &dyn Fn(&Spread) -> Option<f64>| -> Vec<(f64, f64)> {
                     column().filter_map(|g| Some((g.speed_rpm, pick(&g.indices[k])? * scale))).collect()

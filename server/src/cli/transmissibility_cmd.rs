@@ -4,54 +4,34 @@
 //! (`hddas_core::analysis::study::transmissibility`, one per seed at the spec's damping), and
 //! `--shard K/N` runs one slice of them for `hddas merge`.
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use hddas_core::analysis::linear_model::{FrfInput, LinearModel};
 use hddas_core::analysis::spectrum::to_db;
-use hddas_core::analysis::study::transmissibility::{LINEAR_FRF_POINTS, RESPONSES, TRANSMISSIBILITY_BAND_HZ};
-use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use hddas_core::analysis::study::transmissibility::{
+    LINEAR_FRF_POINTS, RESPONSES, TRANSMISSIBILITY_BAND_HZ, Transmissibility, TransmissibilityCell,
+    TransmissibilityParams,
+};
+use hddas_core::analysis::transfer_estimate::{Estimator, Excitation};
 use hddas_core::spec::RunSpec;
-use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
+use serde_json::{Map, Value, json};
 
 use super::shard_file::ShardArgs;
+use super::study_args::{StudyParamArgs, StudyRun, TransmissibilityStudy};
 use super::study_figure::{Axis, Figure, Guide, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
 use crate::share_query::share_query;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum InputArg {
-    Road,
-    Ump,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EstimatorArg {
-    H1,
-    SpectrumRatio,
-}
-
 #[derive(Debug, Clone, Args)]
 pub struct TransmissibilityArgs {
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Excitation: road height q (per m) or the vertical UMP (per N).
-    #[arg(long, value_enum, default_value = "road")]
-    pub input: InputArg,
-    /// How the run's transmissibility is estimated.
-    #[arg(long, value_enum, default_value = "h1")]
-    pub estimator: EstimatorArg,
-    /// Welch segment length (s).
-    #[arg(long, default_value_t = 4.0)]
-    pub segment_s: f64,
-    /// Road seeds, comma-separated (default: the spec's own seed); with several, the run's |H| is
-    /// the mean over the seeds with its spread, bin by bin.
-    #[arg(long, value_delimiter = ',')]
-    pub seeds: Vec<u64>,
-    /// Frequencies to report (Hz), comma-separated.
+    /// The study's parameters (`--input`, `--estimator`, `--segment-s`, `--seeds`), from its
+    /// table; the damping is the run spec's `--damping-ns-per-m`.
+    #[command(flatten)]
+    pub params: StudyParamArgs<TransmissibilityStudy>,
+    /// Frequencies to report (Hz), comma-separated: the table's rows (the figure and the JSON's
+    /// summary hold every bin).
     #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.2,2,5,8,10,20,40,60,100")]
     pub frequencies_hz: Vec<f64>,
     /// Print everything as JSON.
@@ -63,75 +43,64 @@ pub struct TransmissibilityArgs {
     pub sharding: ShardArgs,
 }
 
-/// What a transmissibility over several seeds is run on; a shard file carries it so merge can
-/// check it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TransmissibilityParams {
-    pub base: RunSpec,
-    pub input: InputArg,
-    pub estimator: EstimatorArg,
-    pub segment_s: f64,
-    pub seeds: Vec<u64>,
-    pub frequencies_hz: Vec<f64>,
-}
-
-impl TransmissibilityParams {
-    /// The study's plan (the one definition in `hddas_core::analysis::study::transmissibility`):
-    /// the spec's own damping, one cell per seed.
-    fn plan(&self) -> Result<StudyPlan, CliError> {
-        let mut request = StudyRequest::defaults(Study::Transmissibility);
-        request.set("input", if self.input == InputArg::Ump { "ump" } else { "road" })?;
-        request.set("estimator", if self.estimator == EstimatorArg::H1 { "h1" } else { "spectrum-ratio" })?;
-        request.set("segment_s", &self.segment_s.to_string())?;
-        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-        Ok(request.plan(&self.base)?)
-    }
-}
+/// The key of `--frequencies-hz` in a shard file's `params`.
+pub const FREQUENCIES_KEY: &str = "frequencies_hz";
 
 pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
-    let mut spec = args.spec.build()?;
-    if !(args.segment_s > 0.0 && args.segment_s <= spec.duration_s - spec.transient_s) {
-        return Err(CliError::Usage(format!(
-            "--segment-s must be in (0, duration_s − transient_s = {} s], got {}",
-            spec.duration_s - spec.transient_s,
-            args.segment_s
-        )));
-    }
-    if args.seeds.len() > 1 {
-        return run_seeds(args, spec);
-    }
-    if args.sharding.shard.is_some() {
+    let run = args.params.run_on(&args.spec.build()?)?;
+    if args.sharding.shard.is_some() && run.seeds_given().len() < 2 {
         return Err(CliError::Usage(
             "--shard needs --seeds with at least two seeds: the transmissibility's cells are its seeds".into(),
         ));
     }
-    if let Some(&seed) = args.seeds.first() {
-        spec.seed = seed;
-        spec.validate()?;
+    let extra = Map::from_iter([(FREQUENCIES_KEY.to_string(), json!(args.frequencies_hz))]);
+    match args.sharding.run_plan(&run, extra)? {
+        Some(cells) => emit(&run, &args.frequencies_hz, &cells, args.json, &args.out),
+        None => Ok(()),
     }
-    let run = hddas_core::simulate(&spec, &mut ())?;
-    let linear = LinearModel::for_spec(&spec);
-    let (excitation, frf_input) = match args.input {
-        InputArg::Road => (Excitation::Road, FrfInput::Road),
-        InputArg::Ump => (Excitation::Ump, FrfInput::Ump),
-    };
-    let estimator = match args.estimator {
-        EstimatorArg::H1 => Estimator::H1,
-        EstimatorArg::SpectrumRatio => Estimator::SpectrumRatio,
-    };
+}
+
+/// The `--frequencies-hz` a shard file's `params` carry.
+pub fn frequencies_of(params: &Value) -> Result<Vec<f64>, CliError> {
+    serde_json::from_value(params[FREQUENCIES_KEY].clone())
+        .map_err(|e| CliError::Usage(format!("the shards' transmissibility {FREQUENCIES_KEY} cannot be read: {e}")))
+}
+
+/// The outputs from the run and every cell (a `TransmissibilityCell`) in grid order, one seed or
+/// several: shared by a whole run and `hddas merge`, so both write the same bytes.
+pub fn emit(
+    run: &StudyRun,
+    frequencies_hz: &[f64],
+    cells: &[Value],
+    print_json: bool,
+    out: &OutputArgs,
+) -> Result<(), CliError> {
+    let p = run.typed::<Transmissibility>()?;
+    if run.seeds_given().len() > 1 {
+        return emit_seeds(run, &p, frequencies_hz, cells, print_json, out);
+    }
+    let cell: TransmissibilityCell = serde_json::from_value(cells[0].clone())
+        .map_err(|e| CliError::Usage(format!("a transmissibility cell cannot be read: {e}")))?;
+    if let Some(error) = cell.error {
+        return Err(CliError::Cell(error));
+    }
+    // The one cell's spec: the base at its own damping, on the seed given (or its own).
+    let spec = &run.plan.cells[0];
+    let linear = LinearModel::for_spec(spec);
+    let (excitation, estimator, frf_input) = (p.excitation, p.estimator, p.frf_input());
     let mut rows = Vec::new();
-    for (signal, output) in RESPONSES {
-        let est = run_transmissibility(&run, excitation, signal, estimator, args.segment_s);
-        let lin = linear.frequency_response(frf_input, output, &args.frequencies_hz);
-        for (k, &f) in args.frequencies_hz.iter().enumerate() {
+    for (response, (signal, output)) in cell.responses.iter().zip(RESPONSES) {
+        let lin = linear.frequency_response(frf_input, output, frequencies_hz);
+        for (k, &f) in frequencies_hz.iter().enumerate() {
             // The estimate's bin nearest to f.
-            let j = est
+            let j = cell
                 .frequency_hz
                 .iter()
                 .enumerate()
                 .min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs()))
                 .map(|(j, _)| j);
-            let (run_db, coherence) = j.map_or((f64::NAN, f64::NAN), |j| (to_db(est.magnitude[j]), est.coherence[j]));
+            let coherence = |j: usize| response.coherence.as_ref().map_or(f64::NAN, |c| c[j]);
+            let (run_db, coherence) = j.map_or((f64::NAN, f64::NAN), |j| (to_db(response.magnitude[j]), coherence(j)));
             rows.push((signal.name(), f, run_db, coherence, to_db(lin[k].norm())));
         }
     }
@@ -139,14 +108,14 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         .iter()
         .map(|(s, f, r, c, l)| json!({ "response": s, "frequency_hz": f, "run_db": r, "coherence": c, "linear_db": l }))
         .collect();
-    let query = share_query(&spec);
+    let query = share_query(spec);
     let report = json!({
         "study": "transmissibility",
         "spec": spec,
         "query": query,
         "input": format!("{:?}", excitation),
         "estimator": format!("{:?}", estimator),
-        "segment_s": args.segment_s,
+        "segment_s": p.segment_s,
         "rows": list_json,
     });
     let csv = || {
@@ -156,8 +125,8 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
             &[
                 ("input", format!("{excitation:?}")),
                 ("estimator", format!("{estimator:?}")),
-                ("segment_s", args.segment_s.to_string()),
-                ("frequencies_hz", list(&args.frequencies_hz)),
+                ("segment_s", p.segment_s.to_string()),
+                ("frequencies_hz", list(frequencies_hz)),
             ],
         );
         text.push_str("response,frequency_hz,run_db,coherence,linear_db\n");
@@ -166,9 +135,9 @@ pub fn run(args: &TransmissibilityArgs) -> Result<(), CliError> {
         }
         text
     };
-    let svg = || figure(&run, &spec, &linear, (excitation, frf_input), estimator, args.segment_s, &args.seeds);
-    write_outputs(&args.out, csv, &report, svg)?;
-    if args.json {
+    let svg = || figure(&cell, spec, &linear, &p, &run.seeds_given());
+    write_outputs(out, csv, &report, svg)?;
+    if print_json {
         say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         return Ok(());
     }
@@ -260,70 +229,54 @@ fn figure_caption(
 /// One panel per response: the run's estimate (dB, its bins inside the band) and the linear
 /// FRF (dB) on a log frequency axis, the linear model's natural frequencies as guides.
 fn figure(
-    run: &hddas_core::RunResult,
+    cell: &TransmissibilityCell,
     spec: &RunSpec,
     linear: &LinearModel,
-    (excitation, frf_input): (Excitation, FrfInput),
-    estimator: Estimator,
-    segment_s: f64,
+    p: &TransmissibilityParams,
     seeds: &[u64],
 ) -> Result<String, CliError> {
     let (lo, hi) = FIGURE_RANGE_HZ;
     let grid = hddas_core::analysis::linear_model::log_frequencies_hz(lo, hi, FIGURE_FRF_POINTS);
     let guides = mode_guides(linear);
-    let run_name = match estimator {
+    let run_name = match p.estimator {
         Estimator::H1 => "coupled run, H1 estimate",
         Estimator::SpectrumRatio => "coupled run, spectrum ratio",
     };
-    let panels = RESPONSES
+    let panels = cell
+        .responses
         .iter()
-        .map(|&(signal, output)| {
-            let est = run_transmissibility(run, excitation, signal, estimator, segment_s);
-            let run_points = est
+        .zip(RESPONSES)
+        .map(|(response, (signal, output))| {
+            let run_points = cell
                 .frequency_hz
                 .iter()
-                .zip(&est.magnitude)
+                .zip(&response.magnitude)
                 .filter(|(f, m)| **f >= lo && **f <= hi && **m > 0.0)
                 .map(|(f, m)| (*f, to_db(*m)))
                 .collect();
-            let lin = linear.frequency_response(frf_input, output, &grid);
+            let lin = linear.frequency_response(p.frf_input(), output, &grid);
             let lin_points = grid.iter().zip(&lin).map(|(f, h)| (*f, to_db(h.norm()))).collect();
             let series = vec![Series::line(run_name, 0, run_points), Series::line("linear model FRF", 1, lin_points)];
-            response_panel(signal, excitation, series, &guides)
+            response_panel(signal, p.excitation, series, &guides)
         })
         .collect::<Vec<_>>();
-    render(&Figure { panels, columns: 2, caption: figure_caption(spec, excitation, estimator, segment_s, seeds) })
+    render(&Figure { panels, columns: 2, caption: figure_caption(spec, p.excitation, p.estimator, p.segment_s, seeds) })
 }
 
-/// Several seeds: the run on every seed (the one study definition), or the shard's slice of them.
-fn run_seeds(args: &TransmissibilityArgs, base: RunSpec) -> Result<(), CliError> {
-    let params = TransmissibilityParams {
-        base,
-        input: args.input,
-        estimator: args.estimator,
-        segment_s: args.segment_s,
-        seeds: args.seeds.clone(),
-        frequencies_hz: args.frequencies_hz.clone(),
-    };
-    match args.sharding.run_plan("transmissibility", &params, &params.plan()?)? {
-        Some(results) => emit(&params, &results, args.json, &args.out),
-        None => Ok(()),
-    }
-}
-
-/// Several seeds' outputs from the params and every cell (a serialised `TransmissibilityCell`)
-/// in grid order: each response's |H| as its mean and spread over the seeds bin by bin, beside
-/// the linear FRF. Shared by a whole run and `hddas merge`, so both write the same bytes.
-pub fn emit(
-    params: &TransmissibilityParams,
+/// Several seeds' outputs from every cell in grid order: each response's |H| as its mean and
+/// spread over the seeds bin by bin, beside the linear FRF.
+fn emit_seeds(
+    run: &StudyRun,
+    p: &TransmissibilityParams,
+    frequencies_hz: &[f64],
     cells: &[Value],
     print_json: bool,
     out: &OutputArgs,
 ) -> Result<(), CliError> {
-    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
-    let (spec, p) = (&params.base, params);
+    let summary = run.plan.summary(cells).map_err(CliError::Usage)?;
+    let spec = run.base();
     let linear = LinearModel::for_spec(spec);
-    let frf_input = if p.input == InputArg::Ump { FrfInput::Ump } else { FrfInput::Road };
+    let frf_input: FrfInput = p.frf_input();
     let floats = |v: &Value| -> Vec<f64> {
         v.as_array().map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()).unwrap_or_default()
     };
@@ -333,8 +286,8 @@ pub fn emit(
     for (r, (signal, output)) in RESPONSES.iter().enumerate() {
         let m = &at["responses"][r]["magnitude"];
         let (mean, std, min, max) = (floats(&m["mean"]), floats(&m["std"]), floats(&m["min"]), floats(&m["max"]));
-        let lin = linear.frequency_response(frf_input, *output, &p.frequencies_hz);
-        for (k, &f) in p.frequencies_hz.iter().enumerate() {
+        let lin = linear.frequency_response(frf_input, *output, &frequencies_hz);
+        for (k, &f) in frequencies_hz.iter().enumerate() {
             let j = freqs.iter().enumerate().min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs())).map(|(j, _)| j);
             let pick = |v: &[f64]| j.and_then(|j| v.get(j).copied());
             rows.push((signal.name(), f, pick(&mean), pick(&std), pick(&min), pick(&max), to_db(lin[k].norm())));
@@ -345,10 +298,10 @@ pub fn emit(
         "study": "transmissibility",
         "spec": spec,
         "query": query,
-        "input": format!("{:?}", plan_excitation(p)),
-        "estimator": format!("{:?}", plan_estimator(p)),
+        "input": format!("{:?}", p.excitation),
+        "estimator": format!("{:?}", p.estimator),
         "segment_s": p.segment_s,
-        "seeds": p.seeds,
+        "seeds": run.seeds_given(),
         "rows": rows.iter().map(|(s, f, mean, std, min, max, l)| json!({ "response": s, "frequency_hz": f, "magnitude_mean": mean, "magnitude_std": std, "magnitude_min": min, "magnitude_max": max, "linear_db": l })).collect::<Vec<_>>(),
         "summary": summary,
     });
@@ -357,11 +310,11 @@ pub fn emit(
             "transmissibility",
             &query,
             &[
-                ("input", format!("{:?}", plan_excitation(p))),
-                ("estimator", format!("{:?}", plan_estimator(p))),
+                ("input", format!("{:?}", p.excitation)),
+                ("estimator", format!("{:?}", p.estimator)),
                 ("segment_s", p.segment_s.to_string()),
-                ("frequencies_hz", list(&p.frequencies_hz)),
-                ("seeds", p.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
+                ("frequencies_hz", list(&frequencies_hz)),
+                ("seeds", run.seeds_given().iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
                 ("finished_seeds", at["finished"].to_string()),
                 ("spread", "mean, sample std (n - 1), min, max of |H| over the seeds that finished".into()),
             ],
@@ -402,7 +355,7 @@ pub fn emit(
                 };
                 let lin = linear.frequency_response(frf_input, output, &grid);
                 let series = vec![
-                    Series::line(format!("coupled run, mean |H| of {} seeds", p.seeds.len()), 0, curve(mean.clone())),
+                    Series::line(format!("coupled run, mean |H| of {} seeds", run.seeds_given().len()), 0, curve(mean.clone())),
                     Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect())),
                     Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a + s).collect())),
                     Series::line(
@@ -412,10 +365,10 @@ pub fn emit(
                     ),
                     Series::legend_note("mean ± 1 std (dashed)", 0),
                 ];
-                response_panel(signal, plan_excitation(p), series, &guides)
+                response_panel(signal, p.excitation, series, &guides)
             })
             .collect();
-        let caption = figure_caption(spec, plan_excitation(p), plan_estimator(p), p.segment_s, &p.seeds);
+        let caption = figure_caption(spec, p.excitation, p.estimator, p.segment_s, &run.seeds_given());
         render(&Figure { panels, columns: 2, caption })
     };
     write_outputs(out, csv, &report, svg)?;
@@ -428,12 +381,4 @@ pub fn emit(
         say!("{s:<28} {f:>9.2} {:>12.2} {:>12.4e} {l:>10.2}", mean.map_or(f64::NAN, to_db), std.unwrap_or(f64::NAN));
     }
     Ok(())
-}
-
-fn plan_excitation(p: &TransmissibilityParams) -> Excitation {
-    if p.input == InputArg::Ump { Excitation::Ump } else { Excitation::Road }
-}
-
-fn plan_estimator(p: &TransmissibilityParams) -> Estimator {
-    if p.estimator == EstimatorArg::H1 { Estimator::H1 } else { Estimator::SpectrumRatio }
 }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
 use super::spread::Spread;
+use super::parallel::run_all;
 use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::solver::{RunResult, SimError};
@@ -115,11 +116,43 @@ impl StudyDef for Compare {
     }
 }
 
+/// Index ratios traditional / HDD-AS under the same inputs (the paper's Fig. 14).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelComparison {
+    pub hdd_as: Indices,
+    pub traditional_3dof: Indices,
+    pub traditional_2dof: Indices,
+    /// (index name, traditional-3dof / hdd-as, traditional-2dof / hdd-as).
+    pub ratios: Vec<(String, f64, f64)>,
+}
+
+/// Runs the three model variants on `base` and forms the ratios.
+pub fn compare_models(base: &RunSpec) -> Result<ModelComparison, SimError> {
+    let specs: Vec<RunSpec> = ModelVariant::ALL.iter().map(|&model| RunSpec { model, ..base.clone() }).collect();
+    let mut out = run_all(&specs).into_iter();
+    let (hdd, three, two) = (out.next().unwrap()?, out.next().unwrap()?, out.next().unwrap()?);
+    Ok(ModelComparison::of(hdd, three, two))
+}
+
+impl ModelComparison {
+    /// The comparison of the three models' indices: each traditional index over the HDD-AS one.
+    pub fn of(hdd_as: Indices, traditional_3dof: Indices, traditional_2dof: Indices) -> Self {
+        let ratios = hdd_as
+            .entries()
+            .iter()
+            .zip(traditional_3dof.entries())
+            .zip(traditional_2dof.entries())
+            .map(|(((name, h), (_, t3)), (_, t2))| (name.to_string(), t3 / h, t2 / h))
+            .collect();
+        Self { hdd_as, traditional_3dof, traditional_2dof, ratios }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::{Study, StudyRequest};
     use super::*;
-    use crate::analysis::studies::compare_models;
+
 
     #[test]
     fn one_seed_gives_the_ratios_of_compare_models() {

@@ -8,6 +8,7 @@ use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary,
     seeds_param,
 };
+use super::parallel::run_all;
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::solver::{RunResult, SimError};
 use crate::spec::{RunSpec, SpecError};
@@ -158,6 +159,45 @@ impl StudyDef for Sweep {
     fn summary_values(p: &SweepParams, _base: &RunSpec) -> u64 {
         (p.speeds_rpm.len() * p.dampings_ns_per_m.len()) as u64 * 96 + p.seeds.len() as u64
     }
+}
+
+/// The sweep run directly, without a plan: each (speed, damping) point's indices on the base's own
+/// seed, as the speed benchmarks and the paper-finding tests run it.
+/// One grid point of a speed × damping study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    pub speed_rpm: f64,
+    pub damping_ns_per_m: f64,
+    /// The run's indices, or why it stopped (e.g. rotor–stator contact).
+    pub indices: Result<Indices, SimError>,
+}
+
+/// Runs `base` at every (speed, damping) pair, speeds outer, dampings inner.
+pub fn speed_damping_sweep(base: &RunSpec, speeds_rpm: &[f64], dampings_ns_per_m: &[f64]) -> Vec<SweepPoint> {
+    let cells: Vec<usize> = (0..speeds_rpm.len() * dampings_ns_per_m.len()).collect();
+    speed_damping_cells(base, speeds_rpm, dampings_ns_per_m, &cells)
+}
+
+/// Runs only the given cells of the speed × damping grid (cell i is speed i / D, damping i mod D
+/// for D dampings), in the order given: one shard of [`speed_damping_sweep`], with the same
+/// result for each cell.
+pub fn speed_damping_cells(
+    base: &RunSpec,
+    speeds_rpm: &[f64],
+    dampings_ns_per_m: &[f64],
+    cells: &[usize],
+) -> Vec<SweepPoint> {
+    let d = dampings_ns_per_m.len();
+    let specs: Vec<RunSpec> = cells
+        .iter()
+        .map(|&i| RunSpec { speed_rpm: speeds_rpm[i / d], damping_ns_per_m: dampings_ns_per_m[i % d], ..base.clone() })
+        .collect();
+    let results = run_all(&specs);
+    specs
+        .iter()
+        .zip(results)
+        .map(|(s, r)| SweepPoint { speed_rpm: s.speed_rpm, damping_ns_per_m: s.damping_ns_per_m, indices: r })
+        .collect()
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@ use super::{
     seeds_param, segment_param, segment_within_window,
 };
 use crate::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
-use crate::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use crate::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use crate::solver::{RunResult, Signal, SimError};
 use crate::spec::{RunSpec, SpecError};
 

@@ -1,20 +1,20 @@
 //! `hddas bench`: the bench validation (paper Figs. 9–10). A run of the bench preset (or of the
 //! spec given), the rotor (unsprung) acceleration spectrum over 1–70 Hz with its peaks found and
 //! labelled beside the linear model's natural frequencies, and the phase current. With several
-//! `--seeds` its cells are the study's (`hddas_core::analysis::study::bench`, one per seed), and
+//! `--seeds` its cells are the study's (`hddas_core::analysis::study::rig`, one per seed), and
 //! `--shard K/N` runs one slice of them for `hddas merge`.
 
 use std::path::PathBuf;
 
 use clap::Args;
-use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use hddas_core::analysis::linear_model::{LinearModel, Mode};
-use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
+use hddas_core::analysis::rig::{PEAK_MIN_PROMINENCE_DB, RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, rig_report};
+use hddas_core::analysis::study::rig::Rig;
 use hddas_core::spec::RunSpec;
-use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;
+use super::study_args::{RigStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, Figure, Guide, Mark, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
 use super::{CliError, SpecArgs};
@@ -24,19 +24,16 @@ use crate::share_query::share_query;
 /// electrical periods at bench speed, so the waveform reads (the CSV and JSON hold all of it).
 const CURRENT_FIGURE_S: f64 = 0.5;
 
+/// `hddas bench`: the test rig's validation.
 #[derive(Debug, Clone, Args)]
-pub struct BenchArgs {
+pub struct RigArgs {
     /// The spec options; without `--preset`, `--spec` or `--link` the bench preset is the base, and
     /// without `--spec` or `--link` the run lasts 30 s unless `--duration-s` says otherwise.
     #[command(flatten)]
     pub spec: SpecArgs,
-    /// Welch segment length (s): 2 s gives 0.5 Hz bins and ~27 averages in the default 28 s window.
-    #[arg(long, default_value_t = 2.0)]
-    pub segment_s: f64,
-    /// Road seeds, comma-separated (default: the spec's own seed); with several, the spectrum is
-    /// the mean over the seeds with its spread, and the peaks are those of the mean.
-    #[arg(long, value_delimiter = ',')]
-    pub seeds: Vec<u64>,
+    /// The study's parameters (`--segment-s`, `--seeds`), from its table.
+    #[command(flatten)]
+    pub params: StudyParamArgs<RigStudy>,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -49,28 +46,7 @@ pub struct BenchArgs {
     pub sharding: ShardArgs,
 }
 
-/// What a bench validation over several seeds is run on: the spec (the bench preset's unless
-/// given), the Welch segment and the seeds. A shard file carries it so merge can check it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BenchParams {
-    pub base: RunSpec,
-    pub segment_s: f64,
-    pub seeds: Vec<u64>,
-}
-
-impl BenchParams {
-    /// The study's plan (the one definition in `hddas_core::analysis::study::bench`) on the spec
-    /// as built: one cell per seed.
-    fn plan(&self) -> Result<StudyPlan, CliError> {
-        let mut request = StudyRequest::defaults(Study::Bench);
-        request.set("base", "spec")?;
-        request.set("segment_s", &self.segment_s.to_string())?;
-        request.set("seeds", &self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","))?;
-        Ok(request.plan(&self.base)?)
-    }
-}
-
-pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+pub fn run(args: &RigArgs) -> Result<(), CliError> {
     let mut spec_args = args.spec.clone();
     // A spec file or a link names the whole spec (a bench-preset study link is run without its
     // link: see `link_args::study_flags`).
@@ -79,51 +55,52 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             spec_args.preset = Some("bench".into());
         }
         // First among the field flags, so `--duration-s` or `--set duration_s=…` still wins.
-        spec_args.fields.insert(0, ("duration_s".into(), BENCH_DEFAULT_DURATION_S.to_string()));
+        spec_args.fields.insert(0, ("duration_s".into(), RIG_DEFAULT_DURATION_S.to_string()));
     }
-    let mut spec = spec_args.build()?;
-    let window_s = spec.duration_s - spec.transient_s;
-    if !(args.segment_s > 0.0 && args.segment_s <= window_s) {
-        return Err(CliError::Usage(format!(
-            "--segment-s must be in (0, duration_s − transient_s = {window_s} s], got {}",
-            args.segment_s
-        )));
-    }
-    if args.seeds.len() > 1 {
+    let run = args.params.run_on(&spec_args.build()?)?;
+    let seeds = run.seeds_given();
+    if seeds.len() > 1 {
         if args.current_csv.is_some() {
             // The phase current is one run's; over several seeds there is no one current to write.
             return Err(CliError::Usage(
                 "--current-csv writes one run's phase current: give it one seed (--seeds N), not several".into(),
             ));
         }
-        return run_seeds(args, spec);
+        return match args.sharding.run_plan(&run, Default::default())? {
+            Some(cells) => emit(&run, &cells, args.json, &args.out),
+            None => Ok(()),
+        };
     }
     if args.sharding.shard.is_some() {
         return Err(CliError::Usage(
             "--shard needs --seeds with at least two seeds: the bench's cells are its seeds".into(),
         ));
     }
-    if let Some(&seed) = args.seeds.first() {
-        spec.seed = seed;
-        spec.validate()?;
-    }
+    one_seed(&run, args)
+}
+
+/// One seed: the plan's one cell run here, its whole record kept (a study cell keeps the first
+/// half second of the phase current; `--current-csv` and the JSON hold all of it).
+fn one_seed(study: &StudyRun, args: &RigArgs) -> Result<(), CliError> {
+    let p = study.typed::<Rig>()?;
+    let spec = study.plan.cells[0].clone();
     let run = hddas_core::simulate(&spec, &mut ())?;
-    let report = bench_report(&run, args.segment_s);
+    let report = rig_report(&run, p.segment_s);
     let modes = LinearModel::for_spec(&spec).modes();
     let query = share_query(&spec);
     let doc = json!({
         "study": "bench",
         "spec": spec,
         "query": query,
-        "segment_s": args.segment_s,
-        "band_hz": [BENCH_BAND_HZ.0, BENCH_BAND_HZ.1],
+        "segment_s": p.segment_s,
+        "band_hz": [RIG_BAND_HZ.0, RIG_BAND_HZ.1],
         "peak_min_prominence_db": PEAK_MIN_PROMINENCE_DB,
         "modes": modes.iter().map(|m| json!({ "name": m.name, "natural_frequency_hz": m.natural_frequency_hz, "damping_ratio": m.damping_ratio })).collect::<Vec<_>>(),
         "report": report,
     });
     let params = [
-        ("segment_s", args.segment_s.to_string()),
-        ("band_hz", format!("{};{}", BENCH_BAND_HZ.0, BENCH_BAND_HZ.1)),
+        ("segment_s", p.segment_s.to_string()),
+        ("band_hz", format!("{};{}", RIG_BAND_HZ.0, RIG_BAND_HZ.1)),
         ("peak_min_prominence_db", PEAK_MIN_PROMINENCE_DB.to_string()),
         ("peaks_hz", report.peaks.iter().map(|p| p.x.to_string()).collect::<Vec<_>>().join(";")),
     ];
@@ -157,7 +134,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         render(&Figure {
             panels: vec![spectrum, current],
             columns: 1,
-            caption: figure_caption(&spec, args.segment_s, &args.seeds),
+            caption: figure_caption(&spec, p.segment_s, &study.seeds_given()),
         })
     };
     write_outputs(&args.out, csv, &doc, svg)?;
@@ -175,8 +152,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     }
     say!(
         "rotor acceleration peaks over {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
-        BENCH_BAND_HZ.0,
-        BENCH_BAND_HZ.1
+        RIG_BAND_HZ.0,
+        RIG_BAND_HZ.1
     );
     say!("{:>10} {:>14} {:>16}", "f (Hz)", "ASD dB", "prominence dB");
     for p in &report.peaks {
@@ -189,23 +166,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Several seeds: the bench run on every seed (the one study definition), or the shard's slice
-/// of them.
-fn run_seeds(args: &BenchArgs, base: RunSpec) -> Result<(), CliError> {
-    let params = BenchParams { base, segment_s: args.segment_s, seeds: args.seeds.clone() };
-    match args.sharding.run_plan("bench", &params, &params.plan()?)? {
-        Some(results) => emit(&params, &results, args.json, &args.out),
-        None => Ok(()),
-    }
-}
-
-/// Several seeds' outputs from the params and every cell (a serialised `BenchCell`) in grid
-/// order: the ASD's mean and spread bin by bin, the peaks of the mean ASD, and the phase current
+/// Several seeds' outputs from the run and every cell (a `RigCell`) in grid order: the ASD's mean and spread bin by bin, the peaks of the mean ASD, and the phase current
 /// of the first seed that finished. Shared by a whole run and `hddas merge`, so both write the
 /// same bytes.
-pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
-    let summary = params.plan()?.summary(cells).map_err(CliError::Usage)?;
-    let (spec, p) = (&params.base, params);
+pub fn emit(run: &StudyRun, cells: &[Value], print_json: bool, out: &OutputArgs) -> Result<(), CliError> {
+    let summary = run.plan.summary(cells).map_err(CliError::Usage)?;
+    let (spec, p) = (run.base(), run.typed::<Rig>()?);
     let modes = LinearModel::for_spec(spec).modes();
     let query = share_query(spec);
     let doc = json!({
@@ -214,7 +180,7 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
         "query": query,
         "segment_s": p.segment_s,
         "seeds": p.seeds,
-        "band_hz": [BENCH_BAND_HZ.0, BENCH_BAND_HZ.1],
+        "band_hz": [RIG_BAND_HZ.0, RIG_BAND_HZ.1],
         "peak_min_prominence_db": PEAK_MIN_PROMINENCE_DB,
         "cells": cells,
         "summary": summary,
@@ -240,7 +206,7 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
             &query,
             &[
                 ("segment_s", p.segment_s.to_string()),
-                ("band_hz", format!("{};{}", BENCH_BAND_HZ.0, BENCH_BAND_HZ.1)),
+                ("band_hz", format!("{};{}", RIG_BAND_HZ.0, RIG_BAND_HZ.1)),
                 ("peak_min_prominence_db", PEAK_MIN_PROMINENCE_DB.to_string()),
                 ("seeds", p.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
                 ("finished_seeds", summary["finished"].to_string()),
@@ -304,8 +270,8 @@ pub fn emit(params: &BenchParams, cells: &[Value], print_json: bool, out: &Outpu
     say!(
         "rotor acceleration peaks of the mean over {} seeds, {}–{} Hz (prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB):",
         summary["finished"],
-        BENCH_BAND_HZ.0,
-        BENCH_BAND_HZ.1
+        RIG_BAND_HZ.0,
+        RIG_BAND_HZ.1
     );
     for p in summary["peaks_of_mean"].as_array().into_iter().flatten() {
         say!("{:>10.2} Hz {:>10.2} dB", p["x"].as_f64().unwrap_or(f64::NAN), p["value"].as_f64().unwrap_or(f64::NAN));
@@ -344,7 +310,7 @@ fn current_panel(title: &str, points: Vec<(f64, f64)>) -> Panel {
 fn figure_caption(spec: &RunSpec, segment_s: f64, seeds: &[u64]) -> Vec<String> {
     let grid = format!(
         "speed {} rpm, ASD of the rotor acceleration (Welch, {segment_s} s segments) over {}–{} Hz, peaks of prominence ≥ {PEAK_MIN_PROMINENCE_DB} dB; phase current over {CURRENT_FIGURE_S} s from the index window's start",
-        spec.speed_rpm, BENCH_BAND_HZ.0, BENCH_BAND_HZ.1
+        spec.speed_rpm, RIG_BAND_HZ.0, RIG_BAND_HZ.1
     );
     caption("bench", &grid, spec, seeds, &share_query(spec))
 }
@@ -353,7 +319,7 @@ fn figure_caption(spec: &RunSpec, segment_s: f64, seeds: &[u64]) -> Vec<String> 
 fn mode_guides(modes: &[Mode]) -> Vec<Guide> {
     modes
         .iter()
-        .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
+        .filter(|m| (RIG_BAND_HZ.0..=RIG_BAND_HZ.1).contains(&m.natural_frequency_hz))
         .map(|m| Guide {
             vertical: true,
             at: m.natural_frequency_hz,

@@ -1,6 +1,7 @@
-//! The bench validation (paper Figs. 9–10) as a study: per road seed, a run of the bench preset
+//! The test rig's validation (the paper's bench, Figs. 9–10) as a study, named `bench` in queries
+//! and on the command line: per road seed, a run of the bench preset
 //! (30 s) or of the spec given, the rotor acceleration ASD over 1–70 Hz with its peaks, and the
-//! phase current (`crate::analysis::bench`).
+//! phase current (`crate::analysis::rig`).
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
@@ -10,7 +11,7 @@ use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValue, ParamValues, StudyDef, StudyInfo, error_json, nullable,
     seeds_param, segment_param, segment_within_window,
 };
-use crate::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
+use crate::analysis::rig::{RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, rig_report};
 use crate::analysis::linear_model::LinearModel;
 use crate::analysis::peaks::{Peak, find_peaks};
 use crate::presets::Preset;
@@ -18,7 +19,7 @@ use crate::solver::{RunResult, SimError};
 use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
-    study: super::Study::Bench,
+    study: super::Study::Rig,
     name: "bench",
     title: "Bench validation",
     figure: "Figs. 9–10",
@@ -50,14 +51,14 @@ static PARAMS: [ParamInfo; 3] = [
 pub const CURRENT_SHOWN_S: f64 = 0.5;
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct BenchParams {
+pub struct RigParams {
     pub segment_s: f64,
     pub seeds: Vec<u64>,
 }
 
 /// One cell: a seed's bench run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BenchCell {
+pub struct RigCell {
     pub seed: u64,
     pub frequency_hz: Vec<f64>,
     #[serde(deserialize_with = "nullable::vec")]
@@ -85,40 +86,40 @@ impl From<&Peak> for PeakOf {
 }
 
 /// The bench preset's spec as `hddas bench` runs it.
-pub fn bench_preset_spec() -> RunSpec {
-    RunSpec { duration_s: BENCH_DEFAULT_DURATION_S, ..Preset::Bench.spec() }
+pub fn rig_preset_spec() -> RunSpec {
+    RunSpec { duration_s: RIG_DEFAULT_DURATION_S, ..Preset::Rig.spec() }
 }
 
-pub struct Bench;
+pub struct Rig;
 
-impl StudyDef for Bench {
-    type Params = BenchParams;
-    type Cell = BenchCell;
+impl StudyDef for Rig {
+    type Params = RigParams;
+    type Cell = RigCell;
 
     fn base(values: &mut ParamValues, spec: &RunSpec) -> RunSpec {
         if values.choice("base") == "spec" {
             return spec.clone();
         }
         values.set("base", ParamValue::Choice("spec".into()));
-        bench_preset_spec()
+        rig_preset_spec()
     }
 
-    fn params(values: &ParamValues, base: &RunSpec) -> Result<BenchParams, SpecError> {
+    fn params(values: &ParamValues, base: &RunSpec) -> Result<RigParams, SpecError> {
         let segment_s = segment_within_window(values, base)?;
-        Ok(BenchParams { segment_s, seeds: values.whole_list("seeds") })
+        Ok(RigParams { segment_s, seeds: values.whole_list("seeds") })
     }
 
-    fn cells(p: &BenchParams, base: &RunSpec) -> Vec<RunSpec> {
+    fn cells(p: &RigParams, base: &RunSpec) -> Vec<RunSpec> {
         p.seeds.iter().map(|&seed| RunSpec { seed, ..base.clone() }).collect()
     }
 
-    fn reduce(p: &BenchParams, spec: &RunSpec, run: Result<RunResult, SimError>) -> BenchCell {
+    fn reduce(p: &RigParams, spec: &RunSpec, run: Result<RunResult, SimError>) -> RigCell {
         match run {
             Ok(r) => {
-                let report = bench_report(&r, p.segment_s);
+                let report = rig_report(&r, p.segment_s);
                 let t0 = report.time_s.first().copied().unwrap_or(0.0);
                 let shown = report.time_s.iter().take_while(|t| **t - t0 <= CURRENT_SHOWN_S).count();
-                BenchCell {
+                RigCell {
                     seed: spec.seed,
                     peaks: report.peaks.iter().map(PeakOf::from).collect(),
                     frequency_hz: report.frequency_hz,
@@ -128,7 +129,7 @@ impl StudyDef for Bench {
                     error: None,
                 }
             }
-            Err(e) => BenchCell {
+            Err(e) => RigCell {
                 seed: spec.seed,
                 frequency_hz: Vec::new(),
                 accel_asd_mps2_per_sqrt_hz: Vec::new(),
@@ -140,28 +141,28 @@ impl StudyDef for Bench {
         }
     }
 
-    fn static_data(_p: &BenchParams, base: &RunSpec) -> Map<String, Value> {
+    fn static_data(_p: &RigParams, base: &RunSpec) -> Map<String, Value> {
         let modes: Vec<Value> = LinearModel::for_spec(base)
             .modes()
             .iter()
             .map(|m| json!({ "name": m.name, "natural_frequency_hz": m.natural_frequency_hz, "damping_ratio": m.damping_ratio }))
             .collect();
         let mut m = Map::new();
-        m.insert("band_hz".into(), json!([BENCH_BAND_HZ.0, BENCH_BAND_HZ.1]));
+        m.insert("band_hz".into(), json!([RIG_BAND_HZ.0, RIG_BAND_HZ.1]));
         m.insert("peak_min_prominence_db".into(), json!(PEAK_MIN_PROMINENCE_DB));
         m.insert("modes".into(), json!(modes));
         m
     }
 
     /// The ASD's spread over the finished seeds, bin by bin, and the peaks of the mean ASD.
-    fn summary(p: &BenchParams, _base: &RunSpec, cells: &[BenchCell]) -> Value {
-        let finished: Vec<&BenchCell> = cells.iter().filter(|c| c.error.is_none()).collect();
+    fn summary(p: &RigParams, _base: &RunSpec, cells: &[RigCell]) -> Value {
+        let finished: Vec<&RigCell> = cells.iter().filter(|c| c.error.is_none()).collect();
         let curves: Vec<&[f64]> = finished.iter().map(|c| c.accel_asd_mps2_per_sqrt_hz.as_slice()).collect();
         let spread = CurveSpread::of(&curves);
         let frequency_hz = finished.first().map(|c| c.frequency_hz.clone()).unwrap_or_default();
         let db: Vec<f64> = spread.mean.iter().map(|a| 20.0 * a.max(1e-300).log10()).collect();
         let peaks: Vec<PeakOf> =
-            find_peaks(&frequency_hz, &db, BENCH_BAND_HZ.0, BENCH_BAND_HZ.1, PEAK_MIN_PROMINENCE_DB)
+            find_peaks(&frequency_hz, &db, RIG_BAND_HZ.0, RIG_BAND_HZ.1, PEAK_MIN_PROMINENCE_DB)
                 .iter()
                 .map(PeakOf::from)
                 .collect();
@@ -179,7 +180,7 @@ impl StudyDef for Bench {
 
     /// The summary reads the ASD, its bins, the seed and the error: the peaks and the current
     /// are not kept.
-    fn keep(mut cell: BenchCell) -> BenchCell {
+    fn keep(mut cell: RigCell) -> RigCell {
         cell.peaks = Vec::new();
         cell.time_s = Vec::new();
         cell.current_a_a = Vec::new();
@@ -187,14 +188,14 @@ impl StudyDef for Bench {
     }
 
     /// The band's bins and the ASD on them.
-    fn kept_values_per_cell(p: &BenchParams, _base: &RunSpec) -> u64 {
-        2 * super::bins_in_band(BENCH_BAND_HZ, p.segment_s)
+    fn kept_values_per_cell(p: &RigParams, _base: &RunSpec) -> u64 {
+        2 * super::bins_in_band(RIG_BAND_HZ, p.segment_s)
     }
 
     /// The bins, the ASD's spread (four curves) and the peaks of the mean (three numbers each,
     /// at most one per two bins).
-    fn summary_values(p: &BenchParams, _base: &RunSpec) -> u64 {
-        7 * super::bins_in_band(BENCH_BAND_HZ, p.segment_s) + 2 * p.seeds.len() as u64
+    fn summary_values(p: &RigParams, _base: &RunSpec) -> u64 {
+        7 * super::bins_in_band(RIG_BAND_HZ, p.segment_s) + 2 * p.seeds.len() as u64
     }
 
     const SIZE_FIELDS: &'static [&'static str] = &["segment_s"];
@@ -207,11 +208,11 @@ mod tests {
 
     #[test]
     fn the_default_base_is_the_bench_preset_and_the_plan_says_so_as_a_spec() {
-        let plan = StudyRequest::defaults(Study::Bench).plan(&RunSpec::default()).unwrap();
-        assert_eq!(plan.base, bench_preset_spec());
+        let plan = StudyRequest::defaults(Study::Rig).plan(&RunSpec::default()).unwrap();
+        assert_eq!(plan.base, rig_preset_spec());
         assert_eq!(plan.params.choice("base"), "spec");
-        assert_eq!(plan.params.list("seeds"), &[bench_preset_spec().seed as f64]);
-        let mut given = StudyRequest::defaults(Study::Bench);
+        assert_eq!(plan.params.list("seeds"), &[rig_preset_spec().seed as f64]);
+        let mut given = StudyRequest::defaults(Study::Rig);
         given.set("base", "spec").unwrap();
         let spec = RunSpec { duration_s: 4.0, ..RunSpec::default() };
         assert_eq!(given.plan(&spec).unwrap().base, spec);
@@ -219,12 +220,12 @@ mod tests {
 
     #[test]
     fn a_cell_is_the_bench_report_of_its_run() {
-        let spec = RunSpec { duration_s: 6.0, ..Preset::Bench.spec() };
-        let mut req = StudyRequest::defaults(Study::Bench);
+        let spec = RunSpec { duration_s: 6.0, ..Preset::Rig.spec() };
+        let mut req = StudyRequest::defaults(Study::Rig);
         req.set("base", "spec").unwrap();
         let plan = req.plan(&spec).unwrap();
-        let cell: BenchCell = serde_json::from_value(plan.run_cell(0, &mut ())).unwrap();
-        let report = bench_report(&crate::simulate(&spec, &mut ()).unwrap(), 2.0);
+        let cell: RigCell = serde_json::from_value(plan.run_cell(0, &mut ())).unwrap();
+        let report = rig_report(&crate::simulate(&spec, &mut ()).unwrap(), 2.0);
         assert_eq!(cell.accel_asd_mps2_per_sqrt_hz, report.accel_asd_mps2_per_sqrt_hz);
         assert_eq!(cell.peaks.len(), report.peaks.len());
         assert_eq!(cell.current_a_a[..], report.current_a_a[..cell.current_a_a.len()]);

@@ -1,5 +1,7 @@
-//! The bench validation (paper Figs. 9–10): the unsprung (rotor) acceleration spectrum of a run
-//! over 1–70 Hz with its peaks, and the phase current.
+//! The test rig's validation (the paper's bench, Figs. 9–10; `bench` in links, presets and on the
+//! command line, while `bench` in code means the speed benchmarks of `core/benches`): the
+//! unsprung (rotor) acceleration spectrum of a run over 1–70 Hz with its peaks, and the phase
+//! current.
 //!
 //! The rotor acceleration is the central second difference of the recorded rotor displacement,
 //! z̈_r[k] = (z_r[k+1] − 2 z_r[k] + z_r[k−1]) / Δt², what an accelerometer on the hub reads (its
@@ -14,7 +16,7 @@ use super::spectrum::welch_psd;
 use crate::solver::{RunResult, Signal};
 
 /// Band the paper's bench spectrum shows (Hz).
-pub const BENCH_BAND_HZ: (f64, f64) = (1.0, 70.0);
+pub const RIG_BAND_HZ: (f64, f64) = (1.0, 70.0);
 /// Minimum prominence of a labelled peak (dB of the ASD): 3 dB is a factor √2 in amplitude,
 /// about twice the spread of a Welch estimate averaged over the ~27 half-overlapping 2 s segments
 /// of the bench's 28 s index window, so smaller bumps would be estimation noise.
@@ -23,11 +25,11 @@ pub const PEAK_MIN_PROMINENCE_DB: f64 = 3.0;
 /// Duration of a bench run (s) unless one is given: a 30 s record (28 s after the 2 s transient)
 /// averages enough Welch segments that only the resonances stand 3 dB above their neighbours; a
 /// 10 s record (7 averages) also shows noise bumps of 3–5 dB.
-pub const BENCH_DEFAULT_DURATION_S: f64 = 30.0;
+pub const RIG_DEFAULT_DURATION_S: f64 = 30.0;
 
 /// The bench study of one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BenchReport {
+pub struct RigReport {
     /// Frequencies of the spectrum inside the band (Hz).
     pub frequency_hz: Vec<f64>,
     /// Rotor acceleration amplitude spectral density at each frequency (m/s²/√Hz).
@@ -46,7 +48,7 @@ pub fn second_difference(x: &[f64], dt_s: f64) -> Vec<f64> {
 }
 
 /// The bench study of `run`, with Welch segments of `segment_s` seconds.
-pub fn bench_report(run: &RunResult, segment_s: f64) -> BenchReport {
+pub fn rig_report(run: &RunResult, segment_s: f64) -> RigReport {
     let h = &run.histories;
     let fs = h.sample_rate_hz;
     let t0 = run.spec.transient_s;
@@ -54,7 +56,7 @@ pub fn bench_report(run: &RunResult, segment_s: f64) -> BenchReport {
     let accel = second_difference(z, 1.0 / fs);
     let segment = ((segment_s * fs).round() as usize).max(2);
     let psd = welch_psd(&accel, fs, segment);
-    let (lo, hi) = BENCH_BAND_HZ;
+    let (lo, hi) = RIG_BAND_HZ;
     let keep: Vec<usize> =
         (0..psd.frequency_hz.len()).filter(|&k| psd.frequency_hz[k] >= lo && psd.frequency_hz[k] <= hi).collect();
     let frequency_hz: Vec<f64> = keep.iter().map(|&k| psd.frequency_hz[k]).collect();
@@ -63,7 +65,7 @@ pub fn bench_report(run: &RunResult, segment_s: f64) -> BenchReport {
     let peaks = find_peaks(&frequency_hz, &db, lo, hi, PEAK_MIN_PROMINENCE_DB);
     let time = h.after(Signal::Time, t0).to_vec();
     let current = h.after(Signal::CurrentA, t0).to_vec();
-    BenchReport { frequency_hz, accel_asd_mps2_per_sqrt_hz: asd, peaks, time_s: time, current_a_a: current }
+    RigReport { frequency_hz, accel_asd_mps2_per_sqrt_hz: asd, peaks, time_s: time, current_a_a: current }
 }
 
 /// Whether a mode of the linear model should show on the rotor acceleration: its undamped shape
@@ -84,15 +86,15 @@ mod tests {
     /// that band), plus one 0.5 Hz bin of the 2 s Welch segments.
     #[test]
     fn the_bench_peaks_include_the_linear_models_modes_that_move_the_rotor() {
-        let spec = RunSpec { duration_s: 30.0, ..Preset::Bench.spec() };
+        let spec = RunSpec { duration_s: 30.0, ..Preset::Rig.spec() };
         let run = crate::simulate(&spec, &mut ()).unwrap();
-        let report = bench_report(&run, 2.0);
+        let report = rig_report(&run, 2.0);
         let modes = LinearModel::for_spec(&spec).modes();
         let rotor = modes[0].dofs.iter().position(|d| d == "rotor").unwrap();
         let visible: Vec<_> = modes
             .iter()
             .filter(|m| m.shape[rotor].abs() >= ROTOR_PARTICIPATION_MIN)
-            .filter(|m| (BENCH_BAND_HZ.0..=BENCH_BAND_HZ.1).contains(&m.natural_frequency_hz))
+            .filter(|m| (RIG_BAND_HZ.0..=RIG_BAND_HZ.1).contains(&m.natural_frequency_hz))
             .collect();
         assert_eq!(visible.len(), 2, "wheel hop and rotor–stator: {modes:?}");
         for m in visible {
@@ -114,9 +116,9 @@ mod tests {
 
     #[test]
     fn the_phase_current_oscillates_at_the_electrical_frequency() {
-        let spec = RunSpec { duration_s: 6.0, ..Preset::Bench.spec() };
+        let spec = RunSpec { duration_s: 6.0, ..Preset::Rig.spec() };
         let run = crate::simulate(&spec, &mut ()).unwrap();
-        let report = bench_report(&run, 2.0);
+        let report = rig_report(&run, 2.0);
         assert_eq!(report.time_s.len(), report.current_a_a.len());
         let fs = run.histories.sample_rate_hz;
         let s = amplitude_spectrum(&report.current_a_a, fs);

@@ -1,4 +1,5 @@
-//! Transmissibility from an excitation to a response (the paper's Figs. 15–16), two ways.
+//! Transmissibility estimated from a run's histories, from an excitation to a response (the paper's
+//! Figs. 15–16), two ways.
 //!
 //! From a coupled run both excitations act at once, so "transmissibility" has two readings,
 //! and the paper does not say which it plotted; both are offered and named:

@@ -1,0 +1,49 @@
+//! One study's behaviour ([`StudyDef`]): its base spec, typed parameters, cells, the reduction of
+//! a cell's run and the summary of its cells, with the sizes the memory budget reads.
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use super::params::ParamValues;
+use crate::solver::{RunResult, SimError};
+use crate::spec::{RunSpec, SpecError};
+
+/// One study's behaviour; the table lives in its `INFO`.
+pub trait StudyDef: 'static {
+    /// The study's typed parameters, read from the normalised values.
+    type Params: Send + Sync + 'static;
+    /// One cell's numbers (or its error).
+    type Cell: Serialize + DeserializeOwned + Send + 'static;
+
+    /// The base spec the cells vary (default: the spec as given); may rewrite parameters (the
+    /// bench's `base`).
+    fn base(_values: &mut ParamValues, spec: &RunSpec) -> RunSpec {
+        spec.clone()
+    }
+    /// Typed parameters from the normalised values, with the checks that tie them to the spec.
+    fn params(values: &ParamValues, base: &RunSpec) -> Result<Self::Params, SpecError>;
+    /// The cells' run specs, in grid order (seeds innermost).
+    fn cells(params: &Self::Params, base: &RunSpec) -> Vec<RunSpec>;
+    /// The cell's numbers from its run.
+    fn reduce(params: &Self::Params, spec: &RunSpec, run: Result<RunResult, SimError>) -> Self::Cell;
+    /// Data of the plan that no cell needs to run for (FRFs, modes, orders, labels).
+    fn static_data(params: &Self::Params, base: &RunSpec) -> Map<String, Value>;
+    /// The study's tables from every cell, in grid order.
+    fn summary(params: &Self::Params, base: &RunSpec, cells: &[Self::Cell]) -> Value;
+
+    /// What [`summary`](StudyDef::summary) reads of a cell, kept while the study runs: the cell
+    /// with the rest dropped (default: all of it). The summary of kept cells is the summary.
+    fn keep(cell: Self::Cell) -> Self::Cell {
+        cell
+    }
+    /// Numbers (8 bytes each) a kept cell holds at most, from the plan alone.
+    fn kept_values_per_cell(params: &Self::Params, base: &RunSpec) -> u64;
+    /// Numbers the summary holds at most, from the plan alone.
+    fn summary_values(params: &Self::Params, base: &RunSpec) -> u64;
+    /// Parameters (or run-spec fields) besides the grid's lists that make a cell's results
+    /// large, most to blame first.
+    const SIZE_FIELDS: &'static [&'static str] = &[];
+    /// Number parameters that count grid points (the lists count theirs).
+    const COUNT_PARAMS: &'static [&'static str] = &[];
+}
