@@ -179,6 +179,7 @@ fn svg(params: &Grid, points: &[Value]) -> Result<String, CliError> {
         .map(|(k, info)| {
             let (scale, unit) = display_unit(info.unit);
             let series: Vec<Series> = params
+                .p
                 .dampings_ns_per_m
                 .iter()
                 .enumerate()

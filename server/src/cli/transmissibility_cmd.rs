@@ -79,9 +79,9 @@ pub fn emit(
     if run.seeds_given().len() > 1 {
         return emit_seeds(run, &p, frequencies_hz, cells, print_json, out);
     }
-    let cell: TransmissibilityCell = serde_json::from_value(cells[0].clone())
+    let one: TransmissibilityCell = serde_json::from_value(cells[0].clone())
         .map_err(|e| CliError::Usage(format!("a transmissibility cell cannot be read: {e}")))?;
-    if let Some(error) = cell.error {
+    if let Some(error) = one.error.clone() {
         return Err(CliError::Cell(error));
     }
     // The one cell's spec: the base at its own damping, on the seed given (or its own).
@@ -89,11 +89,11 @@ pub fn emit(
     let linear = LinearModel::for_spec(spec);
     let (excitation, estimator, frf_input) = (p.excitation, p.estimator, p.frf_input());
     let mut rows = Vec::new();
-    for (response, (signal, output)) in cell.responses.iter().zip(RESPONSES) {
+    for (response, (signal, output)) in one.responses.iter().zip(RESPONSES) {
         let lin = linear.frequency_response(frf_input, output, frequencies_hz);
         for (k, &f) in frequencies_hz.iter().enumerate() {
             // The estimate's bin nearest to f.
-            let j = cell
+            let j = one
                 .frequency_hz
                 .iter()
                 .enumerate()
@@ -135,7 +135,7 @@ pub fn emit(
         }
         text
     };
-    let svg = || figure(&cell, spec, &linear, &p, &run.seeds_given());
+    let svg = || figure(&one, spec, &linear, &p, &run.seeds_given());
     write_outputs(out, csv, &report, svg)?;
     if print_json {
         say!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
@@ -355,7 +355,11 @@ fn emit_seeds(
                 };
                 let lin = linear.frequency_response(frf_input, output, &grid);
                 let series = vec![
-                    Series::line(format!("coupled run, mean |H| of {} seeds", run.seeds_given().len()), 0, curve(mean.clone())),
+                    Series::line(
+                        format!("coupled run, mean |H| of {} seeds", run.seeds_given().len()),
+                        0,
+                        curve(mean.clone()),
+                    ),
                     Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a - s).collect())),
                     Series::band_edge(0, curve(mean.iter().zip(&std).map(|(a, s)| a + s).collect())),
                     Series::line(
