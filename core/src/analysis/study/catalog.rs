@@ -1,33 +1,13 @@
-//! The list of studies: each one's name, title, figure and parameter table ([`StudyInfo`]), and
-//! what is derived from the table as a whole: `GET /api/studies` and the table of
-//! `docs/studies.md`.
+//! The list of studies ([`Study::ALL`]) and each one's definition ([`Study::info`]), and what
+//! is derived from the table as a whole: `GET /api/studies` and the table of `docs/studies.md`.
 
-use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::params::{ParamDefault, ParamInfo};
+use super::info::{Study, StudyInfo};
+use super::params::{MAX_SEEDS, ParamDefault, ParamInfo};
+use super::plan::MAX_CELLS;
 use super::{campbell, compare, rig, sweep, transmissibility};
 use crate::spec::SpecError;
-
-/// Most cells (runs) one study may have: the default Campbell diagram has 305; 2000 runs of
-/// 10 s are about a minute of a 2-core machine.
-pub const MAX_CELLS: usize = 2000;
-
-/// Most road seeds a study runs each grid point with.
-pub const MAX_SEEDS: usize = 50;
-
-/// The studies, in the order they are listed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Study {
-    Sweep,
-    Compare,
-    Transmissibility,
-    /// The test rig's study (the paper's bench validation); its persisted name is `bench`.
-    #[serde(rename = "bench")]
-    Rig,
-    Campbell,
-}
 
 impl Study {
     pub const ALL: [Study; 5] = [Self::Sweep, Self::Compare, Self::Transmissibility, Self::Rig, Self::Campbell];
@@ -59,21 +39,6 @@ impl Study {
             )
         })
     }
-}
-
-/// One study's definition.
-#[derive(Debug)]
-pub struct StudyInfo {
-    pub study: Study,
-    /// Its name in queries and on the command line (`sweep`).
-    pub name: &'static str,
-    pub title: &'static str,
-    /// The paper's figure it reproduces ("Figs. 11–12"; "—" for none).
-    pub figure: &'static str,
-    /// One line for a person.
-    pub description: &'static str,
-    /// Its parameters, in the order they are shown and written.
-    pub params: &'static [ParamInfo],
 }
 
 /// `GET /api/studies`: every study with its parameters, and the cell cap.
@@ -149,5 +114,4 @@ mod tests {
         let table = params_markdown();
         assert!(docs.contains(&table), "docs/studies.md must hold this table:\n{table}");
     }
-
 }

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
-use super::spread::Spread;
 use super::parallel::run_all;
+use super::spread::Spread;
 use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::solver::{RunResult, SimError};
@@ -152,7 +152,6 @@ impl ModelComparison {
 mod tests {
     use super::super::{Study, StudyRequest};
     use super::*;
-
 
     #[test]
     fn one_seed_gives_the_ratios_of_compare_models() {

@@ -5,7 +5,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
-use super::params::ParamValues;
+use super::values::ParamValues;
 use crate::solver::{RunResult, SimError};
 use crate::spec::{RunSpec, SpecError};
 
@@ -46,4 +46,21 @@ pub trait StudyDef: 'static {
     const SIZE_FIELDS: &'static [&'static str] = &[];
     /// Number parameters that count grid points (the lists count theirs).
     const COUNT_PARAMS: &'static [&'static str] = &[];
+}
+
+/// Bytes a kept cell holds besides its numbers: the struct, its vectors' headers and the
+/// allocator's rounding (≈ 150 bytes measured for an index cell, `core/tests/study_retained_bytes.rs`),
+/// and for a cell that stopped its error's JSON with its message (a few hundred bytes).
+pub const CELL_OVERHEAD_BYTES: u64 = 1024;
+
+/// Bytes one number of a summary takes at the peak of making the `done` line: its
+/// `serde_json::Value` (80 bytes with `preserve_order`), its text (at most 24 characters and a
+/// comma), each twice for the vectors' and the string's doubling growth (measured: 186 bytes a
+/// number for a transmissibility summary, `core/tests/study_retained_bytes.rs`).
+pub const SUMMARY_BYTES_PER_VALUE: u64 = 2 * (std::mem::size_of::<Value>() as u64 + 25);
+
+/// Upper bound on the bins of a Welch spectrum of `segment_s` inside `band_hz` (bins are
+/// 1 / segment_s apart, whatever the sample rate).
+pub(crate) fn bins_in_band(band_hz: (f64, f64), segment_s: f64) -> u64 {
+    ((band_hz.1 - band_hz.0) * segment_s).max(0.0).floor() as u64 + 2
 }

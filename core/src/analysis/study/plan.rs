@@ -6,29 +6,16 @@ use std::sync::Arc;
 
 use serde_json::{Map, Value};
 
-use super::MAX_CELLS;
-use super::catalog::Study;
-use super::def::StudyDef;
-use super::params::{ParamValue, ParamValues};
+use super::def::{CELL_OVERHEAD_BYTES, SUMMARY_BYTES_PER_VALUE, StudyDef};
+use super::info::Study;
+use super::params::ParamValue;
+use super::values::ParamValues;
 use crate::solver::{RunObserver, RunResult, SimError, simulate};
 use crate::spec::{BudgetError, BudgetLimit, RunCost, RunSpec, SpecError};
 
-/// Bytes a kept cell holds besides its numbers: the struct, its vectors' headers and the
-/// allocator's rounding (≈ 150 bytes measured for an index cell, `core/tests/study_retained_bytes.rs`),
-/// and for a cell that stopped its error's JSON with its message (a few hundred bytes).
-pub const CELL_OVERHEAD_BYTES: u64 = 1024;
-
-/// Bytes one number of a summary takes at the peak of making the `done` line: its
-/// `serde_json::Value` (80 bytes with `preserve_order`), its text (at most 24 characters and a
-/// comma), each twice for the vectors' and the string's doubling growth (measured: 186 bytes a
-/// number for a transmissibility summary, `core/tests/study_retained_bytes.rs`).
-pub const SUMMARY_BYTES_PER_VALUE: u64 = 2 * (std::mem::size_of::<Value>() as u64 + 25);
-
-/// Upper bound on the bins of a Welch spectrum of `segment_s` inside `band_hz` (bins are
-/// 1 / segment_s apart, whatever the sample rate).
-pub(crate) fn bins_in_band(band_hz: (f64, f64), segment_s: f64) -> u64 {
-    ((band_hz.1 - band_hz.0) * segment_s).max(0.0).floor() as u64 + 2
-}
+/// Most cells (runs) one study may have: the default Campbell diagram has 305; 2000 runs of
+/// 10 s are about a minute of a 2-core machine.
+pub const MAX_CELLS: usize = 2000;
 
 /// A cell that finished: its JSON object written out (as [`StudyPlan::run_cell`] gives it) and
 /// what the summary needs of it.
@@ -161,7 +148,7 @@ impl StudyPlan {
                 "the {} study costs {cost} solver steps ({} cells, {}; the first cell {each} steps: duration_s = {} s, \
                  time_step_s = {} s), over this server's budget of {max_steps} steps for one study \
                  (hddas serve --max-study-cost); shorten its lists or the runs (the CLI runs it)",
-                self.study.name(),
+                self.params.info.name,
                 self.cells.len(),
                 self.grid_text(),
                 self.base.duration_s,
@@ -186,7 +173,7 @@ impl StudyPlan {
                 "the {} study would hold about {} MB while it runs ({} cells × {} KB of results kept for the summary, \
                  {} MB for the summary, {} MB for its runs in flight; {}), more than one client may hold on this \
                  server ({} MB, hddas serve --max-memory-mb); shorten its lists{} (the CLI runs it)",
-                self.study.name(),
+                self.params.info.name,
                 mb(needed),
                 self.cells.len(),
                 self.retained_bytes_per_cell().div_ceil(1024),
@@ -223,7 +210,9 @@ impl StudyPlan {
     /// `study=NAME` and the parameters, as query pairs (the base spec's share pairs follow them
     /// in a canonical query).
     pub fn param_pairs(&self) -> Vec<(String, String)> {
-        std::iter::once(("study".to_string(), self.study.name().to_string())).chain(self.params.to_pairs()).collect()
+        std::iter::once(("study".to_string(), self.params.info.name.to_string()))
+            .chain(self.params.to_pairs())
+            .collect()
     }
 
     /// Runs every cell on the available cores (results in grid order), or only `cells`.

@@ -1,9 +1,10 @@
 //! A study request: the study and its parameters as asked for, read from a query's name = value
 //! pairs or set one flag at a time, and its plan against a base run spec.
 
-use super::catalog::Study;
-use super::params::{ParamInfo, ParamValues};
+use super::info::Study;
+use super::params::ParamInfo;
 use super::plan::{StudyPlan, plan_of};
+use super::values::ParamValues;
 use super::{campbell, compare, rig, sweep, transmissibility};
 use crate::spec::{RunSpec, SpecError};
 
@@ -110,7 +111,6 @@ mod tests {
     fn pairs(q: &'static str) -> Vec<(&'static str, &'static str)> {
         q.split('&').filter_map(|p| p.split_once('=')).collect()
     }
-
 
     #[test]
     fn a_bad_parameter_names_itself_and_its_range() {

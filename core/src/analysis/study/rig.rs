@@ -11,9 +11,9 @@ use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValue, ParamValues, StudyDef, StudyInfo, error_json, nullable,
     seeds_param, segment_param, segment_within_window,
 };
-use crate::analysis::rig::{RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, rig_report};
 use crate::analysis::linear_model::LinearModel;
 use crate::analysis::peaks::{Peak, find_peaks};
+use crate::analysis::rig::{PEAK_MIN_PROMINENCE_DB, RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, rig_report};
 use crate::presets::Preset;
 use crate::solver::{RunResult, SimError};
 use crate::spec::{RunSpec, SpecError};
@@ -161,11 +161,10 @@ impl StudyDef for Rig {
         let spread = CurveSpread::of(&curves);
         let frequency_hz = finished.first().map(|c| c.frequency_hz.clone()).unwrap_or_default();
         let db: Vec<f64> = spread.mean.iter().map(|a| 20.0 * a.max(1e-300).log10()).collect();
-        let peaks: Vec<PeakOf> =
-            find_peaks(&frequency_hz, &db, RIG_BAND_HZ.0, RIG_BAND_HZ.1, PEAK_MIN_PROMINENCE_DB)
-                .iter()
-                .map(PeakOf::from)
-                .collect();
+        let peaks: Vec<PeakOf> = find_peaks(&frequency_hz, &db, RIG_BAND_HZ.0, RIG_BAND_HZ.1, PEAK_MIN_PROMINENCE_DB)
+            .iter()
+            .map(PeakOf::from)
+            .collect();
         let stopped: Vec<Value> =
             cells.iter().filter(|c| c.error.is_some()).map(|c| json!({ "seed": c.seed, "error": c.error })).collect();
         json!({
