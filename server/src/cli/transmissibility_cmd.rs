@@ -286,7 +286,7 @@ fn emit_seeds(
     for (r, (signal, output)) in RESPONSES.iter().enumerate() {
         let m = &at["responses"][r]["magnitude"];
         let (mean, std, min, max) = (floats(&m["mean"]), floats(&m["std"]), floats(&m["min"]), floats(&m["max"]));
-        let lin = linear.frequency_response(frf_input, *output, &frequencies_hz);
+        let lin = linear.frequency_response(frf_input, *output, frequencies_hz);
         for (k, &f) in frequencies_hz.iter().enumerate() {
             let j = freqs.iter().enumerate().min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs())).map(|(j, _)| j);
             let pick = |v: &[f64]| j.and_then(|j| v.get(j).copied());
@@ -313,7 +313,7 @@ fn emit_seeds(
                 ("input", format!("{:?}", p.excitation)),
                 ("estimator", format!("{:?}", p.estimator)),
                 ("segment_s", p.segment_s.to_string()),
-                ("frequencies_hz", list(&frequencies_hz)),
+                ("frequencies_hz", list(frequencies_hz)),
                 ("seeds", run.seeds_given().iter().map(u64::to_string).collect::<Vec<_>>().join(";")),
                 ("finished_seeds", at["finished"].to_string()),
                 ("spread", "mean, sample std (n - 1), min, max of |H| over the seeds that finished".into()),
