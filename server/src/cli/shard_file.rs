@@ -17,8 +17,10 @@ use serde_json::{Map, Value};
 use super::CliError;
 use super::study_args::StudyRun;
 
-/// The shard-file format written and read by this version.
-pub const SHARD_FORMAT: &str = "hddas-shard/1";
+/// The shard-file format written and read by this version. Format 2: `params` is the base spec
+/// and the study's parameters as given (`{name: value}`, [`super::study_args::StudyRun::shard_params`]),
+/// each cell's result the study's own cell (format 1 held each command's own params and points).
+pub const SHARD_FORMAT: &str = "hddas-shard/2";
 
 /// One cell's result in a shard.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
