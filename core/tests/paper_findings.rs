@@ -7,8 +7,8 @@
 
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
+use hddas_core::analysis::parallel::run_all;
 use hddas_core::analysis::rig::{RIG_DEFAULT_DURATION_S, rig_report};
-use hddas_core::analysis::study::parallel::run_all;
 use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::spec::versions::defaults_of;
 use hddas_core::{ModelVariant, Preset, RoadClass, RunSpec, Signal, simulate};

@@ -7,7 +7,7 @@
 //! (`--spec-version 2`); `-- --nocapture` prints the numbers it quotes.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::analysis::study::parallel::run_all;
+use hddas_core::analysis::parallel::run_all;
 use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::Slotting;
 use hddas_core::spec::versions::defaults_of;

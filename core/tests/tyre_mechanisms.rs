@@ -5,7 +5,7 @@
 //! `cargo test -p hddas-core --test tyre_mechanisms -- --nocapture` prints the numbers.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::analysis::study::parallel::run_all;
+use hddas_core::analysis::parallel::run_all;
 use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::{ContactLength, TyreModel};
 use hddas_core::spec::versions::defaults_of;

@@ -10,8 +10,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::linear_model::LinearModel;
+use super::parallel::run_each;
 use super::spectrum::welch_psd;
-use super::study::parallel::run_each;
 use crate::solver::{Signal, simulate};
 use crate::spec::RunSpec;
 

@@ -1,7 +1,7 @@
 //! The contact map: which speed × road class combinations make the rotor touch the stator at
 //! the other settings of a run. One ordinary run per cell, reduced to its contact time (or
 //! none), over a fixed grid of speeds and all eight ISO classes; cells run in parallel as the
-//! parameter studies do ([`super::study::parallel::run_each`]), and the result does not depend on how
+//! parameter studies do ([`super::parallel::run_each`]), and the result does not depend on how
 //! many cores there are.
 //!
 //! The sweep is "quick" in that each cell runs at most [`MAX_SWEEP_DURATION_S`] of simulated
@@ -10,7 +10,7 @@
 
 use serde::Serialize;
 
-use super::study::parallel::run_each;
+use super::parallel::run_each;
 use crate::solver::{RunObserver, SimError, simulate};
 use crate::spec::{RoadClass, RunSpec};
 

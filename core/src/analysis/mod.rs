@@ -4,6 +4,7 @@ pub mod campbell;
 pub mod contact_map;
 pub mod indices;
 pub mod linear_model;
+pub mod parallel;
 pub mod peaks;
 pub mod rig;
 pub mod shard;

@@ -4,10 +4,10 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
-use super::parallel::run_all;
 use super::spread::Spread;
 use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
+use crate::analysis::parallel::run_all;
 use crate::solver::{RunResult, SimError};
 use crate::spec::{ModelVariant, RunSpec, SpecError};
 

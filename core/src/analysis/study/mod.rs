@@ -18,7 +18,6 @@ pub mod compare;
 mod def;
 mod info;
 pub mod nullable;
-pub mod parallel;
 mod params;
 mod plan;
 mod request;

@@ -218,7 +218,7 @@ impl StudyPlan {
     /// Runs every cell on the available cores (results in grid order), or only `cells`.
     pub fn run_cells(&self, cells: &[usize]) -> Vec<Value> {
         let specs: Vec<usize> = cells.to_vec();
-        super::parallel::run_each_index(&specs, |&k| self.run_cell(k, &mut ()))
+        crate::analysis::parallel::run_each_index(&specs, |&k| self.run_cell(k, &mut ()))
     }
 }
 

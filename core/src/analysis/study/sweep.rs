@@ -4,12 +4,12 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
-use super::parallel::run_all;
 use super::{
     ParamDefault, ParamInfo, ParamKind, ParamRange, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary,
     seeds_param,
 };
 use crate::analysis::indices::{INDEX_INFO, Indices};
+use crate::analysis::parallel::run_all;
 use crate::solver::{RunResult, SimError};
 use crate::spec::{RunSpec, SpecError};
 
