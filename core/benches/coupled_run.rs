@@ -6,8 +6,8 @@
 //! show alone. Compare the cases of one run with each other, not across days.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{RoadClass, RunSpec};
+use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::{RoadClass, RunSpec};
 
 fn coupled_run(c: &mut Criterion) {
     let case = |base: RunSpec| RunSpec {

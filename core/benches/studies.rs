@@ -10,8 +10,8 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hddas_core::analysis::campbell::campbell_cells;
 use hddas_core::analysis::studies::speed_damping_sweep;
-use hddas_core::spec::RunSpec;
-use hddas_core::spec::versions::defaults_of;
+use hddas_core::run_spec::RunSpec;
+use hddas_core::run_spec::versions::defaults_of;
 
 /// Today's defaults and version 4's, with the name suffix of each.
 fn versions() -> [(&'static str, RunSpec); 2] {

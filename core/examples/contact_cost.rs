@@ -4,7 +4,7 @@
 //! `valgrind --tool=callgrind target/debug/examples/contact_cost step-start` and the same with
 //! `dense-output`; it prints the run's indices so the two can be compared.
 
-use hddas_core::spec::{ContactSearch, RoadClass, RunSpec};
+use hddas_core::run_spec::{ContactSearch, RoadClass, RunSpec};
 
 fn main() {
     let search: ContactSearch = match std::env::args().nth(1) {

@@ -12,7 +12,7 @@
 //! `CLOCK_THREAD_CPUTIME_ID`, one run).
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::{CurrentZeroSearch, IndexAveraging, RoadClass, RunSpec};
+use hddas_core::run_spec::{CurrentZeroSearch, IndexAveraging, RoadClass, RunSpec};
 
 fn thread_cpu_s() -> f64 {
     let mut ts = libc_timespec { tv_sec: 0, tv_nsec: 0 };

@@ -4,7 +4,7 @@
 //! web or async code so that tests, benchmarks, the CLI and the server all run the same code.
 //!
 //! Layers, bottom up:
-//! - [`params`] and [`spec`]: the physical parameters and the run spec that describes a run;
+//! - [`params`] and [`run_spec`]: the physical parameters and the run spec that describes a run;
 //! - [`model`]: one physical concept per file (air-gap field, UMP, motor drive, air spring,
 //!   tyre, quarter car, road);
 //! - [`solver`]: the coupled time integration; a run returns the time histories, the window
@@ -20,9 +20,9 @@ pub mod model;
 mod numeric;
 pub mod params;
 pub mod presets;
+pub mod run_spec;
 pub mod solver;
-pub mod spec;
 
 pub use presets::Preset;
+pub use run_spec::{ModelVariant, RoadClass, RunSpec, SpecError};
 pub use solver::{RunObserver, RunOutcome, RunResult, Signal, SignalChunk, SimError, simulate};
-pub use spec::{ModelVariant, RoadClass, RunSpec, SpecError};

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::air_spring::AirSpring;
-use crate::spec::{RoadClass, RunSpec};
+use crate::run_spec::{RoadClass, RunSpec};
 
 /// The paper's named cases, as complete run specs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

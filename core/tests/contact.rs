@@ -2,7 +2,7 @@
 //! dense-output`): the run stops at the instant |e| reaches the air gap, read from the step's
 //! dense output, where versions 1–5 stopped at the first step start in contact.
 
-use hddas_core::spec::{ContactSearch, RoadClass};
+use hddas_core::run_spec::{ContactSearch, RoadClass};
 use hddas_core::{RunSpec, SimError, simulate};
 
 /// (time (s), offset (m)) at which `spec` touches; panics if it does not.

@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use hddas_core::analysis::contact_map::{CONTACT_MAP_SPEEDS_RPM, contact_map, contact_map_base};
-use hddas_core::spec::RoadClass;
+use hddas_core::run_spec::RoadClass;
 use hddas_core::{RunSpec, SimError, simulate};
 
 #[test]

@@ -2,8 +2,8 @@
 //! and the paper's Fig. 11 trends.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{
+use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::{
     CurrentZeroSearch, IndexAveraging, ModelVariant, RoadClass, RoadGenerator, RunSpec, TimeStepRule,
 };
 use hddas_core::{Signal, SimError, simulate};
@@ -317,7 +317,7 @@ fn studies_give_the_same_indices_as_single_runs() {
 
 #[test]
 fn with_a_longitudinal_dof_the_tyre_carries_the_drag() {
-    use hddas_core::spec::LongitudinalModel;
+    use hddas_core::run_spec::LongitudinalModel;
     let spec = RunSpec { longitudinal: LongitudinalModel::VehicleDof, ..RunSpec::default() };
     let r = run(&spec);
     let v = r.histories.after(Signal::VehicleSpeed, spec.transient_s);
@@ -344,7 +344,7 @@ fn with_a_longitudinal_dof_the_tyre_carries_the_drag() {
 /// cannot hold the reference and the vehicle slows through the run. At 800 rpm it follows.
 #[test]
 fn with_the_vehicle_dof_the_drive_runs_out_of_voltage_at_1000_rpm() {
-    use hddas_core::spec::LongitudinalModel;
+    use hddas_core::run_spec::LongitudinalModel;
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
     let base = RunSpec { longitudinal: LongitudinalModel::VehicleDof, damping_ns_per_m: 2300.0, ..RunSpec::default() };
     let u_dc = base.motor.dc_link_voltage_v;

@@ -18,8 +18,8 @@ use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::params::{ContactLength, InverterModel, Slotting, TyreModel};
-use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
+use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
 use hddas_core::{Signal, SimError};
 use serde_json::{Value, json};
 

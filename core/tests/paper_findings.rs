@@ -10,7 +10,7 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
 use hddas_core::analysis::studies::run_all;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
-use hddas_core::spec::versions::defaults_of;
+use hddas_core::run_spec::versions::defaults_of;
 use hddas_core::{ModelVariant, Preset, RoadClass, RunSpec, Signal, simulate};
 
 /// The paper's Fig. 11–12 grid: ISO B, 100–700 rpm in 100 rpm steps.
@@ -205,7 +205,7 @@ fn fig15_driving_force_over_ump_is_far_below_plus_25_db_near_40_hz() {
 /// ≈ +25 dB, by H1 and by the ratio of spectra alike (printed for the table of §9).
 #[test]
 fn fig15_driving_force_over_ump_stays_far_below_plus_25_db_with_the_vehicle_dof() {
-    use hddas_core::spec::LongitudinalModel;
+    use hddas_core::run_spec::LongitudinalModel;
     let spec = RunSpec { longitudinal: LongitudinalModel::VehicleDof, ..Preset::Fig15.spec_over(v2()) };
     let run = simulate(&spec, &mut ()).expect("the Fig. 15 run finishes");
     for estimator in [Estimator::H1, Estimator::SpectrumRatio] {

@@ -10,7 +10,7 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::run_all;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::Slotting;
-use hddas_core::spec::versions::defaults_of;
+use hddas_core::run_spec::versions::defaults_of;
 use hddas_core::{ModelVariant, Preset, RunSpec, Signal, simulate};
 
 /// The speeds of the document's finding-5 table for the mechanisms (rpm).

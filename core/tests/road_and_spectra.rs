@@ -8,7 +8,7 @@ use hddas_core::model::road::{
     REFERENCE_SPATIAL_FREQUENCY_CYCLES_PER_M, RoadProfile, filtered_noise_band_variance_m2, filtered_noise_variance_m2,
     iso8608_band_rms_m, iso8608_psd_m3, iso8608_reference_psd_m3,
 };
-use hddas_core::spec::{RoadClass, RoadGenerator};
+use hddas_core::run_spec::{RoadClass, RoadGenerator};
 use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};

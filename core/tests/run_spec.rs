@@ -2,7 +2,7 @@
 
 use hddas_core::Preset;
 use hddas_core::model::air_spring::AirSpring;
-use hddas_core::spec::{ModelVariant, RoadClass, RunSpec};
+use hddas_core::run_spec::{ModelVariant, RoadClass, RunSpec};
 
 #[test]
 fn defaults_validate_and_expose_the_dashboard_fields() {
@@ -129,7 +129,7 @@ fn the_slip_limited_step_is_the_longest_fraction_of_the_output_period_with_lambd
     for h in [1e-4, 2e-4, 1e-5, 1e-6] {
         assert_eq!(RunSpec { time_step_s: h, ..at(700.0) }.effective_time_step_s(), 1e-3 / (1e-3 / h).round(), "{h}");
     }
-    let fixed = RunSpec { time_step_rule: hddas_core::spec::TimeStepRule::Fixed, ..at(50.0) };
+    let fixed = RunSpec { time_step_rule: hddas_core::run_spec::TimeStepRule::Fixed, ..at(50.0) };
     assert_eq!(fixed.effective_time_step_s(), 1e-3, "a fixed step is taken as it is");
 }
 
@@ -177,13 +177,13 @@ fn field_table_json_lists_every_dashboard_field_with_its_range_and_the_versions(
     assert_eq!(find("seed")["type"], "integer");
     assert!(find("vehicle.sprung_mass_kg").get("control").is_none());
     assert_eq!(schema["defaults"]["speed_rpm"], 500.0);
-    assert_eq!(schema["version"], hddas_core::spec::SPEC_VERSION);
+    assert_eq!(schema["version"], hddas_core::run_spec::SPEC_VERSION);
     assert_eq!(schema["versions"][0]["version"], 1);
 }
 
 #[test]
 fn json_schema_is_standard_with_units_and_labels_as_extensions() {
-    let schema = hddas_core::spec::field_table::json_schema();
+    let schema = hddas_core::run_spec::field_table::json_schema();
     assert_eq!(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
     let speed = &schema["properties"]["speed_rpm"];
     assert_eq!(

@@ -9,8 +9,8 @@
 
 use std::cell::Cell;
 
-use hddas_core::spec::CostBudget;
-use hddas_core::spec::field_table::{FieldKind, fields};
+use hddas_core::run_spec::CostBudget;
+use hddas_core::run_spec::field_table::{FieldKind, fields};
 use hddas_core::{RunSpec, SimError, simulate};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -112,7 +112,7 @@ fn every_accepted_spec_runs_to_its_end_with_finite_results_or_a_typed_error() {
                 Err(err) => {
                     refused.set(refused.get() + 1);
                     prop_assert!(
-                        hddas_core::spec::field_table::field(&err.field).is_some(),
+                        hddas_core::run_spec::field_table::field(&err.field).is_some(),
                         "refused naming `{}`, not a field: {err}",
                         err.field
                     );

@@ -8,8 +8,8 @@
 //! read with their frozen defaults and must give the golden runs' indices exactly.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
-use hddas_core::spec::{ContactSearch, CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
+use hddas_core::run_spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
+use hddas_core::run_spec::{ContactSearch, CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
@@ -226,7 +226,7 @@ fn the_current_version_is_frozen() {
         frozen,
         RunSpec::default(),
         "a default changed without a new run-spec version: freeze the new defaults as \
-         core/spec-versions/v{}.json and bump SPEC_VERSION (see core/src/spec/versions.rs)",
+         core/spec-versions/v{}.json and bump SPEC_VERSION (see core/src/run_spec/versions.rs)",
         SPEC_VERSION + 1
     );
 }

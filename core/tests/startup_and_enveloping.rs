@@ -10,8 +10,8 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::spectrum::welch_psd;
 use hddas_core::model::road::RoadProfile;
 use hddas_core::model::tire_enveloping::ContactPatchAverage;
-use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{RoadClass, RoadEnveloping, RoadGenerator};
+use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::{RoadClass, RoadEnveloping, RoadGenerator};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError, simulate};
 
 /// Keeps the eccentricity of every chunk, so a run that fails still shows its first moments.

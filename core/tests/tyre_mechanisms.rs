@@ -8,8 +8,8 @@ use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::studies::run_all;
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
 use hddas_core::params::{ContactLength, TyreModel};
-use hddas_core::spec::versions::defaults_of;
-use hddas_core::spec::{LongitudinalModel, TimeStepRule};
+use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::{LongitudinalModel, TimeStepRule};
 use hddas_core::{ModelVariant, RunSpec, Signal, simulate};
 
 fn v2() -> RunSpec {

@@ -14,8 +14,8 @@ use hddas_core::model::pm_field::pm_gap_field;
 use hddas_core::model::slot_permeance::{SLOT_HARMONICS, SlotPermeance};
 use hddas_core::model::ump_model::UmpModel;
 use hddas_core::params::{MU0_H_PER_M, MotorParams, Slotting};
-use hddas_core::spec::RoadGenerator;
-use hddas_core::spec::versions::defaults_of;
+use hddas_core::run_spec::RoadGenerator;
+use hddas_core::run_spec::versions::defaults_of;
 use hddas_core::{RunSpec, Signal, simulate};
 
 fn slotted() -> MotorParams {

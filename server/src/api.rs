@@ -26,7 +26,7 @@ use crate::state::AppState;
 /// doc comments as `description`, and the extension keywords `x-unit`, `x-label`,
 /// `x-control`, `x-suggestions` and (at the top) `x-version`.
 pub async fn schema() -> Json<&'static Value> {
-    Json(hddas_core::spec::field_table::json_schema())
+    Json(hddas_core::run_spec::field_table::json_schema())
 }
 
 /// One entry of `GET /api/presets`.

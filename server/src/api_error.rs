@@ -3,7 +3,7 @@
 use axum::Json;
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use hddas_core::spec::BudgetError;
+use hddas_core::run_spec::BudgetError;
 use hddas_core::{SimError, SpecError};
 use serde_json::{Value, json};
 

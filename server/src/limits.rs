@@ -6,7 +6,7 @@
 use std::time::Duration;
 
 use clap::Args;
-use hddas_core::spec::CostBudget;
+use hddas_core::run_spec::CostBudget;
 
 use crate::client_key::ClientPrefixes;
 use crate::memory_budget::{MB, MemoryBudget, fixed_bytes};
@@ -328,8 +328,8 @@ mod tests {
         let share = limits.memory_budget().share();
         let base = hddas_core::RunSpec::default();
         // Every version's defaults: a share link of an older version opens its studies too.
-        for (v, study) in (1..=hddas_core::spec::SPEC_VERSION).flat_map(|v| Study::ALL.map(|s| (v, s))) {
-            let base = hddas_core::spec::versions::defaults_of(v).unwrap();
+        for (v, study) in (1..=hddas_core::run_spec::SPEC_VERSION).flat_map(|v| Study::ALL.map(|s| (v, s))) {
+            let base = hddas_core::run_spec::versions::defaults_of(v).unwrap();
             let plan = StudyRequest::defaults(study).plan(&base).unwrap();
             let cost = plan.check_cost(limits.max_study_cost).unwrap();
             let running = crate::memory_budget::run_bytes(&plan.cells[0]) * limits.client_slots() as u64;
@@ -343,8 +343,8 @@ mod tests {
             );
             assert!(plan.retained_bytes() + running <= share, "{}", study.name());
         }
-        for v in 1..=hddas_core::spec::SPEC_VERSION {
-            let base = hddas_core::spec::versions::defaults_of(v).unwrap();
+        for v in 1..=hddas_core::run_spec::SPEC_VERSION {
+            let base = hddas_core::run_spec::versions::defaults_of(v).unwrap();
             let map = check_contact_map_cost(&contact_map_base(&base), limits.max_study_cost).unwrap();
             println!("v{v} contact map: {map} steps");
         }
@@ -352,8 +352,8 @@ mod tests {
         // The costly map: 8 M steps a cell.
         let fine = hddas_core::RunSpec {
             time_step_s: 0.00000125,
-            time_step_rule: hddas_core::spec::TimeStepRule::Fixed,
-            ..hddas_core::spec::versions::defaults_of(5).unwrap()
+            time_step_rule: hddas_core::run_spec::TimeStepRule::Fixed,
+            ..hddas_core::run_spec::versions::defaults_of(5).unwrap()
         };
         assert!(check_contact_map_cost(&contact_map_base(&fine), limits.max_study_cost).is_err());
     }

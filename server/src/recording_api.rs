@@ -51,7 +51,7 @@ mod handlers {
     use axum::http::{HeaderValue, StatusCode, header};
     use axum::response::{IntoResponse, Response};
     use axum::{Extension, Json};
-    use hddas_core::spec::RunCost;
+    use hddas_core::run_spec::RunCost;
     use hddas_core::{RunObserver, RunResult, RunSpec, SignalChunk, SimError, simulate};
     use serde_json::{Value, json};
     use tokio::time::Instant;
@@ -88,7 +88,7 @@ mod handlers {
         hddas_core::SpecError,
         SimError,
         crate::run_slots::JobPanicked,
-        hddas_core::spec::BudgetError,
+        hddas_core::run_spec::BudgetError,
         crate::run_slots::RunRefused
     );
 

@@ -1,6 +1,6 @@
 //! The share-link query string of a spec: `v=<run-spec version>` and then the fields that
 //! differ from that version's defaults, as `name=value` pairs joined by `&`, so `/?<query>`
-//! reproduces the run today and after the defaults change (see `hddas_core::spec::versions`).
+//! reproduces the run today and after the defaults change (see `hddas_core::run_spec::versions`).
 
 use hddas_core::RunSpec;
 use percent_encoding::{AsciiSet, NON_ALPHANUMERIC, utf8_percent_encode};
@@ -10,7 +10,7 @@ use percent_encoding::{AsciiSet, NON_ALPHANUMERIC, utf8_percent_encode};
 const QUERY_ESCAPED: &AsciiSet = &NON_ALPHANUMERIC.remove(b'-').remove(b'_').remove(b'.').remove(b'~');
 
 /// `v=2&damping_ns_per_m=3600&seed=7` for a spec that differs from the defaults in those two
-/// fields; `v=2` for the default spec (2 being the current [`hddas_core::spec::SPEC_VERSION`]).
+/// fields; `v=2` for the default spec (2 being the current [`hddas_core::run_spec::SPEC_VERSION`]).
 pub fn share_query(spec: &RunSpec) -> String {
     spec.to_link_pairs()
         .iter()
@@ -36,14 +36,14 @@ mod tests {
 
     #[test]
     fn default_spec_has_only_the_version() {
-        assert_eq!(share_query(&RunSpec::default()), format!("v={}", hddas_core::spec::SPEC_VERSION));
+        assert_eq!(share_query(&RunSpec::default()), format!("v={}", hddas_core::run_spec::SPEC_VERSION));
     }
 
     #[test]
     fn changed_fields_round_trip_through_from_link_pairs() {
         let spec = RunSpec { damping_ns_per_m: 3600.0, seed: 7, ..RunSpec::default() };
         let q = share_query(&spec);
-        assert!(q.starts_with(&format!("v={}&", hddas_core::spec::SPEC_VERSION)), "{q}");
+        assert!(q.starts_with(&format!("v={}&", hddas_core::run_spec::SPEC_VERSION)), "{q}");
         assert!(q.contains("damping_ns_per_m=3600"), "{q}");
         assert!(q.contains("seed=7"), "{q}");
         let pairs: Vec<(&str, &str)> = q.split('&').filter_map(|p| p.split_once('=')).collect();

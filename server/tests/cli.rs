@@ -54,7 +54,7 @@ fn simulate_json_report_matches_a_direct_run() {
     let query = link.strip_prefix("http://127.0.0.1:8080/?").unwrap_or_else(|| panic!("{link}"));
     assert_eq!(query, report["query"].as_str().unwrap());
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-    assert_eq!(pairs[0], ("v", hddas_core::spec::SPEC_VERSION.to_string().as_str()));
+    assert_eq!(pairs[0], ("v", hddas_core::run_spec::SPEC_VERSION.to_string().as_str()));
     assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec);
 }
 

@@ -21,7 +21,7 @@ async fn the_contact_map_of_a_run_is_served_and_cached_by_its_settings_without_s
     assert_eq!(map["held_fixed"]["varied"], serde_json::json!(["speed_rpm", "road_class"]));
     eprintln!("contact map over HTTP: {} runs in {} s", map["runs"], map["wall_time_s"]);
     // The same cells as the core's sweep, over the version-2 defaults the query names.
-    let spec = RunSpec { damping_ns_per_m: 3000.0, ..hddas_core::spec::versions::defaults_of(2).unwrap() };
+    let spec = RunSpec { damping_ns_per_m: 3000.0, ..hddas_core::run_spec::versions::defaults_of(2).unwrap() };
     let want = serde_json::to_value(contact_map(&spec).unwrap()).unwrap();
     assert_eq!(map["cells"], want["cells"]);
     let touching = map["cells"].as_array().unwrap().iter().filter(|c| c["contact_time_s"].is_number()).count();

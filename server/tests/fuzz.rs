@@ -12,7 +12,7 @@
 use std::path::PathBuf;
 
 use hddas_core::RunSpec;
-use hddas_core::spec::field_table::fields;
+use hddas_core::run_spec::field_table::fields;
 use hddas_server::recording_api::specs_from_pairs;
 use hddas_server::ws::messages::ClientMessage;
 use proptest::prelude::*;

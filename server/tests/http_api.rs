@@ -14,11 +14,11 @@ async fn schema_endpoint_serves_the_run_spec_schema() {
     assert_eq!(res.status, 200);
     assert_eq!(res.header("content-type"), Some("application/json"));
     let schema = res.json();
-    assert_eq!(&schema, hddas_core::spec::field_table::json_schema());
+    assert_eq!(&schema, hddas_core::run_spec::field_table::json_schema());
     assert_eq!(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
     assert_eq!(schema["properties"]["damping_ns_per_m"]["x-unit"], "N·s/m");
     assert_eq!(schema["properties"]["damping_ns_per_m"]["maximum"], 10_000.0);
-    assert_eq!(schema["x-version"], hddas_core::spec::SPEC_VERSION);
+    assert_eq!(schema["x-version"], hddas_core::run_spec::SPEC_VERSION);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -31,7 +31,7 @@ async fn presets_endpoint_lists_every_preset_with_a_query_that_reproduces_it() {
         assert_eq!(entry["name"], preset.name());
         let query = entry["query"].as_str().unwrap();
         let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
-        assert!(query.starts_with(&format!("v={}", hddas_core::spec::SPEC_VERSION)), "{query}");
+        assert!(query.starts_with(&format!("v={}", hddas_core::run_spec::SPEC_VERSION)), "{query}");
         assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), preset.spec(), "{}: {query}", preset.name());
         // Same text parsed the same way (serde_json's float parsing is not the point here).
         let expected: serde_json::Value =

@@ -216,7 +216,7 @@ async fn a_sweep_streams_its_cells_and_twice_or_by_its_canonical_query_gives_the
         // of the fields that changed since (e.g. the time step) written out.
         canonical.starts_with(&format!(
             "study=sweep&speeds_rpm=200,900&dampings_ns_per_m=2300&seeds=3,4&v={}&",
-            hddas_core::spec::versions::SPEC_VERSION
+            hddas_core::run_spec::versions::SPEC_VERSION
         )),
         "{canonical}"
     );

@@ -41,7 +41,7 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     let mut names: Vec<&str> = pairs.iter().map(|(k, _)| *k).collect();
     names.sort_unstable();
     assert_eq!(names, ["damping_ns_per_m", "duration_s", "seed", "transient_s", "v"], "{query}");
-    assert_eq!(pairs[0], ("v", hddas_core::spec::SPEC_VERSION.to_string().as_str()), "the version comes first");
+    assert_eq!(pairs[0], ("v", hddas_core::run_spec::SPEC_VERSION.to_string().as_str()), "the version comes first");
     assert_eq!(RunSpec::from_link_pairs(pairs).unwrap(), spec, "the share query reproduces the spec");
     let total = accepted["total_samples"].as_u64().unwrap() as usize;
     assert_eq!(total, direct.histories.len());
@@ -358,7 +358,7 @@ async fn a_run_takes_dotted_names_nested_groups_and_a_version() {
     let pairs: Vec<(&str, &str)> = query.split('&').filter_map(|p| p.split_once('=')).collect();
     let expected = RunSpec::from_link_pairs(pairs).unwrap();
     // Version 2's defaults: its 0.2 ms fixed step, not today's 1 ms slip-limited one.
-    assert_eq!((expected.time_step_s, expected.time_step_rule), (2.0e-4, hddas_core::spec::TimeStepRule::Fixed));
+    assert_eq!((expected.time_step_s, expected.time_step_rule), (2.0e-4, hddas_core::run_spec::TimeStepRule::Fixed));
     assert_eq!((expected.vehicle.sprung_mass_kg, expected.motor.turns_per_coil), (300.0, 9));
     let accepted = run.accepted.expect("accepted");
     assert_eq!(accepted["spec"], serde_json::to_value(&expected).unwrap());
@@ -389,7 +389,7 @@ async fn a_run_takes_dotted_names_nested_groups_and_a_version() {
 async fn spec_errors_carry_the_value_and_the_range_in_the_words_of_http() {
     let addr = start_server().await;
     let (mut ws, _) = connect(addr).await;
-    let version = hddas_core::spec::SPEC_VERSION;
+    let version = hddas_core::run_spec::SPEC_VERSION;
     let cases = [
         (json!({ "damping_ns_per_m": "abc" }), "damping_ns_per_m=abc"),
         (json!({ "vehicle.sprung_mass_kg": 5 }), "vehicle.sprung_mass_kg=5"),
@@ -425,7 +425,7 @@ async fn spec_errors_carry_the_value_and_the_range_in_the_words_of_http() {
     assert_eq!((err["field"].as_str(), err["value"].as_str()), (Some("duration_s"), Some("1")), "{err}");
     assert_eq!(err["allowed"], "at least transient_s + 0.5 s = 2.5 s");
     assert_eq!(err["rule"], "transient-ends-before-the-run");
-    let rule = hddas_core::spec::field_rules::rule("transient-ends-before-the-run").unwrap();
+    let rule = hddas_core::run_spec::field_rules::rule("transient-ends-before-the-run").unwrap();
     assert!(err["message"].as_str().unwrap().contains(rule.text), "{err}");
     assert!(err["message"].as_str().unwrap().contains("transient_s left at its default"), "{err}");
     // An unknown `v` is refused with the share link's words.

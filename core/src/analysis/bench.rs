@@ -77,7 +77,7 @@ mod tests {
     use crate::analysis::linear_model::LinearModel;
     use crate::analysis::spectrum::amplitude_spectrum;
     use crate::presets::Preset;
-    use crate::spec::RunSpec;
+    use crate::run_spec::RunSpec;
 
     /// Tolerance: the peak of a resonance of damping ratio ζ lies within its half-power
     /// half-width ζ f_n of f_n (the road's spectrum and the f² of acceleration shift it inside

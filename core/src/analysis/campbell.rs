@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use super::linear_model::LinearModel;
 use super::spectrum::welch_psd;
 use super::studies::run_each;
+use crate::run_spec::RunSpec;
 use crate::solver::{Signal, simulate};
-use crate::spec::RunSpec;
 
 /// The signals of the diagram, in table order.
 pub const CAMPBELL_SIGNALS: [Signal; 4] =

@@ -11,8 +11,8 @@
 use serde::Serialize;
 
 use super::studies::run_each;
+use crate::run_spec::{RoadClass, RunSpec};
 use crate::solver::{RunObserver, SimError, simulate};
-use crate::spec::{RoadClass, RunSpec};
 
 /// Motor speeds of the map's rows (rpm), across the spec's allowed 50–1000 rpm.
 pub const CONTACT_MAP_SPEEDS_RPM: [f64; 7] = [50.0, 100.0, 200.0, 300.0, 500.0, 700.0, 1000.0];
@@ -66,10 +66,10 @@ pub fn contact_map_specs(base: &RunSpec) -> Vec<RunSpec> {
 }
 
 /// Refuses the map of `base` ([`contact_map_base`]) if its cells together cost more than
-/// `max_steps` solver steps (each as [`RunCost::compute_steps`](crate::spec::RunCost) counts it),
+/// `max_steps` solver steps (each as [`RunCost::compute_steps`](crate::run_spec::RunCost) counts it),
 /// naming the fields of a cell's cost; else gives the cost. Nothing is run.
-pub fn check_contact_map_cost(base: &RunSpec, max_steps: u64) -> Result<u64, crate::spec::BudgetError> {
-    use crate::spec::{BudgetError, BudgetLimit, RunCost};
+pub fn check_contact_map_cost(base: &RunSpec, max_steps: u64) -> Result<u64, crate::run_spec::BudgetError> {
+    use crate::run_spec::{BudgetError, BudgetLimit, RunCost};
     let specs = contact_map_specs(base);
     let cost = specs.iter().fold(0u64, |sum, s| sum.saturating_add(RunCost::of(s).compute_steps()));
     if cost <= max_steps {

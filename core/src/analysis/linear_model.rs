@@ -34,7 +34,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::model::air_spring::AirSpring;
-use crate::spec::{ModelVariant, RunSpec};
+use crate::run_spec::{ModelVariant, RunSpec};
 
 /// How a damped mode moves: the form of its eigenvalues of the state matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -739,7 +739,7 @@ impl RingRotation {
         let slip_denominator = speed.max(v.slip_min_speed_mps);
         let cs = v.slip_stiffness_n();
         let r = v.rolling_radius_m;
-        let vehicle_dof = spec.longitudinal == crate::spec::LongitudinalModel::VehicleDof;
+        let vehicle_dof = spec.longitudinal == crate::run_spec::LongitudinalModel::VehicleDof;
         // The steady command, as the run starts (`Plant::initial_state`): the current that
         // carries the tyre's moment and the drag, and the voltage that drives it.
         let omega = speed / r;

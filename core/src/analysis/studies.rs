@@ -6,8 +6,8 @@
 use serde::Serialize;
 
 use super::indices::Indices;
+use crate::run_spec::{ModelVariant, RunSpec};
 use crate::solver::{SimError, simulate};
-use crate::spec::{ModelVariant, RunSpec};
 
 /// One grid point of a speed × damping study.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -14,7 +14,7 @@ use crate::model::tire_model::TireModel;
 use crate::model::tread_ring::TreadRing;
 use crate::model::ump_model::{UmpModel, shared_ump_model};
 use crate::params::{InverterModel, TyreModel, VehicleParams};
-use crate::spec::{ContactSearch, CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
+use crate::run_spec::{ContactSearch, CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
 
 // State vector layout.
 pub(super) const ZS: usize = 0;
@@ -448,7 +448,7 @@ pub(super) fn stator_offset_m(eccentricity_m: f64, runout_m: f64, rotor_angle_ra
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::RoadGenerator;
+    use crate::run_spec::RoadGenerator;
 
     fn rigid_ring_spec(longitudinal: LongitudinalModel) -> RunSpec {
         let mut spec = RunSpec { road_generator: RoadGenerator::Flat, longitudinal, ..RunSpec::default() };

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::plant::{Aux, E_CU, E_DC, E_EM, IA, OMEGA, Plant, State, THETA, VEH_V, ZR, ZS, ZST, stator_offset_m};
 use super::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories, WindowIntegrals};
-use crate::spec::{IndexAveraging, RunSpec, SpecError};
+use crate::run_spec::{IndexAveraging, RunSpec, SpecError};
 
 /// Receives the run as it is computed.
 pub trait RunObserver {

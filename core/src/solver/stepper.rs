@@ -7,7 +7,7 @@ use super::plant::{
     VST, ZR, ZS, ZST, stator_offset_m,
 };
 use crate::model::commutation::next_boundary_rad;
-use crate::spec::{ContactSearch, CurrentZeroSearch};
+use crate::run_spec::{ContactSearch, CurrentZeroSearch};
 
 /// Where a step's dense output reached the air gap (run-spec version 6 on): the instant (s)
 /// and the stator's offset from the rotor's magnetic centre there (m), the gap to rounding.

@@ -10,7 +10,7 @@ use clap::Args;
 use hddas_core::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_PROMINENCE_DB, bench_report};
 use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 

@@ -10,7 +10,7 @@ use hddas_core::analysis::campbell::{
 };
 use hddas_core::analysis::study::campbell::{CampbellCell as StudyCell, speeds_between};
 use hddas_core::analysis::study::{Study, StudyRequest};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 

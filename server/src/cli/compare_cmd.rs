@@ -8,7 +8,7 @@ use hddas_core::analysis::indices::INDEX_INFO;
 use hddas_core::analysis::studies::ModelComparison;
 use hddas_core::analysis::study::compare::CompareCell;
 use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 

@@ -1,14 +1,14 @@
 //! The options that name a run spec, shared by every command that runs or analyses one. Besides
 //! `--spec`, `--preset` and `--set`, every field of the run spec is a flag of its own
 //! (`--speed-rpm`, `--vehicle.sprung-mass-kg`), generated from the spec's field table
-//! (`hddas_core::spec::field_table`): its help text, unit, range and default are the ones the
+//! (`hddas_core::run_spec::field_table`): its help text, unit, range and default are the ones the
 //! field declares, so a new field is a new flag without an edit here.
 
 use std::path::PathBuf;
 
 use clap::{Arg, ArgAction, ArgMatches, Command, FromArgMatches};
-use hddas_core::spec::MAX_SPEC_BYTES;
-use hddas_core::spec::field_table::{FieldInfo, fields};
+use hddas_core::run_spec::MAX_SPEC_BYTES;
+use hddas_core::run_spec::field_table::{FieldInfo, fields};
 use hddas_core::{Preset, RunSpec};
 
 use super::CliError;
@@ -164,9 +164,9 @@ impl SpecArgs {
             // Clap refuses `--link` beside `--spec-version`, `--spec` and `--preset`.
             None if self.link.is_some() => super::link_args::parse_link(self.link.as_deref().unwrap_or(""))?.spec()?,
             None => RunSpec::default(),
-            Some(version) => hddas_core::spec::versions::defaults_of(version).ok_or_else(|| {
+            Some(version) => hddas_core::run_spec::versions::defaults_of(version).ok_or_else(|| {
                 let known: Vec<String> =
-                    hddas_core::spec::versions::known_versions().iter().map(u32::to_string).collect();
+                    hddas_core::run_spec::versions::known_versions().iter().map(u32::to_string).collect();
                 CliError::Usage(format!(
                     "--spec-version {version}: not a run-spec version this hddas knows ({})",
                     known.join(", ")
@@ -243,7 +243,7 @@ fn located(path: &std::path::Path, text: &str, err: serde_path_to_error::Error<s
         "JSON (RFC 8259): an object of the run spec's fields".to_string()
     } else {
         // The field's own range or choices, as a flag's help gives them.
-        hddas_core::spec::field_table::fields()
+        hddas_core::run_spec::field_table::fields()
             .iter()
             .find(|f| f.name == field)
             .map_or_else(|| "a field of the run spec (see `--help`)".to_string(), |f| f.allowed())
@@ -288,8 +288,8 @@ mod tests {
 
     #[test]
     fn a_spec_version_starts_from_its_frozen_defaults_and_a_file_over_it_keeps_them() {
-        use hddas_core::spec::CurrentZeroSearch;
-        use hddas_core::spec::versions::defaults_of;
+        use hddas_core::run_spec::CurrentZeroSearch;
+        use hddas_core::run_spec::versions::defaults_of;
         // Version 2's defaults with the fields added since at what version 2 did.
         assert_eq!(parse(&["--spec-version", "2"]).build().unwrap(), defaults_of(2).unwrap());
         let v2 = parse(&["--spec-version", "2", "--speed-rpm", "700"]).build().unwrap();

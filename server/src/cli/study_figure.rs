@@ -27,8 +27,8 @@
 use std::fmt::Write as _;
 
 use base64::Engine as _;
+use hddas_core::run_spec::RunSpec;
 use hddas_core::solver::Signal;
-use hddas_core::spec::RunSpec;
 
 use super::CliError;
 use super::text_metrics::{ASCENT_EM, DESCENT_EM, text_width_px};

@@ -7,7 +7,7 @@ use clap::Args;
 use hddas_core::analysis::indices::INDEX_INFO;
 use hddas_core::analysis::study::spread::Spread;
 use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 

@@ -10,7 +10,7 @@ use hddas_core::analysis::spectrum::to_db;
 use hddas_core::analysis::study::transmissibility::{LINEAR_FRF_POINTS, RESPONSES, TRANSMISSIBILITY_BAND_HZ};
 use hddas_core::analysis::study::{Study, StudyPlan, StudyRequest};
 use hddas_core::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 

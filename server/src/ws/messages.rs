@@ -66,9 +66,9 @@ impl ClientMessage {
 /// The spec a `run` message names: its `spec` read over the defaults of its `v` (this build's
 /// version without one), with the share link's words for a `v` this server does not know.
 pub fn run_spec_of(v: Option<&Value>, spec: Option<&Value>) -> Result<RunSpec, SpecError> {
-    use hddas_core::spec::versions::{defaults_of, parse_version};
+    use hddas_core::run_spec::versions::{defaults_of, parse_version};
     let version = match v {
-        None | Some(Value::Null) => hddas_core::spec::SPEC_VERSION,
+        None | Some(Value::Null) => hddas_core::run_spec::SPEC_VERSION,
         Some(Value::String(text)) => parse_version(Some(text))?,
         Some(other) => parse_version(Some(&other.to_string()))?,
     };

@@ -16,7 +16,7 @@ use crate::connections::Connection;
 use crate::state::AppState;
 
 /// Largest client message the protocol accepts (bytes); longer ones get a protocol error.
-pub const MAX_CLIENT_MESSAGE_BYTES: usize = hddas_core::spec::MAX_SPEC_BYTES;
+pub const MAX_CLIENT_MESSAGE_BYTES: usize = hddas_core::run_spec::MAX_SPEC_BYTES;
 
 /// Messages longer than this are not even buffered: the connection is closed. Kept well
 /// above [`MAX_CLIENT_MESSAGE_BYTES`] so that a slightly oversized message is answered with

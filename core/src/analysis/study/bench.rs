@@ -14,8 +14,8 @@ use crate::analysis::bench::{BENCH_BAND_HZ, BENCH_DEFAULT_DURATION_S, PEAK_MIN_P
 use crate::analysis::linear_model::LinearModel;
 use crate::analysis::peaks::{Peak, find_peaks};
 use crate::presets::Preset;
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Bench,

@@ -10,8 +10,8 @@ use crate::analysis::campbell::{
     CAMPBELL_SEGMENT_S, CAMPBELL_SIGNALS, CampbellCell as CoreCell, campbell_asd, campbell_frequencies_hz,
     mean_over_seeds, natural_frequencies_hz, rotor_orders_hz,
 };
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Campbell,

@@ -7,8 +7,8 @@ use serde_json::{Map, Value, json};
 use super::spread::Spread;
 use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
+use crate::run_spec::{ModelVariant, RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{ModelVariant, RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Compare,

@@ -25,10 +25,10 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value, json};
 
+use crate::run_spec::field_table;
+use crate::run_spec::range_text;
+use crate::run_spec::{BudgetError, BudgetLimit, RunCost, RunSpec, SpecError};
 use crate::solver::{RunObserver, RunResult, SimError, simulate};
-use crate::spec::field_table;
-use crate::spec::range_text;
-use crate::spec::{BudgetError, BudgetLimit, RunCost, RunSpec, SpecError};
 
 /// Most cells (runs) one study may have: the default Campbell diagram has 305; 2000 runs of
 /// 10 s are about a minute of a 2-core machine.

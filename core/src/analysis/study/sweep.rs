@@ -9,8 +9,8 @@ use super::{
     seeds_param,
 };
 use crate::analysis::indices::{INDEX_INFO, Indices};
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Sweep,

@@ -12,8 +12,8 @@ use super::{
 };
 use crate::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use crate::analysis::transmissibility::{Estimator, Excitation, run_transmissibility};
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, Signal, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Transmissibility,

@@ -10,7 +10,7 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use super::run_spec::{RunSpec, TimeStepRule};
+use super::definition::{RunSpec, TimeStepRule};
 use super::spec_error::SpecError;
 use crate::params::{MotorParams, Slotting, TyreModel};
 

@@ -252,7 +252,7 @@ mod tests {
     #[test]
     fn default_spec_costs_its_steps_and_samples() {
         // Version 2's defaults: 10 s at the 0.2 ms step, 1 kHz output.
-        let c = RunCost::of(&crate::spec::versions::defaults_of(2).unwrap());
+        let c = RunCost::of(&crate::run_spec::versions::defaults_of(2).unwrap());
         assert_eq!(c.steps, 50_000);
         assert_eq!(c.samples, 10_000);
         assert_eq!(c.signals, SIGNAL_COUNT as u64);
