@@ -23,7 +23,6 @@ cargo build --release -p hddas
 # resolve features without the dev-dependencies and rebuild much of the Rerun SDK for nothing.
 # `--include-ignored`: the load test (its bounds are the release server's) runs here only.
 HDDAS_LOAD_SERVER="$PWD/target/release/hddas" cargo test --workspace --features hddas/rerun -- --include-ignored
-cargo test -p hddas-core --features altered-defaults --test spec_versions
 bash scripts/check-web.sh
 rounds="${HDDAS_E2E_ROUNDS:-5}"
 for round in $(seq 1 "$rounds"); do

@@ -3,10 +3,9 @@
 //! or the spec must not move a single bit of these; a change of physics must rewrite the file
 //! on purpose and say why.
 //!
-//! Every case is a spec of one run-spec version, over that version's frozen defaults: the first
-//! nine are version 1 (written before the start-up ramp and tyre enveloping existed, which
-//! version 1 does not have), the `v2-` cases version 2, the `v3-` cases version 3, the `v4-`
-//! cases version 4, the `v5-` cases version 5, the `v6-` cases version 6; a case that ends in
+//! Every case is a spec of one run-spec version, over that version's frozen defaults (its golden
+//! set, [`golden_set`]): the first nine are version 1 (written before the start-up ramp and tyre
+//! enveloping existed, which version 1 does not have), the `vN-` cases version N; a case that ends in
 //! rotor–stator contact keeps the error instead of indices and outcome. `HDDAS_BLESS_GOLDEN=1 cargo test -p
 //! hddas-core --test golden` adds the cases missing from the file and leaves the others as they
 //! are; `HDDAS_BLESS_GOLDEN=all` rewrites every case.
@@ -18,24 +17,34 @@ use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
 use hddas_core::params::{ContactLength, InverterModel, Slotting, TyreModel};
-use hddas_core::run_spec::versions::defaults_of;
+use hddas_core::run_spec::versions::{VERSIONS, defaults_of};
 use hddas_core::run_spec::{LongitudinalModel, ModelVariant, RoadClass, RoadEnveloping, RoadGenerator, RunSpec};
 use hddas_core::{Signal, SimError};
 use serde_json::{Value, json};
 
 const GOLDEN_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/runs.json");
 
-/// The cases, with their run-spec version: every model variant, road generator, inverter and
-/// longitudinal model, the bench preset and a Fig. 11 corner (version 1); the defaults, tyre
-/// enveloping with a tyre damper, and a harmonic road with the vehicle DOF (version 2).
+/// The cases, with their run-spec version: every version of the table, with its golden set.
 fn cases() -> Vec<(&'static str, u32, RunSpec)> {
-    let mut out: Vec<(&'static str, u32, RunSpec)> = v1_cases().into_iter().map(|(n, s)| (n, 1, s)).collect();
-    out.extend(v2_cases().into_iter().map(|(n, s)| (n, 2, s)));
-    out.extend(v3_cases().into_iter().map(|(n, s)| (n, 3, s)));
-    out.extend(v4_cases().into_iter().map(|(n, s)| (n, 4, s)));
-    out.extend(v5_cases().into_iter().map(|(n, s)| (n, 5, s)));
-    out.extend(v6_cases().into_iter().map(|(n, s)| (n, 6, s)));
-    out
+    VERSIONS
+        .iter()
+        .flat_map(|v| golden_set(v.number).into_iter().map(move |(name, spec)| (name, v.number, spec)))
+        .collect()
+}
+
+/// Each version's golden runs, over its frozen defaults: every model variant, road generator,
+/// inverter and longitudinal model, the bench preset and a Fig. 11 corner (version 1); then what
+/// each later version changed or added. A new version adds its set here.
+fn golden_set(version: u32) -> Vec<(&'static str, RunSpec)> {
+    match version {
+        1 => v1_cases(),
+        2 => v2_cases(),
+        3 => v3_cases(),
+        4 => v4_cases(),
+        5 => v5_cases(),
+        6 => v6_cases(),
+        _ => panic!("run-spec version {version} has no golden runs: add its set to `golden_set`"),
+    }
 }
 
 /// Version 6 (contact located at the root of the dense output): the defaults, which do not

@@ -1,15 +1,20 @@
 //! Share links that last: a link names the run-spec version whose defaults it was written
-//! against, every published version's defaults are frozen in `core/spec-versions/`, and a link
-//! of an older version reproduces its run bit for bit after the defaults have moved on.
+//! against, every version's defaults are frozen (`core/spec-versions/`), one table lists the
+//! versions (`VERSIONS`), and a link of an older version reproduces its run bit for bit after the
+//! defaults have moved on.
 //!
-//! Two builds run this file: the normal one (version 6), and a test build whose defaults differ
-//! from version 6 (`cargo test -p hddas-core --features altered-defaults --test spec_versions`,
-//! damping 2600 instead of 2300 N·s/m, version 7). In both, the links of versions 1 to 6 are
-//! read with their frozen defaults and must give the golden runs' indices exactly.
+//! The checks are written once, for any version table: [`check_table`] (the frozen files against
+//! the migrations and the table's list of changed defaults) and [`golden_runs_read_through_links`]
+//! (every golden run of every version, written as that version's link, reads back to its spec,
+//! and each version's first golden run reproduces bit for bit). They run over this build's table
+//! and over a table with a fake version 7 that changes a default, as the next version would.
+//! `docs/spec-versions.md` is generated from the table and checked here.
 
 use hddas_core::analysis::indices::Indices;
-use hddas_core::run_spec::versions::{PUBLISHED, SPEC_VERSION, added_fields, defaults_of, known_versions};
-use hddas_core::run_spec::{ContactSearch, CurrentZeroSearch, IndexAveraging, RoadEnveloping, TimeStepRule};
+use hddas_core::run_spec::RoadEnveloping;
+use hddas_core::run_spec::versions::{
+    SPEC_VERSION, SpecJson, VERSIONS, Version, defaults_in, defaults_of, frozen_json, known_versions,
+};
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
 
@@ -17,218 +22,253 @@ fn golden() -> Value {
     serde_json::from_str(include_str!("golden/runs.json")).unwrap()
 }
 
-/// Removes the field at a dotted path (`motor.slotting`) from a spec's JSON, if it is there.
-fn remove_dotted(spec: &mut Value, dotted: &str) {
-    let mut keys: Vec<&str> = dotted.split('.').collect();
-    let leaf = keys.pop().unwrap();
-    let parent = keys.into_iter().try_fold(spec, |v, k| v.get_mut(k));
-    if let Some(Value::Object(map)) = parent {
-        map.remove(leaf);
+/// A golden case's run-spec version (version-1 cases were written before cases carried one).
+fn version_of(case: &Value) -> u32 {
+    case["spec_version"].as_u64().unwrap_or(1) as u32
+}
+
+/// A golden case's spec, read over its version's defaults (a version-1 case predates the fields
+/// added later, which its version's defaults give).
+fn golden_spec(case: &Value) -> RunSpec {
+    let mut full = serde_json::to_value(defaults_of(version_of(case)).unwrap()).unwrap();
+    overlay(&mut full, &case["spec"]);
+    serde_json::from_value(full).unwrap()
+}
+
+fn overlay(base: &mut Value, top: &Value) {
+    match (base, top) {
+        (Value::Object(b), Value::Object(t)) => {
+            for (k, v) in t {
+                match b.get_mut(k) {
+                    Some(slot) => overlay(slot, v),
+                    None => {
+                        b.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (b, t) => *b = t.clone(),
     }
 }
 
-/// The spec as JSON without the fields added after `version` (its golden specs predate them).
-fn as_of(spec: &RunSpec, version: u32) -> Value {
-    let mut v = serde_json::to_value(spec).unwrap();
-    for (since, name, _) in added_fields() {
-        if since > version {
-            remove_dotted(&mut v, name);
+/// The dotted names and values of a spec's leaves, sorted by name.
+fn leaves(spec: &SpecJson) -> Vec<(String, Value)> {
+    fn walk(prefix: &str, map: &SpecJson, out: &mut Vec<(String, Value)>) {
+        for (k, v) in map {
+            let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                Value::Object(inner) => walk(&name, inner, out),
+                _ => out.push((name, v.clone())),
+            }
         }
     }
-    v
+    let mut out = Vec::new();
+    walk("", spec, &mut out);
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+fn names(leaves: &[(String, Value)]) -> Vec<&str> {
+    leaves.iter().map(|(n, _)| n.as_str()).collect()
+}
+
+/// A version's predecessor's frozen spec, migrated to it: what the version's own file is
+/// compared with.
+fn migrated_predecessor(table: &[Version], i: usize) -> SpecJson {
+    let mut spec = frozen_json(&table[i - 1]);
+    (table[i].migrate)(&mut spec);
+    spec
+}
+
+/// A version table is consistent: numbered 1, 2, … with dates in order; each frozen file names
+/// exactly the fields of the version before plus those its migration adds (so every version,
+/// migrated up, names every field and no default of today's code slips into an old link), and
+/// differs from the version before, migrated, in exactly the defaults its row lists; the newest
+/// file names every field of the run spec; and every version's defaults are a valid spec.
+fn check_table(table: &[Version]) {
+    let all = serde_json::to_value(RunSpec::default()).unwrap();
+    let all = leaves(all.as_object().unwrap());
+    for (i, v) in table.iter().enumerate() {
+        let n = v.number;
+        assert_eq!(n as usize, i + 1, "versions are numbered 1, 2, …");
+        let date = v.date.as_bytes();
+        assert!(date.len() == 10 && date[4] == b'-' && date[7] == b'-', "v{n}: date {}", v.date);
+        assert!(!v.changed.is_empty() && !v.why.is_empty(), "v{n} says what changed and why");
+        let own = leaves(&frozen_json(v));
+        if i > 0 {
+            assert!(table[i - 1].date <= v.date, "v{n}: dates in order");
+            let before = leaves(&migrated_predecessor(table, i));
+            assert_eq!(
+                names(&own),
+                names(&before),
+                "v{n}.json names the fields of version {} and those its migration adds",
+                n - 1
+            );
+            let changed: Vec<&str> =
+                own.iter().zip(&before).filter(|((_, a), (_, b))| a != b).map(|((name, _), _)| name.as_str()).collect();
+            let mut listed = v.changed_defaults.to_vec();
+            listed.sort_unstable();
+            assert_eq!(changed, listed, "v{n} changed the defaults its row lists, and no other");
+        }
+        let defaults = defaults_in(table, n).unwrap();
+        defaults.validate().unwrap_or_else(|e| panic!("v{n}: {e}"));
+    }
+    let newest = leaves(&frozen_json(table.last().unwrap()));
+    assert_eq!(names(&newest), names(&all), "the newest version names every field of the run spec");
+}
+
+fn pairs_of(q: &str) -> Vec<(&str, &str)> {
+    q.split('&').filter(|p| !p.is_empty()).map(|p| p.split_once('=').unwrap_or((p, ""))).collect()
 }
 
 fn link(q: &str) -> Result<RunSpec, hddas_core::SpecError> {
-    RunSpec::from_link_pairs(q.split('&').filter(|p| !p.is_empty()).map(|p| p.split_once('=').unwrap_or((p, ""))))
+    RunSpec::from_link_pairs(pairs_of(q))
 }
 
-#[test]
-fn every_published_version_parses_and_is_valid() {
-    for &(v, _) in PUBLISHED {
-        let d = defaults_of(v).unwrap();
-        d.validate().unwrap_or_else(|e| panic!("v{v}: {e}"));
-    }
-    assert!(known_versions().contains(&SPEC_VERSION));
+fn link_in(table: &[Version], q: &str) -> RunSpec {
+    RunSpec::from_link_pairs_in(table, pairs_of(q)).unwrap_or_else(|e| panic!("{q}: {e}"))
 }
 
-#[test]
-fn version_one_is_the_defaults_the_golden_runs_were_made_with() {
-    let mut frozen: Value = serde_json::to_value(defaults_of(1).unwrap()).unwrap();
-    // The fields added later, with the values that give version 1's behaviour...
-    let d1 = defaults_of(1).unwrap();
-    assert_eq!(d1.startup_ramp_s, 0.0, "version 1 had no start-up ramp");
-    assert_eq!(d1.road_enveloping, RoadEnveloping::None, "version 1 had no tyre enveloping");
-    // ...which today's defaults do not have, so serde's `default` alone would be wrong.
-    assert_ne!(RunSpec::default().startup_ramp_s, 0.0);
-    for (since, name, _) in added_fields() {
-        let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 1).unwrap();
-        assert!(!text.contains(&format!("\"{}\"", leaf(name))), "v1.json does not name {name}");
-        assert!(since > 1);
-        remove_dotted(&mut frozen, name);
-    }
-    assert_eq!(frozen, golden()["default"]["spec"]);
+fn read_pairs(table: &[Version], pairs: &[(String, String)]) -> RunSpec {
+    RunSpec::from_link_pairs_in(table, pairs.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+        .unwrap_or_else(|e| panic!("{pairs:?}: {e}"))
 }
 
-#[test]
-fn version_two_is_the_defaults_of_the_v2_golden_runs() {
-    let frozen = as_of(&defaults_of(2).unwrap(), 2);
-    assert_eq!(frozen, golden()["v2-default"]["spec"]);
-    assert_eq!(golden()["v2-default"]["spec_version"], 2);
-    let (_, text) = PUBLISHED.iter().find(|(v, _)| *v == 2).unwrap();
-    for (since, name, _) in added_fields() {
-        let named = text.contains(&format!("\"{}\"", leaf(name)));
-        assert_eq!(named, since <= 2, "v2.json names {name} if and only if version 2 had it");
+/// The run of `spec` as the golden file holds it: its indices and outcome, or its error.
+fn outcome_matches(spec: &RunSpec, case: &Value) -> bool {
+    match simulate(spec, &mut ()) {
+        Ok(run) => {
+            serde_json::to_value(Indices::of_run(&run)).unwrap() == case["indices"]
+                && serde_json::to_value(&run.outcome).unwrap() == case["outcome"]
+        }
+        Err(e) => serde_json::to_value(&e).unwrap() == case["error"],
     }
 }
 
-#[test]
-fn version_three_is_the_defaults_of_the_v3_golden_runs_and_differs_from_two_only_in_the_step() {
-    let frozen = as_of(&defaults_of(3).unwrap(), 3);
-    assert_eq!(frozen, golden()["v3-default"]["spec"]);
-    assert_eq!(golden()["v3-default"]["spec_version"], 3);
-    let v2 = defaults_of(2).unwrap();
-    let v3 = defaults_of(3).unwrap();
-    assert_eq!(v3.time_step_s, 1.0 / 3000.0);
-    assert_eq!(RunSpec { time_step_s: v2.time_step_s, ..v3 }, v2, "version 3 changed only the time step");
-}
-
-/// Version 4 changed one default, the current-zero search, and added fields whose defaults
-/// keep the behaviour of version 3 (`added_fields`): with the search set back, its defaults
-/// are version 3's. Its link reproduces its golden run.
-#[test]
-fn version_four_differs_from_three_only_in_the_current_zero_search_and_reproduces_its_golden_run() {
-    let (v3, v4) = (defaults_of(3).unwrap(), defaults_of(4).unwrap());
-    assert_eq!(v4.current_zero_search, CurrentZeroSearch::Quadratic);
-    assert_eq!(v3.current_zero_search, CurrentZeroSearch::FourSecantTrials);
-    assert_eq!(RunSpec { current_zero_search: CurrentZeroSearch::FourSecantTrials, ..v4 }, v3);
+/// Every golden run of every version of this build, written as a link of its version (`v=N`
+/// and the fields that differ from version N's defaults), reads back in `table` to its spec,
+/// and a link of `table`'s newest version written for it reads back to it too; each version's
+/// first golden run reproduces through its link bit for bit.
+fn golden_runs_read_through_links(table: &[Version]) {
     let golden = golden();
-    let case = &golden["v4-default"];
-    assert_eq!(case["spec_version"], 4);
-    let spec = link("v=4").unwrap();
-    assert_eq!(as_of(&spec, 4), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-    // A version-3 run written as a link of this build names the search it no longer defaults to.
-    let pairs = link("v=3&seed=4").unwrap().to_link_pairs();
-    assert!(pairs.contains(&("current_zero_search".to_string(), "four-secant-trials".to_string())), "{pairs:?}");
+    for v in VERSIONS {
+        let n = v.number;
+        assert_eq!(
+            defaults_in(table, n),
+            defaults_of(n),
+            "v{n}: the table reads version {n}'s defaults as this build does"
+        );
+        let cases: Vec<(&String, &Value)> =
+            golden.as_object().unwrap().iter().filter(|(_, case)| version_of(case) == n).collect();
+        assert!(!cases.is_empty(), "version {n} has golden runs");
+        for (i, (name, case)) in cases.iter().enumerate() {
+            let spec = golden_spec(case);
+            let mut pairs = vec![("v".to_string(), n.to_string())];
+            pairs.extend(spec.to_pairs_diff_over(&defaults_of(n).unwrap()));
+            let read = read_pairs(table, &pairs);
+            assert_eq!(read, spec, "{name}: its version-{n} link reads back to its spec");
+            let newest = spec.to_link_pairs_in(table);
+            assert_eq!(read_pairs(table, &newest), spec, "{name}: its link in the newest version reads back");
+            if i == 0 {
+                assert!(outcome_matches(&read, case), "{name}: its link reproduces the golden run bit for bit");
+            }
+        }
+    }
 }
 
-/// Version 5 changed the step (1 ms, slip-limited), the current-zero search (dense output) and
-/// the indices (time averages), and nothing else: with those four set back, its defaults are
-/// version 4's. Its link reproduces its golden run, and a version-4 run written as a link of
-/// this build names what it no longer defaults to.
 #[test]
-fn version_five_differs_from_four_only_in_the_step_the_search_and_the_averaging() {
-    let (v4, v5) = (defaults_of(4).unwrap(), defaults_of(5).unwrap());
-    assert_eq!((v5.time_step_s, v5.time_step_rule), (1.0e-3, TimeStepRule::SlipLimited));
+fn the_version_table_agrees_with_the_frozen_files() {
+    check_table(VERSIONS);
+    assert_eq!(SPEC_VERSION, VERSIONS.last().unwrap().number);
+    assert_eq!(known_versions(), (1..=SPEC_VERSION).collect::<Vec<_>>());
+}
+
+#[test]
+fn the_newest_version_is_frozen() {
+    let newest: RunSpec = serde_json::from_str(VERSIONS.last().unwrap().frozen).unwrap();
     assert_eq!(
-        (v5.current_zero_search, v5.index_averaging),
-        (CurrentZeroSearch::DenseOutput, IndexAveraging::DenseOutputGauss)
-    );
-    assert_eq!((v4.time_step_rule, v4.index_averaging), (TimeStepRule::Fixed, IndexAveraging::StepSamples));
-    let back = RunSpec {
-        time_step_s: v4.time_step_s,
-        time_step_rule: TimeStepRule::Fixed,
-        current_zero_search: CurrentZeroSearch::Quadratic,
-        index_averaging: IndexAveraging::StepSamples,
-        ..v5
-    };
-    assert_eq!(back, v4);
-    let golden = golden();
-    let case = &golden["v5-default"];
-    assert_eq!(case["spec_version"], 5);
-    let spec = link("v=5").unwrap();
-    assert_eq!(as_of(&spec, 5), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-    let pairs = link("v=4&seed=4").unwrap().to_link_pairs();
-    for (name, value) in
-        [("time_step_rule", "fixed"), ("index_averaging", "step-samples"), ("current_zero_search", "quadratic")]
-    {
-        assert!(pairs.contains(&(name.to_string(), value.to_string())), "{name}: {pairs:?}");
-    }
-}
-
-/// Version 6 changed the contact search (dense output) and nothing else: with it set back, its
-/// defaults are version 5's. Its link reproduces its golden run, which does not touch and so
-/// is version 5's default run bit for bit; a version-5 link that ends in contact stops at the
-/// step start, a version-6 one where |e| reaches the gap; and a version-5 run written as a
-/// link of this build names the search it no longer defaults to.
-#[test]
-fn version_six_differs_from_five_only_in_the_contact_search() {
-    let (v5, v6) = (defaults_of(5).unwrap(), defaults_of(6).unwrap());
-    assert_eq!((v5.contact_search, v6.contact_search), (ContactSearch::StepStart, ContactSearch::DenseOutput));
-    assert_eq!(RunSpec { contact_search: ContactSearch::StepStart, ..v6 }, v5);
-    let golden = golden();
-    let case = &golden["v6-default"];
-    assert_eq!(case["spec_version"], 6);
-    let spec = link("v=6").unwrap();
-    assert_eq!(as_of(&spec, 6), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-    assert_eq!(case["indices"], golden["v5-default"]["indices"]);
-    for (v, name) in [(5, "v5-contact-class-h-300rpm"), (6, "v6-contact-class-h-300rpm")] {
-        let spec = link(&format!("v={v}&road_class=H&speed_rpm=300")).unwrap();
-        let error = simulate(&spec, &mut ()).unwrap_err();
-        assert_eq!(serde_json::to_value(&error).unwrap(), golden[name]["error"], "{name}");
-    }
-    let pairs = link("v=5&seed=4").unwrap().to_link_pairs();
-    assert!(pairs.contains(&("contact_search".to_string(), "step-start".to_string())), "{pairs:?}");
-}
-
-/// A link of version 3 names the v3 defaults plus its pairs, in every build.
-#[test]
-fn a_version_three_link_reproduces_the_golden_run_bit_for_bit() {
-    let golden = golden();
-    let case = &golden["v3-default"];
-    let spec = link("v=3").unwrap();
-    assert_eq!(as_of(&spec, 3), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-    // A version-2 run written as a link of this build names the step it no longer defaults to.
-    let pairs = link("v=2&seed=4").unwrap().to_link_pairs();
-    assert!(pairs.contains(&("time_step_s".to_string(), "0.0002".to_string())), "{pairs:?}");
-}
-
-/// A link of version 2 names the v2 defaults plus its pairs, in every build.
-#[test]
-fn a_version_two_link_reproduces_the_golden_run_bit_for_bit() {
-    let golden = golden();
-    let case = &golden["v2-default"];
-    let spec = link("v=2").unwrap();
-    assert_eq!(as_of(&spec, 2), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-    let case = &golden["v2-enveloped-class-c-tire-damper"];
-    let spec = link("v=2&road_class=C&road_enveloping=contact-average&vehicle.tire_damping_ns_per_m=300").unwrap();
-    assert_eq!(as_of(&spec, 2), case["spec"]);
-    let run = simulate(&spec, &mut ()).unwrap();
-    assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"]);
-}
-
-/// This build's link for a version-1 run names the ramp it did not have.
-#[test]
-fn a_version_one_run_written_as_a_current_link_keeps_its_zero_ramp() {
-    let spec = link("v=1&speed_rpm=700").unwrap();
-    let pairs = spec.to_link_pairs();
-    assert!(pairs.contains(&("startup_ramp_s".to_string(), "0".to_string())), "{pairs:?}");
-    assert_eq!(RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap(), spec);
-}
-
-#[cfg(not(feature = "altered-defaults"))]
-#[test]
-fn the_current_version_is_frozen() {
-    let (last, _) = PUBLISHED.last().unwrap();
-    assert_eq!(*last, SPEC_VERSION, "bump SPEC_VERSION only together with a frozen file");
-    let (_, text) = PUBLISHED.last().unwrap();
-    let frozen: RunSpec = serde_json::from_str(text).unwrap();
-    assert_eq!(
-        frozen,
+        newest,
         RunSpec::default(),
-        "a default changed without a new run-spec version: freeze the new defaults as \
-         core/spec-versions/v{}.json and bump SPEC_VERSION (see core/src/run_spec/versions.rs)",
+        "a default changed without a new run-spec version: add version {} to VERSIONS with its \
+         frozen file (core/spec-versions/v{}.json), its migration and its golden runs \
+         (docs/spec-versions.md)",
+        SPEC_VERSION + 1,
         SPEC_VERSION + 1
     );
+    assert_eq!(defaults_in(VERSIONS, SPEC_VERSION).unwrap(), RunSpec::default());
+}
+
+#[test]
+fn every_golden_run_of_every_version_reads_through_its_link_bit_for_bit() {
+    golden_runs_read_through_links(VERSIONS);
+}
+
+/// Version 7 as the next version would add it, in a test: its row (a changed default, the
+/// damping 2600 instead of 2300 N·s/m), its migration (none needed: it adds no field) and its
+/// golden set. Nothing else changes: every older link still reads to its spec and reproduces
+/// its golden run bit for bit, links of version 7 get the new damping, and a version-7 link
+/// written for an older run names the damping it no longer defaults to.
+#[test]
+fn a_new_version_that_changes_a_default_keeps_every_older_link() {
+    fn v6_to_v7(_: &mut SpecJson) {}
+    let mut v7 = frozen_json(VERSIONS.last().unwrap());
+    v7.insert("damping_ns_per_m".to_string(), Value::from(2600.0));
+    let frozen: &'static str = serde_json::to_string_pretty(&v7).unwrap().leak();
+    let table: Vec<Version> = VERSIONS
+        .iter()
+        .copied()
+        .chain([Version {
+            number: 7,
+            date: "2027-01-01",
+            changed: "A stiffer default damper (`damping_ns_per_m` 2600 N·s/m; versions 1–6: 2300).",
+            why: "A test of what a changed default does to older links.",
+            changed_defaults: &["damping_ns_per_m"],
+            frozen,
+            migrate: v6_to_v7,
+        }])
+        .collect();
+    check_table(&table);
+    golden_runs_read_through_links(&table);
+
+    // Version 7's golden set: its default run, read through its link, is a run of the new damper.
+    let d7 = defaults_in(&table, 7).unwrap();
+    assert_eq!(d7, RunSpec { damping_ns_per_m: 2600.0, ..RunSpec::default() });
+    for (name, spec) in [("v7-default", d7.clone()), ("v7-700rpm", RunSpec { speed_rpm: 700.0, ..d7.clone() })] {
+        let pairs = spec.to_link_pairs_in(&table);
+        assert_eq!(pairs[0], ("v".to_string(), "7".to_string()), "{name}");
+        assert_eq!(read_pairs(&table, &pairs), spec, "{name}");
+    }
+    let run = simulate(&link_in(&table, "v=7"), &mut ()).unwrap();
+    let indices = serde_json::to_value(Indices::of_run(&run)).unwrap();
+    assert_ne!(indices, golden()["v6-default"]["indices"], "version 7's default run is another run");
+
+    assert_eq!(link_in(&table, "v=7&seed=4").damping_ns_per_m, 2600.0);
+    for v in 1..=6 {
+        assert_eq!(link_in(&table, &format!("v={v}&seed=4")).damping_ns_per_m, 2300.0, "v{v}");
+    }
+    // A version-1 run written as a link of version 7 names the damping (and the ramp) it no
+    // longer defaults to, and reads back to the same run.
+    let spec = link_in(&table, "v=1&speed_rpm=700");
+    let pairs = spec.to_link_pairs_in(&table);
+    assert_eq!(pairs[0], ("v".to_string(), "7".to_string()));
+    for (name, value) in [("damping_ns_per_m", "2300"), ("startup_ramp_s", "0")] {
+        assert!(pairs.contains(&(name.to_string(), value.to_string())), "{name}: {pairs:?}");
+    }
+    assert_eq!(read_pairs(&table, &pairs), spec);
+    // This build's own links are unchanged by a table it does not use.
+    assert_eq!(link("v=6&seed=4").unwrap(), link_in(VERSIONS, "v=6&seed=4"));
+}
+
+/// A link without `v` is version 1, as every link written before links named a version.
+#[test]
+fn a_link_without_a_version_is_version_one() {
+    let golden = golden();
+    let case = &golden["fig11-700rpm-1200"];
+    for q in ["v=1&speed_rpm=700&damping_ns_per_m=1200", "speed_rpm=700&damping_ns_per_m=1200"] {
+        let spec = link(q).unwrap();
+        assert_eq!((spec.startup_ramp_s, spec.road_enveloping), (0.0, RoadEnveloping::None), "{q}");
+        assert_eq!(spec, golden_spec(case), "{q}");
+    }
 }
 
 #[test]
@@ -251,47 +291,6 @@ fn unknown_or_repeated_versions_are_refused_naming_v() {
     assert!(link("v=99").unwrap_err().message.contains("newer"));
 }
 
-/// The last component of a dotted name, as a frozen file spells the field.
-fn leaf(dotted: &str) -> &str {
-    dotted.rsplit('.').next().unwrap_or(dotted)
-}
-
-/// A link of version 1 names the v1 defaults plus its pairs, in every build.
-#[test]
-fn a_version_one_link_reproduces_the_golden_run_bit_for_bit() {
-    let golden = golden();
-    let case = &golden["fig11-700rpm-1200"];
-    for q in ["v=1&speed_rpm=700&damping_ns_per_m=1200", "speed_rpm=700&damping_ns_per_m=1200"] {
-        let spec = link(q).unwrap();
-        assert_eq!((spec.startup_ramp_s, spec.road_enveloping), (0.0, RoadEnveloping::None), "{q}");
-        assert_eq!(as_of(&spec, 1), case["spec"], "{q}");
-        let run = simulate(&spec, &mut ()).unwrap();
-        assert_eq!(serde_json::to_value(Indices::of_run(&run)).unwrap(), case["indices"], "{q}");
-    }
-    // A v1 link that leaves the damping out means v1's damping, whatever today's default is.
-    let spec = link("v=1&seed=4").unwrap();
-    assert_eq!(spec.damping_ns_per_m, 2300.0);
-    assert_eq!(as_of(&spec, 1)["vehicle"], golden["default"]["spec"]["vehicle"]);
-}
-
-#[cfg(feature = "altered-defaults")]
-#[test]
-fn in_a_build_with_changed_defaults_the_current_links_use_the_new_ones() {
-    assert_eq!(SPEC_VERSION, 7);
-    assert_ne!(RunSpec::default(), defaults_of(6).unwrap(), "this build really changed a default");
-    assert_eq!(link("v=7&seed=4").unwrap().damping_ns_per_m, RunSpec::default().damping_ns_per_m);
-    assert_eq!(link("v=6&seed=4").unwrap().damping_ns_per_m, 2300.0);
-    assert_eq!(link("v=5&seed=4").unwrap().damping_ns_per_m, 2300.0);
-    assert_eq!(link("v=4&seed=4").unwrap().damping_ns_per_m, 2300.0);
-    assert_eq!(link("v=3&seed=4").unwrap().damping_ns_per_m, 2300.0);
-    assert_eq!(link("v=2&seed=4").unwrap().damping_ns_per_m, 2300.0);
-    // The link this build writes for the golden run names the damping it no longer defaults to.
-    let spec = link("v=1&speed_rpm=700").unwrap();
-    let pairs = spec.to_link_pairs();
-    assert!(pairs.contains(&("damping_ns_per_m".to_string(), "2300".to_string())), "{pairs:?}");
-    assert_eq!(RunSpec::from_link_pairs(pairs.iter().map(|(k, v)| (k.as_str(), v.as_str()))).unwrap(), spec);
-}
-
 #[test]
 fn a_link_that_gives_a_field_twice_is_refused_naming_it_while_set_pairs_let_the_later_win() {
     let err = link("v=1&speed_rpm=300&seed=2&speed_rpm=400").unwrap_err();
@@ -307,4 +306,84 @@ fn a_link_that_gives_a_field_twice_is_refused_naming_it_while_set_pairs_let_the_
     let range = link("speed_rpm=5000").unwrap_err();
     assert_eq!(range.allowed, "50 to 1000 rpm");
     assert_eq!(range.message, "5000 is outside the allowed range 50 to 1000 rpm");
+}
+
+const DOC_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/spec-versions.md");
+const DOC_MARK: &str = "<!-- Generated from VERSIONS (core/src/run_spec/versions.rs) by core/tests/spec_versions.rs; \
+                        `HDDAS_BLESS_DOCS=1 cargo test -p hddas-core --test spec_versions` rewrites what follows. -->";
+
+/// Text wrapped at 100 columns.
+fn wrap(text: &str) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > 100 {
+            out.push_str(&line);
+            out.push('\n');
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    out + &line
+}
+
+fn shown(v: &Value) -> String {
+    match v {
+        Value::String(s) => format!("`{s}`"),
+        other => other.to_string(),
+    }
+}
+
+/// The versions as `docs/spec-versions.md` lists them, newest first: what changed, why, and a
+/// table of the defaults it changed and the fields it added (with the value that keeps the
+/// behaviour before).
+fn render(table: &[Version]) -> String {
+    let mut out = String::new();
+    for (i, v) in table.iter().enumerate().rev() {
+        let n = v.number;
+        out += &format!(
+            "\n## Version {n} ({})\n\n{}\n\n{}\n",
+            v.date,
+            wrap(v.changed),
+            wrap(&format!("**Why.** {}", v.why))
+        );
+        if i == 0 {
+            continue;
+        }
+        let own = leaves(&frozen_json(v));
+        let before = leaves(&frozen_json(&table[i - 1]));
+        let migrated = leaves(&migrated_predecessor(table, i));
+        let mut rows = String::new();
+        for ((name, now), (_, was)) in own.iter().zip(&migrated) {
+            let added = !before.iter().any(|(b, _)| b == name);
+            if added {
+                rows += &format!("| `{name}` | added; {} before | {} |\n", shown(was), shown(now));
+            } else if now != was {
+                rows += &format!("| `{name}` | {} | {} |\n", shown(was), shown(now));
+            }
+        }
+        if !rows.is_empty() {
+            out += &format!("\n| field | version {} | version {n} |\n|---|---|---|\n{rows}", n - 1);
+        }
+    }
+    out
+}
+
+#[test]
+fn docs_spec_versions_is_generated_from_the_table() {
+    let text = std::fs::read_to_string(DOC_PATH).expect("docs/spec-versions.md");
+    let head = text.find(DOC_MARK).map(|at| &text[..at + DOC_MARK.len()]).expect("docs/spec-versions.md has the mark");
+    let want = format!("{head}\n{}", render(VERSIONS));
+    if std::env::var_os("HDDAS_BLESS_DOCS").is_some() {
+        std::fs::write(DOC_PATH, &want).unwrap();
+        return;
+    }
+    assert!(
+        text == want,
+        "docs/spec-versions.md differs from VERSIONS: `HDDAS_BLESS_DOCS=1 cargo test -p hddas-core --test \
+         spec_versions` rewrites it"
+    );
 }

@@ -5,7 +5,9 @@ use serde_json::Value;
 use super::SpecError;
 use super::field_rules::shown;
 use super::field_table::{FieldInfo, FieldKind, field, fields};
-use super::versions::{SPEC_VERSION, VERSION_PARAM, defaults_of, known_versions, parse_version};
+use super::versions::{
+    VERSION_PARAM, VERSIONS, Version, defaults_of, known_versions, link_defaults_in, newest_in, parse_version_in,
+};
 use crate::params::{MotorParams, VehicleParams};
 
 /// Which quarter-car model runs (the paper's comparison, spec §8).
@@ -313,13 +315,8 @@ impl Default for RunSpec {
     }
 }
 
-/// Default damping (N·s/m). The test-only feature `altered-defaults` changes it (run-spec
-/// version 7 of that build), to prove that share links of versions 1 to 6 still reproduce
-/// their runs once a default has moved on.
-#[cfg(not(feature = "altered-defaults"))]
+/// Default damping (N·s/m).
 const DEFAULT_DAMPING_NS_PER_M: f64 = 2300.0;
-#[cfg(feature = "altered-defaults")]
-const DEFAULT_DAMPING_NS_PER_M: f64 = 2600.0;
 
 /// Default longest RK4 step (s), since run-spec version 5 (versions 1 and 2: 2·10⁻⁴ s, 3 and 4:
 /// 1/3000 s, both fixed): 1 ms, one step per sample of the 1 kHz output, shortened at low
@@ -500,6 +497,16 @@ impl RunSpec {
     /// link that gives a field twice is refused, naming the field: which value it meant is
     /// unknown.
     pub fn from_link_pairs<'a>(pairs: impl IntoIterator<Item = (&'a str, &'a str)>) -> Result<Self, SpecError> {
+        Self::from_link_pairs_in(VERSIONS, pairs)
+    }
+
+    /// [`from_link_pairs`](Self::from_link_pairs) in the run-spec versions of `table` (this
+    /// build's, or a test's with a version more): the pairs read over the defaults of the
+    /// version `v` names, migrated to the table's newest.
+    pub fn from_link_pairs_in<'a>(
+        table: &[Version],
+        pairs: impl IntoIterator<Item = (&'a str, &'a str)>,
+    ) -> Result<Self, SpecError> {
         let pairs: Vec<(&str, &str)> = pairs.into_iter().collect();
         for (i, (name, _)) in pairs.iter().enumerate() {
             if *name == VERSION_PARAM {
@@ -525,8 +532,8 @@ impl RunSpec {
                 "the link names its version twice",
             ));
         }
-        let version = parse_version(raw)?;
-        let base = defaults_of(version).expect("parse_version returns known versions");
+        let version = parse_version_in(table, raw)?;
+        let base = link_defaults_in(table, version).expect("parse_version_in returns known versions");
         Self::from_pairs_over(&base, pairs.into_iter().filter(|(k, _)| *k != VERSION_PARAM))
     }
 
@@ -563,8 +570,13 @@ impl RunSpec {
     /// The fields that differ from the defaults, as dotted `name=value` pairs in declaration
     /// order.
     pub fn to_pairs_diff(&self) -> Vec<(String, String)> {
+        self.to_pairs_diff_over(&RunSpec::default())
+    }
+
+    /// The fields that differ from `base`, as dotted `name=value` pairs in declaration order.
+    pub fn to_pairs_diff_over(&self, base: &RunSpec) -> Vec<(String, String)> {
         let mine = serde_json::to_value(self).expect("spec serialises");
-        let base = serde_json::to_value(RunSpec::default()).expect("default spec serialises");
+        let base = serde_json::to_value(base).expect("spec serialises");
         let mut out = Vec::new();
         diff_pairs("", &mine, &base, &mut out);
         out
@@ -573,7 +585,15 @@ impl RunSpec {
     /// The canonical content of a share link: `v` (this build's version), then the fields that
     /// differ from its defaults.
     pub fn to_link_pairs(&self) -> Vec<(String, String)> {
-        std::iter::once((VERSION_PARAM.to_string(), SPEC_VERSION.to_string())).chain(self.to_pairs_diff()).collect()
+        self.to_link_pairs_in(VERSIONS)
+    }
+
+    /// [`to_link_pairs`](Self::to_link_pairs) in the run-spec versions of `table`: `v` its
+    /// newest version, then the fields that differ from that version's defaults.
+    pub fn to_link_pairs_in(&self, table: &[Version]) -> Vec<(String, String)> {
+        let newest = newest_in(table);
+        let base = link_defaults_in(table, newest).expect("the table has its newest version");
+        std::iter::once((VERSION_PARAM.to_string(), newest.to_string())).chain(self.to_pairs_diff_over(&base)).collect()
     }
 
     /// Checks every field against its declared range (see [`super::field_table`]) and the
@@ -619,7 +639,7 @@ impl RunSpec {
             .map(|v| serde_json::json!({ "version": v, "defaults": defaults_of(v) }))
             .collect();
         serde_json::json!({
-            "version": SPEC_VERSION,
+            "version": super::SPEC_VERSION,
             "defaults": RunSpec::default(),
             "fields": fields(),
             "rules": super::field_rules::RULES,
