@@ -85,7 +85,7 @@ mod tests {
     #[test]
     fn the_bench_peaks_include_the_linear_models_modes_that_move_the_rotor() {
         let spec = RunSpec { duration_s: 30.0, ..Preset::Bench.spec() };
-        let run = crate::simulate(&spec, &mut ()).unwrap();
+        let run = crate::solver::simulate(&spec, &mut ()).unwrap();
         let report = bench_report(&run, 2.0);
         let modes = LinearModel::for_spec(&spec).modes();
         let rotor = modes[0].dofs.iter().position(|d| d == "rotor").unwrap();
@@ -115,7 +115,7 @@ mod tests {
     #[test]
     fn the_phase_current_oscillates_at_the_electrical_frequency() {
         let spec = RunSpec { duration_s: 6.0, ..Preset::Bench.spec() };
-        let run = crate::simulate(&spec, &mut ()).unwrap();
+        let run = crate::solver::simulate(&spec, &mut ()).unwrap();
         let report = bench_report(&run, 2.0);
         assert_eq!(report.time_s.len(), report.current_a_a.len());
         let fs = run.histories.sample_rate_hz;

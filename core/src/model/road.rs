@@ -26,7 +26,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 use realfft::{ComplexToReal, RealFftPlanner};
 
-use crate::run_spec::{RoadClass, RoadGenerator};
+use crate::params::{RoadClass, RoadGenerator};
 
 /// Reference spatial frequency n₀ of ISO 8608 (cycles/m).
 pub const REFERENCE_SPATIAL_FREQUENCY_CYCLES_PER_M: f64 = 0.1;

@@ -16,7 +16,7 @@
 use serde::Serialize;
 
 use super::RunSpec;
-use crate::solver::SIGNAL_COUNT;
+use super::SIGNAL_COUNT;
 
 /// Compute of the motor model's preparation, in solver steps per armature-field order
 /// (`pole_pairs × field_harmonics`) and stator slot; measured with the release build (the

@@ -2,13 +2,14 @@
 //! what the integration produced: the recorded histories, the window integrals behind the
 //! indices, and the outcome; `analysis` computes indices, spectra and modes from it.
 
+mod histories;
 mod plant;
-mod signal;
 mod simulation;
 mod stepper;
 mod window_integrals;
 
-pub use signal::{SIGNAL_COUNT, Signal, SignalChunk, TimeHistories};
+pub use crate::run_spec::{SIGNAL_COUNT, Signal};
+pub use histories::{SignalChunk, TimeHistories};
 pub use simulation::{
     OUTCOME_INFO, QuantityInfo, RunObserver, RunOutcome, RunResult, SimError, SimOptions, simulate, simulate_with,
 };

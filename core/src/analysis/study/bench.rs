@@ -224,7 +224,7 @@ mod tests {
         req.set("base", "spec").unwrap();
         let plan = req.plan(&spec).unwrap();
         let cell: BenchCell = serde_json::from_value(plan.run_cell(0, &mut ())).unwrap();
-        let report = bench_report(&crate::simulate(&spec, &mut ()).unwrap(), 2.0);
+        let report = bench_report(&crate::solver::simulate(&spec, &mut ()).unwrap(), 2.0);
         assert_eq!(cell.accel_asd_mps2_per_sqrt_hz, report.accel_asd_mps2_per_sqrt_hz);
         assert_eq!(cell.peaks.len(), report.peaks.len());
         assert_eq!(cell.current_a_a[..], report.current_a_a[..cell.current_a_a.len()]);

@@ -189,7 +189,7 @@ mod tests {
         let plan = req.plan(&base).unwrap();
         let cells = plan.run_cells(&[0, 1]);
         for (k, cell) in cells.iter().enumerate() {
-            let direct = Indices::of_run(&crate::simulate(&plan.cells[k], &mut ()).unwrap());
+            let direct = Indices::of_run(&crate::solver::simulate(&plan.cells[k], &mut ()).unwrap());
             let got: Indices = serde_json::from_value(cell["indices"].clone()).unwrap();
             assert_eq!(got, direct);
             assert_eq!(cell["seed"], k as u64 + 1);

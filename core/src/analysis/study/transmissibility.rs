@@ -325,7 +325,7 @@ mod tests {
         assert_eq!(plan.params.list("seeds"), &[base.seed as f64]);
         assert_eq!(plan.cells.len(), 2);
         let cell = plan.run_cell(1, &mut ());
-        let run = crate::simulate(&plan.cells[1], &mut ()).unwrap();
+        let run = crate::solver::simulate(&plan.cells[1], &mut ()).unwrap();
         let est = run_transmissibility(&run, Excitation::Road, Signal::SprungAccel, Estimator::H1, 2.0);
         let k = est.frequency_hz.iter().position(|f| *f >= 0.5).unwrap();
         assert_eq!(cell["responses"][2]["magnitude"][0].as_f64().unwrap(), est.magnitude[k]);
