@@ -10,8 +10,8 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use super::definition::{RunSpec, TimeStepRule};
 use super::spec_error::SpecError;
+use super::{RunSpec, TimeStepRule};
 use crate::params::{MotorParams, Slotting, TyreModel};
 
 /// One rule between fields.

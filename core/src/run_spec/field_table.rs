@@ -11,6 +11,7 @@ use serde_json::{Map, Value};
 
 use super::RunSpec;
 use super::spec_error::range_text;
+use super::versions::{SPEC_VERSION, defaults_of, known_versions};
 
 /// What values a field takes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -165,6 +166,25 @@ fn kind_of(property: &Value, target: &Value) -> Option<FieldKind> {
         }),
         "boolean" => Some(FieldKind::Boolean),
         _ => None,
+    }
+}
+
+impl RunSpec {
+    /// The field table as JSON for the page (`hello.schema`): this build's version and
+    /// defaults, every leaf field (see [`super::field_table::FieldInfo`]), and the defaults of every version a link
+    /// may name, so the page can read an older link itself.
+    pub fn field_table_json() -> Value {
+        let versions: Vec<Value> = known_versions()
+            .into_iter()
+            .map(|v| serde_json::json!({ "version": v, "defaults": defaults_of(v) }))
+            .collect();
+        serde_json::json!({
+            "version": SPEC_VERSION,
+            "defaults": RunSpec::default(),
+            "fields": fields(),
+            "rules": super::field_rules::RULES,
+            "versions": versions,
+        })
     }
 }
 
