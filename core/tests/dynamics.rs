@@ -360,7 +360,7 @@ fn with_the_vehicle_dof_the_drive_runs_out_of_voltage_at_1000_rpm() {
         let v = spec.vehicle_speed_mps();
         let omega = v / spec.vehicle.rolling_radius_m;
         let torque = (spec.vehicle.quarter_drag_n(v)
-            + spec.vehicle.rolling_resistance_coeff * spec.vehicle.static_tire_load_n())
+            + spec.vehicle.rolling_resistance_coeff * spec.vehicle.static_tyre_load_n())
             * spec.vehicle.rolling_radius_m
             + m.friction_n_m_s_per_rad * omega;
         let ideal = 2.0 * m.phase_resistance_ohm * torque / (2.0 * m.emf_constant_v_s_per_rad)

@@ -260,7 +260,7 @@ fn road_input_static_limit_moves_everything_with_the_road() {
         let lm = LinearModel::new(&s, K_UMP);
         for f in [0.0, 1e-4] {
             let d = lm.frequency_response(FrfInput::Road, FrfOutput::SuspensionDeflection, &[f])[0];
-            let load = lm.frequency_response(FrfInput::Road, FrfOutput::TireDynamicLoad, &[f])[0];
+            let load = lm.frequency_response(FrfInput::Road, FrfOutput::TyreDynamicLoad, &[f])[0];
             let e = lm.frequency_response(FrfInput::Road, FrfOutput::Eccentricity, &[f])[0];
             assert!(d.norm() < 1e-6, "{model:?} deflection/q at {f} Hz = {d}");
             assert!(load.norm() < 1e-2, "{model:?} tyre load/q at {f} Hz = {load} N/m");
@@ -280,7 +280,7 @@ fn ump_input_static_limit_compresses_only_the_bearing() {
         // spring and tyre are unloaded and only the bearing deflects by 1/(k_b − k_ump) per newton.
         let f = [0.0, 1e-3];
         let e = lm.frequency_response(FrfInput::Ump, FrfOutput::Eccentricity, &f);
-        let load = lm.frequency_response(FrfInput::Ump, FrfOutput::TireDynamicLoad, &f);
+        let load = lm.frequency_response(FrfInput::Ump, FrfOutput::TyreDynamicLoad, &f);
         let d = lm.frequency_response(FrfInput::Ump, FrfOutput::SuspensionDeflection, &f);
         for j in 0..2 {
             assert_close(&format!("{model:?} e/F"), e[j].re, 1.0 / k_net, 1e-6);
@@ -302,7 +302,7 @@ fn ump_input_static_limit_compresses_only_the_bearing() {
     }
     // 2-DOF: the force acts on the unsprung mass alone and there is no bearing.
     let lm = LinearModel::new(&spec(ModelVariant::Traditional2Dof, 2300.0), K_UMP);
-    let load = lm.frequency_response(FrfInput::Ump, FrfOutput::TireDynamicLoad, &[0.0])[0];
+    let load = lm.frequency_response(FrfInput::Ump, FrfOutput::TyreDynamicLoad, &[0.0])[0];
     assert_close("2-DOF static tyre load per N", load.re, 1.0, 1e-9);
     assert_eq!(
         lm.frequency_response(FrfInput::Ump, FrfOutput::Eccentricity, &[0.0, 10.0, 40.0]),
@@ -388,7 +388,7 @@ fn bearing_force_per_ump_is_k_b_over_k_b_minus_k_ump_statically_and_peaks_at_the
 fn frequency_response_agrees_with_a_direct_complex_solve() {
     let outputs = [
         FrfOutput::SuspensionDeflection,
-        FrfOutput::TireDynamicLoad,
+        FrfOutput::TyreDynamicLoad,
         FrfOutput::SprungAccel,
         FrfOutput::Eccentricity,
         FrfOutput::BearingForce,
@@ -415,7 +415,7 @@ fn frequency_response_agrees_with_a_direct_complex_solve() {
                     let x = solve(z, rhs);
                     let want = match output {
                         FrfOutput::SuspensionDeflection => x[0] - x[1],
-                        FrfOutput::TireDynamicLoad => {
+                        FrfOutput::TyreDynamicLoad => {
                             (s.vehicle.tire_stiffness_n_per_m + iw * s.vehicle.tire_damping_ns_per_m)
                                 * (x[n - 1] - road)
                         }

@@ -179,7 +179,7 @@ fn fig16_damping_trades_body_resonance_for_2_to_8_hz_acceleration() {
     for f in [3.0, 5.0, 7.0] {
         assert!(at(3600.0, FrfOutput::SprungAccel, f) > at(1200.0, FrfOutput::SprungAccel, f), "z̈_s/q at {f} Hz");
     }
-    assert!(at(3600.0, FrfOutput::TireDynamicLoad, hop_hz) < at(1200.0, FrfOutput::TireDynamicLoad, hop_hz));
+    assert!(at(3600.0, FrfOutput::TyreDynamicLoad, hop_hz) < at(1200.0, FrfOutput::TyreDynamicLoad, hop_hz));
     for f in [body_hz, hop_hz] {
         let (lo, hi) = (at(3600.0, FrfOutput::SuspensionDeflection, f), at(1200.0, FrfOutput::SuspensionDeflection, f));
         assert!(lo < hi, "f_d/q at {f} Hz");
@@ -233,7 +233,7 @@ fn fig11_the_linear_models_road_holding_optimum_predicts_the_tyre_load_minimum()
             .map(|&c| {
                 let spec = RunSpec { speed_rpm: n, damping_ns_per_m: c, road_class: RoadClass::B, ..v2() };
                 let v = spec.vehicle_speed_mps();
-                let h = LinearModel::for_spec(&spec).frequency_response(FrfInput::Road, FrfOutput::TireDynamicLoad, &f);
+                let h = LinearModel::for_spec(&spec).frequency_response(FrfInput::Road, FrfOutput::TyreDynamicLoad, &f);
                 let psd = |k: usize| {
                     h[k].norm_sqr() * filtered_noise_psd_m3(RoadClass::B, spec.road_cutoff_cycles_per_m, f[k] / v) / v
                 };

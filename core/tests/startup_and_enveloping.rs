@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::spectrum::welch_psd;
 use hddas_core::model::road::RoadProfile;
-use hddas_core::model::tire_enveloping::ContactPatchAverage;
+use hddas_core::model::tyre_enveloping::ContactPatchAverage;
 use hddas_core::run_spec::versions::defaults_of;
 use hddas_core::run_spec::{RoadClass, RoadEnveloping, RoadGenerator};
 use hddas_core::{RunObserver, RunSpec, Signal, SignalChunk, SimError, simulate};

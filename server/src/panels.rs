@@ -23,7 +23,7 @@ pub struct Panel {
 const TIME_PANELS: &[(&str, &str, &[Signal])] = &[
     ("sprung_accel", "Body (sprung mass) acceleration", &[Signal::SprungAccel]),
     ("suspension_deflection", "Suspension deflection z_s − z_st", &[Signal::SuspensionDeflection]),
-    ("tire_dynamic_load", "Tyre dynamic load F_t0 − F_z", &[Signal::TireDynamicLoad]),
+    ("tire_dynamic_load", "Tyre dynamic load F_t0 − F_z", &[Signal::TyreDynamicLoad]),
     ("eccentricity", "Air-gap eccentricity e = e₀ + z_st − z_r", &[Signal::Eccentricity]),
     ("ump", "Vertical unbalanced magnetic pull on the stator", &[Signal::UmpFy]),
     ("driving_force", "Longitudinal tyre (driving) force F_x", &[Signal::DrivingForce]),

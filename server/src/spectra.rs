@@ -11,7 +11,7 @@ use serde::Serialize;
 pub const SPECTRUM_SIGNALS: [Signal; 8] = [
     Signal::SprungAccel,
     Signal::SuspensionDeflection,
-    Signal::TireDynamicLoad,
+    Signal::TyreDynamicLoad,
     Signal::Eccentricity,
     Signal::UmpFy,
     Signal::DrivingForce,

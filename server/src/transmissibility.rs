@@ -21,7 +21,7 @@ pub const TRANSMISSIBILITY_POINTS: usize = 200;
 /// label the page's legend shows.
 pub const TRANSMISSIBILITY_OUTPUTS: [(FrfOutput, Signal, &str); 4] = [
     (FrfOutput::SuspensionDeflection, Signal::SuspensionDeflection, "deflection"),
-    (FrfOutput::TireDynamicLoad, Signal::TireDynamicLoad, "tyre load"),
+    (FrfOutput::TyreDynamicLoad, Signal::TyreDynamicLoad, "tyre load"),
     (FrfOutput::SprungAccel, Signal::SprungAccel, "body accel."),
     (FrfOutput::Eccentricity, Signal::Eccentricity, "eccentricity"),
 ];

@@ -47,7 +47,7 @@ async fn result_carries_the_linear_model_frequency_response_in_db() {
         ("road", FrfInput::Road, "suspension_deflection_m", FrfOutput::SuspensionDeflection),
         ("road", FrfInput::Road, "sprung_accel_mps2", FrfOutput::SprungAccel),
         ("ump", FrfInput::Ump, "eccentricity_m", FrfOutput::Eccentricity),
-        ("ump", FrfInput::Ump, "tire_dynamic_load_n", FrfOutput::TireDynamicLoad),
+        ("ump", FrfInput::Ump, "tire_dynamic_load_n", FrfOutput::TyreDynamicLoad),
     ];
     for (key, input, name, output) in cases {
         let expected: Vec<f64> =

@@ -51,7 +51,7 @@ impl Indices {
         let n = w.averaging_weight();
         Self {
             suspension_deflection_rms_m: (w.suspension_deflection_sum_sq_m2 / n).sqrt(),
-            tire_dynamic_load_rms_n: (w.tire_dynamic_load_sum_sq_n2 / n).sqrt(),
+            tire_dynamic_load_rms_n: (w.tyre_dynamic_load_sum_sq_n2 / n).sqrt(),
             sprung_accel_rms_mps2: (w.sprung_accel_sum_sq_m2ps4 / n).sqrt(),
             eccentricity_rms_m: (w.eccentricity_sum_sq_m2 / n).sqrt(),
             driving_force_std_n: (w.driving_force_n.m2 / n).sqrt(),
@@ -64,7 +64,7 @@ impl Indices {
         let w = |s| h.after(s, window_start_s);
         Self {
             suspension_deflection_rms_m: rms(w(Signal::SuspensionDeflection)),
-            tire_dynamic_load_rms_n: rms(w(Signal::TireDynamicLoad)),
+            tire_dynamic_load_rms_n: rms(w(Signal::TyreDynamicLoad)),
             sprung_accel_rms_mps2: rms(w(Signal::SprungAccel)),
             eccentricity_rms_m: rms(w(Signal::Eccentricity)),
             driving_force_std_n: std_dev(w(Signal::DrivingForce)),

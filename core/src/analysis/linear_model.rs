@@ -125,7 +125,9 @@ pub enum FrfOutput {
     /// Suspension deflection z_s − z_st (2-DOF: z_s − z_u) (m).
     SuspensionDeflection,
     /// Tyre dynamic load k_t (z_r − q) + c_t (ż_r − q̇) (N); z_u in place of z_r for the 2-DOF model.
-    TireDynamicLoad,
+    /// (Its serde name keeps the spelling it was published with.)
+    #[serde(rename = "TireDynamicLoad")]
+    TyreDynamicLoad,
     /// Sprung-mass acceleration z̈_s (m/s²).
     SprungAccel,
     /// Eccentricity change z_st − z_r (m); identically 0 for the 2-DOF model, which has no bearing.
@@ -568,7 +570,7 @@ impl LinearModel {
                 };
                 match output {
                     FrfOutput::SuspensionDeflection => x[BODY] - x[STATOR],
-                    FrfOutput::TireDynamicLoad => {
+                    FrfOutput::TyreDynamicLoad => {
                         (self.tire_stiffness_n_per_m + i * w * self.tire_damping_ns_per_m) * (x[contact] - road)
                     }
                     FrfOutput::SprungAccel => -w * w * x[BODY],
@@ -745,7 +747,7 @@ impl RingRotation {
         let omega = speed / r;
         let drag = if vehicle_dof { v.quarter_drag_n(speed) } else { 0.0 };
         let steady_torque =
-            (drag + v.rolling_resistance_coeff * v.static_tire_load_n()) * r + m.friction_n_m_s_per_rad * omega;
+            (drag + v.rolling_resistance_coeff * v.static_tyre_load_n()) * r + m.friction_n_m_s_per_rad * omega;
         let current = steady_torque / (2.0 * m.emf_constant_v_s_per_rad);
         let command = 2.0 * m.phase_resistance_ohm * current + 2.0 * m.emf_constant_v_s_per_rad * omega;
         let open = !(command > 0.0 && command < m.dc_link_voltage_v);

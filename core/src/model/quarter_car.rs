@@ -86,18 +86,18 @@ impl QuarterCar {
     /// Accelerations (z̈_s, z̈_st, z̈_r) in m/s² for a state, the vertical UMP on the stator
     /// `ump_on_stator_n` (N) and the tyre's dynamic force F_z − F_t0 (N).
     #[inline]
-    pub fn accelerations(&self, s: &VerticalState, ump_on_stator_n: f64, tire_dynamic_force_n: f64) -> [f64; 3] {
+    pub fn accelerations(&self, s: &VerticalState, ump_on_stator_n: f64, tyre_dynamic_force_n: f64) -> [f64; 3] {
         let suspension = self.suspension_force_n(s);
         let a_s = suspension * self.inv_mass[0];
         match self.topology {
             Topology::ThreeMass => {
                 let bearing = self.bearing_stiffness_n_per_m * (s.z_r - s.z_st);
                 let a_st = (-suspension + bearing + ump_on_stator_n) * self.inv_mass[1];
-                let a_r = (-bearing - ump_on_stator_n + tire_dynamic_force_n) * self.inv_mass[2];
+                let a_r = (-bearing - ump_on_stator_n + tyre_dynamic_force_n) * self.inv_mass[2];
                 [a_s, a_st, a_r]
             }
             Topology::TwoMass => {
-                let a_u = (-suspension + ump_on_stator_n + tire_dynamic_force_n) * self.inv_mass[3];
+                let a_u = (-suspension + ump_on_stator_n + tyre_dynamic_force_n) * self.inv_mass[3];
                 [a_s, a_u, a_u]
             }
         }

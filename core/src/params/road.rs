@@ -60,7 +60,7 @@ pub enum RoadGenerator {
     Flat,
 }
 
-/// How the tyre sees the road profile (tyre enveloping, `core/src/model/tire_enveloping.rs`).
+/// How the tyre sees the road profile (tyre enveloping, `core/src/model/tyre_enveloping.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum RoadEnveloping {

@@ -167,7 +167,7 @@ impl VehicleParams {
         self.sprung_mass_kg * self.gravity_mps2 / self.air_spring_area_m2
     }
     /// Static tyre load F_t0 = (m_s + m_st + m_r) g (N).
-    pub fn static_tire_load_n(&self) -> f64 {
+    pub fn static_tyre_load_n(&self) -> f64 {
         (self.sprung_mass_kg + self.stator_mass_kg + self.rotor_mass_kg) * self.gravity_mps2
     }
     /// Aerodynamic drag on the quarter vehicle ¼ · ½ ρ C_dA v² (N) at speed v (m/s).

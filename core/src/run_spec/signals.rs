@@ -5,10 +5,10 @@
 use serde::Serialize;
 
 macro_rules! signals {
-    ($( $variant:ident => ($name:literal, $label:literal, $unit:literal, ($display_unit:literal, $display_factor:literal), $path:literal, $about:literal) ),+ $(,)?) => {
+    ($( $(#[$attr:meta])* $variant:ident => ($name:literal, $label:literal, $unit:literal, ($display_unit:literal, $display_factor:literal), $path:literal, $about:literal) ),+ $(,)?) => {
         /// A recorded time history.
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-        pub enum Signal { $( $variant ),+ }
+        pub enum Signal { $( $(#[$attr])* $variant ),+ }
 
         impl Signal {
             /// Every signal, in column order.
@@ -41,8 +41,11 @@ signals! {
     RotorDisplacement => ("rotor_displacement_m", "Rotor displacement", "m", ("mm", 1e3), "/vehicle/rotor/displacement", "rotor + wheel displacement z_r"),
     SprungAccel => ("sprung_accel_mps2", "Body acceleration", "m/s²", ("m/s²", 1.0), "/vehicle/sprung/accel", "body vertical acceleration"),
     SuspensionDeflection => ("suspension_deflection_m", "Suspension deflection", "m", ("mm", 1e3), "/vehicle/suspension/deflection", "suspension deflection z_s − z_st"),
-    TireDynamicLoad => ("tire_dynamic_load_n", "Tyre dynamic load", "N", ("N", 1.0), "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
-    TireVerticalForce => ("tire_vertical_force_n", "Tyre vertical force", "N", ("N", 1.0), "/tire/fz", "total tyre vertical force F_z"),
+    // The serde names keep the spelling they were published with.
+    #[serde(rename = "TireDynamicLoad")]
+    TyreDynamicLoad => ("tire_dynamic_load_n", "Tyre dynamic load", "N", ("N", 1.0), "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
+    #[serde(rename = "TireVerticalForce")]
+    TyreVerticalForce => ("tire_vertical_force_n", "Tyre vertical force", "N", ("N", 1.0), "/tire/fz", "total tyre vertical force F_z"),
     Eccentricity => ("eccentricity_m", "Eccentricity", "m", ("mm", 1e3), "/motor/eccentricity", "stator–rotor eccentricity e = e₀ + z_st − z_r"),
     UmpFy => ("ump_fy_n", "Vertical UMP", "N", ("N", 1.0), "/ump/fy", "vertical UMP on the stator"),
     UmpFx => ("ump_fx_n", "Horizontal UMP", "N", ("N", 1.0), "/ump/fx", "horizontal UMP on the stator"),

@@ -9,9 +9,9 @@ use crate::model::quarter_car::{QuarterCar, Topology, VerticalState};
 use crate::model::road::RoadProfile;
 use crate::model::speed_controller::SpeedController;
 use crate::model::startup_ramp::StartupRamp;
-use crate::model::tire_enveloping::ContactPatchAverage;
-use crate::model::tire_model::TireModel;
 use crate::model::tread_ring::TreadRing;
+use crate::model::tyre::Tyre;
+use crate::model::tyre_enveloping::ContactPatchAverage;
 use crate::model::ump_model::{UmpModel, shared_ump_model};
 use crate::params::{InverterModel, TyreModel, VehicleParams};
 use crate::run_spec::{ContactSearch, CurrentZeroSearch, LongitudinalModel, ModelVariant, RoadEnveloping, RunSpec};
@@ -60,7 +60,7 @@ pub(super) struct DriveMode {
 pub(super) struct Aux {
     pub(super) road_m: f64,
     pub(super) accel_mps2: [f64; 3],
-    pub(super) tire_vertical_force_n: f64,
+    pub(super) tyre_vertical_force_n: f64,
     pub(super) eccentricity_m: f64,
     pub(super) ump: MagneticForces,
     pub(super) slip: f64,
@@ -74,7 +74,7 @@ pub(super) struct Aux {
 pub(super) struct Plant {
     pub(super) spec: RunSpec,
     pub(super) car: QuarterCar,
-    pub(super) tire: TireModel,
+    pub(super) tyre: Tyre,
     pub(super) ump: std::sync::Arc<UmpModel>,
     pub(super) road: RoadProfile,
     /// The contact-patch average of the road, when the tyre envelopes it.
@@ -159,7 +159,7 @@ impl Plant {
         Self {
             spec: spec.clone(),
             car: QuarterCar::new(&spec.vehicle, spec.damping_ns_per_m, topology),
-            tire: TireModel::new(&spec.vehicle),
+            tyre: Tyre::new(&spec.vehicle),
             ump: shared_ump_model(m),
             road,
             enveloping,
@@ -228,7 +228,7 @@ impl Plant {
         y[OMEGA] = self.omega_ref_rad_s;
         y[VEH_V] = self.vehicle_speed_mps;
         let drag = if self.vehicle_dof { self.vehicle.quarter_drag_n(self.vehicle_speed_mps) } else { 0.0 };
-        let tyre_torque = self.tire.load_torque_nm(drag, self.tire.static_load_n);
+        let tyre_torque = self.tyre.load_torque_nm(drag, self.tyre.static_load_n);
         let steady_torque = tyre_torque + self.friction * self.omega_ref_rad_s;
         if let Some((ring, _)) = &self.ring {
             // The ring turns with the rim, twisted by the torque it passes to the road.
@@ -248,9 +248,9 @@ impl Plant {
     /// `x_m`, driving at `speed_mps`: the profile (or its contact-patch average), faded in over
     /// the start-up window.
     #[inline(always)]
-    pub(super) fn road_under_tire(&self, t_s: f64, x_m: f64, speed_mps: f64) -> (f64, f64) {
+    pub(super) fn road_under_tyre(&self, t_s: f64, x_m: f64, speed_mps: f64) -> (f64, f64) {
         // The road's slope only matters through a tyre damper.
-        let damper = self.tire.vertical_damping_ns_per_m != 0.0;
+        let damper = self.tyre.vertical_damping_ns_per_m != 0.0;
         let (height, rate) = match &self.enveloping {
             None => (self.road.height_m(x_m), if damper { self.road.slope(x_m) * speed_mps } else { 0.0 }),
             Some(e) => (e.height_m(&self.road, x_m), if damper { e.slope(&self.road, x_m) * speed_mps } else { 0.0 }),
@@ -266,14 +266,14 @@ impl Plant {
         let mut dy = [0.0; N];
         let (speed, x_m) = self.speed_and_distance(t_s, y);
         let (road_m, road_rate) = if self.vehicle_dof {
-            self.road_under_tire(t_s, x_m, speed)
+            self.road_under_tyre(t_s, x_m, speed)
         } else {
             // x and the speed follow from t: a repeated t is a repeated road (NaN never matches).
             let (t_cached, height, rate) = self.road_cache.get();
             if t_cached == t_s {
                 (height, rate)
             } else {
-                let (height, rate) = self.road_under_tire(t_s, x_m, speed);
+                let (height, rate) = self.road_under_tyre(t_s, x_m, speed);
                 self.road_cache.set((t_s, height, rate));
                 (height, rate)
             }
@@ -291,8 +291,8 @@ impl Plant {
             }
         };
 
-        let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
-        let accel = self.car.accelerations(&vertical, ump.fy_n, fz - self.tire.static_load_n);
+        let fz = self.tyre.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
+        let accel = self.car.accelerations(&vertical, ump.fy_n, fz - self.tyre.static_load_n);
         dy[ZS] = y[VS];
         dy[VS] = accel[0];
         dy[ZST] = y[VST];
@@ -355,7 +355,7 @@ impl Plant {
         let aux = Aux {
             road_m,
             accel_mps2: accel,
-            tire_vertical_force_n: fz,
+            tyre_vertical_force_n: fz,
             eccentricity_m,
             ump,
             slip,
@@ -388,9 +388,9 @@ impl Plant {
             None => (omega, 0.0),
             Some((ring, _)) => (y[RING_OMEGA], ring.coupling_torque_nm(y[RING_TWIST], omega - y[RING_OMEGA])),
         };
-        let slip = self.tire.slip_ratio(tread_omega, speed_mps);
-        let fx = self.tire.longitudinal_force_n(slip, fz_n);
-        let tyre_torque = self.tire.load_torque_nm(fx, fz_n);
+        let slip = self.tyre.slip_ratio(tread_omega, speed_mps);
+        let fx = self.tyre.longitudinal_force_n(slip, fz_n);
+        let tyre_torque = self.tyre.load_torque_nm(fx, fz_n);
         let load_torque = if self.ring.is_some() { ring_torque } else { tyre_torque };
         TyreForces { slip, driving_force_n: fx, tyre_torque_nm: tyre_torque, load_torque_nm: load_torque }
     }
@@ -404,12 +404,12 @@ impl Plant {
     /// [`WindowIntegrals::push`]: super::WindowIntegrals::push
     pub(super) fn index_signals(&self, t_s: f64, y: &State, sprung_accel_mps2: f64) -> [f64; 6] {
         let (speed, x_m) = self.speed_and_distance(t_s, y);
-        let (road_m, road_rate) = self.road_under_tire(t_s, x_m, speed);
-        let fz = self.tire.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
+        let (road_m, road_rate) = self.road_under_tyre(t_s, x_m, speed);
+        let fz = self.tyre.vertical_force_n(road_m, road_rate, y[ZR], y[VR]);
         let tyre = self.tyre_forces(y, speed, fz);
         [
             y[ZS] - y[ZST],
-            self.tire.static_load_n - fz,
+            self.tyre.static_load_n - fz,
             sprung_accel_mps2,
             self.e0_m + (y[ZST] - y[ZR]),
             tyre.driving_force_n,
@@ -471,7 +471,7 @@ mod tests {
             } else {
                 0.0
             };
-            let torque = (drag + v.rolling_resistance_coeff * v.static_tire_load_n()) * v.rolling_radius_m;
+            let torque = (drag + v.rolling_resistance_coeff * v.static_tyre_load_n()) * v.rolling_radius_m;
             assert!((y[RING_TWIST] - torque / v.tread_ring_stiffness_n_m_per_rad).abs() < 1e-15, "{longitudinal:?}");
             let mode = plant.mode_for(&y);
             let (dy, aux) = plant.derivatives(0.0, &y, &mode);

@@ -161,7 +161,7 @@ impl Plant {
             let (k1, aux) = self.derivatives(t, &y, &mode);
             self.check_state(t, &y, &aux)?;
             e_max = e_max.max(aux.eccentricity_m.abs());
-            lift_off |= aux.tire_vertical_force_n <= 0.0;
+            lift_off |= aux.tyre_vertical_force_n <= 0.0;
             let in_window = n >= window_start_step;
             if in_window {
                 if time_averages {
@@ -170,7 +170,7 @@ impl Plant {
                 } else {
                     integrals.push(
                         y[ZS] - y[ZST],
-                        self.tire.static_load_n - aux.tire_vertical_force_n,
+                        self.tyre.static_load_n - aux.tyre_vertical_force_n,
                         aux.accel_mps2[0],
                         aux.eccentricity_m,
                         aux.driving_force_n,
@@ -224,7 +224,7 @@ impl Plant {
         if let Some(j) = y.iter().position(|v| !v.is_finite()) {
             return Err(SimError::NonFinite { time_s: t, what: format!("state component {j}") });
         }
-        if !aux.ump.fy_n.is_finite() || !aux.tire_vertical_force_n.is_finite() {
+        if !aux.ump.fy_n.is_finite() || !aux.tyre_vertical_force_n.is_finite() {
             return Err(SimError::NonFinite { time_s: t, what: "forces".into() });
         }
         // With a rotor-fixed eccentricity the gap closes by the whole offset vector.
@@ -256,8 +256,8 @@ impl Plant {
         put(Signal::RotorDisplacement, y[ZR]);
         put(Signal::SprungAccel, aux.accel_mps2[0]);
         put(Signal::SuspensionDeflection, y[ZS] - y[ZST]);
-        put(Signal::TireDynamicLoad, self.tire.static_load_n - aux.tire_vertical_force_n);
-        put(Signal::TireVerticalForce, aux.tire_vertical_force_n);
+        put(Signal::TyreDynamicLoad, self.tyre.static_load_n - aux.tyre_vertical_force_n);
+        put(Signal::TyreVerticalForce, aux.tyre_vertical_force_n);
         put(Signal::Eccentricity, aux.eccentricity_m);
         put(Signal::UmpFy, aux.ump.fy_n);
         put(Signal::UmpFx, aux.ump.fx_n);

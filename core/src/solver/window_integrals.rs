@@ -70,7 +70,7 @@ pub struct WindowIntegrals {
     /// Σ (z_s − z_st)² of the suspension deflection (m²).
     pub suspension_deflection_sum_sq_m2: f64,
     /// Σ (F_t0 − F_z)² of the tyre dynamic load (N²).
-    pub tire_dynamic_load_sum_sq_n2: f64,
+    pub tyre_dynamic_load_sum_sq_n2: f64,
     /// Σ z̈_s² of the sprung-mass vertical acceleration ((m/s²)²).
     pub sprung_accel_sum_sq_m2ps4: f64,
     /// Σ e² of the eccentricity, its mean included (m²).
@@ -85,10 +85,10 @@ impl WindowIntegrals {
     /// Adds one step's sample: suspension deflection (m), tyre dynamic load (N), sprung
     /// acceleration (m/s²), eccentricity (m), driving force (N), load torque (N·m).
     #[inline]
-    pub fn push(&mut self, deflection_m: f64, tire_load_n: f64, accel_mps2: f64, ecc_m: f64, fx_n: f64, tl_nm: f64) {
+    pub fn push(&mut self, deflection_m: f64, tyre_load_n: f64, accel_mps2: f64, ecc_m: f64, fx_n: f64, tl_nm: f64) {
         self.count += 1;
         self.suspension_deflection_sum_sq_m2 += deflection_m * deflection_m;
-        self.tire_dynamic_load_sum_sq_n2 += tire_load_n * tire_load_n;
+        self.tyre_dynamic_load_sum_sq_n2 += tyre_load_n * tyre_load_n;
         self.sprung_accel_sum_sq_m2ps4 += accel_mps2 * accel_mps2;
         self.eccentricity_sum_sq_m2 += ecc_m * ecc_m;
         let n = self.count as f64;
@@ -100,10 +100,10 @@ impl WindowIntegrals {
     /// node of weight `w_s` (s).
     #[inline]
     pub fn push_weighted(&mut self, w_s: f64, x: [f64; 6]) {
-        let [deflection_m, tire_load_n, accel_mps2, ecc_m, fx_n, tl_nm] = x;
+        let [deflection_m, tyre_load_n, accel_mps2, ecc_m, fx_n, tl_nm] = x;
         self.window_s += w_s;
         self.suspension_deflection_sum_sq_m2 += w_s * deflection_m * deflection_m;
-        self.tire_dynamic_load_sum_sq_n2 += w_s * tire_load_n * tire_load_n;
+        self.tyre_dynamic_load_sum_sq_n2 += w_s * tyre_load_n * tyre_load_n;
         self.sprung_accel_sum_sq_m2ps4 += w_s * accel_mps2 * accel_mps2;
         self.eccentricity_sum_sq_m2 += w_s * ecc_m * ecc_m;
         let share = w_s / self.window_s;

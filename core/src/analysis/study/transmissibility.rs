@@ -82,7 +82,7 @@ pub const LINEAR_FRF_POINTS: usize = 300;
 /// The responses, each with the linear model's output it corresponds to.
 pub const RESPONSES: [(Signal, FrfOutput); 4] = [
     (Signal::SuspensionDeflection, FrfOutput::SuspensionDeflection),
-    (Signal::TireDynamicLoad, FrfOutput::TireDynamicLoad),
+    (Signal::TyreDynamicLoad, FrfOutput::TyreDynamicLoad),
     (Signal::SprungAccel, FrfOutput::SprungAccel),
     (Signal::Eccentricity, FrfOutput::Eccentricity),
 ];

@@ -26,7 +26,7 @@ use crate::params::{ContactLength, VehicleParams};
 
 /// Tyre constants resolved from [`VehicleParams`].
 #[derive(Debug, Clone, Copy)]
-pub struct TireModel {
+pub struct Tyre {
     /// k_t (N/m).
     pub vertical_stiffness_n_per_m: f64,
     /// c_t (N·s/m).
@@ -47,12 +47,12 @@ pub struct TireModel {
     pub slip_min_speed_mps: f64,
 }
 
-impl TireModel {
+impl Tyre {
     pub fn new(v: &VehicleParams) -> Self {
         Self {
             vertical_stiffness_n_per_m: v.tire_stiffness_n_per_m,
             vertical_damping_ns_per_m: v.tire_damping_ns_per_m,
-            static_load_n: v.static_tire_load_n(),
+            static_load_n: v.static_tyre_load_n(),
             friction_coeff: v.friction_coeff,
             slip_stiffness_n: v.slip_stiffness_n(),
             load_dependent_contact: v.contact_length == ContactLength::LoadDependent,
@@ -114,13 +114,13 @@ impl TireModel {
 mod tests {
     use super::*;
 
-    fn tire() -> TireModel {
-        TireModel::new(&VehicleParams::default())
+    fn tyre() -> Tyre {
+        Tyre::new(&VehicleParams::default())
     }
 
     #[test]
     fn slip_stiffness_at_small_slip() {
-        let t = tire();
+        let t = tyre();
         let fz = t.static_load_n;
         let s = 1e-6;
         let cs = t.longitudinal_force_n(s, fz) / s;
@@ -129,7 +129,7 @@ mod tests {
 
     #[test]
     fn saturates_at_friction_limit_and_is_odd() {
-        let t = tire();
+        let t = tyre();
         let fz = 3000.0;
         assert_eq!(t.longitudinal_force_n(0.9, fz), 0.8 * fz);
         assert_eq!(t.longitudinal_force_n(-0.9, fz), -0.8 * fz);
@@ -142,7 +142,7 @@ mod tests {
 
     #[test]
     fn slip_ratio_conventions() {
-        let t = tire();
+        let t = tyre();
         let v = 10.0;
         let w = v / t.rolling_radius_m;
         assert!(t.slip_ratio(w, v).abs() < 1e-15);
@@ -150,8 +150,8 @@ mod tests {
         assert!((t.slip_ratio(0.9 * w, v) + 0.1).abs() < 1e-12); // braking: / v
     }
 
-    fn load_dependent() -> TireModel {
-        TireModel::new(&VehicleParams { contact_length: ContactLength::LoadDependent, ..VehicleParams::default() })
+    fn load_dependent() -> Tyre {
+        Tyre::new(&VehicleParams { contact_length: ContactLength::LoadDependent, ..VehicleParams::default() })
     }
 
     /// dF_x/dκ at κ → 0 is 2 k_x a² with a = a₀ √(F_z / F_z0): proportional to the load, and
@@ -168,12 +168,12 @@ mod tests {
             let closed = 2.0 * v.tread_stiffness_n_per_m2 * a * a;
             let slope = (t.longitudinal_force_n(s, fz) - t.longitudinal_force_n(-s, fz)) / (2.0 * s);
             assert!((slope - closed).abs() < 1e-6 * closed, "F_z = {fz}: dF_x/ds {slope} vs 2 k_x a² {closed}");
-            assert!((t.slip_stiffness_at_n(fz) - ratio * tire().slip_stiffness_n).abs() < 1e-9 * closed);
+            assert!((t.slip_stiffness_at_n(fz) - ratio * tyre().slip_stiffness_n).abs() < 1e-9 * closed);
         }
         // At the static load a = a₀: the fixed and the load-dependent tyre agree.
-        assert_eq!(t.slip_stiffness_at_n(f0), tire().slip_stiffness_n);
+        assert_eq!(t.slip_stiffness_at_n(f0), tyre().slip_stiffness_n);
         for s in [1e-4, 0.01, 0.05, 0.2] {
-            assert_eq!(t.longitudinal_force_n(s, f0), tire().longitudinal_force_n(s, f0));
+            assert_eq!(t.longitudinal_force_n(s, f0), tyre().longitudinal_force_n(s, f0));
         }
     }
 
@@ -200,13 +200,13 @@ mod tests {
         }
         // The fixed contact length does not scale: at a quarter of the load the same slip is
         // nearer saturation, F_x / F_z larger.
-        let fixed = tire();
+        let fixed = tyre();
         assert!(fixed.longitudinal_force_n(0.01, 0.25 * f0) / (0.25 * f0) > fixed.longitudinal_force_n(0.01, f0) / f0);
     }
 
     #[test]
     fn lift_off_clamps_at_zero() {
-        let t = tire();
+        let t = tyre();
         assert_eq!(t.vertical_force_n(0.0, 0.0, 1.0, 0.0), 0.0);
         assert_eq!(t.vertical_force_n(0.0, 0.0, 0.0, 0.0), t.static_load_n);
     }
