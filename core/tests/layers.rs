@@ -101,10 +101,10 @@ fn imports(src: &Path) -> Vec<Edge> {
                 in_test = true;
             }
             let code = trimmed.split("//").next().unwrap_or("");
-            if code.starts_with("mod ") || code.starts_with("pub mod ") || code.starts_with("pub(crate) mod ") {
-                if code.trim_end().ends_with('{') {
-                    inline_mods += 1;
-                }
+            let declares_mod =
+                code.starts_with("mod ") || code.starts_with("pub mod ") || code.starts_with("pub(crate) mod ");
+            if declares_mod && code.trim_end().ends_with('{') {
+                inline_mods += 1;
             }
             let at = format!("{}:{}", rel.display(), n + 1);
             // `crate::x`: the layer `x`.
