@@ -10,7 +10,7 @@ use hddas_core::analysis::linear_model::{FrfInput, FrfOutput, LinearModel};
 use hddas_core::analysis::parallel::run_all;
 use hddas_core::analysis::rig::{RIG_DEFAULT_DURATION_S, rig_report};
 use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
-use hddas_core::spec::versions::defaults_of;
+use hddas_core::run_spec::versions::defaults_of;
 use hddas_core::{ModelVariant, Preset, RoadClass, RunSpec, Signal, simulate};
 
 /// The paper's Fig. 11–12 grid: ISO B, 100–700 rpm in 100 rpm steps.
@@ -179,7 +179,7 @@ fn fig16_damping_trades_body_resonance_for_2_to_8_hz_acceleration() {
     for f in [3.0, 5.0, 7.0] {
         assert!(at(3600.0, FrfOutput::SprungAccel, f) > at(1200.0, FrfOutput::SprungAccel, f), "z̈_s/q at {f} Hz");
     }
-    assert!(at(3600.0, FrfOutput::TireDynamicLoad, hop_hz) < at(1200.0, FrfOutput::TireDynamicLoad, hop_hz));
+    assert!(at(3600.0, FrfOutput::TyreDynamicLoad, hop_hz) < at(1200.0, FrfOutput::TyreDynamicLoad, hop_hz));
     for f in [body_hz, hop_hz] {
         let (lo, hi) = (at(3600.0, FrfOutput::SuspensionDeflection, f), at(1200.0, FrfOutput::SuspensionDeflection, f));
         assert!(lo < hi, "f_d/q at {f} Hz");
@@ -205,7 +205,7 @@ fn fig15_driving_force_over_ump_is_far_below_plus_25_db_near_40_hz() {
 /// ≈ +25 dB, by H1 and by the ratio of spectra alike (printed for the table of §9).
 #[test]
 fn fig15_driving_force_over_ump_stays_far_below_plus_25_db_with_the_vehicle_dof() {
-    use hddas_core::spec::LongitudinalModel;
+    use hddas_core::run_spec::LongitudinalModel;
     let spec = RunSpec { longitudinal: LongitudinalModel::VehicleDof, ..Preset::Fig15.spec_over(v2()) };
     let run = simulate(&spec, &mut ()).expect("the Fig. 15 run finishes");
     for estimator in [Estimator::H1, Estimator::SpectrumRatio] {
@@ -233,7 +233,7 @@ fn fig11_the_linear_models_road_holding_optimum_predicts_the_tyre_load_minimum()
             .map(|&c| {
                 let spec = RunSpec { speed_rpm: n, damping_ns_per_m: c, road_class: RoadClass::B, ..v2() };
                 let v = spec.vehicle_speed_mps();
-                let h = LinearModel::for_spec(&spec).frequency_response(FrfInput::Road, FrfOutput::TireDynamicLoad, &f);
+                let h = LinearModel::for_spec(&spec).frequency_response(FrfInput::Road, FrfOutput::TyreDynamicLoad, &f);
                 let psd = |k: usize| {
                     h[k].norm_sqr() * filtered_noise_psd_m3(RoadClass::B, spec.road_cutoff_cycles_per_m, f[k] / v) / v
                 };

@@ -371,10 +371,7 @@ fn log_run(
 
     let query = run.query();
     let link = format!("/?{query}");
-    rec.log_static(
-        format!("{prefix}/run/spec"),
-        &TextDocument::new(serde_json::to_string_pretty(&result.spec)?),
-    )?;
+    rec.log_static(format!("{prefix}/run/spec"), &TextDocument::new(serde_json::to_string_pretty(&result.spec)?))?;
     rec.log_static(format!("{prefix}/run/link"), &TextDocument::new(link.clone()))?;
     rec.log_static(
         format!("{prefix}/run/summary"),

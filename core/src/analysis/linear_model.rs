@@ -34,7 +34,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::model::air_spring::AirSpring;
-use crate::spec::{ModelVariant, RunSpec};
+use crate::run_spec::{ModelVariant, RunSpec};
 
 /// How a damped mode moves: the form of its eigenvalues of the state matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -125,7 +125,9 @@ pub enum FrfOutput {
     /// Suspension deflection z_s − z_st (2-DOF: z_s − z_u) (m).
     SuspensionDeflection,
     /// Tyre dynamic load k_t (z_r − q) + c_t (ż_r − q̇) (N); z_u in place of z_r for the 2-DOF model.
-    TireDynamicLoad,
+    /// (Its serde name keeps the spelling it was published with.)
+    #[serde(rename = "TireDynamicLoad")]
+    TyreDynamicLoad,
     /// Sprung-mass acceleration z̈_s (m/s²).
     SprungAccel,
     /// Eccentricity change z_st − z_r (m); identically 0 for the 2-DOF model, which has no bearing.
@@ -568,7 +570,7 @@ impl LinearModel {
                 };
                 match output {
                     FrfOutput::SuspensionDeflection => x[BODY] - x[STATOR],
-                    FrfOutput::TireDynamicLoad => {
+                    FrfOutput::TyreDynamicLoad => {
                         (self.tire_stiffness_n_per_m + i * w * self.tire_damping_ns_per_m) * (x[contact] - road)
                     }
                     FrfOutput::SprungAccel => -w * w * x[BODY],
@@ -739,13 +741,13 @@ impl RingRotation {
         let slip_denominator = speed.max(v.slip_min_speed_mps);
         let cs = v.slip_stiffness_n();
         let r = v.rolling_radius_m;
-        let vehicle_dof = spec.longitudinal == crate::spec::LongitudinalModel::VehicleDof;
+        let vehicle_dof = spec.longitudinal == crate::run_spec::LongitudinalModel::VehicleDof;
         // The steady command, as the run starts (`Plant::initial_state`): the current that
         // carries the tyre's moment and the drag, and the voltage that drives it.
         let omega = speed / r;
         let drag = if vehicle_dof { v.quarter_drag_n(speed) } else { 0.0 };
         let steady_torque =
-            (drag + v.rolling_resistance_coeff * v.static_tire_load_n()) * r + m.friction_n_m_s_per_rad * omega;
+            (drag + v.rolling_resistance_coeff * v.static_tyre_load_n()) * r + m.friction_n_m_s_per_rad * omega;
         let current = steady_torque / (2.0 * m.emf_constant_v_s_per_rad);
         let command = 2.0 * m.phase_resistance_ohm * current + 2.0 * m.emf_constant_v_s_per_rad * omega;
         let open = !(command > 0.0 && command < m.dc_link_voltage_v);

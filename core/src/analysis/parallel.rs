@@ -2,8 +2,8 @@
 //! study's result does not depend on how many cores ran it.
 
 use crate::analysis::indices::Indices;
+use crate::run_spec::RunSpec;
 use crate::solver::{SimError, simulate};
-use crate::spec::RunSpec;
 
 /// Runs every spec and keeps its indices, spread over the available cores; results in input order.
 pub fn run_all(specs: &[RunSpec]) -> Vec<Result<Indices, SimError>> {

@@ -79,7 +79,7 @@ mod tests {
     use crate::analysis::linear_model::LinearModel;
     use crate::analysis::spectrum::amplitude_spectrum;
     use crate::presets::Preset;
-    use crate::spec::RunSpec;
+    use crate::run_spec::RunSpec;
 
     /// Tolerance: the peak of a resonance of damping ratio ζ lies within its half-power
     /// half-width ζ f_n of f_n (the road's spectrum and the f² of acceleration shift it inside
@@ -87,7 +87,7 @@ mod tests {
     #[test]
     fn the_bench_peaks_include_the_linear_models_modes_that_move_the_rotor() {
         let spec = RunSpec { duration_s: 30.0, ..Preset::Rig.spec() };
-        let run = crate::simulate(&spec, &mut ()).unwrap();
+        let run = crate::solver::simulate(&spec, &mut ()).unwrap();
         let report = rig_report(&run, 2.0);
         let modes = LinearModel::for_spec(&spec).modes();
         let rotor = modes[0].dofs.iter().position(|d| d == "rotor").unwrap();
@@ -117,7 +117,7 @@ mod tests {
     #[test]
     fn the_phase_current_oscillates_at_the_electrical_frequency() {
         let spec = RunSpec { duration_s: 6.0, ..Preset::Rig.spec() };
-        let run = crate::simulate(&spec, &mut ()).unwrap();
+        let run = crate::solver::simulate(&spec, &mut ()).unwrap();
         let report = rig_report(&run, 2.0);
         assert_eq!(report.time_s.len(), report.current_a_a.len());
         let fs = run.histories.sample_rate_hz;

@@ -10,7 +10,7 @@ use clap::Args;
 use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::analysis::rig::{PEAK_MIN_PROMINENCE_DB, RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, rig_report};
 use hddas_core::analysis::study::rig::Rig;
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde_json::{Value, json};
 
 use super::shard_file::ShardArgs;

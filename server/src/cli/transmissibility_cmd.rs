@@ -12,7 +12,7 @@ use hddas_core::analysis::study::transmissibility::{
     TransmissibilityParams,
 };
 use hddas_core::analysis::transfer_estimate::{Estimator, Excitation};
-use hddas_core::spec::RunSpec;
+use hddas_core::run_spec::RunSpec;
 use serde_json::{Map, Value, json};
 
 use super::shard_file::ShardArgs;

@@ -7,7 +7,7 @@ use super::info::{Study, StudyInfo};
 use super::params::{MAX_SEEDS, ParamDefault, ParamInfo};
 use super::plan::MAX_CELLS;
 use super::{campbell, compare, rig, sweep, transmissibility};
-use crate::spec::SpecError;
+use crate::run_spec::SpecError;
 
 impl Study {
     pub const ALL: [Study; 5] = [Self::Sweep, Self::Compare, Self::Transmissibility, Self::Rig, Self::Campbell];
@@ -88,8 +88,8 @@ pub fn params_markdown() -> String {
 mod tests {
     use super::*;
     use crate::analysis::study::StudyRequest;
-    use crate::spec::RunSpec;
-    use crate::spec::field_table;
+    use crate::run_spec::RunSpec;
+    use crate::run_spec::field_table;
 
     #[test]
     fn every_parameter_default_is_allowed_and_no_name_is_a_spec_field() {

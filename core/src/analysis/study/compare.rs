@@ -8,8 +8,8 @@ use super::spread::Spread;
 use super::{ParamInfo, ParamValues, StudyDef, StudyInfo, error_json, index_point_summary, seeds_param};
 use crate::analysis::indices::{INDEX_INFO, Indices};
 use crate::analysis::parallel::run_all;
+use crate::run_spec::{ModelVariant, RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{ModelVariant, RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Compare,

@@ -6,8 +6,8 @@ use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use super::values::ParamValues;
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 /// One study's behaviour; the table lives in its `INFO`.
 pub trait StudyDef: 'static {

@@ -5,9 +5,9 @@
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use crate::spec::SpecError;
-use crate::spec::field_table;
-use crate::spec::range_text;
+use crate::run_spec::SpecError;
+use crate::run_spec::field_table;
+use crate::run_spec::range_text;
 
 /// Most road seeds a study runs each grid point with.
 pub const MAX_SEEDS: usize = 50;

@@ -10,8 +10,8 @@ use super::def::{CELL_OVERHEAD_BYTES, SUMMARY_BYTES_PER_VALUE, StudyDef};
 use super::info::Study;
 use super::params::ParamValue;
 use super::values::ParamValues;
+use crate::run_spec::{BudgetError, BudgetLimit, RunCost, RunSpec, SpecError};
 use crate::solver::{RunObserver, RunResult, SimError, simulate};
-use crate::spec::{BudgetError, BudgetLimit, RunCost, RunSpec, SpecError};
 
 /// Most cells (runs) one study may have: the default Campbell diagram has 305; 2000 runs of
 /// 10 s are about a minute of a 2-core machine.

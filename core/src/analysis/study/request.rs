@@ -6,7 +6,7 @@ use super::params::ParamInfo;
 use super::plan::{StudyPlan, plan_of};
 use super::values::ParamValues;
 use super::{campbell, compare, rig, sweep, transmissibility};
-use crate::spec::{RunSpec, SpecError};
+use crate::run_spec::{RunSpec, SpecError};
 
 /// A study and its parameters as asked for (not yet normalised against a spec).
 #[derive(Debug, Clone, PartialEq)]

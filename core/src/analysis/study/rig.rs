@@ -15,8 +15,8 @@ use crate::analysis::linear_model::LinearModel;
 use crate::analysis::peaks::{Peak, find_peaks};
 use crate::analysis::rig::{PEAK_MIN_PROMINENCE_DB, RIG_BAND_HZ, RIG_DEFAULT_DURATION_S, rig_report};
 use crate::presets::Preset;
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Rig,
@@ -224,7 +224,7 @@ mod tests {
         req.set("base", "spec").unwrap();
         let plan = req.plan(&spec).unwrap();
         let cell: RigCell = serde_json::from_value(plan.run_cell(0, &mut ())).unwrap();
-        let report = rig_report(&crate::simulate(&spec, &mut ()).unwrap(), 2.0);
+        let report = rig_report(&crate::solver::simulate(&spec, &mut ()).unwrap(), 2.0);
         assert_eq!(cell.accel_asd_mps2_per_sqrt_hz, report.accel_asd_mps2_per_sqrt_hz);
         assert_eq!(cell.peaks.len(), report.peaks.len());
         assert_eq!(cell.current_a_a[..], report.current_a_a[..cell.current_a_a.len()]);

@@ -12,8 +12,8 @@ use super::{
 };
 use crate::analysis::linear_model::{FrfInput, FrfOutput, LinearModel, log_frequencies_hz};
 use crate::analysis::transfer_estimate::{Estimator, Excitation, run_transmissibility};
+use crate::run_spec::{RunSpec, SpecError};
 use crate::solver::{RunResult, Signal, SimError};
-use crate::spec::{RunSpec, SpecError};
 
 pub static INFO: StudyInfo = StudyInfo {
     study: super::Study::Transmissibility,
@@ -82,7 +82,7 @@ pub const LINEAR_FRF_POINTS: usize = 300;
 /// The responses, each with the linear model's output it corresponds to.
 pub const RESPONSES: [(Signal, FrfOutput); 4] = [
     (Signal::SuspensionDeflection, FrfOutput::SuspensionDeflection),
-    (Signal::TireDynamicLoad, FrfOutput::TireDynamicLoad),
+    (Signal::TyreDynamicLoad, FrfOutput::TyreDynamicLoad),
     (Signal::SprungAccel, FrfOutput::SprungAccel),
     (Signal::Eccentricity, FrfOutput::Eccentricity),
 ];
@@ -325,7 +325,7 @@ mod tests {
         assert_eq!(plan.params.list("seeds"), &[base.seed as f64]);
         assert_eq!(plan.cells.len(), 2);
         let cell = plan.run_cell(1, &mut ());
-        let run = crate::simulate(&plan.cells[1], &mut ()).unwrap();
+        let run = crate::solver::simulate(&plan.cells[1], &mut ()).unwrap();
         let est = run_transmissibility(&run, Excitation::Road, Signal::SprungAccel, Estimator::H1, 2.0);
         let k = est.frequency_hz.iter().position(|f| *f >= 0.5).unwrap();
         assert_eq!(cell["responses"][2]["magnitude"][0].as_f64().unwrap(), est.magnitude[k]);

@@ -5,7 +5,7 @@ use serde_json::Value;
 
 use super::info::StudyInfo;
 use super::params::ParamValue;
-use crate::spec::{RunSpec, SpecError};
+use crate::run_spec::{RunSpec, SpecError};
 
 /// The values of one study's parameters, in table order, every one present.
 #[derive(Debug, Clone)]

@@ -16,7 +16,7 @@
 use serde::Serialize;
 
 use super::RunSpec;
-use crate::solver::SIGNAL_COUNT;
+use super::SIGNAL_COUNT;
 
 /// Compute of the motor model's preparation, in solver steps per armature-field order
 /// (`pole_pairs × field_harmonics`) and stator slot; measured with the release build (the
@@ -252,7 +252,7 @@ mod tests {
     #[test]
     fn default_spec_costs_its_steps_and_samples() {
         // Version 2's defaults: 10 s at the 0.2 ms step, 1 kHz output.
-        let c = RunCost::of(&crate::spec::versions::defaults_of(2).unwrap());
+        let c = RunCost::of(&crate::run_spec::versions::defaults_of(2).unwrap());
         assert_eq!(c.steps, 50_000);
         assert_eq!(c.samples, 10_000);
         assert_eq!(c.signals, SIGNAL_COUNT as u64);

@@ -1,13 +1,14 @@
 //! The recorded signals of a run: one enum, so that CSV columns, websocket channels and
-//! recording entity paths all come from one list.
+//! recording entity paths all come from one list. A run's cost counts them
+//! ([`super::run_cost`]); the solver records them ([`crate::solver`]).
 
 use serde::Serialize;
 
 macro_rules! signals {
-    ($( $variant:ident => ($name:literal, $label:literal, $unit:literal, ($display_unit:literal, $display_factor:literal), $path:literal, $about:literal) ),+ $(,)?) => {
+    ($( $(#[$attr:meta])* $variant:ident => ($name:literal, $label:literal, $unit:literal, ($display_unit:literal, $display_factor:literal), $path:literal, $about:literal) ),+ $(,)?) => {
         /// A recorded time history.
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-        pub enum Signal { $( $variant ),+ }
+        pub enum Signal { $( $(#[$attr])* $variant ),+ }
 
         impl Signal {
             /// Every signal, in column order.
@@ -40,8 +41,11 @@ signals! {
     RotorDisplacement => ("rotor_displacement_m", "Rotor displacement", "m", ("mm", 1e3), "/vehicle/rotor/displacement", "rotor + wheel displacement z_r"),
     SprungAccel => ("sprung_accel_mps2", "Body acceleration", "m/s²", ("m/s²", 1.0), "/vehicle/sprung/accel", "body vertical acceleration"),
     SuspensionDeflection => ("suspension_deflection_m", "Suspension deflection", "m", ("mm", 1e3), "/vehicle/suspension/deflection", "suspension deflection z_s − z_st"),
-    TireDynamicLoad => ("tire_dynamic_load_n", "Tyre dynamic load", "N", ("N", 1.0), "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
-    TireVerticalForce => ("tire_vertical_force_n", "Tyre vertical force", "N", ("N", 1.0), "/tire/fz", "total tyre vertical force F_z"),
+    // The serde names keep the spelling they were published with.
+    #[serde(rename = "TireDynamicLoad")]
+    TyreDynamicLoad => ("tire_dynamic_load_n", "Tyre dynamic load", "N", ("N", 1.0), "/tire/dynamic_load", "tyre dynamic load F_t0 − F_z"),
+    #[serde(rename = "TireVerticalForce")]
+    TyreVerticalForce => ("tire_vertical_force_n", "Tyre vertical force", "N", ("N", 1.0), "/tire/fz", "total tyre vertical force F_z"),
     Eccentricity => ("eccentricity_m", "Eccentricity", "m", ("mm", 1e3), "/motor/eccentricity", "stator–rotor eccentricity e = e₀ + z_st − z_r"),
     UmpFy => ("ump_fy_n", "Vertical UMP", "N", ("N", 1.0), "/ump/fy", "vertical UMP on the stator"),
     UmpFx => ("ump_fx_n", "Horizontal UMP", "N", ("N", 1.0), "/ump/fx", "horizontal UMP on the stator"),
@@ -76,73 +80,6 @@ impl Signal {
 
 /// Number of recorded signals.
 pub const SIGNAL_COUNT: usize = Signal::ALL.len();
-
-/// A block of consecutive recorded samples, column-major (`columns[signal.index()][k]`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SignalChunk {
-    /// Index of the first sample of this chunk in the whole run.
-    pub first_sample: usize,
-    /// One column per [`Signal`], all of the same length.
-    pub columns: Vec<Vec<f64>>,
-}
-
-impl SignalChunk {
-    pub fn len(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    pub fn column(&self, s: Signal) -> &[f64] {
-        &self.columns[s.index()]
-    }
-}
-
-/// The whole recorded history of a run, column-major.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TimeHistories {
-    /// Sample rate (Hz).
-    pub sample_rate_hz: f64,
-    pub columns: Vec<Vec<f64>>,
-}
-
-impl TimeHistories {
-    pub fn new(sample_rate_hz: f64, capacity: usize) -> Self {
-        Self { sample_rate_hz, columns: (0..SIGNAL_COUNT).map(|_| Vec::with_capacity(capacity)).collect() }
-    }
-    pub fn len(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    pub fn column(&self, s: Signal) -> &[f64] {
-        &self.columns[s.index()]
-    }
-    /// Samples at or after `t0_s`, for one signal.
-    pub fn after(&self, s: Signal, t0_s: f64) -> &[f64] {
-        let start = self.column(Signal::Time).partition_point(|&t| t < t0_s - 1e-12);
-        &self.column(s)[start..]
-    }
-    /// Writes the history as CSV with a header of signal names.
-    pub fn write_csv(&self, mut w: impl std::io::Write) -> std::io::Result<()> {
-        let header: Vec<&str> = Signal::ALL.iter().map(|s| s.name()).collect();
-        writeln!(w, "{}", header.join(","))?;
-        let mut line = String::new();
-        for k in 0..self.len() {
-            line.clear();
-            for (j, col) in self.columns.iter().enumerate() {
-                if j > 0 {
-                    line.push(',');
-                }
-                use std::fmt::Write as _;
-                let _ = write!(line, "{}", col[k]);
-            }
-            writeln!(w, "{line}")?;
-        }
-        Ok(())
-    }
-}
 
 #[cfg(test)]
 mod tests {
