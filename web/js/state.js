@@ -1,8 +1,8 @@
 // @ts-check
 // The page's state: one object, every field declared and typed here and set to its starting
-// value. main.js is the only module that changes it; the others get what they need as
-// arguments. The parts of the page built from the hello message are in `view`, which is null
-// until the hello came.
+// value. Only main.js and the modules it wires (page-parts.js … page-build.js, listed there)
+// change it; the others get what they need as arguments. The parts of the page built from the
+// hello message are in `view`, which is null until the hello came.
 
 /** @typedef {import('./run-spec.js').SpecSchema} SpecSchema */
 /** @typedef {import('./run-spec.js').Values} Values */
@@ -58,7 +58,7 @@
  */
 
 /**
- * What the page counts and notes for the test and bench hook (`window.__hddas`, main.js).
+ * What the page counts and notes for the test and bench hook (`window.__hddas`, test-hook.js).
  * @typedef {object} Counters
  * @property {boolean} ready the page is built from the hello
  * @property {number} runsCompleted
