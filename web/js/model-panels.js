@@ -58,7 +58,8 @@ export function logAxisRange(dataMin, dataMax) {
 
 /**
  * Which panels (or curves) of a group the shown run's model has, by id; the others are hidden
- * with a note. Shared by the time, spectrum and transmissibility panels.
+ * with a note (panel-group-base.js marks them). Shared by the time, spectrum and
+ * transmissibility panels.
  */
 export class PanelPresence {
   constructor() {
@@ -80,15 +81,5 @@ export class PanelPresence {
   /** @param {string} id */
   has(id) {
     return !Array.isArray(this.present) || this.present.includes(id);
-  }
-
-  /**
-   * Marks each panel's element absent (hidden, with a note) or present.
-   * @param {{panel: {id: string, title: string}, el: HTMLElement}[]} items
-   */
-  mark(items) {
-    for (const { panel, el } of items) {
-      markAbsent(el, !this.has(panel.id), `${panel.title}: not in this model (${this.because})`);
-    }
   }
 }

@@ -7,9 +7,7 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
 import { displayUnit, scaleColumn } from './units.js';
 import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
-import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, emptyData, modeLabelsOf } from './mode-markers.js';
-import { countFinite } from './time-panels.js';
+import { FrequencyPanels, emptyData } from './frequency-panels.js';
 import { logAxisRange } from './model-panels.js';
 import { roundAxis } from './plot-ticks.js';
 
@@ -40,54 +38,29 @@ export function prepareSpectra(spectra) {
   return { x, cols };
 }
 
-export class SpectrumPanels extends ModeMarkedPanels {
+/**
+ * The spectra; a panel the shown run's model has not (`hello.panels.models[model].spectra`) is
+ * hidden with a note and drawn empty.
+ * @extends {FrequencyPanels<Item>}
+ */
+export class SpectrumPanels extends FrequencyPanels {
   /**
    * @param {HTMLElement} grid
    * @param {SignalInfo[]} signals `hello.signals`
    * @param {PanelGroup[]} groups `hello.panels.spectra`: the panels in page order
    */
   constructor(grid, signals, groups) {
-    super(grid);
+    super(grid, 'spectrum', PLOT_HEIGHT);
     this.meta = new Map(signals.map((s) => [s.name, s]));
     this.panels = groups
       .map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) }))
       .filter((p) => p.signals.length > 0);
-    /** @type {Item[]} */
-    this.items = [];
-    this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
-  /** @param {boolean} withPinned */
-  build(withPinned) {
-    this.withPinned = withPinned;
-    this.markersKey = null;
-    const old = this.items;
-    for (const it of old) it.plot.destroy();
-    this.grid.replaceChildren();
-    this.items = this.panels.map((p) => this.buildPanel(p));
-    this.watchPlots(old);
-    this.markAbsentPanels();
-    this.resize();
-  }
-
-  /**
-   * Which panels the shown run's model has; the others are hidden with a note and drawn empty.
-   * @param {string[] | null} present panel ids (`hello.panels.models[model].spectra`), null: all
-   * @param {string} because why the others are not in this model
-   */
-  setPresent(present, because) {
-    this.presence.set(present, because);
-    this.markAbsentPanels();
-  }
-
-  /** @param {string} id */
-  isAbsent(id) {
-    return !this.presence.has(id);
-  }
-
-  markAbsentPanels() {
-    this.presence.mark(this.items);
+  /** @override */
+  buildItems() {
+    return this.panels.map((p) => this.buildPanel(p));
   }
 
   /**
@@ -171,9 +144,10 @@ export class SpectrumPanels extends ModeMarkedPanels {
   update(current, pinned, runs = {}, onlyInView = false) {
     if (!current) return;
     const empty = () => /** @type {null[]} */ (new Array(current.x.length).fill(null));
-    for (const { panel, plot, el } of this.items) {
+    for (const item of this.items) {
+      const { panel, plot, el } = item;
       if (!this.drawsNow(el, onlyInView)) continue;
-      if (this.isAbsent(panel.id)) {
+      if (this.absent(item)) {
         plot.setData(emptyData(plot));
         plot.ctx.canvas.setAttribute('aria-label', `${panel.title} — amplitude spectrum: not in this model.`);
         continue;
@@ -221,28 +195,6 @@ export class SpectrumPanels extends ModeMarkedPanels {
     return text;
   }
 
-  /** @returns {import('./state.js').PlotDescription[]} */
-  describe() {
-    return this.items.map(({ panel, plot }) => ({
-      id: panel.id,
-      absent: this.isAbsent(panel.id),
-      shown: plot.series.slice(1).map((s) => s.show !== false),
-      kind: 'spectrum',
-      title: panel.title,
-      series: plot.series.map((s) => String(s.label ?? '')),
-      lengths: plot.data.map((d) => d.length),
-      finite: plot.data.slice(1).map(countFinite),
-      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
-      colors: plot.series.slice(1).map((s, i) => String(typeof s.stroke === 'function' ? s.stroke(plot, i + 1) : (s.stroke ?? ''))),
-      yRange: /** @type {[number, number]} */ ([plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN]),
-      modeLabels: modeLabelsOf(plot).placed,
-      modeLabelsLeftOut: modeLabelsOf(plot).leftOut,
-    }));
-  }
-
-  plots() {
-    return this.items.map((it) => it.plot);
-  }
 }
 
 /**

@@ -14,19 +14,17 @@ import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue, seriesLabel, rmsFrom, describeRms } from './format.js';
 import { displayUnit, scaleColumn } from './units.js';
 import { plotColors, drawnCurves, PINNED_DASH } from './palette.js';
-import { PanelPresence } from './model-panels.js';
-import { followGridWidth } from './panel-size.js';
+import { PanelGroupBase } from './panel-group-base.js';
 import { periodicPeriod } from './waveform.js';
-import { InView } from './in-view.js';
 import { roundAxis } from './plot-ticks.js';
 
 /** @typedef {import('./protocol.js').PanelGroup} PanelGroup */
 /** @typedef {import('./protocol.js').SignalInfo} SignalInfo */
 /** @typedef {import('./run-buffer.js').RunBuffer} RunBuffer */
 /**
- * A panel; `behind` when it was left out of the last update (off screen during a gesture), and
- * `described` what its text alternative describes.
- * @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot, note: HTMLElement, behind: boolean, described: string | null}} Item
+ * A panel; `note` says when it opens on a few periods, `described` is what its text
+ * alternative describes.
+ * @typedef {{panel: PanelGroup, el: HTMLElement, plot: uPlot, note: HTMLElement, described: string | null}} Item
  */
 /** @typedef {(u: uPlot, v: number | null) => string} ValueFormat */
 /** @typedef {[number, number]} Range */
@@ -39,33 +37,30 @@ const SYNC_KEY = 'hddas-time';
 /** Periods a fast periodic panel opens on. */
 export const WINDOW_PERIODS = 4;
 
-export class TimePanels {
+/**
+ * The time histories; a panel the shown run's model has not (`hello.panels.models[model].time`)
+ * is hidden with a note.
+ * @extends {PanelGroupBase<Item>}
+ */
+export class TimePanels extends PanelGroupBase {
   /**
    * @param {HTMLElement} grid container
    * @param {SignalInfo[]} signals `hello.signals`
    * @param {PanelGroup[]} groups `hello.panels.time`: the panels in page order
    */
   constructor(grid, signals, groups) {
-    this.grid = grid;
+    super(grid, 'time', PLOT_HEIGHT);
     this.meta = new Map(signals.map((s) => [s.name, s]));
     this.panels = groups
       .map((p) => ({ ...p, signals: p.signals.filter((s) => this.meta.has(s)) }))
       .filter((p) => p.signals.length > 0);
     /** @type {number | null} the x range while a run streams in */
     this.streamingDurationS = null;
-    this.withPinned = false;
     this.zoomSyncing = false;
     /** @type {{timeS: number, label: string} | null} an instant marked on every panel (a run's failure) */
     this.event = null;
-    /** Which panels the shown run's model has. */
-    this.presence = new PanelPresence();
-    /** @type {Map<string, Range>} locked y ranges per panel id; empty when the axes are free */
-    this.lockedY = new Map();
-    this.yLocked = false;
     /** @type {Map<string, {range: Range, periodS: number}>} the default x window of a fast periodic panel */
     this.windows = new Map();
-    /** Which panels are on screen. */
-    this.inView = new InView();
     /** @type {number | null} the run whose periods set the windows */
     this.windowRunId = null;
     /** @type {Map<string, Float64Array>} reused buffers of the composite frames */
@@ -77,43 +72,12 @@ export class TimePanels {
      * @type {Map<string, {of: ArrayBufferLike | null, done: number, out: Float64Array | (number | null)[]}>}
      */
     this.shown = new Map();
-    /** @type {Item[]} */
-    this.items = [];
-    this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
-  /** @param {boolean} withPinned whether the panels draw a pinned run A too */
-  build(withPinned) {
-    this.withPinned = withPinned;
-    for (const it of this.items) {
-      this.inView.forget(it.el);
-      it.plot.destroy();
-    }
-    this.grid.replaceChildren();
-    this.items = this.panels.map((p) => this.buildPanel(p));
-    for (const it of this.items) this.inView.watch(it.el);
-    this.markAbsentPanels();
-    this.resize();
-  }
-
-  /**
-   * Which panels the shown run's model has; the others are hidden with a note.
-   * @param {string[] | null} present panel ids (`hello.panels.models[model].time`), null: all
-   * @param {string} because why the others are not in this model
-   */
-  setPresent(present, because) {
-    this.presence.set(present, because);
-    this.markAbsentPanels();
-  }
-
-  /** @param {string} id */
-  isAbsent(id) {
-    return !this.presence.has(id);
-  }
-
-  markAbsentPanels() {
-    this.presence.mark(this.items);
+  /** @override */
+  buildItems() {
+    return this.panels.map((p) => this.buildPanel(p));
   }
 
   /**
@@ -230,11 +194,7 @@ export class TimePanels {
     /** @type {uPlot.AlignedData} */
     const empty = [[], ...series.slice(1).map(() => [])];
     const plot = new uPlot(opts, empty, el);
-    // A locked axis keeps its range across runs; a free one ranges on the data as uPlot does.
-    const auto = plot.scales.y.range;
-    if (typeof auto === 'function') {
-      plot.scales.y.range = (u, min, max, key) => this.lockedY.get(panel.id) ?? auto(u, min, max, key);
-    }
+    this.lockable(panel.id, plot);
     plot.ctx.canvas.setAttribute('role', 'img');
     plot.ctx.canvas.setAttribute('aria-label', `${panel.title}: no run yet.`);
     const note = document.createElement('p');
@@ -242,7 +202,7 @@ export class TimePanels {
     note.dataset.testid = `window-note-${panel.id}`;
     note.hidden = true;
     el.appendChild(note);
-    return { panel, el, plot, note, behind: false, described: null };
+    return { panel, el, plot, note, described: null };
   }
 
   /**
@@ -260,21 +220,6 @@ export class TimePanels {
     const x = u.data[0];
     const wholeData = x.length > 0 && min === x[0] && max === x[x.length - 1];
     return (wholeData && this.windows.get(id)?.range) || [min, max];
-  }
-
-  /**
-   * Locks every panel's y-axis at its current range (true), or frees them (false).
-   * @param {boolean} locked
-   */
-  setYLock(locked) {
-    this.yLocked = locked;
-    this.lockedY.clear();
-    for (const { panel, plot } of this.items) {
-      const { min, max } = plot.scales.y;
-      if (locked && typeof min === 'number' && typeof max === 'number' && max > min) this.lockedY.set(panel.id, [min, max]);
-      // Re-range now: a freed axis fits the data again.
-      if (!locked && plot.data[0].length > 0) plot.setData(plot.data);
-    }
   }
 
   /**
@@ -352,11 +297,7 @@ export class TimePanels {
     const drawnKey = streaming ? (base ? null : `${current.id}:${current.received}`) : String(current.id);
     for (const item of this.items) {
       const { panel, plot } = item;
-      if (onlyInView && !this.inView.has(item.el)) {
-        item.behind = true;
-        continue;
-      }
-      item.behind = false;
+      if (!this.drawsNow(item.el, onlyInView)) continue;
       /** @type {[Float64Array, ...(Float64Array | (number | null)[])[]]} */
       const data = [x];
       for (const name of panel.signals) {
@@ -376,16 +317,6 @@ export class TimePanels {
         this.describePlot(item, current, pinned, streaming);
       }
     }
-  }
-
-  /** Whether a panel left out of the last update is on screen now. */
-  behindInView() {
-    return this.items.some((it) => it.behind && this.inView.has(it.el));
-  }
-
-  /** Whether any panel was left out of the last update. */
-  anyBehind() {
-    return this.items.some((it) => it.behind);
   }
 
   /**
@@ -460,29 +391,14 @@ export class TimePanels {
   }
 
   /**
-   * Data lengths per panel and series, for tests.
-   * @returns {import('./state.js').PlotDescription[]}
+   * With the marked instant and the x range.
+   * @override
+   * @param {Item} item
+   * @returns {import('./state.js').PlotDescription}
    */
-  describe() {
-    return this.items.map(({ panel, plot }) => ({
-      id: panel.id,
-      absent: this.isAbsent(panel.id),
-      shown: plot.series.slice(1).map((s) => s.show !== false),
-      event: this.event,
-      kind: 'time',
-      title: panel.title,
-      series: plot.series.map((s) => String(s.label ?? '')),
-      lengths: plot.data.map((d) => d.length),
-      finite: plot.data.slice(1).map((d) => countFinite(d)),
-      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
-      colors: plot.series.slice(1).map((s) => (typeof s.stroke === 'function' ? String(s.stroke(plot, 1)) : String(s.stroke ?? ''))),
-      yRange: [plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN],
-      xRange: [plot.scales.x.min ?? NaN, plot.scales.x.max ?? NaN],
-    }));
-  }
-
-  plots() {
-    return this.items.map((it) => it.plot);
+  describeItem(item) {
+    const { plot } = item;
+    return { ...super.describeItem(item), event: this.event, xRange: [plot.scales.x.min ?? NaN, plot.scales.x.max ?? NaN] };
   }
 }
 
@@ -517,16 +433,6 @@ function syntheticTime(run) {
  */
 function nulls(n) {
   return new Array(n).fill(null);
-}
-
-/**
- * How many values of a plot series are finite numbers (gaps and NaN left out).
- * @param {ArrayLike<number | null | undefined>} d
- */
-export function countFinite(d) {
-  let c = 0;
-  for (let i = 0; i < d.length; i++) if (d[i] != null && Number.isFinite(d[i])) c++;
-  return c;
 }
 
 /**

@@ -8,10 +8,7 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { formatValue } from './format.js';
 import { plotColors, PINNED_DASH } from './palette.js';
-import { followGridWidth } from './panel-size.js';
-import { ModeMarkedPanels, modeLabelsOf } from './mode-markers.js';
-import { countFinite } from './time-panels.js';
-import { markAbsent } from './model-panels.js';
+import { FrequencyPanels } from './frequency-panels.js';
 import { roundAxis } from './plot-ticks.js';
 
 /** @typedef {import('./protocol.js').TransmissibilityInput} Input */
@@ -44,31 +41,33 @@ export function prepareTransmissibility(t) {
   return { x: t.frequency_hz, cols };
 }
 
-export class TransmissibilityPanels extends ModeMarkedPanels {
+/**
+ * The responses; which outputs the shown run's model has goes by their signal
+ * (`hello.panels.models[model].transmissibility_outputs`), the plots of the others are hidden
+ * with a note.
+ * @extends {FrequencyPanels<Item>}
+ */
+export class TransmissibilityPanels extends FrequencyPanels {
   /**
    * @param {HTMLElement} grid
    * @param {SignalInfo[]} signals `hello.signals`: the outputs' labels and units
    * @param {{inputs: Input[], outputs: Output[]}} layout `hello.panels.transmissibility`
    */
   constructor(grid, signals, layout) {
-    super(grid);
+    super(grid, 'transmissibility', PLOT_HEIGHT);
     this.meta = new Map(signals.map((s) => [s.name, s]));
     this.inputs = layout.inputs;
     this.outputs = layout.outputs;
-    /** @type {Item[]} */
-    this.items = [];
-    this.resize = followGridWidth(grid, () => this.items, PLOT_HEIGHT);
     this.build(false);
   }
 
-  /** @param {boolean} withPinned */
-  build(withPinned) {
-    this.withPinned = withPinned;
-    this.markersKey = null;
-    const old = this.items;
-    for (const it of old) it.plot.destroy();
-    this.grid.replaceChildren();
-    this.items = [];
+  /**
+   * A group per input, a plot per output in it.
+   * @override
+   */
+  buildItems() {
+    /** @type {Item[]} */
+    const items = [];
     for (const input of this.inputs) {
       const group = document.createElement('section');
       group.className = 'panel-group';
@@ -81,27 +80,18 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
       plots.className = 'panel-grid group-plots';
       group.append(head, plots);
       this.grid.appendChild(group);
-      for (const output of this.outputs) this.items.push(this.buildPanel(plots, input, output));
+      for (const output of this.outputs) items.push(this.buildPanel(plots, input, output));
     }
-    this.watchPlots(old);
-    this.showPresentOutputs();
-    this.resize();
+    return items;
   }
 
   /**
-   * Which outputs the shown run's model has; the plots of the others are hidden with a note.
-   * @param {string[] | null} present output signals (`hello.panels.models[model].transmissibility_outputs`), null: all
-   * @param {string} because why the others are not in this model
+   * An output's plot is absent when the shown run's model has not its signal.
+   * @override
+   * @param {Item} item
    */
-  setPresent(present, because) {
-    this.presence.set(present, because);
-    this.showPresentOutputs();
-  }
-
-  showPresentOutputs() {
-    for (const { panel, output, el } of this.items) {
-      markAbsent(el, !this.presence.has(output.signal), `${panel.title}: not in this model (${this.presence.because})`);
-    }
+  absent(item) {
+    return !this.presence.has(item.output.signal);
   }
 
   /**
@@ -192,27 +182,13 @@ export class TransmissibilityPanels extends ModeMarkedPanels {
     }
   }
 
-  /** @returns {import('./state.js').PlotDescription[]} */
-  describe() {
-    return this.items.map(({ panel, output, plot }) => ({
-      id: `transmissibility-${panel.id}`,
-      absent: !this.presence.has(output.signal),
-      shown: plot.series.slice(1).map((s) => s.show !== false),
-      kind: 'transmissibility',
-      title: panel.title,
-      series: plot.series.map((s) => String(s.label ?? '')),
-      lengths: plot.data.map((d) => d.length),
-      finite: plot.data.slice(1).map(countFinite),
-      aria: plot.ctx.canvas.getAttribute('aria-label') ?? '',
-      colors: plot.series.slice(1).map((s, i) => String(typeof s.stroke === 'function' ? s.stroke(plot, i + 1) : (s.stroke ?? ''))),
-      yRange: /** @type {[number, number]} */ ([plot.scales.y.min ?? NaN, plot.scales.y.max ?? NaN]),
-      modeLabels: modeLabelsOf(plot).placed,
-      modeLabelsLeftOut: modeLabelsOf(plot).leftOut,
-    }));
-  }
-
-  plots() {
-    return this.items.map((it) => it.plot);
+  /**
+   * @override
+   * @param {Item} item
+   * @returns {import('./state.js').PlotDescription}
+   */
+  describeItem(item) {
+    return { ...super.describeItem(item), id: `transmissibility-${item.panel.id}` };
   }
 }
 
