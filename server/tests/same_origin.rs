@@ -200,7 +200,9 @@ async fn a_repeated_host_origin_or_fetch_site_is_refused() {
     let addr = start_server().await;
     let host = addr.to_string();
     let own = format!("http://{addr}");
-    let cases: [(&str, &str, Vec<(&str, &str)>); 3] = [
+    // (the header repeated, the request target, the headers sent besides Host)
+    type Case<'a> = (&'a str, &'a str, Vec<(&'a str, &'a str)>);
+    let cases: [Case; 3] = [
         ("host", "/api/schema", vec![("Host", "evil.example")]),
         (
             "sec-fetch-site",

@@ -14,6 +14,9 @@ pub struct StudyRequest {
     pub params: ParamValues,
 }
 
+/// One `name=value` pair of a query, as decoded.
+pub type Pair<'a> = (&'a str, &'a str);
+
 impl StudyRequest {
     /// The request of `study` with every parameter at its default.
     pub fn defaults(study: Study) -> Self {
@@ -27,7 +30,7 @@ impl StudyRequest {
 
     /// Reads `study=NAME` and the study's parameters from `pairs`; returns the request and the
     /// pairs left over (the base run spec's). A parameter given twice is refused.
-    pub fn from_pairs<'a>(pairs: &[(&'a str, &'a str)]) -> Result<(Self, Vec<(&'a str, &'a str)>), SpecError> {
+    pub fn from_pairs<'a>(pairs: &[Pair<'a>]) -> Result<(Self, Vec<Pair<'a>>), SpecError> {
         let names: Vec<&str> = Study::ALL.iter().map(|s| s.name()).collect();
         let study = match pairs.iter().filter(|(k, _)| *k == "study").collect::<Vec<_>>().as_slice() {
             [(_, name)] => Study::parse(name)?,
