@@ -7,8 +7,8 @@ use hddas_core::run_spec::BudgetError;
 use hddas_core::{SimError, SpecError};
 use serde_json::{Value, json};
 
-use crate::memory_budget::MemoryRefused;
-use crate::run_slots::{JobPanicked, RunRefused};
+use crate::limits::memory_budget::MemoryRefused;
+use crate::limits::run_slots::{JobPanicked, RunRefused};
 
 /// Why an HTTP request produced no result. Renders as `{"error": {...}}`.
 #[derive(Debug, thiserror::Error)]

@@ -2,58 +2,34 @@
 //!
 //! The `hddas` command line and the dashboard server over [`hddas_core`].
 //!
-//! - [`cli`]: `hddas serve | simulate | modes`;
-//! - [`app`]: the axum router (static front end, JSON endpoints, websocket) and [`serve`];
+//! Grouped by what each part does:
+//!
+//! - [`cli`]: `hddas serve | simulate | modes | sweep | …`, over the server and the payloads;
+//! - [`http`]: the axum router, its handlers and the checks in front of them, the accept loop,
+//!   the streamed downloads and the progress of a client's socket;
 //! - [`ws`]: the websocket session that streams a run chunk by chunk;
-//! - [`same_origin`]: the `Host`, `Origin` and `Sec-Fetch-Site` checks in front of every route;
-//! - [`limits`]: every limit of the server (`hddas serve` flags) and its cost budget;
-//! - [`run_slots`]: the run accounting (slots, the fair queue with places and time slicing,
-//!   per-client shares, each run's memory) and the blocking-thread bridge;
-//! - [`client_counts`]: one client's share of the connection and socket caps;
-//! - [`client_key`]: who a client is (an address prefix), for every per-client share;
-//! - [`memory_budget`]: the bytes work may hold, all clients together and per client;
-//! - [`socket_progress`]: whether a streamed answer's client takes its bytes (its TCP socket);
-//! - [`connections`]: the accept loop (connection cap, header-read timeout, graceful stop);
-//! - [`downloads`]: bodies streamed from the run's thread with back-pressure and a deadline;
-//! - [`report`], [`spectra`], [`transmissibility`], [`share_query`]: the payloads shared by the CLI, the
-//!   HTTP endpoints and the websocket (modes come straight from `LinearModel::for_spec`).
+//! - [`state`]: the one `AppState` every handler and session shares, and the contact-map cache;
+//! - [`limits`]: every limit of the server (`hddas serve` flags) and the accounting that keeps
+//!   them (run slots, per-client shares, the memory budget);
+//! - [`payload`]: what the CLI, the HTTP endpoints and the websocket send, built once;
+//! - [`api_error`]: the typed errors, and the response, socket message and exit code each becomes.
+//!
+//! Imports run `cli` → `http`, `ws` → `state` → `payload` → `api_error` → `limits`, with two
+//! exceptions left: `state` takes the allowed host names from `http::same_origin` and the
+//! serialised hello from `ws::messages`, and `ws` takes the accepted connection's type from
+//! `http::connections` while `http::app` mounts `ws`.
 //!
 //! The wire protocol is written out in `docs/protocol.md`.
 
-pub mod api;
 pub mod api_error;
-pub mod app;
 pub mod cli;
-pub mod client_counts;
-pub mod client_key;
-pub mod connections;
-pub mod contact_map_api;
-pub mod contact_map_cache;
-pub mod downloads;
-pub mod frf_api;
+pub mod http;
 pub mod limits;
-pub mod memory_budget;
-pub mod panels;
-/// Rerun recordings of runs (only with the `rerun` feature).
-#[cfg(feature = "rerun")]
-pub mod recording;
-pub mod recording_api;
-pub mod report;
-pub mod run_slots;
-pub mod same_origin;
-pub mod share_query;
-pub mod socket_progress;
-pub mod spec_query;
-pub mod spectra;
+pub mod payload;
 pub mod state;
-pub mod static_files;
-pub mod stiffnesses;
-/// `GET /api/studies` and the streamed `GET /api/study`.
-pub mod studies_api;
-pub mod transmissibility;
 pub mod ws;
 
-pub use app::{router, serve, serve_with_shutdown};
+pub use http::app::{router, serve, serve_with_shutdown};
 pub use state::AppState;
 
 /// Version of the dashboard protocol this server speaks (`docs/protocol.md`).

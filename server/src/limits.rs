@@ -1,16 +1,27 @@
 //! The limits a server holds its clients to (`hddas serve` flags), with their defaults.
 //!
 //! The CLI's own commands (`simulate` …) run any spec the field table accepts; these limits
-//! are the server's only.
+//! are the server's only. The accounting that keeps them lives beside it:
+//!
+//! - [`run_slots`]: the run accounting (slots, the fair queue with places and time slicing,
+//!   per-client shares, each run's memory) and the blocking-thread bridge;
+//! - [`client_key`]: who a client is (an address prefix), for every per-client share;
+//! - [`client_counts`]: one client's share of the connection and socket caps;
+//! - [`memory_budget`]: the bytes work may hold, all clients together and per client.
+
+pub mod client_counts;
+pub mod client_key;
+pub mod memory_budget;
+pub mod run_slots;
 
 use std::time::Duration;
 
 use clap::Args;
 use hddas_core::run_spec::CostBudget;
 
-use crate::client_key::ClientPrefixes;
-use crate::memory_budget::{MB, MemoryBudget, fixed_bytes};
-use crate::run_slots::RunSlots;
+use crate::limits::client_key::ClientPrefixes;
+use crate::limits::memory_budget::{MB, MemoryBudget, fixed_bytes};
+use crate::limits::run_slots::RunSlots;
 
 /// Every limit of the server. `Default` gives the defaults `hddas serve --help` lists.
 #[derive(Debug, Clone, PartialEq, Args)]
@@ -198,8 +209,8 @@ impl ServerLimits {
     }
 
     /// The run slots' limits: slots, queue, per-client shares and the time-slicing quantum.
-    pub fn slot_limits(&self) -> crate::run_slots::SlotLimits {
-        crate::run_slots::SlotLimits {
+    pub fn slot_limits(&self) -> crate::limits::run_slots::SlotLimits {
+        crate::limits::run_slots::SlotLimits {
             size: self.runs(),
             max_queue: self.max_queue,
             max_client_runs: self.max_client_runs,
@@ -262,7 +273,7 @@ impl ServerLimits {
         }
         self.client_prefixes().check()?;
         let fixed_mb = fixed_bytes(self.max_connections).div_ceil(MB);
-        let least_mb = fixed_mb + 2 * crate::memory_budget::RUN_OVERHEAD_BYTES.div_ceil(MB);
+        let least_mb = fixed_mb + 2 * crate::limits::memory_budget::RUN_OVERHEAD_BYTES.div_ceil(MB);
         if self.max_memory_mb < least_mb {
             return Err(format!(
                 "--max-memory-mb must be at least {least_mb} with --max-connections {}: the program and the \
@@ -316,7 +327,7 @@ mod tests {
         assert_eq!((tiny.client_connections(), tiny.client_sockets()), (1, 1), "at least one");
         let set = ServerLimits { max_client_connections: Some(10_000), ..ServerLimits::default() };
         assert_eq!(set.client_connections(), 768, "at most the total");
-        assert_eq!(limits.slot_limits().quantum, Some(crate::run_slots::QUANTUM));
+        assert_eq!(limits.slot_limits().quantum, Some(crate::limits::run_slots::QUANTUM));
         assert_eq!(ServerLimits { run_quantum_ms: 0, ..limits }.slot_limits().quantum, None);
     }
 
@@ -332,7 +343,7 @@ mod tests {
             let base = hddas_core::run_spec::versions::defaults_of(v).unwrap();
             let plan = StudyRequest::defaults(study).plan(&base).unwrap();
             let cost = plan.check_cost(limits.max_study_cost).unwrap();
-            let running = crate::memory_budget::run_bytes(&plan.cells[0]) * limits.client_slots() as u64;
+            let running = crate::limits::memory_budget::run_bytes(&plan.cells[0]) * limits.client_slots() as u64;
             println!(
                 "v{v} {}: {} cells, {cost} steps ({:.1} % of --max-study-cost), keeps {} KB + {} KB running",
                 study.name(),
@@ -362,7 +373,7 @@ mod tests {
     fn the_default_memory_budget_holds_the_largest_accepted_socket_run_in_a_clients_share() {
         let limits = ServerLimits::default();
         let budget = limits.memory_budget();
-        let largest = crate::memory_budget::run_bytes(&hddas_core::RunSpec {
+        let largest = crate::limits::memory_budget::run_bytes(&hddas_core::RunSpec {
             duration_s: 50.0,
             output_rate_hz: 5000.0,
             ..hddas_core::RunSpec::default()

@@ -1,5 +1,7 @@
 //! The one state every handler shares.
 
+pub mod contact_map_cache;
+
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -11,13 +13,13 @@ use hddas_core::RunSpec;
 use tokio::sync::Semaphore;
 
 use crate::api_error::ApiError;
-use crate::client_counts::ClientCounts;
-use crate::client_key::ClientKey;
-use crate::contact_map_cache::ContactMapCache;
+use crate::http::same_origin::AllowedHosts;
 use crate::limits::ServerLimits;
-use crate::memory_budget::{MemoryBudget, run_bytes};
-use crate::run_slots::{Admission, RunSlots};
-use crate::same_origin::AllowedHosts;
+use crate::limits::client_counts::ClientCounts;
+use crate::limits::client_key::ClientKey;
+use crate::limits::memory_budget::{MemoryBudget, run_bytes};
+use crate::limits::run_slots::{Admission, RunSlots};
+use crate::state::contact_map_cache::ContactMapCache;
 use crate::ws::messages::{RerunCapabilities, hello_message};
 
 /// Shared by all handlers and sessions; cheap to clone.
@@ -39,7 +41,7 @@ pub struct AppState {
     pub hello_json: Arc<str>,
     /// Address of the Rerun viewer that `POST /api/rerun/send` streams to (`--rerun-viewer`).
     pub rerun_viewer: Option<Arc<str>>,
-    /// The `Host` names requests may use (see [`crate::same_origin`]); from the bound address,
+    /// The `Host` names requests may use (see [`crate::http::same_origin`]); from the bound address,
     /// so the state is built after the listener.
     pub allowed_hosts: Arc<AllowedHosts>,
     /// The address the listener is bound to.

@@ -116,7 +116,7 @@ fn csv_file_has_a_row_per_sample() {
     // The `#` lines of `/api/run.csv`, then the header and the rows.
     let spec = RunSpec::from_pairs([("duration_s", "1"), ("transient_s", "0.25")]).unwrap();
     let mut head = Vec::new();
-    hddas_server::downloads::csv_header(&spec, &mut head).unwrap();
+    hddas_server::http::downloads::csv_header(&spec, &mut head).unwrap();
     assert!(text.starts_with(std::str::from_utf8(&head).unwrap()), "{}", &text[..400]);
     assert!(text.lines().nth(3).unwrap().starts_with("time_s,road_height_m,"));
     assert_eq!(text.lines().count(), 3 + 1 + 1000, "3 # lines, header, 1 s at 1 kHz");

@@ -77,7 +77,7 @@ fn the_csv_opens_with_the_lines_of_the_server_s_csv_and_json_goes_to_stderr() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let spec = RunSpec { duration_s: 3.0, seed: 4, ..RunSpec::default() };
     let mut head = Vec::new();
-    hddas_server::downloads::csv_header(&spec, &mut head).unwrap();
+    hddas_server::http::downloads::csv_header(&spec, &mut head).unwrap();
     let csv = text(&out.stdout);
     assert!(csv.starts_with(&text(&head)), "{}", &csv[..300]);
     assert_eq!(csv.lines().count(), 3 + 1 + 3000);

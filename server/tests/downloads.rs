@@ -51,7 +51,7 @@ async fn a_gzip_csv_streams_and_is_the_runs_csv() {
     let spec = RunSpec::from_link_pairs(query.split('&').filter_map(|p| p.split_once('='))).unwrap();
     // The run's `#` lines and the signal header, then the rows of the histories' own CSV.
     let mut expected = Vec::new();
-    hddas_server::downloads::csv_header(&spec, &mut expected).unwrap();
+    hddas_server::http::downloads::csv_header(&spec, &mut expected).unwrap();
     let mut histories = Vec::new();
     simulate(&spec, &mut ()).unwrap().histories.write_csv(&mut histories).unwrap();
     let rows_from = histories.iter().position(|&b| b == b'\n').unwrap() + 1;

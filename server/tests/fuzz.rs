@@ -13,7 +13,7 @@ use std::path::PathBuf;
 
 use hddas_core::RunSpec;
 use hddas_core::run_spec::field_table::fields;
-use hddas_server::recording_api::specs_from_pairs;
+use hddas_server::http::recording_api::specs_from_pairs;
 use hddas_server::ws::messages::ClientMessage;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};

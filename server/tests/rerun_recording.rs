@@ -2,7 +2,7 @@
 #![cfg(feature = "rerun")]
 
 use hddas_core::{RunResult, RunSpec, simulate};
-use hddas_server::recording::{self, RecordingError, RunToRecord};
+use hddas_server::payload::recording::{self, RecordingError, RunToRecord};
 
 /// The four bytes that open every RRD stream of the Rerun 0.36 encoding.
 const RRD_MAGIC: &[u8; 4] = b"RRF2";

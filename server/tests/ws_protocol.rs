@@ -94,8 +94,8 @@ async fn run_streams_contiguous_chunks_and_bit_identical_indices() {
     assert_eq!(last["modes"].as_array().unwrap().len(), LinearModel::for_spec(&direct.spec).modes().len());
     let spectra = &last["spectra"];
     let bins = spectra["frequency_hz"].as_array().unwrap().len();
-    assert!(bins > 10 && bins <= hddas_server::spectra::MAX_SPECTRUM_BINS, "{bins} bins");
-    for s in hddas_server::spectra::SPECTRUM_SIGNALS {
+    assert!(bins > 10 && bins <= hddas_server::payload::spectra::MAX_SPECTRUM_BINS, "{bins} bins");
+    for s in hddas_server::payload::spectra::SPECTRUM_SIGNALS {
         assert_eq!(spectra["signals"][s.name()].as_array().map(Vec::len), Some(bins), "{}", s.name());
     }
 }

@@ -227,20 +227,25 @@ test('figure check: every Run-view panel’s SVG has no text over another, none 
   const bars = page.locator('.export-bar:not(.schematic-export):not(.table-export) button[data-kind="svg"]');
   const n = await bars.count();
   assert.ok(n >= 6, `${n} panels`);
-  const check = await lab.context.newPage();
-  const all = [];
-  let first = '';
+  // Every SVG downloaded first, then checked in a second page: a page behind another gets no
+  // animation frames, and each click on it waited 2 s for one (104 s for 26 panels).
+  const svgs = [];
   for (let i = 0; i < n; i++) {
     const bar = bars.nth(i);
     await bar.scrollIntoViewIfNeeded();
     const svg = (await download(page, bar)).toString('utf8');
     const id = await bar.evaluate((b) => b.closest('.export-bar')?.getAttribute('data-testid') ?? '');
+    svgs.push({ id, svg });
+  }
+  const check = await lab.context.newPage();
+  const all = [];
+  for (const { id, svg } of svgs) {
     // The tick labels uPlot drew, each with its axis and value (plot-export.js): the same
     // check as the study figures', round 1-2-5 ticks with no spurious decimals included.
     const faults = await figureFaults(check, svg);
     all.push(...faults.map((f) => `${id}: ${f}`), ...tickTextFaults(svg).map((f) => `${id}: ${f}`));
-    if (i === 0) first = svg;
   }
+  const first = svgs[0].svg;
   assert.deepEqual(all, []);
   // The check fails on a panel whose tick texts are not its values, or whose ticks are 2.5 apart.
   const tick = /<g data-axis="x" data-tick="([^"]+)"[^>]*><text [^>]*>([^<]*)<\/text><\/g>/.exec(first);

@@ -98,6 +98,11 @@ export async function launchBrowser() {
       '--disable-component-update',
       '--disable-sync',
       '--no-first-run',
+      // A test often opens a second page (a copied link, a checker): the first, now behind it,
+      // would get no animation frames, and every action on it waited for one (2 s a click).
+      '--disable-backgrounding-occluded-windows',
+      '--disable-renderer-backgrounding',
+      '--disable-background-timer-throttling',
     ],
   });
   const close = async () => {

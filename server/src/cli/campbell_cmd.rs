@@ -16,7 +16,7 @@ use super::study_args::{CampbellStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, Figure, Heat, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 #[derive(Debug, Clone, Args)]
 pub struct CampbellArgs {

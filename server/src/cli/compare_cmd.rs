@@ -14,7 +14,7 @@ use super::study_args::{CompareStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, BarMember, Bars, Figure, Guide, Panel, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_outputs};
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 /// Traditional models against HDD-AS (paper Fig. 14).
 #[derive(Debug, Clone, Args)]

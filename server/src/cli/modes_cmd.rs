@@ -5,7 +5,7 @@ use hddas_core::analysis::linear_model::LinearModel;
 use serde_json::json;
 
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 #[derive(Debug, Clone, Args)]
 pub struct ModesArgs {

@@ -18,7 +18,7 @@ use super::study_args::{RigStudy, StudyParamArgs, StudyRun};
 use super::study_figure::{Axis, Figure, Guide, Mark, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, csv_preamble, write_file, write_outputs};
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 /// Length of phase current the figure draws, from the start of the index window (s): a few
 /// electrical periods at bench speed, so the waveform reads (the CSV and JSON hold all of it).

@@ -8,9 +8,9 @@ use clap::Args;
 use tokio::net::TcpListener;
 
 use super::CliError;
+use crate::http::static_files::check_static_dir;
 use crate::limits::ServerLimits;
 use crate::state::AppState;
-use crate::static_files::check_static_dir;
 
 #[derive(Debug, Clone, Args)]
 pub struct ServeArgs {
@@ -101,7 +101,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
             state = state.with_static_dir(dir);
         }
         if let Some(viewer) = &args.rerun_viewer {
-            println!("\"Send to Rerun\" streams runs to {}", crate::recording_api::viewer_display(viewer));
+            println!("\"Send to Rerun\" streams runs to {}", crate::http::recording_api::viewer_display(viewer));
             state = state.with_rerun_viewer(viewer.as_str());
         }
         serve_until_signal(listener, state).await

@@ -8,9 +8,9 @@ use serde_json::json;
 
 use super::progress::Progress;
 use super::{CliError, SpecArgs};
-use crate::downloads::csv_comment_lines;
-use crate::report::RunReport;
-use crate::share_query::share_link;
+use crate::http::downloads::csv_comment_lines;
+use crate::payload::report::RunReport;
+use crate::payload::share_query::share_link;
 
 #[derive(Debug, Clone, Args)]
 pub struct SimulateArgs {
@@ -88,7 +88,7 @@ const RERUN_MISSING: &str = "this hddas was built without the `rerun` feature, s
 
 #[cfg(feature = "rerun")]
 fn record(result: &RunResult, args: &SimulateArgs) -> Result<(), CliError> {
-    use crate::recording::{self, RunToRecord};
+    use crate::payload::recording::{self, RunToRecord};
     let runs = [RunToRecord::new(result)];
     if let Some(path) = &args.rrd {
         let started = std::time::Instant::now();

@@ -14,7 +14,7 @@ use super::study_args::{StudyParamArgs, StudyRun, SweepStudy};
 use super::study_figure::{Axis, Figure, Mark, Panel, Series, caption, display_unit, list_caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 /// Speed × damping grid (paper Figs. 11–12).
 #[derive(Debug, Clone, Args)]

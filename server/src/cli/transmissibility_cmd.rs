@@ -20,7 +20,7 @@ use super::study_args::{StudyParamArgs, StudyRun, TransmissibilityStudy};
 use super::study_figure::{Axis, Figure, Guide, Panel, Series, caption, render};
 use super::study_output::{OutputArgs, cell, csv_preamble, list, write_outputs};
 use super::{CliError, SpecArgs};
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 #[derive(Debug, Clone, Args)]
 pub struct TransmissibilityArgs {

@@ -15,7 +15,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use tokio::sync::{Notify, OwnedSemaphorePermit, Semaphore};
 use tokio::time::Instant;
 
-use crate::run_slots::{CancelFlag, RunPermit};
+use crate::limits::run_slots::{CancelFlag, RunPermit};
 
 /// Bytes of frames one socket may have queued (256 KiB: four frames of 64 KiB). A run's memory
 /// reservation includes it, so it is kept small: a default run's histories are 1.8 MB, and

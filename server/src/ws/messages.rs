@@ -10,11 +10,11 @@ use serde_json::{Value, json};
 use super::MAX_CLIENT_MESSAGE_BYTES;
 use crate::PROTOCOL_VERSION;
 use crate::api_error::{sim_error_json, spec_error_json};
-use crate::panels::Panels;
-use crate::share_query::share_query;
-use crate::spectra::Spectra;
-use crate::stiffnesses::Stiffnesses;
-use crate::transmissibility::Transmissibility;
+use crate::payload::linear_frf::Transmissibility;
+use crate::payload::panels::Panels;
+use crate::payload::share_query::share_query;
+use crate::payload::spectra::Spectra;
+use crate::payload::stiffnesses::Stiffnesses;
 
 /// A message from the page.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -359,7 +359,7 @@ mod tests {
         assert_eq!(v["presets"].as_array().unwrap().len(), Preset::ALL.len());
         assert!(v["schema"]["fields"].is_array());
         assert_eq!(v["panels"]["time"][7]["signals"].as_array().unwrap().len(), 3, "three phase currents");
-        assert_eq!(v["panels"]["spectra"].as_array().unwrap().len(), crate::spectra::SPECTRUM_SIGNALS.len());
+        assert_eq!(v["panels"]["spectra"].as_array().unwrap().len(), crate::payload::spectra::SPECTRUM_SIGNALS.len());
         // Per model: the 2-DOF model has no eccentricity panel and no rotor–stator mode.
         let two = &v["panels"]["models"]["traditional-2dof"];
         assert!(!two["time"].as_array().unwrap().iter().any(|id| id == "eccentricity"), "{two}");

@@ -12,7 +12,7 @@ use axum::extract::ws::WebSocketUpgrade;
 use axum::response::{IntoResponse, Response};
 
 use crate::api_error::ApiError;
-use crate::connections::Connection;
+use crate::http::connections::Connection;
 use crate::state::AppState;
 
 /// Largest client message the protocol accepts (bytes); longer ones get a protocol error.

@@ -17,9 +17,9 @@ pub use super::frame_queue::Frame;
 use super::frame_queue::{FrameQueue, NotLive};
 use super::messages::ServerMessage;
 use crate::api_error::ApiError;
-use crate::run_slots::{Admission, CancelFlag, SlotTurn, sim_options};
-use crate::spectra::run_spectra;
-use crate::transmissibility::linear_transmissibility;
+use crate::limits::run_slots::{Admission, CancelFlag, SlotTurn, sim_options};
+use crate::payload::linear_frf::linear_transmissibility;
+use crate::payload::spectra::run_spectra;
 
 /// Progress messages are sent each time another this much of the run is done, so a run
 /// sends at most 1 / PROGRESS_STEP of them.
@@ -138,7 +138,7 @@ fn stream_run(job: RunStream, runtime: &Handle, turn: &SlotTurn) -> Option<Strin
     // One linear model serves the modes sent with `accepted` and the result's transmissibility.
     let linear = LinearModel::for_spec(&spec);
     let modes = linear.modes();
-    let stiffnesses = crate::stiffnesses::Stiffnesses::of(&spec, &linear);
+    let stiffnesses = crate::payload::stiffnesses::Stiffnesses::of(&spec, &linear);
     let accepted = ServerMessage::accepted(id, &spec, expected_total_samples(&spec), &modes, stiffnesses);
     observer.send(Frame::Text(accepted)).continue_value()?;
     // Chunks of at most a quarter second, and of at most a few ms of compute (`sim_options`),

@@ -32,8 +32,8 @@ use super::frame_queue::{Frame, FrameQueue, LiveRun, Next};
 use super::messages::{ClientMessage, ProtocolError, ServerMessage, run_spec_of};
 use super::run_job::{RunJob, run_job};
 use crate::api_error::ApiError;
-use crate::client_key::ClientKey;
-use crate::run_slots::{Admission, CancelFlag, Withdrawal};
+use crate::limits::client_key::ClientKey;
+use crate::limits::run_slots::{Admission, CancelFlag, Withdrawal};
 use crate::state::AppState;
 
 /// Control messages (replies to the client's messages, pings) waiting for the writer. When

@@ -14,7 +14,7 @@ pub const VS_PARAM: &str = "vs";
 pub fn viewer_display(address: &str) -> String {
     #[cfg(feature = "rerun")]
     {
-        crate::recording::viewer_url(address)
+        crate::payload::recording::viewer_url(address)
     }
     #[cfg(not(feature = "rerun"))]
     {
@@ -58,10 +58,10 @@ mod handlers {
 
     use super::specs_from_pairs;
     use crate::api_error::ApiError;
-    use crate::connections::Connection;
-    use crate::downloads::{MaybeGzip, body_channel};
-    use crate::recording::{self, RecordingError, RunToRecord};
-    use crate::run_slots::{Admission, CancelFlag, run_in_slot};
+    use crate::http::connections::Connection;
+    use crate::http::downloads::{MaybeGzip, body_channel};
+    use crate::limits::run_slots::{Admission, CancelFlag, run_in_slot};
+    use crate::payload::recording::{self, RecordingError, RunToRecord};
     use crate::state::AppState;
 
     /// Why a Rerun request failed: the run's own errors, or the recording's.
@@ -87,9 +87,9 @@ mod handlers {
     from_run_error!(
         hddas_core::SpecError,
         SimError,
-        crate::run_slots::JobPanicked,
+        crate::limits::run_slots::JobPanicked,
         hddas_core::run_spec::BudgetError,
-        crate::run_slots::RunRefused
+        crate::limits::run_slots::RunRefused
     );
 
     impl From<ApiError> for RerunApiError {
@@ -124,7 +124,7 @@ mod handlers {
         let cost = specs.iter().map(RunSpec::cost).reduce(RunCost::plus).expect("a request has run A");
         let costliest = specs.iter().max_by_key(|s| s.cost().compute_steps()).expect("a request has run A");
         state.limits.budget().check_cost(&cost, costliest)?;
-        let bytes = specs.iter().map(crate::memory_budget::run_bytes).sum();
+        let bytes = specs.iter().map(crate::limits::memory_budget::run_bytes).sum();
         Ok(state.run_slots.admit(connection.map(Connection::client), bytes)?)
     }
 
@@ -182,7 +182,7 @@ mod handlers {
 
     /// `GET /api/run.rrd?<query A>[&vs=<query B>]`: the recording as an `.rrd` download,
     /// streamed as it is encoded on the run's thread (see [`recording::stream_rrd`] and
-    /// [`crate::downloads`]).
+    /// [`crate::http::downloads`]).
     pub async fn run_rrd(
         State(state): State<AppState>,
         connection: Option<Extension<Connection>>,
@@ -195,7 +195,7 @@ mod handlers {
         let deadline = Instant::now() + state.limits.run_deadline();
         let (writer, reader) = body_channel(deadline, state.limits.stall_timeout());
         let reader_gone = writer.reader_gone();
-        crate::api::spawn_producer(&state, admission, reader_gone, move |cancel| {
+        crate::http::api::spawn_producer(&state, admission, reader_gone, move |cancel| {
             let mut out = MaybeGzip::new(writer, false);
             let results = match run_all(&specs, &cancel, (deadline, seconds)) {
                 Ok(results) => results,
@@ -236,7 +236,7 @@ mod handlers {
         let address = url.clone();
         let viewer = tokio::task::spawn_blocking(move || recording::connect_viewer(&address))
             .await
-            .map_err(|_| ApiError::Internal(crate::run_slots::JobPanicked))?
+            .map_err(|_| ApiError::Internal(crate::limits::run_slots::JobPanicked))?
             .map_err(RerunApiError::Recording)?;
         let job = run_in_slot(&state.run_slots, admission, move |cancel| {
             let results = run_all(&specs, &cancel, (deadline, seconds))?;

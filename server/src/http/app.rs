@@ -16,9 +16,10 @@ use tower_http::trace::TraceLayer;
 use axum::handler::HandlerWithoutStateExt;
 use tower_http::services::ServeDir;
 
+use super::{api, same_origin};
+use crate::http::static_files::{cache_control_for, confine_to_dir, embedded_asset};
 use crate::state::AppState;
-use crate::static_files::{cache_control_for, confine_to_dir, embedded_asset};
-use crate::{api, same_origin, ws};
+use crate::ws;
 
 /// Largest request body accepted (bytes). No endpoint takes a body; the limit only keeps a
 /// misbehaving client from making the server buffer one.
@@ -47,9 +48,9 @@ pub fn router(state: AppState) -> Router {
         .route("/api/schema", get(api::schema))
         .route("/api/presets", get(api::presets))
         .route("/api/run", get(api::run))
-        .route("/api/contact-map", get(crate::contact_map_api::contact_map))
-        .route("/api/studies", get(crate::studies_api::studies))
-        .route("/api/frf", get(crate::frf_api::frf))
+        .route("/api/contact-map", get(crate::http::contact_map_api::contact_map))
+        .route("/api/studies", get(crate::http::studies_api::studies))
+        .route("/api/frf", get(crate::http::frf_api::frf))
         // Runs are cheap to repeat and their results are not worth caching by proxies.
         .layer(SetResponseHeaderLayer::if_not_present(header::CACHE_CONTROL, HeaderValue::from_static("no-store")));
     let page = Router::new().merge(api);
@@ -75,7 +76,7 @@ pub fn router(state: AppState) -> Router {
         .layer(CompressionLayer::new().gzip(true))
         .route("/api/run.csv", get(api::run_csv))
         // Study lines are flushed as each cell finishes; compression would buffer them.
-        .route("/api/study", get(crate::studies_api::study))
+        .route("/api/study", get(crate::http::studies_api::study))
         .merge(rerun_routes())
         .route("/ws", get(ws::upgrade))
         .layer(RequestBodyLimitLayer::new(MAX_REQUEST_BODY_BYTES))
@@ -98,8 +99,8 @@ fn rerun_routes() -> Router<AppState> {
     #[cfg(feature = "rerun")]
     {
         Router::new()
-            .route("/api/run.rrd", get(crate::recording_api::run_rrd))
-            .route("/api/rerun/send", axum::routing::post(crate::recording_api::send_to_viewer))
+            .route("/api/run.rrd", get(crate::http::recording_api::run_rrd))
+            .route("/api/rerun/send", axum::routing::post(crate::http::recording_api::send_to_viewer))
     }
     #[cfg(not(feature = "rerun"))]
     Router::new()
@@ -112,15 +113,15 @@ pub async fn serve(listener: TcpListener, state: AppState) -> std::io::Result<()
 
 /// [`serve`] that stops accepting when `shutdown` completes and returns once open
 /// connections have closed. Connections are capped and time out as `state.limits` says
-/// (see [`crate::connections`]).
+/// (see [`crate::http::connections`]).
 pub async fn serve_with_shutdown(
     listener: TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let limits = crate::connections::ConnectionLimits::of(&state.limits);
-    let trimmer = crate::memory_budget::spawn_trimmer(state.memory.clone());
-    let served = crate::connections::serve_connections(listener, router(state), limits, shutdown).await;
+    let limits = crate::http::connections::ConnectionLimits::of(&state.limits);
+    let trimmer = crate::limits::memory_budget::spawn_trimmer(state.memory.clone());
+    let served = crate::http::connections::serve_connections(listener, router(state), limits, shutdown).await;
     trimmer.abort();
     served
 }

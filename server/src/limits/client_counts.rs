@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use crate::client_key::ClientKey;
+use crate::limits::client_key::ClientKey;
 
 /// The counts per client of one cap; shared by everything that takes or gives back a place.
 #[derive(Debug)]
@@ -67,7 +67,7 @@ impl Drop for ClientCount {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::client_key::ClientPrefixes;
+    use crate::limits::client_key::ClientPrefixes;
 
     #[test]
     fn a_client_holds_at_most_its_share_and_a_slash_64_is_one_client() {

@@ -5,8 +5,8 @@ use hddas_core::analysis::linear_model::{LinearModel, Mode};
 use hddas_core::{RunOutcome, RunResult, RunSpec};
 use serde::Serialize;
 
-use crate::share_query::share_query;
-use crate::stiffnesses::Stiffnesses;
+use crate::payload::share_query::share_query;
+use crate::payload::stiffnesses::Stiffnesses;
 
 /// What `/api/run` answers: the spec it ran, its share query, the six indices, the modes
 /// of the linearised model, the diagnostics and the wall time of the integration.

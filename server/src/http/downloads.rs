@@ -21,8 +21,8 @@ use tokio::time::Instant;
 use tokio_util::sync::CancellationToken;
 
 use crate::api_error::ApiError;
-use crate::connections::Connection;
-use crate::run_slots::{CancelFlag, SlotTurn};
+use crate::http::connections::Connection;
+use crate::limits::run_slots::{CancelFlag, SlotTurn};
 
 /// Bytes the run's thread writes before handing them to the response.
 pub const PIECE_BYTES: usize = 64 * 1024;
@@ -308,7 +308,7 @@ pub fn csv_header(spec: &RunSpec, w: &mut impl Write) -> io::Result<()> {
 /// that ran, as JSON. (`pandas.read_csv(…, comment="#")` skips them.)
 pub fn csv_comment_lines(spec: &RunSpec, w: &mut impl Write) -> io::Result<()> {
     writeln!(w, "# HDD-AS Lab run: time histories at {} Hz", spec.output_rate_hz)?;
-    writeln!(w, "# query: {}", crate::share_query::share_query(spec))?;
+    writeln!(w, "# query: {}", crate::payload::share_query::share_query(spec))?;
     writeln!(w, "# spec: {}", serde_json::to_string(spec).expect("a spec serialises"))
 }
 
@@ -359,7 +359,7 @@ mod tests {
         let (head, body): (Vec<&str>, Vec<&str>) = text.split_inclusive('\n').partition(|l| l.starts_with('#'));
         assert_eq!(body.concat().into_bytes(), whole);
         assert_eq!(head.len(), 3);
-        assert_eq!(head[1].trim_end(), format!("# query: {}", crate::share_query::share_query(&spec)));
+        assert_eq!(head[1].trim_end(), format!("# query: {}", crate::payload::share_query::share_query(&spec)));
         let back: RunSpec = serde_json::from_str(head[2].trim_end().strip_prefix("# spec: ").unwrap()).unwrap();
         assert_eq!(back, spec, "the spec line gives back the spec that ran");
     }

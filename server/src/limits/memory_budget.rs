@@ -18,7 +18,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use hddas_core::RunSpec;
 use tokio::sync::Notify;
 
-use crate::client_key::ClientKey;
+use crate::limits::client_key::ClientKey;
 
 /// One mebibyte.
 pub const MB: u64 = 1024 * 1024;

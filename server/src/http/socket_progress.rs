@@ -12,7 +12,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::connections::Connection;
+use crate::http::connections::Connection;
 
 /// How often the socket is looked at while a study runs (two system calls each time).
 const PROBE_EVERY: Duration = Duration::from_millis(200);

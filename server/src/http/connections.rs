@@ -30,9 +30,9 @@ use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 use tower::ServiceExt;
 
-use crate::client_counts::{ClientCount, ClientCounts};
-use crate::client_key::{ClientKey, ClientPrefixes};
 use crate::limits::ServerLimits;
+use crate::limits::client_counts::{ClientCount, ClientCounts};
+use crate::limits::client_key::{ClientKey, ClientPrefixes};
 
 /// One accepted connection, in the extensions of each of its requests.
 #[derive(Clone)]
@@ -46,7 +46,7 @@ pub struct Connection {
     /// a clone for its lifetime.
     permit: Arc<(OwnedSemaphorePermit, ClientCount)>,
     /// The socket's descriptor (open while one of the connection's requests is served), for
-    /// [`SocketProgress`](crate::socket_progress::SocketProgress).
+    /// [`SocketProgress`](crate::http::socket_progress::SocketProgress).
     #[cfg(unix)]
     fd: std::os::fd::RawFd,
 }

@@ -8,8 +8,8 @@ use std::collections::BTreeMap;
 use hddas_core::{ModelVariant, Signal};
 use serde::Serialize;
 
-use crate::spectra::SPECTRUM_SIGNALS;
-use crate::transmissibility::TRANSMISSIBILITY_OUTPUTS;
+use crate::payload::linear_frf::TRANSMISSIBILITY_OUTPUTS;
+use crate::payload::spectra::SPECTRUM_SIGNALS;
 
 /// One plot: an id for the page's elements, a title, and the signals drawn in it.
 #[derive(Debug, Clone, Serialize)]

@@ -18,7 +18,7 @@
 //! share; the kept part is reserved from the server's memory budget for the study's lifetime.
 //! While it runs it has a deadline (`--study-deadline-s`, an `error` line of kind `deadline`),
 //! and a client that takes no byte for the stall timeout while bytes wait for it is cut off
-//! ([`socket_progress`](crate::socket_progress), measured on its TCP socket, not on the line
+//! ([`socket_progress`](crate::http::socket_progress), measured on its TCP socket, not on the line
 //! channel, which a small-lined study never fills).
 
 use std::sync::Arc;
@@ -37,13 +37,13 @@ use hddas_core::{RunSpec, SimError, SpecError};
 use serde_json::{Value, json};
 use tokio::sync::mpsc;
 
-use crate::api::admit;
 use crate::api_error::ApiError;
-use crate::connections::Connection;
-use crate::memory_budget::{Reservation, run_bytes};
-use crate::run_slots::{CancelObserver, run_in_slot_telling};
-use crate::share_query::{percent_encode, share_query};
-use crate::socket_progress::{SocketProgress, stalled};
+use crate::http::api::admit;
+use crate::http::connections::Connection;
+use crate::http::socket_progress::{SocketProgress, stalled};
+use crate::limits::memory_budget::{Reservation, run_bytes};
+use crate::limits::run_slots::{CancelObserver, run_in_slot_telling};
+use crate::payload::share_query::{percent_encode, share_query};
 use crate::state::AppState;
 
 /// Lines that may wait between the study and the socket (a client that reads slowly slows its

@@ -31,8 +31,8 @@ use tokio::runtime::Handle;
 use tokio::sync::{Notify, watch};
 use tokio_util::sync::CancellationToken;
 
-use crate::client_key::ClientKey;
-use crate::memory_budget::{MemoryBudget, MemoryRefused, Reservation};
+use crate::limits::client_key::ClientKey;
+use crate::limits::memory_budget::{MemoryBudget, MemoryRefused, Reservation};
 use fair_queue::{FairQueue, State};
 pub use fair_queue::{Limits as SlotLimits, Who};
 
@@ -654,8 +654,8 @@ mod tests {
     use std::sync::mpsc as std_mpsc;
 
     use super::*;
-    use crate::client_key::ClientPrefixes;
-    use crate::memory_budget::MB;
+    use crate::limits::client_key::ClientPrefixes;
+    use crate::limits::memory_budget::MB;
 
     fn ip(n: u8) -> Option<ClientKey> {
         Some(ClientKey::exact(IpAddr::V4(Ipv4Addr::new(127, 0, 0, n))))

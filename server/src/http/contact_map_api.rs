@@ -9,7 +9,7 @@
 //! one sweep; a client that goes away cancels the cell in flight. A map whose cells together
 //! cost more than `--max-study-cost` is refused before it starts (`over-budget`, limit
 //! `study-cost`); one still computing at `--study-deadline-s` is answered 503 `deadline` (its
-//! cell in flight cancelled). The cache holds at most [`CACHED_MAPS`](crate::contact_map_cache::CACHED_MAPS) maps (least recently
+//! cell in flight cancelled). The cache holds at most [`CACHED_MAPS`](crate::state::contact_map_cache::CACHED_MAPS) maps (least recently
 //! asked for out first), each ≈ 7 KB as JSON text (the default map, measured), a few times that
 //! as the `Value` it is held in: ≈ 1 MB at most.
 
@@ -26,12 +26,12 @@ use hddas_core::analysis::contact_map::{
 };
 use serde_json::{Value, json};
 
-use crate::api::admit;
 use crate::api_error::ApiError;
-use crate::connections::Connection;
-use crate::run_slots::{CancelObserver, run_in_slot};
-use crate::share_query::share_query;
-use crate::spec_query::SpecQuery;
+use crate::http::api::admit;
+use crate::http::connections::Connection;
+use crate::limits::run_slots::{CancelObserver, run_in_slot};
+use crate::payload::share_query::share_query;
+use crate::payload::spec_query::SpecQuery;
 use crate::state::AppState;
 
 /// `GET /api/contact-map?<pairs>`: the map of the run the pairs name, as JSON: `speeds_rpm`,

@@ -32,7 +32,7 @@ use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use re_sdk_types::archetypes::{BarChart, Scalars, SeriesLines, TextDocument};
 use re_sdk_types::components::Color;
 
-use crate::share_query::share_query;
+use crate::payload::share_query::share_query;
 
 /// Application id of every recording; the recording id and name identify the run.
 pub const APPLICATION_ID: &str = "hddas_lab";
@@ -460,7 +460,7 @@ fn blueprint(n_runs: usize) -> Blueprint {
             .into()
     };
     // The same signals whose spectra the dashboard shows.
-    let spectra = Tabs::new(crate::spectra::SPECTRUM_SIGNALS.map(spectrum)).with_name("Spectra");
+    let spectra = Tabs::new(crate::payload::spectra::SPECTRUM_SIGNALS.map(spectrum)).with_name("Spectra");
     let texts = Tabs::new((0..n_runs).map(|k| -> ContainerLike {
         let p = prefix(k, n_runs);
         let title = if n_runs == 1 { "Run".to_string() } else { format!("Run {}", &p[1..].to_uppercase()) };

@@ -22,7 +22,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::time::{Duration, Instant};
 
 use super::RunRefused;
-use crate::client_key::ClientKey;
+use crate::limits::client_key::ClientKey;
 
 /// Who a run is counted for: a client, or none (tools and tests: no per-client share, but one
 /// party for fairness).

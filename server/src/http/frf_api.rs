@@ -13,16 +13,16 @@ use hddas_core::analysis::transfer_estimate::{Estimator, Excitation, run_transmi
 use hddas_core::{RunResult, simulate};
 use serde_json::{Map, Value, json};
 
-use crate::api::admit;
 use crate::api_error::ApiError;
-use crate::connections::Connection;
-use crate::run_slots::{CancelObserver, run_in_slot};
-use crate::share_query::share_query;
-use crate::spec_query::SpecQuery;
-use crate::state::AppState;
-use crate::transmissibility::{
+use crate::http::api::admit;
+use crate::http::connections::Connection;
+use crate::limits::run_slots::{CancelObserver, run_in_slot};
+use crate::payload::linear_frf::{
     TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, TRANSMISSIBILITY_OUTPUTS, TRANSMISSIBILITY_POINTS,
 };
+use crate::payload::share_query::share_query;
+use crate::payload::spec_query::SpecQuery;
+use crate::state::AppState;
 
 /// Welch segment of the H1 estimate (s), as `hddas transmissibility` takes by default; shorter
 /// when the window after the transient is shorter.

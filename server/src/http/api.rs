@@ -13,12 +13,12 @@ use serde_json::Value;
 use tokio::time::Instant;
 
 use crate::api_error::ApiError;
-use crate::connections::Connection;
-use crate::downloads::{MaybeGzip, accepts_gzip, body_channel, csv_header, csv_rows};
-use crate::report::RunReport;
-use crate::run_slots::{Admission, CancelObserver, RunContext, run_in_slot, sim_options};
-use crate::share_query::share_query;
-use crate::spec_query::SpecQuery;
+use crate::http::connections::Connection;
+use crate::http::downloads::{MaybeGzip, accepts_gzip, body_channel, csv_header, csv_rows};
+use crate::limits::run_slots::{Admission, CancelObserver, RunContext, run_in_slot, sim_options};
+use crate::payload::report::RunReport;
+use crate::payload::share_query::share_query;
+use crate::payload::spec_query::SpecQuery;
 use crate::state::AppState;
 
 /// `GET /api/schema`: the JSON Schema (draft 2020-12) of the run spec, derived from the
@@ -78,7 +78,7 @@ pub async fn run(
 
 /// `GET /api/run.csv?<pairs>`: runs the spec and streams its time histories as CSV, one
 /// column per signal (names with units), one row per recorded sample, written (and
-/// gzip-compressed, when accepted) on the run's thread as the run goes (see [`crate::downloads`]).
+/// gzip-compressed, when accepted) on the run's thread as the run goes (see [`crate::http::downloads`]).
 pub async fn run_csv(
     State(state): State<AppState>,
     connection: Option<Extension<Connection>>,
@@ -87,8 +87,8 @@ pub async fn run_csv(
 ) -> Result<Response, ApiError> {
     // The download keeps no histories (each chunk is written as it comes): it holds a chunk,
     // the body's pieces in flight and the run's own state.
-    let held = crate::memory_budget::RUN_OVERHEAD_BYTES
-        + (crate::downloads::PIECES_IN_FLIGHT * crate::downloads::PIECE_BYTES) as u64;
+    let held = crate::limits::memory_budget::RUN_OVERHEAD_BYTES
+        + (crate::http::downloads::PIECES_IN_FLIGHT * crate::http::downloads::PIECE_BYTES) as u64;
     let admission = state.admit_holding(&spec, connection.as_deref().map(Connection::client), held)?;
     let gzip = accepts_gzip(&headers);
     let deadline = Instant::now() + state.limits.run_deadline();
@@ -109,7 +109,7 @@ pub async fn run_csv(
 
 /// Runs `job` in a slot on its own task, so that it outlives the handler that answers with its
 /// body; it leaves the queue (or is cancelled) as soon as the body's reader is gone.
-/// (`reader_gone` is the body writer's [`crate::downloads::BodyWriter::reader_gone`].)
+/// (`reader_gone` is the body writer's [`crate::http::downloads::BodyWriter::reader_gone`].)
 pub fn spawn_producer<F>(
     state: &AppState,
     admission: Admission,
