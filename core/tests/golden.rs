@@ -13,6 +13,9 @@
 //! Histories are compared through one FNV-1a 64 hash of the f64 bit patterns per signal (the
 //! file stays small), with the first, middle and last sample kept in clear for a diagnosis.
 
+mod common;
+
+use common::overlay;
 use hddas_core::Preset;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::analysis::linear_model::LinearModel;
@@ -279,22 +282,6 @@ fn golden_spec(case: &Value) -> Value {
     let mut full = serde_json::to_value(defaults_of(version).unwrap()).unwrap();
     overlay(&mut full, &case["spec"]);
     full
-}
-
-fn overlay(base: &mut Value, top: &Value) {
-    match (base, top) {
-        (Value::Object(b), Value::Object(t)) => {
-            for (k, v) in t {
-                match b.get_mut(k) {
-                    Some(slot) => overlay(slot, v),
-                    None => {
-                        b.insert(k.clone(), v.clone());
-                    }
-                }
-            }
-        }
-        (b, t) => *b = t.clone(),
-    }
 }
 
 #[test]

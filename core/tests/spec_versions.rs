@@ -10,10 +10,13 @@
 //! and over a table with a fake version 7 that changes a default, as the next version would.
 //! `docs/spec-versions.md` is generated from the table and checked here.
 
+mod common;
+
+use common::overlay;
 use hddas_core::analysis::indices::Indices;
 use hddas_core::run_spec::RoadEnveloping;
 use hddas_core::run_spec::versions::{
-    SPEC_VERSION, SpecJson, VERSIONS, Version, defaults_in, defaults_of, frozen_json, known_versions,
+    SPEC_VERSION, SpecJson, VERSIONS, Version, defaults_in, defaults_of, frozen_json, known_versions, spec_leaves,
 };
 use hddas_core::{RunSpec, simulate};
 use serde_json::Value;
@@ -35,39 +38,6 @@ fn golden_spec(case: &Value) -> RunSpec {
     serde_json::from_value(full).unwrap()
 }
 
-fn overlay(base: &mut Value, top: &Value) {
-    match (base, top) {
-        (Value::Object(b), Value::Object(t)) => {
-            for (k, v) in t {
-                match b.get_mut(k) {
-                    Some(slot) => overlay(slot, v),
-                    None => {
-                        b.insert(k.clone(), v.clone());
-                    }
-                }
-            }
-        }
-        (b, t) => *b = t.clone(),
-    }
-}
-
-/// The dotted names and values of a spec's leaves, sorted by name.
-fn leaves(spec: &SpecJson) -> Vec<(String, Value)> {
-    fn walk(prefix: &str, map: &SpecJson, out: &mut Vec<(String, Value)>) {
-        for (k, v) in map {
-            let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-            match v {
-                Value::Object(inner) => walk(&name, inner, out),
-                _ => out.push((name, v.clone())),
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk("", spec, &mut out);
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    out
-}
-
 fn names(leaves: &[(String, Value)]) -> Vec<&str> {
     leaves.iter().map(|(n, _)| n.as_str()).collect()
 }
@@ -87,17 +57,17 @@ fn migrated_predecessor(table: &[Version], i: usize) -> SpecJson {
 /// file names every field of the run spec; and every version's defaults are a valid spec.
 fn check_table(table: &[Version]) {
     let all = serde_json::to_value(RunSpec::default()).unwrap();
-    let all = leaves(all.as_object().unwrap());
+    let all = spec_leaves(all.as_object().unwrap());
     for (i, v) in table.iter().enumerate() {
         let n = v.number;
         assert_eq!(n as usize, i + 1, "versions are numbered 1, 2, …");
         let date = v.date.as_bytes();
         assert!(date.len() == 10 && date[4] == b'-' && date[7] == b'-', "v{n}: date {}", v.date);
         assert!(!v.changed.is_empty() && !v.why.is_empty(), "v{n} says what changed and why");
-        let own = leaves(&frozen_json(v));
+        let own = spec_leaves(&frozen_json(v));
         if i > 0 {
             assert!(table[i - 1].date <= v.date, "v{n}: dates in order");
-            let before = leaves(&migrated_predecessor(table, i));
+            let before = spec_leaves(&migrated_predecessor(table, i));
             assert_eq!(
                 names(&own),
                 names(&before),
@@ -113,7 +83,7 @@ fn check_table(table: &[Version]) {
         let defaults = defaults_in(table, n).unwrap();
         defaults.validate().unwrap_or_else(|e| panic!("v{n}: {e}"));
     }
-    let newest = leaves(&frozen_json(table.last().unwrap()));
+    let newest = spec_leaves(&frozen_json(table.last().unwrap()));
     assert_eq!(names(&newest), names(&all), "the newest version names every field of the run spec");
 }
 
@@ -353,9 +323,9 @@ fn render(table: &[Version]) -> String {
         if i == 0 {
             continue;
         }
-        let own = leaves(&frozen_json(v));
-        let before = leaves(&frozen_json(&table[i - 1]));
-        let migrated = leaves(&migrated_predecessor(table, i));
+        let own = spec_leaves(&frozen_json(v));
+        let before = spec_leaves(&frozen_json(&table[i - 1]));
+        let migrated = spec_leaves(&migrated_predecessor(table, i));
         let mut rows = String::new();
         for ((name, now), (_, was)) in own.iter().zip(&migrated) {
             let added = !before.iter().any(|(b, _)| b == name);

@@ -259,6 +259,24 @@ pub fn parse_version_in(table: &[Version], raw: Option<&str>) -> Result<u32, Spe
     }
 }
 
+/// The dotted names (`vehicle.sprung_mass_kg`) and values of a spec's leaves, sorted by name:
+/// how two versions' defaults, or a migration's output and a frozen file, are compared.
+pub fn spec_leaves(spec: &SpecJson) -> Vec<(String, Value)> {
+    fn walk(prefix: &str, map: &SpecJson, out: &mut Vec<(String, Value)>) {
+        for (k, v) in map {
+            let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                Value::Object(inner) => walk(&name, inner, out),
+                _ => out.push((name, v.clone())),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk("", spec, &mut out);
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,28 +285,12 @@ mod tests {
         frozen_json(&VERSIONS[number as usize - 1])
     }
 
-    /// The dotted names and values of a spec's leaves.
-    fn leaves(spec: &SpecJson) -> Vec<(String, Value)> {
-        fn walk(prefix: &str, map: &SpecJson, out: &mut Vec<(String, Value)>) {
-            for (k, v) in map {
-                let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-                match v {
-                    Value::Object(inner) => walk(&name, inner, out),
-                    _ => out.push((name, v.clone())),
-                }
-            }
-        }
-        let mut out = Vec::new();
-        walk("", spec, &mut out);
-        out
-    }
-
     /// What a migration adds to the frozen spec of the version before it (name, value).
     fn added_by(migrate: fn(&mut SpecJson), before: u32) -> Vec<(String, Value)> {
-        let old = leaves(&frozen(before));
+        let old = spec_leaves(&frozen(before));
         let mut spec = frozen(before);
         migrate(&mut spec);
-        let new = leaves(&spec);
+        let new = spec_leaves(&spec);
         assert!(old.iter().all(|leaf| new.contains(leaf)), "a migration only adds fields");
         new.into_iter().filter(|leaf| !old.contains(leaf)).collect()
     }
