@@ -227,8 +227,8 @@ test('figure check: every Run-view panel’s SVG has no text over another, none 
   const bars = page.locator('.export-bar:not(.schematic-export):not(.table-export) button[data-kind="svg"]');
   const n = await bars.count();
   assert.ok(n >= 6, `${n} panels`);
-  // Every SVG downloaded first, then checked in a second page: a page behind another gets no
-  // animation frames, and each click on it waited 2 s for one (104 s for 26 panels).
+  // Every SVG downloaded first, then checked in a second page, so the page with the panels
+  // stays in front while it is clicked (the harness also turns background throttling off).
   const svgs = [];
   for (let i = 0; i < n; i++) {
     const bar = bars.nth(i);
